@@ -20,3 +20,5 @@ pub use world::{
     Coefficients, Emitter, Interface, InterfaceKind, Medium, Observer, ScatteringKernel, World,
     WorldError, WorldSpec,
 };
+pub mod transport;
+pub use transport::{render, Budget, Direction, EnergyLedger, Render, Stop, StopReason, Tprf};

@@ -59,6 +59,9 @@ pub trait Scalar:
     fn to_exact(&self) -> Option<Exact>;
     /// Converts a small integer.
     fn from_i64(v: i64) -> Self;
+    /// Converts an `f64`: exactly (its binary value) for [`Exact`], where a non-finite value
+    /// becomes zero. Used only on float paths.
+    fn from_f64(v: f64) -> Self;
     /// Whether the number is strictly below zero.
     fn is_negative_value(&self) -> bool {
         *self < Self::zero()
@@ -80,6 +83,9 @@ impl Scalar for Exact {
     fn from_i64(v: i64) -> Self {
         Exact::from_integer(BigInt::from(v))
     }
+    fn from_f64(v: f64) -> Self {
+        Exact::from_float(v).unwrap_or_else(Exact::zero)
+    }
 }
 
 impl Scalar for f64 {
@@ -96,6 +102,9 @@ impl Scalar for f64 {
     }
     fn from_i64(v: i64) -> Self {
         v as f64
+    }
+    fn from_f64(v: f64) -> Self {
+        v
     }
 }
 
