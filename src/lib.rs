@@ -22,3 +22,7 @@ pub use world::{
 };
 pub mod transport;
 pub use transport::{render, Budget, Direction, EnergyLedger, Render, Stop, StopReason, Tprf};
+pub mod wavefront;
+pub use wavefront::{
+    unmerged_render, wavefront_tree, WavefrontEvent, WavefrontNode, WavefrontTree,
+};

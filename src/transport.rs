@@ -347,27 +347,27 @@ fn rational_gcd<'a>(values: impl IntoIterator<Item = &'a Exact>) -> Exact {
 // Propagate: precomputed hops from each departure point to the next real interface.
 
 /// A real interface is one whose kernel is not the identity.
-fn is_real(kernel: &ScatteringKernel) -> bool {
+pub(crate) fn is_real(kernel: &ScatteringKernel) -> bool {
     !matches!(kernel, ScatteringKernel::Identity)
 }
 
 /// The exact description of one `Propagate` step: a wavefront leaving a point in a direction.
 #[derive(Debug, Clone)]
-struct ExactHop {
+pub(crate) struct ExactHop {
     /// The direction of travel.
-    direction: Direction,
+    pub(crate) direction: Direction,
     /// The real interface reached, or `None` if the wavefront leaves the world.
-    target: Option<usize>,
+    pub(crate) target: Option<usize>,
     /// Where it leaves the world when `target` is `None`.
-    escape_at: Option<usize>,
+    pub(crate) escape_at: Option<usize>,
     /// The optical length travelled to the target (or to the exit).
-    length: Exact,
+    pub(crate) length: Exact,
     /// The fraction of the departing energy that arrives (product of media transmittances).
-    factor: Exact,
+    pub(crate) factor: Exact,
     /// (medium, fraction of the departing energy it absorbs).
-    absorbed: Vec<(usize, Exact)>,
+    pub(crate) absorbed: Vec<(usize, Exact)>,
     /// (observer, optical length to it, transmittance so far × the observer's sensitivity).
-    observers: Vec<(usize, Exact, Exact)>,
+    pub(crate) observers: Vec<(usize, Exact, Exact)>,
 }
 
 /// Walks from `start` (an interface index or, for an emitter, a position inside medium
@@ -524,7 +524,12 @@ struct Prepared<S, T> {
     horizon: Option<T>,
 }
 
-fn exact_hops(world: &World) -> (Vec<[Option<ExactHop>; 2]>, Vec<(Exact, ExactHop, Exact)>) {
+/// The exact hops of every real interface (per direction), and of every emission
+/// (emitter index, start time, hop, energy).
+pub(crate) type ExactEmission = (usize, Exact, ExactHop, Exact);
+
+/// Precomputes every `Propagate` step of a world in exact arithmetic.
+pub(crate) fn exact_hops(world: &World) -> (Vec<[Option<ExactHop>; 2]>, Vec<ExactEmission>) {
     let mut hops = Vec::new();
     for (j, k) in world.kernels().iter().enumerate() {
         if is_real(k) {
@@ -537,7 +542,7 @@ fn exact_hops(world: &World) -> (Vec<[Option<ExactHop>; 2]>, Vec<(Exact, ExactHo
         }
     }
     let mut emissions = Vec::new();
-    for e in world.emitters() {
+    for (index, e) in world.emitters().iter().enumerate() {
         let medium = world
             .medium_at(&e.position)
             .expect("validated: emitters lie inside a medium");
@@ -556,7 +561,7 @@ fn exact_hops(world: &World) -> (Vec<[Option<ExactHop>; 2]>, Vec<(Exact, ExactHo
                 },
                 dir,
             );
-            emissions.push((e.start_time.clone(), hop, energy.clone()));
+            emissions.push((index, e.start_time.clone(), hop, energy.clone()));
         }
     }
     (hops, emissions)
@@ -596,7 +601,7 @@ fn time_quantum(world: &World) -> Exact {
         values.push(h.length.clone());
         values.extend(h.observers.iter().map(|o| o.1.clone()));
     }
-    for (start, h, _) in &emissions {
+    for (_, start, h, _) in &emissions {
         values.push(abs(start));
         values.push(h.length.clone());
         values.extend(h.observers.iter().map(|o| o.1.clone()));
@@ -641,7 +646,7 @@ fn prepare<S: Scalar, T: Tick>(world: &World, budget: &Budget) -> Option<Prepare
     }
     let mut emissions = Vec::new();
     let mut emitted = S::zero();
-    for (start, h, energy) in &eemissions {
+    for (_, start, h, energy) in &eemissions {
         let k = start / &quantum;
         emissions.push((
             T::from_big(&k.to_integer())?,
