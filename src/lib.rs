@@ -26,3 +26,8 @@ pub mod wavefront;
 pub use wavefront::{
     unmerged_render, wavefront_tree, WavefrontEvent, WavefrontNode, WavefrontTree,
 };
+pub mod steady;
+pub use steady::{steady_state, SteadyError, SteadyState};
+pub mod io;
+pub use io::{load_world, parse_world, RenderReport};
+pub mod builtin;

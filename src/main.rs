@@ -1,1 +1,232 @@
-fn main() {}
+//! The `tprf` command line: render, steady, tree and demo (see `tprf --help`).
+
+use clap::{Args, Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use tprf::io::{load_world, steady_json, write_atomic, RenderReport};
+use tprf::{parse_exact, render, steady_state, Budget, Exact, Scalar, World};
+
+#[derive(Parser)]
+#[command(
+    name = "tprf",
+    version,
+    about = "Exact transient light transport: the Transient Photometric Response Function of 1D worlds"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a world's TPRFs and write them as JSON (exact values beside f64).
+    Render {
+        /// The world file (JSON; see the README for the format).
+        world: PathBuf,
+        #[command(flatten)]
+        budget: BudgetArgs,
+        /// Compute in f64 instead of exact rationals (times still merge exactly).
+        #[arg(long)]
+        f64: bool,
+        /// Skip the exact steady state (the fraction of the total the train holds).
+        #[arg(long)]
+        no_steady: bool,
+        /// Write to this file instead of standard output.
+        #[arg(long, short)]
+        output: Option<PathBuf>,
+    },
+    /// Solve (Id − G) R* = R0 exactly and write the steady state as JSON.
+    Steady {
+        /// The world file.
+        world: PathBuf,
+        /// Write to this file instead of standard output.
+        #[arg(long, short)]
+        output: Option<PathBuf>,
+    },
+    /// Write the explicit (unmerged) wavefront tree as JSON.
+    Tree {
+        /// The world file.
+        world: PathBuf,
+        /// Grow the tree to this many scatterings.
+        #[arg(long, default_value_t = 3)]
+        bounces: u32,
+        /// Refuse to grow more nodes than this.
+        #[arg(long, default_value_t = 100_000)]
+        max_nodes: usize,
+        /// Write to this file instead of standard output.
+        #[arg(long, short)]
+        output: Option<PathBuf>,
+    },
+    /// Run the built-in worlds (the seed's two-wall world and others) and write the results
+    /// under the output folder.
+    Demo {
+        /// Where to write.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+}
+
+#[derive(Args)]
+struct BudgetArgs {
+    /// Time horizon in optical path length (e.g. 20, 41/2, 0.5).
+    #[arg(long)]
+    horizon: Option<String>,
+    /// Bounce limit: scatter no wavefront more than this many times.
+    #[arg(long, default_value_t = 64)]
+    bounces: u32,
+    /// Stop once the energy in flight is at most this (e.g. 1e-9, 1/1000).
+    #[arg(long)]
+    energy_threshold: Option<String>,
+    /// Stop after this many propagation events.
+    #[arg(long, default_value_t = 10_000_000)]
+    max_events: u64,
+    /// Stop once the trains hold this many terms in all.
+    #[arg(long)]
+    max_terms: Option<usize>,
+}
+
+impl BudgetArgs {
+    fn budget(&self) -> Result<Budget, String> {
+        let exact = |name: &str, v: &Option<String>| -> Result<Option<Exact>, String> {
+            v.as_ref()
+                .map(|s| parse_exact(s).map_err(|e| format!("--{name}: {e}")))
+                .transpose()
+        };
+        let mut b = Budget::new()
+            .with_max_bounces(self.bounces)
+            .with_max_events(self.max_events);
+        b.horizon = exact("horizon", &self.horizon)?;
+        b.energy_threshold = exact("energy-threshold", &self.energy_threshold)?;
+        b.max_terms = self.max_terms;
+        Ok(b)
+    }
+}
+
+fn emit(output: &Option<PathBuf>, text: &str) -> Result<(), String> {
+    match output {
+        Some(path) => write_atomic(path, text.as_bytes())
+            .map_err(|e| format!("{}: cannot write: {e}", path.display())),
+        None => {
+            use std::io::Write;
+            let mut stdout = std::io::stdout().lock();
+            match writeln!(stdout, "{text}").and_then(|_| stdout.flush()) {
+                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+                    Err(format!("standard output: {e}"))
+                }
+                _ => Ok(()),
+            }
+        }
+    }
+}
+
+fn render_report<S: Scalar>(
+    world: &World,
+    budget: &Budget,
+    steady: bool,
+) -> Result<String, String> {
+    let r = render::<S>(world, budget).map_err(|e| e.to_string())?;
+    let s = if steady {
+        steady_state(world).ok()
+    } else {
+        None
+    };
+    Ok(RenderReport::new(world, budget, &r, s.as_ref()).to_json())
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Command::Render {
+            world,
+            budget,
+            f64,
+            no_steady,
+            output,
+        } => {
+            let world = load_world(&world).map_err(|e| e.to_string())?;
+            let budget = budget.budget()?;
+            let text = if f64 {
+                render_report::<f64>(&world, &budget, !no_steady)?
+            } else {
+                render_report::<Exact>(&world, &budget, !no_steady)?
+            };
+            emit(&output, &text)
+        }
+        Command::Steady { world, output } => {
+            let world = load_world(&world).map_err(|e| e.to_string())?;
+            let s = steady_state(&world).map_err(|e| e.to_string())?;
+            emit(&output, &steady_json(&world, &s))
+        }
+        Command::Tree {
+            world,
+            bounces,
+            max_nodes,
+            output,
+        } => {
+            let world = load_world(&world).map_err(|e| e.to_string())?;
+            let tree =
+                tprf::wavefront_tree(&world, bounces, max_nodes).map_err(|e| e.to_string())?;
+            emit(
+                &output,
+                &serde_json::to_string_pretty(&tree).map_err(|e| e.to_string())?,
+            )
+        }
+        Command::Demo { out } => demo(&out),
+    }
+}
+
+fn demo(out: &Path) -> Result<(), String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let write = |name: String, text: &str| -> Result<(), String> {
+        let path = out.join(name);
+        write_atomic(&path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))
+    };
+    println!(
+        "{:<30} {:>8} {:>8} {:>14} {:>12} {:>12}",
+        "world", "terms", "events", "stop", "total", "of steady"
+    );
+    for (stem, world) in tprf::builtin::worlds() {
+        let budget = Budget::new()
+            .with_horizon(parse_exact("40").expect("literal"))
+            .with_max_bounces(64);
+        let r = render::<Exact>(&world, &budget).map_err(|e| e.to_string())?;
+        let steady = steady_state(&world).ok();
+        let report = RenderReport::new(&world, &budget, &r, steady.as_ref());
+        write(format!("{stem}.render.json"), &report.to_json())?;
+        if let Some(s) = &steady {
+            write(format!("{stem}.steady.json"), &steady_json(&world, s))?;
+        }
+        let tree = tprf::wavefront_tree(&world, 3, 10_000).map_err(|e| e.to_string())?;
+        write(
+            format!("{stem}.tree.json"),
+            &serde_json::to_string_pretty(&tree).map_err(|e| e.to_string())?,
+        )?;
+        for o in &report.observers {
+            println!(
+                "{:<30} {:>8} {:>8} {:>14} {:>12.6} {:>12}",
+                format!("{stem}:{}", o.name),
+                o.terms.len(),
+                r.stop.events,
+                format!("{:?}", r.stop.reason),
+                o.total.f64,
+                o.fraction_of_steady
+                    .map(|f| format!("{:.9}", f))
+                    .unwrap_or_else(|| "-".into())
+            );
+        }
+        if !num_traits::Zero::is_zero(&r.ledger.imbalance()) {
+            return Err(format!("{stem}: the exact ledger does not balance"));
+        }
+    }
+    println!("wrote results under {}", out.display());
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

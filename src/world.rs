@@ -45,8 +45,7 @@ impl Coefficients {
 }
 
 /// What an interface does to the light that reaches it.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub enum InterfaceKind {
     /// A real interface with given coefficients from each side. `from_right` defaults to
     /// `from_left` (a side-symmetric interface).
@@ -54,7 +53,6 @@ pub enum InterfaceKind {
         /// For light arriving from the left (travelling right).
         from_left: Coefficients,
         /// For light arriving from the right (travelling left); defaults to `from_left`.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
         from_right: Option<Coefficients>,
     },
     /// A real interface between two media, with normal-incidence Fresnel coefficients
@@ -67,15 +65,92 @@ pub enum InterfaceKind {
 }
 
 /// One interface of a 1D world.
+///
+/// In JSON: `{"position": "1", "type": "partial", "from_left": {...}, "from_right": {...}}`,
+/// `{"position": 0, "type": "fresnel"}`, `{"position": 0, "type": "virtual"}` or
+/// `{"position": 0, "type": "boundary"}`.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "RawInterface", into = "RawInterface")]
 pub struct Interface {
     /// Its position on the line.
-    #[serde(with = "serde_exact")]
     pub position: Exact,
     /// Its scattering behaviour.
-    #[serde(flatten)]
     pub kind: InterfaceKind,
+}
+
+/// The JSON tag of an interface's kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum KindTag {
+    Partial,
+    Fresnel,
+    Virtual,
+    Boundary,
+}
+
+/// The flat JSON form of an interface.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawInterface {
+    #[serde(with = "serde_exact")]
+    position: Exact,
+    #[serde(rename = "type")]
+    kind: KindTag,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    from_left: Option<Coefficients>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    from_right: Option<Coefficients>,
+}
+
+impl TryFrom<RawInterface> for Interface {
+    type Error = String;
+    fn try_from(raw: RawInterface) -> Result<Self, String> {
+        let kind = match raw.kind {
+            KindTag::Partial => InterfaceKind::Partial {
+                from_left: raw.from_left.ok_or_else(|| {
+                    "a \"partial\" interface needs \"from_left\": {\"reflectance\": ..., \"transmittance\": ...}".to_string()
+                })?,
+                from_right: raw.from_right,
+            },
+            other => {
+                if raw.from_left.is_some() || raw.from_right.is_some() {
+                    return Err(format!(
+                        "a {other:?} interface takes no coefficients; remove \"from_left\"/\"from_right\" or use \"type\": \"partial\""
+                    )
+                    .to_lowercase());
+                }
+                match other {
+                    KindTag::Fresnel => InterfaceKind::Fresnel,
+                    KindTag::Virtual => InterfaceKind::Virtual,
+                    _ => InterfaceKind::Boundary,
+                }
+            }
+        };
+        Ok(Interface {
+            position: raw.position,
+            kind,
+        })
+    }
+}
+
+impl From<Interface> for RawInterface {
+    fn from(i: Interface) -> Self {
+        let (kind, from_left, from_right) = match i.kind {
+            InterfaceKind::Partial {
+                from_left,
+                from_right,
+            } => (KindTag::Partial, Some(from_left), from_right),
+            InterfaceKind::Fresnel => (KindTag::Fresnel, None, None),
+            InterfaceKind::Virtual => (KindTag::Virtual, None, None),
+            InterfaceKind::Boundary => (KindTag::Boundary, None, None),
+        };
+        RawInterface {
+            position: i.position,
+            kind,
+            from_left,
+            from_right,
+        }
+    }
 }
 
 impl Interface {
