@@ -365,7 +365,7 @@ mod tests {
 
     #[test]
     fn format_round_trips() {
-        for s in ["3/8", "-5", "0", "123456789012345678901234567890/7"] {
+        for s in ["3/8", "-5", "0", "123456789012345678901234567891/7"] {
             assert_eq!(format_exact(&parse_exact(s).unwrap()), s);
         }
     }

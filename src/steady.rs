@@ -68,8 +68,8 @@ pub fn steady_state(world: &World) -> Result<SteadyState, SteadyError> {
     // (Id − M) x = b, with M[target][source]: arrivals caused by arrivals.
     let mut a = vec![vec![Exact::zero(); n]; n];
     let mut b = vec![Exact::zero(); n];
-    for i in 0..n {
-        a[i][i] = Exact::one();
+    for (i, row) in a.iter_mut().enumerate() {
+        row[i] = Exact::one();
     }
     // What fraction of an arrival at j travelling d departs in direction e.
     let departures = |j: usize, d: usize| -> Vec<(usize, Exact)> {

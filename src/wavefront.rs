@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 /// What happened at a node of the wavefront tree.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(tag = "event", rename_all = "snake_case")]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum WavefrontEvent {
     /// A pulse left an emitter (a root of the tree).
     Emitted {

@@ -46,6 +46,7 @@ impl Coefficients {
 
 /// What an interface does to the light that reaches it.
 #[derive(Debug, Clone, PartialEq, Eq)]
+#[allow(clippy::large_enum_variant)] // one per interface, built once: boxing would only add noise
 pub enum InterfaceKind {
     /// A real interface with given coefficients from each side. `from_right` defaults to
     /// `from_left` (a side-symmetric interface).
@@ -509,6 +510,7 @@ pub enum WorldError {
 
 /// The resolved scattering kernel S of one interface.
 #[derive(Debug, Clone, PartialEq, Eq)]
+#[allow(clippy::large_enum_variant)] // one per interface, built once: boxing would only add noise
 pub enum ScatteringKernel {
     /// Light is reflected and transmitted with the given coefficients.
     Scatter {

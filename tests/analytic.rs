@@ -5,8 +5,8 @@
 use num_traits::{One, Zero};
 use tprf::scalar::ratio;
 use tprf::{
-    render, steady_state, unmerged_render, Budget, Emitter, Exact, Interface, LayeredTrain,
-    Medium, Observer, StopReason, World, WorldSpec,
+    render, steady_state, unmerged_render, Budget, Emitter, Exact, Interface, LayeredTrain, Medium,
+    Observer, StopReason, World, WorldSpec,
 };
 
 fn q(n: i64, d: i64) -> Exact {
@@ -59,7 +59,11 @@ fn two_walls_case(w: Exact, o: Exact, e: Exact, terms: u32) -> Case {
     // Horizon: just after the last expected term, before the next one (2w later).
     let horizon = o.clone() + q(2 * last as i64, 1) * w.clone() + w.clone();
     // Σ_{k ≥ k0} e 2^(−k) = 2e (k0 = 0) or e (k0 = 1).
-    let steady = if k0 == 0 { q(2, 1) * e.clone() } else { e.clone() };
+    let steady = if k0 == 0 {
+        q(2, 1) * e.clone()
+    } else {
+        e.clone()
+    };
     Case {
         name: "two walls",
         description: "the seed's world (REFERENCE.md §2)",
@@ -88,10 +92,7 @@ fn single_interface_case() -> Case {
         description: "one partial reflector: one reflected and one transmitted impulse",
         world,
         budget: Budget::new(),
-        expected: vec![
-            vec![(q(5, 2), 1, q(1, 3))],
-            vec![(q(2, 1), 1, q(1, 2))],
-        ],
+        expected: vec![vec![(q(5, 2), 1, q(1, 3))], vec![(q(2, 1), 1, q(1, 2))]],
         steady: vec![q(1, 3), q(1, 2)],
     }
 }
@@ -207,7 +208,12 @@ fn unmerged_paths_give_the_same_trains() {
                 .filter(|t| horizon.as_ref().is_none_or(|h| t.time <= *h))
                 .map(|t| (t.time.clone(), t.bounces, t.weight.clone()))
                 .collect();
-            assert_eq!(LayeredTrain::from_triples(kept), tprf.terms, "{}", case.name);
+            assert_eq!(
+                LayeredTrain::from_triples(kept),
+                tprf.terms,
+                "{}",
+                case.name
+            );
         }
     }
 }
@@ -232,7 +238,10 @@ fn two_wall_ledger_absorbs_everything() {
     for horizon in [q(0, 1), q(1, 1), q(7, 2), q(20, 1)] {
         let r = render::<Exact>(&world, &Budget::new().with_horizon(horizon)).unwrap();
         assert!(r.ledger.escaped().is_zero());
-        assert_eq!(r.ledger.absorbed() + r.ledger.in_flight.clone(), q(2, 1) * e.clone());
+        assert_eq!(
+            r.ledger.absorbed() + r.ledger.in_flight.clone(),
+            q(2, 1) * e.clone()
+        );
         assert_eq!(r.stop.reason, StopReason::Horizon);
     }
     let s = steady_state(&world).unwrap();
@@ -256,7 +265,10 @@ fn reference_stack_response_and_steady_state() {
     //     layer 1, then layer 2:      T0 R1 R0 T1 R2 T1 T0 = the same           = 0.0059535
     //     twice in layer 2:           T0 T1 R2 R1 R2 T1 T0 = 0.49·0.81·0.25·0.1 = 0.0099225
     //   in all 0.0417186, which REFERENCE.md prints rounded to six places as 0.041719.
-    let first: Vec<Exact> = train.terms()[..4].iter().map(|t| t.weight.clone()).collect();
+    let first: Vec<Exact> = train.terms()[..4]
+        .iter()
+        .map(|t| t.weight.clone())
+        .collect();
     let rounded = tprf::parse_exact("0.041719").unwrap() - first[3].clone();
     assert!(rounded.clone() * rounded < q(1, 4_000_000_000_000)); // |Δ| < 5e-7
     let expected: Vec<Exact> = ["0.3", "0.049", "0.19992", "0.0417186"]
@@ -285,7 +297,7 @@ fn reference_stack_response_and_steady_state() {
     // REFERENCE.md prints 0.641536, the exact value rounded to six places.
     let d = tprf::parse_exact("0.641536").unwrap() - below.clone();
     assert!(d.clone() * d < q(1, 4_000_000_000_000)); // |Δ| < 5e-7
-    // The truncated train holds less than the whole, and nearly all of it.
+                                                      // The truncated train holds less than the whole, and nearly all of it.
     let total = train.total_weight();
     assert!(total < below);
     assert!((below.clone() - total) / below < q(1, 1_000_000_000));

@@ -1,0 +1,106 @@
+//! Transport benchmarks (run with `cargo bench --bench transport`).
+//!
+//! 1. A random 100-interface stack rendered until 10⁶ output terms, in f64 and in exact mode
+//!    (dyadic coefficients): propagation events per second on one core.
+//! 2. Memory: the peak number of live wavefronts against the number of paths explored.
+//! 3. Naive (unmerged, path by path) against merged propagation: 16 interfaces to 24
+//!    bounces, equally and randomly spaced.
+//!
+//! Each figure is the best of several runs, timed with `std::time::Instant`.
+
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use std::time::{Duration, Instant};
+use tprf::scalar::ratio;
+use tprf::{
+    render, unmerged_render, Budget, Emitter, Exact, Interface, Observer, Scalar, World, WorldSpec,
+};
+
+/// A stack of `n` side-symmetric lossless interfaces with dyadic reflectances k/256, gaps
+/// drawn from `gaps`, an emitter and an observer in front of it.
+fn stack(n: usize, seed: u64, gaps: impl Fn(&mut StdRng) -> i64) -> World {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let mut spec = WorldSpec::new("random stack").interface(Interface::virtual_at(ratio(0, 1)));
+    let mut x = 4i64;
+    for _ in 0..n {
+        let r = rng.random_range(8..=128);
+        spec = spec.interface(Interface::partial(
+            ratio(x, 1),
+            ratio(r, 256),
+            ratio(256 - r, 256),
+        ));
+        x += gaps(&mut rng);
+    }
+    spec.emitter(Emitter::new(ratio(1, 1), ratio(0, 1), ratio(1, 1)))
+        .observer(Observer::new(
+            "front",
+            ratio(2, 1),
+            ratio(0, 1),
+            ratio(1, 1),
+        ))
+        .build()
+        .expect("valid stack")
+}
+
+fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
+    let mut best = Duration::MAX;
+    let mut out = None;
+    for _ in 0..runs {
+        let start = Instant::now();
+        let r = f();
+        best = best.min(start.elapsed());
+        out = Some(r);
+    }
+    (best, out.expect("at least one run"))
+}
+
+fn throughput<S: Scalar>(world: &World, terms: usize, runs: usize) {
+    let budget = Budget::new()
+        .with_max_terms(terms)
+        .with_max_events(u64::MAX);
+    let (t, r) = best_of(runs, || render::<S>(world, &budget).expect("renders"));
+    let events = r.stop.events;
+    println!(
+        "| {:<5} | {:>9} | {:>11} | {:>8.3} | {:>12.0} | {:>12} | {:?} |",
+        S::MODE,
+        r.tprfs[0].terms.len(),
+        events,
+        t.as_secs_f64(),
+        events as f64 / t.as_secs_f64(),
+        r.stop.peak_live_wavefronts,
+        r.stop.reason
+    );
+}
+
+fn main() {
+    // cargo bench passes --bench; ignore arguments.
+    let world = stack(100, 1, |rng| rng.random_range(1..=1000));
+    println!("## Random 100-interface stack until 10^6 output terms (one core)\n");
+    println!("| mode  | terms     | events      | seconds  | events/s     | peak live    | stop |");
+    println!("|-------|-----------|-------------|----------|--------------|--------------|------|");
+    throughput::<f64>(&world, 1_000_000, 3);
+    throughput::<Exact>(&world, 1_000_000, 1);
+
+    println!("\n## Naive (unmerged) against merged propagation, 16 interfaces, 24 bounces\n");
+    println!("| spacing | naive events | naive s | merged events | merged s | peak live | output terms |");
+    println!("|---------|--------------|---------|---------------|----------|-----------|--------------|");
+    for (name, world) in [
+        ("equal", stack(16, 2, |_| 10)),
+        ("random", stack(16, 3, |rng| rng.random_range(1..=1000))),
+    ] {
+        let (tn, naive) = best_of(1, || unmerged_render::<f64>(&world, 24, 2_000_000_000));
+        let budget = Budget::new().with_max_bounces(24).with_max_events(u64::MAX);
+        let (tm, merged) = best_of(3, || render::<f64>(&world, &budget).expect("renders"));
+        assert_eq!(naive.trains[0].len(), merged.tprfs[0].terms.len());
+        println!(
+            "| {:<7} | {:>12} | {:>7.3} | {:>13} | {:>8.4} | {:>9} | {:>12} |",
+            name,
+            naive.events,
+            tn.as_secs_f64(),
+            merged.stop.events,
+            tm.as_secs_f64(),
+            merged.stop.peak_live_wavefronts,
+            merged.tprfs[0].terms.len()
+        );
+    }
+}
