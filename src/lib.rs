@@ -11,10 +11,12 @@
 #![forbid(unsafe_code)]
 
 pub mod scalar;
+pub mod sensor;
 pub mod train;
 pub mod world;
 
 pub use scalar::{format_exact, parse_exact, Exact, Scalar};
+pub use sensor::{Bins, Envelope, Kernel, Measurement, Noise, Sensor, SensorError, Signal};
 pub use train::{Impulse, ImpulseTrain, LayeredImpulse, LayeredTrain};
 pub use world::{
     Coefficients, Emitter, Interface, InterfaceKind, Medium, Observer, ScatteringKernel, World,

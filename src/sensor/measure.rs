@@ -1,0 +1,239 @@
+//! The sensor: pulse, detector response, sampling, ambient light and noise, and the
+//! measurements it produces.
+
+use super::{invalid, noise, Envelope, Kernel, Noise, Result, Sampling, Signal};
+use crate::scalar::{exact_to_f64, format_exact, serde_exact, Exact, Scalar};
+use crate::train::ImpulseTrain;
+use num_traits::{Signed, Zero};
+use serde::{Deserialize, Serialize};
+
+use super::signal::Expectation;
+
+/// A simulated time-resolved sensor.
+///
+/// `measurement_i = ∫_{window_i} (train ∗ pulse ∗ response)(t) dt + ambient·|window_i| + noise_i`.
+///
+/// * `pulse`: the light envelope (the seed's `LightEnvelope`).
+/// * `response`: the detector's impulse response / timing jitter, the same for every sample.
+///   Together with the window of sample i it is the seed's `SensitivityEnvelope_i`
+///   (= response ∗ box over window i).
+/// * `ambient`: a constant background flux (energy per unit optical path length), adding
+///   flux × window length to every sample.
+/// * `noise`: see [`noise`](super::noise) for the order of application.
+///
+/// # Example
+/// ```
+/// use tprf::sensor::{Envelope, Sensor};
+/// use tprf::{parse_exact as q, ImpulseTrain};
+/// let train = ImpulseTrain::from_pairs([(q("1/2")?, q("1")?)]);
+/// let sensor = Sensor::new("gaussian:0.05".parse()?, Envelope::Dirac, "0,0.01,100".parse::<tprf::sensor::Bins>()?.into())?
+///     .with_ambient(q("1/10")?)?
+///     .with_noise("gaussian:0.001".parse()?)?;
+/// let m = sensor.measure(&train, 7)?;
+/// // Energy is conserved: total = weight 1 + ambient 0.1 × window [0, 1).
+/// let total: f64 = m.expected.iter().sum();
+/// assert!((total - 1.1).abs() < 1e-12);
+/// assert_eq!(m.noisy, sensor.measure(&train, 7)?.noisy); // same seed, same noise
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sensor {
+    pulse: Envelope,
+    response: Envelope,
+    sampling: Sampling,
+    ambient: Exact,
+    noise: Vec<Noise>,
+    kernel: Kernel,
+}
+
+impl Sensor {
+    /// A noise-free sensor without ambient light.
+    ///
+    /// Errors: an invalid envelope, an unsupported kernel, or an empty or too large sampling.
+    pub fn new(pulse: Envelope, response: Envelope, sampling: Sampling) -> Result<Self> {
+        sampling.validate()?;
+        let kernel = Kernel::new(&[pulse.clone(), response.clone()])?;
+        Ok(Sensor {
+            pulse,
+            response,
+            sampling,
+            ambient: Exact::zero(),
+            noise: Vec::new(),
+            kernel,
+        })
+    }
+
+    /// Sets the ambient flux (≥ 0, energy per unit optical path length).
+    pub fn with_ambient(mut self, flux: Exact) -> Result<Self> {
+        if flux.is_negative() {
+            return Err(invalid(
+                "ambient",
+                format_exact(&flux),
+                "the ambient flux must not be negative",
+            ));
+        }
+        self.ambient = flux;
+        Ok(self)
+    }
+
+    /// Adds a noise source (validated).
+    pub fn with_noise(mut self, noise: Noise) -> Result<Self> {
+        noise.validate()?;
+        self.noise.push(noise);
+        Ok(self)
+    }
+
+    /// The light envelope.
+    pub fn pulse(&self) -> &Envelope {
+        &self.pulse
+    }
+
+    /// The detector response.
+    pub fn response(&self) -> &Envelope {
+        &self.response
+    }
+
+    /// The combined kernel `pulse ∗ response`.
+    pub fn kernel(&self) -> &Kernel {
+        &self.kernel
+    }
+
+    /// The sampling windows.
+    pub fn sampling(&self) -> &Sampling {
+        &self.sampling
+    }
+
+    /// The ambient flux.
+    pub fn ambient(&self) -> &Exact {
+        &self.ambient
+    }
+
+    /// The noise sources, as added.
+    pub fn noise(&self) -> &[Noise] {
+        &self.noise
+    }
+
+    /// The signal `train ∗ kernel` (before windowing).
+    pub fn signal<S: Scalar>(&self, train: &ImpulseTrain<S>) -> Result<Signal> {
+        Signal::new(train, self.kernel.clone())
+    }
+
+    /// The noise-free expected samples, ambient included.
+    pub fn expected<S: Scalar>(&self, train: &ImpulseTrain<S>) -> Result<Expectation> {
+        let mut e = self.signal(train)?.expectation(&self.sampling);
+        if !self.ambient.is_zero() {
+            let lengths = self.sampling.lengths();
+            match e.exact.as_mut() {
+                Some(exact) => {
+                    for ((x, v), len) in exact.iter_mut().zip(&mut e.values).zip(&lengths) {
+                        *x += &(self.ambient.clone() * len);
+                        *v = exact_to_f64(x);
+                    }
+                }
+                None => {
+                    let flux = exact_to_f64(&self.ambient);
+                    for (v, len) in e.values.iter_mut().zip(&lengths) {
+                        *v += flux * exact_to_f64(len);
+                    }
+                }
+            }
+        }
+        Ok(e)
+    }
+
+    /// A noisy measurement with the noise-free expectation beside it.
+    pub fn measure<S: Scalar>(&self, train: &ImpulseTrain<S>, seed: u64) -> Result<Measurement> {
+        let e = self.expected(train)?;
+        let lengths: Vec<f64> = self.sampling.lengths().iter().map(exact_to_f64).collect();
+        let noisy = noise::apply(&self.noise, &e.values, &lengths, seed)?;
+        Ok(Measurement {
+            pulse: self.pulse.clone(),
+            response: self.response.clone(),
+            sampling: self.sampling.clone(),
+            ambient: self.ambient.clone(),
+            noise: self.noise.clone(),
+            seed,
+            expected: e.values,
+            expected_exact: e.exact,
+            noisy,
+            evaluations: e.evaluations,
+        })
+    }
+}
+
+/// One simulated measurement: the setup, the noise-free expectation and the noisy samples.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Measurement {
+    /// The light envelope.
+    pub pulse: Envelope,
+    /// The detector response.
+    pub response: Envelope,
+    /// The windows.
+    pub sampling: Sampling,
+    /// The ambient flux.
+    #[serde(with = "serde_exact")]
+    pub ambient: Exact,
+    /// The noise sources.
+    pub noise: Vec<Noise>,
+    /// The seed of the noise.
+    pub seed: u64,
+    /// The noise-free expectation per sample (ambient included).
+    pub expected: Vec<f64>,
+    /// The same, exact, when the train is exact and the kernel box/Dirac.
+    #[serde(with = "exact_vec_option", default)]
+    pub expected_exact: Option<Vec<Exact>>,
+    /// The noisy samples.
+    pub noisy: Vec<f64>,
+    /// How many (term, sample) integrals were evaluated.
+    pub evaluations: u64,
+}
+
+impl Measurement {
+    /// The number of samples.
+    pub fn len(&self) -> usize {
+        self.expected.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.expected.is_empty()
+    }
+
+    /// The noisy samples minus a measured dark level `flux` × window length (the seed's
+    /// "subtracted off after direct measurement of the constant value").
+    pub fn dark_subtracted(&self, flux: f64) -> Vec<f64> {
+        let lengths = self.sampling.lengths();
+        self.noisy
+            .iter()
+            .zip(&lengths)
+            .map(|(v, len)| v - flux * exact_to_f64(len))
+            .collect()
+    }
+
+    /// The noisy samples minus their minimum (an estimate of the ambient level when some
+    /// sample sees no signal; appropriate for uniform bins).
+    pub fn minimum_subtracted(&self) -> Vec<f64> {
+        let min = self.noisy.iter().cloned().fold(f64::INFINITY, f64::min);
+        self.noisy.iter().map(|v| v - min).collect()
+    }
+}
+
+/// Serde for `Option<Vec<Exact>>` as a list of `"p/q"` strings or `null`.
+mod exact_vec_option {
+    use crate::scalar::{serde_exact, Exact};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    #[serde(transparent)]
+    struct Q(#[serde(with = "serde_exact")] Exact);
+
+    pub fn serialize<S: Serializer>(x: &Option<Vec<Exact>>, s: S) -> Result<S::Ok, S::Error> {
+        x.as_ref()
+            .map(|v| v.iter().cloned().map(Q).collect::<Vec<_>>())
+            .serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<Vec<Exact>>, D::Error> {
+        Ok(Option::<Vec<Q>>::deserialize(d)?.map(|v| v.into_iter().map(|q| q.0).collect()))
+    }
+}
