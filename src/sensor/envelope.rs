@@ -118,22 +118,21 @@ impl FromStr for Envelope {
             let a = arg.ok_or_else(|| err("this envelope needs a parameter, e.g. `box:0.1`"))?;
             parse_time("envelope", a)
         };
-        let e = match kind.as_str() {
-            "dirac" | "delta" => {
-                if arg.is_some() {
-                    return Err(err("`dirac` takes no parameter"));
+        let e =
+            match kind.as_str() {
+                "dirac" | "delta" => {
+                    if arg.is_some() {
+                        return Err(err("`dirac` takes no parameter"));
+                    }
+                    Envelope::Dirac
                 }
-                Envelope::Dirac
-            }
-            "box" => Envelope::Box { width: need(arg)? },
-            "gaussian" | "gauss" => Envelope::Gaussian { sigma: need(arg)? },
-            "exp" | "exponential" => Envelope::Exponential { decay: need(arg)? },
-            _ => {
-                return Err(err(
+                "box" => Envelope::Box { width: need(arg)? },
+                "gaussian" | "gauss" => Envelope::Gaussian { sigma: need(arg)? },
+                "exp" | "exponential" => Envelope::Exponential { decay: need(arg)? },
+                _ => return Err(err(
                     "unknown envelope; expected `dirac`, `box:W`, `gaussian:SIGMA` or `exp:DECAY`",
-                ))
-            }
-        };
+                )),
+            };
         e.validate()?;
         Ok(e)
     }

@@ -23,6 +23,9 @@
 //! * Repeated antiderivatives of the Dirac core are `t₊^(k−1)/(k−1)!` (exact); of the
 //!   Gaussian core `I₀ = φ`, `I₁ = Φ`, `k·I_{k+1} = t·I_k + σ²·I_{k−1}`.
 //!
+//! erf/erfc come from `libm` (musl's, < 1 ulp); `statrs` 0.18's `erf` was measured off by
+//! ~3·10⁻¹¹ near x = 0.7 and is not used.
+//!
 //! The cumulative integral F(t) = ∫_{−∞}^{t} kernel (the mass of (−∞, t), left-continuous,
 //! so a Dirac at a bin edge belongs to the bin that starts there) gives every window integral
 //! as F(b) − F(a).
@@ -43,8 +46,8 @@
 
 use super::{invalid, Envelope, Result, SensorError};
 use crate::scalar::{exact_to_f64, format_exact, Exact};
+use libm::erfc;
 use num_traits::{One, Signed, Zero};
-use statrs::function::erf::erfc;
 use std::f64::consts::{PI, SQRT_2};
 
 /// The largest number of box envelopes in one kernel (the closed form has 2ⁿ terms).
@@ -197,7 +200,11 @@ impl Kernel {
         let mut shifts: Vec<(Exact, i64)> = vec![(Exact::zero(), 1)];
         for w in &boxes {
             let mut next = shifts.clone();
-            next.extend(shifts.iter().map(|(s, sign)| (s.clone() + w.clone(), -sign)));
+            next.extend(
+                shifts
+                    .iter()
+                    .map(|(s, sign)| (s.clone() + w.clone(), -sign)),
+            );
             next.sort_by(|a, b| a.0.cmp(&b.0));
             let mut merged: Vec<(Exact, i64)> = Vec::with_capacity(next.len());
             for (s, sign) in next {
@@ -289,12 +296,15 @@ impl Kernel {
             area: exact_to_f64(&area),
             lo,
             hi,
-            erfc_scale: if sigma > 0.0 { -1.0 / (sigma * SQRT_2) } else { 0.0 },
+            erfc_scale: if sigma > 0.0 {
+                -1.0 / (sigma * SQRT_2)
+            } else {
+                0.0
+            },
         };
         let exact = (variance.is_zero() && decays.is_empty()).then(|| {
-            let factorial: Exact = (1..=order as i64).fold(Exact::one(), |acc, k| {
-                acc * Exact::from_integer(k.into())
-            });
+            let factorial: Exact =
+                (1..=order as i64).fold(Exact::one(), |acc, k| acc * Exact::from_integer(k.into()));
             ExactForm {
                 order,
                 coefficient: area.clone() / (width_product * factorial),
@@ -497,7 +507,8 @@ impl FloatForm {
         if sigma > 0.0 {
             // Exponentially modified Gaussian (l = 1 only; others rejected at construction).
             let z = x / sigma - lambda * sigma;
-            return lambda * (0.5 * lambda * lambda * sigma * sigma - lambda * x + ln_normal_cdf(z)).exp();
+            return lambda
+                * (0.5 * lambda * lambda * sigma * sigma - lambda * x + ln_normal_cdf(z)).exp();
         }
         if x < 0.0 {
             return 0.0;
@@ -661,7 +672,10 @@ mod tests {
             Kernel::new(&boxes).unwrap_err(),
             SensorError::UnsupportedKernel(_)
         ));
-        let e = Kernel::new(&[]).unwrap().with_area(ratio(-1, 2)).unwrap_err();
+        let e = Kernel::new(&[])
+            .unwrap()
+            .with_area(ratio(-1, 2))
+            .unwrap_err();
         assert!(e.to_string().contains("Kernel.area = -1/2"), "{e}");
     }
 

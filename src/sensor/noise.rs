@@ -216,7 +216,9 @@ pub fn apply(noise: &[Noise], expected: &[f64], lengths: &[f64], seed: u64) -> R
 fn pairs(text: &str, args: &str) -> Result<Vec<(String, f64)>> {
     args.split(',')
         .map(|kv| {
-            let (k, v) = kv.split_once('=').ok_or_else(|| parse_error(text, "expected key=value"))?;
+            let (k, v) = kv
+                .split_once('=')
+                .ok_or_else(|| parse_error(text, "expected key=value"))?;
             let v: f64 = v
                 .trim()
                 .parse()
@@ -341,7 +343,14 @@ mod tests {
         assert!(e.to_string().contains("wavelength = -0.0000005"), "{e}");
         assert!("shot:wavelength=5e-7,scale=3".parse::<Noise>().is_err());
         assert!("laser:1".parse::<Noise>().is_err());
-        let e = apply(&[Noise::Shot { photons_per_energy: 1.0 }], &[-1.0], &[1.0], 0);
+        let e = apply(
+            &[Noise::Shot {
+                photons_per_energy: 1.0,
+            }],
+            &[-1.0],
+            &[1.0],
+            0,
+        );
         assert!(e.is_err());
     }
 }

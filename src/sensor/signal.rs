@@ -160,8 +160,8 @@ impl Signal {
         let last = terms.partition_point(|(t, _)| *t <= to).max(first);
         let mut sum = Exact::zero();
         for (t, w) in &terms[first..last] {
-            let mass =
-                self.kernel.cdf_exact(&(b.clone() - t))? - self.kernel.cdf_exact(&(a.clone() - t))?;
+            let mass = self.kernel.cdf_exact(&(b.clone() - t))?
+                - self.kernel.cdf_exact(&(a.clone() - t))?;
             sum += &(mass * w.clone());
         }
         Some((sum, (last - first) as u64))
@@ -267,11 +267,9 @@ impl Signal {
         let mut evaluations = 0u64;
         let index = |x: Exact| -> usize {
             let q = (x / bins.width().clone()).floor().to_integer();
-            let q: i64 = q.to_i64().unwrap_or(if q.is_positive() {
-                i64::MAX
-            } else {
-                i64::MIN
-            });
+            let q: i64 = q
+                .to_i64()
+                .unwrap_or(if q.is_positive() { i64::MAX } else { i64::MIN });
             q.clamp(0, last) as usize
         };
         for (t, w) in terms {
