@@ -342,6 +342,12 @@ impl Kernel {
         self.exact.is_some()
     }
 
+    /// Whether the kernel is a (scaled) Dirac δ: no box, Gaussian or exponential factor. Such
+    /// a kernel has no density, only window integrals.
+    pub fn is_dirac(&self) -> bool {
+        self.float.shape == Shape::Dirac
+    }
+
     /// The support `[lo, hi]` in `f64`, including the stated cut-offs. Outside it the density
     /// is taken as 0.
     pub fn support(&self) -> (f64, f64) {

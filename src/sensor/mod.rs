@@ -44,6 +44,27 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+//! # Wiring a command line
+//! Every option of a `tprf measure WORLD.json --pulse gaussian:0.05 --bins 0,0.01,1000
+//! --ambient 0.1 --noise gaussian:0.01 --seed 7 --format csv` has a parser here:
+//!
+//! ```
+//! use tprf::sensor::{output, Bins, Envelope, Noise, OutputFormat, Sensor};
+//! # let train = tprf::ImpulseTrain::from_pairs([(0.5, 1.0), (2.5, 0.5)]);
+//! let (pulse, bins, ambient, noise, seed, format) =
+//!     ("gaussian:0.05", "0,0.01,1000", "0.1", ["gaussian:0.01"], 7, "csv");
+//! let mut sensor = Sensor::new(pulse.parse()?, Envelope::Dirac, bins.parse::<Bins>()?.into())?
+//!     .with_ambient(tprf::parse_exact(ambient)?)?;
+//! for n in noise {
+//!     sensor = sensor.with_noise(n.parse::<Noise>()?)?;
+//! }
+//! let m = sensor.measure(&train, seed)?;
+//! let mut out = Vec::new(); // or output::write(&m, format, "out/m.csv")
+//! output::write_to(&m, format.parse::<OutputFormat>()?, &mut out)?;
+//! assert_eq!(String::from_utf8(out)?.lines().count(), 1001);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
 mod envelope;
 mod kernel;
 mod measure;

@@ -104,7 +104,9 @@ impl Signal {
 
     /// The value (train ∗ kernel)(t), or `None` for a pure Dirac kernel.
     pub fn value(&self, t: f64) -> Option<f64> {
-        self.kernel.density(0.0)?;
+        if self.kernel.is_dirac() {
+            return None;
+        }
         let (lo, hi) = self.kernel.support();
         let mut sum = 0.0;
         for i in self.term_range(t - hi, t - lo) {
