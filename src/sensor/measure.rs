@@ -122,18 +122,17 @@ impl Sensor {
     pub fn expected<S: Scalar>(&self, train: &ImpulseTrain<S>) -> Result<Expectation> {
         let mut e = self.signal(train)?.expectation(&self.sampling);
         if !self.ambient.is_zero() {
-            let lengths = self.sampling.lengths();
             match e.exact.as_mut() {
                 Some(exact) => {
-                    for ((x, v), len) in exact.iter_mut().zip(&mut e.values).zip(&lengths) {
-                        *x += &(self.ambient.clone() * len);
+                    for (i, (x, v)) in exact.iter_mut().zip(&mut e.values).enumerate() {
+                        *x += &(self.ambient.clone() * self.sampling.length(i));
                         *v = exact_to_f64(x);
                     }
                 }
                 None => {
                     let flux = exact_to_f64(&self.ambient);
-                    for (v, len) in e.values.iter_mut().zip(&lengths) {
-                        *v += flux * exact_to_f64(len);
+                    for (v, len) in e.values.iter_mut().zip(self.sampling.lengths_f64()) {
+                        *v += flux * len;
                     }
                 }
             }
@@ -144,7 +143,7 @@ impl Sensor {
     /// A noisy measurement with the noise-free expectation beside it.
     pub fn measure<S: Scalar>(&self, train: &ImpulseTrain<S>, seed: u64) -> Result<Measurement> {
         let e = self.expected(train)?;
-        let lengths: Vec<f64> = self.sampling.lengths().iter().map(exact_to_f64).collect();
+        let lengths = self.sampling.lengths_f64();
         let noisy = noise::apply(&self.noise, &e.values, &lengths, seed)?;
         Ok(Measurement {
             pulse: self.pulse.clone(),
@@ -202,11 +201,10 @@ impl Measurement {
     /// The noisy samples minus a measured dark level `flux` × window length (the seed's
     /// "subtracted off after direct measurement of the constant value").
     pub fn dark_subtracted(&self, flux: f64) -> Vec<f64> {
-        let lengths = self.sampling.lengths();
         self.noisy
             .iter()
-            .zip(&lengths)
-            .map(|(v, len)| v - flux * exact_to_f64(len))
+            .zip(self.sampling.lengths_f64())
+            .map(|(v, len)| v - flux * len)
             .collect()
     }
 

@@ -300,11 +300,25 @@ impl Sampling {
         }
     }
 
-    /// Every window's exact length.
-    pub fn lengths(&self) -> Vec<Exact> {
+    /// Sample i's exact length.
+    ///
+    /// # Panics
+    /// If `i >= self.len()`.
+    pub fn length(&self, i: usize) -> Exact {
         match self {
-            Sampling::Bins(b) => vec![b.width.clone(); b.count],
-            Sampling::Windows(ws) => ws.iter().map(Window::length).collect(),
+            Sampling::Bins(b) => {
+                assert!(i < b.count(), "bin {i} out of range");
+                b.width.clone()
+            }
+            Sampling::Windows(w) => w[i].length(),
+        }
+    }
+
+    /// Every window's length in `f64` (without an exact rational per bin).
+    pub fn lengths_f64(&self) -> Vec<f64> {
+        match self {
+            Sampling::Bins(b) => vec![exact_to_f64(&b.width); b.count],
+            Sampling::Windows(ws) => ws.iter().map(|w| exact_to_f64(&w.length())).collect(),
         }
     }
 }
