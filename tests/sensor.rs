@@ -194,6 +194,21 @@ fn box_box_is_the_hand_derived_trapezoid() {
 }
 
 #[test]
+fn gaussians_add_variances() {
+    // σ² = (3/10)² + (2/5)² = 9/100 + 16/100 = 1/4, so the pair is the Gaussian of σ = 1/2.
+    let pair = Kernel::new(&[env("gaussian:3/10"), env("gaussian:2/5")]).unwrap();
+    let single = Kernel::from_envelope(&env("gaussian:1/2")).unwrap();
+    assert_eq!(pair.gaussian_variance(), &ratio(1, 4));
+    assert_eq!(pair.support(), (-4.0, 4.0)); // ±8σ
+    for t in [-1.0, -0.25, 0.0, 0.3, 2.0] {
+        assert_eq!(pair.cdf(t), single.cdf(t));
+        // Independently: Φ(t/σ) by Simpson of the normal density from −8σ.
+        let reference = simpson(|x| normal(x, 0.5), -4.0, t, 4000);
+        assert!((pair.cdf(t) - reference).abs() < 1e-13, "t = {t}");
+    }
+}
+
+#[test]
 fn kernels_integrate_to_their_areas() {
     // Exact: a trapezoid of area 5/3 integrates to 5/3 over its support.
     let trap = Kernel::new(&[env("box:1/3"), env("box:1")])

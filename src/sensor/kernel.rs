@@ -413,8 +413,8 @@ impl Kernel {
         }
         match f.shape {
             Shape::Gaussian => f.area * 0.5 * erfc(t * f.erfc_scale),
-            // Unreachable for Dirac (lo = hi = 0), kept total.
-            Shape::Dirac => f.area,
+            // A Dirac has lo = hi = 0, so only t = NaN gets here.
+            Shape::Dirac => f64::NAN,
             Shape::General => f.area * f.raw(f.order + 1, t, false),
         }
     }
