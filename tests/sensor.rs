@@ -669,6 +669,17 @@ fn json_round_trips() {
 }
 
 #[test]
+fn inconsistent_measurements_are_refused_not_indexed() {
+    // A hand-edited measurement with a noisy value missing: an error, not a panic.
+    let mut m = small_measurement();
+    m.noisy.pop();
+    for f in [OutputFormat::Csv, OutputFormat::Npy] {
+        let e = output::write_to(&m, f, Vec::new()).unwrap_err().to_string();
+        assert!(e.contains("3 windows, 3 expected, 2 noisy"), "{e}");
+    }
+}
+
+#[test]
 fn files_are_written_atomically() {
     let dir = std::env::temp_dir().join(format!("tprf-sensor-test-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -9,7 +9,7 @@
 //! * NPY: a little-endian `f64` array of shape `(samples, 4)`, columns
 //!   `start, end, expected, noisy`.
 
-use super::{Measurement, Result, SensorError};
+use super::{invalid, Measurement, Result, SensorError};
 use crate::scalar::format_exact;
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -55,6 +55,25 @@ impl FromStr for OutputFormat {
     }
 }
 
+/// Checks that a (possibly hand-edited, deserialised) measurement has one expected, noisy
+/// and exact value per window, so the row writers cannot index out of range.
+fn check_lengths(m: &Measurement) -> Result<()> {
+    let n = m.sampling.len();
+    let exact = m.expected_exact.as_ref().map_or(n, Vec::len);
+    if m.expected.len() != n || m.noisy.len() != n || exact != n {
+        return Err(invalid(
+            "measurement",
+            format!(
+                "{n} windows, {} expected, {} noisy, {exact} exact values",
+                m.expected.len(),
+                m.noisy.len()
+            ),
+            "there must be exactly one value of each kind per window",
+        ));
+    }
+    Ok(())
+}
+
 /// Writes `m` as JSON to `writer`.
 pub fn write_json_to<W: Write>(m: &Measurement, writer: W) -> Result<()> {
     serde_json::to_writer_pretty(writer, m)?;
@@ -81,6 +100,7 @@ pub fn write_csv_to<W: Write>(m: &Measurement, writer: W) -> Result<()> {
         path: "<writer>".into(),
         source,
     };
+    check_lengths(m)?;
     let mut w = BufWriter::new(writer);
     let exact = m.expected_exact.as_ref();
     write!(w, "index,start,end,expected,noisy").map_err(io)?;
@@ -101,6 +121,7 @@ pub fn write_csv_to<W: Write>(m: &Measurement, writer: W) -> Result<()> {
 /// Writes `m` as a `(samples, 4)` `f64` `.npy` array (start, end, expected, noisy).
 pub fn write_npy_to<W: Write>(m: &Measurement, writer: W) -> Result<()> {
     use ndarray_npy::WriteNpyExt;
+    check_lengths(m)?;
     let windows = m.sampling.windows_f64();
     let mut a = ndarray::Array2::<f64>::zeros((m.len(), 4));
     for (i, (s, e)) in windows.into_iter().enumerate() {
