@@ -10,6 +10,7 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod inverse;
 pub mod scalar;
 pub mod train;
 pub mod world;

@@ -1,0 +1,163 @@
+//! Inverse applications: recovering scene properties from transient responses.
+//!
+//! The seed report ("Transient Rendering", Smith, Skorupski, Davis) lists as applications
+//! range finding, estimating subsurface scattering and decomposing a TPRF into layers. This
+//! module holds the self-contained mathematical pieces:
+//!
+//! - [`peel`]: an exact forward model of 1D interface stacks (power series in the delay
+//!   variable, exact rationals) and exact **layer peeling**, which recovers every interface
+//!   reflectance and position from one reflection response.
+//! - [`rod`]: the 1D subsurface-scattering **rod model** R(t) = e^{−(μa+μb)t} I1(μb t)/t, with
+//!   its own Bessel function, adaptive Gauss–Kronrod quadrature with an error estimate, the
+//!   Kubelka–Munk total R∞, and the equivalent microgeometry stack.
+//! - [`range`]: first-surface **range estimators** on sampled waveforms (constant-fraction
+//!   timing, Gaussian decomposition by Levenberg–Marquardt) and a hook for candidate matching.
+//! - [`fisher`]: **Fisher information** and the **Cramér–Rao bound** for a parametric mean
+//!   waveform in white Gaussian or Poisson noise.
+//!
+//! Units follow the crate: time is optical path length (c = 1). Bad inputs are reported as
+//! [`InverseError`] values naming the offending field and value; nothing here panics on bad
+//! data.
+
+pub mod fisher;
+pub mod peel;
+pub mod range;
+pub mod rod;
+
+pub use peel::{forward_exact, forward_f64, peel, PeelOptions, Stack, StackInterface, StackLayer};
+
+/// Why an inverse computation could not be done.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InverseError {
+    /// A measurement (train, waveform, parameter vector) has no entries.
+    #[error("the measurement `{what}` is empty")]
+    EmptyMeasurement {
+        /// Which input was empty.
+        what: &'static str,
+    },
+    /// A parameter has a value outside its domain (NaN, negative, zero where positive is
+    /// required, …).
+    #[error("invalid `{name}` = {value}: {why}")]
+    InvalidParameter {
+        /// The parameter's name.
+        name: &'static str,
+        /// Its value, as text.
+        value: String,
+        /// What is required of it.
+        why: &'static str,
+    },
+    /// An interval [start, end) that is empty, inverted or not finite.
+    #[error("invalid range `{name}` = [{start}, {end}): it must be finite with start < end")]
+    InvalidRange {
+        /// The range's name.
+        name: &'static str,
+        /// Its start, as text.
+        start: String,
+        /// Its end, as text.
+        end: String,
+    },
+    /// A term that should be the local reflectance of an interface is not in (0, 1].
+    #[error("the return at t = {time} has weight {value}, which is not a reflectance in (0, 1] (interface {index})")]
+    InvalidReflectance {
+        /// The index of the interface being peeled.
+        index: usize,
+        /// The arrival time of the offending term, as text.
+        time: String,
+        /// Its weight, as text.
+        value: String,
+    },
+    /// The train ends before every expected interface was resolved.
+    #[error("the response up to the horizon t = {horizon} resolves only {resolved} of the {expected} expected interfaces; extend the horizon")]
+    TooShort {
+        /// How many interfaces were resolved.
+        resolved: usize,
+        /// How many were expected.
+        expected: usize,
+        /// The horizon, as text.
+        horizon: String,
+    },
+    /// The data cannot come from the assumed forward model.
+    #[error("the response is inconsistent with the model at interface {index}: {why}")]
+    Inconsistent {
+        /// The interface (or component) index where the contradiction showed.
+        index: usize,
+        /// What contradicts the model.
+        why: String,
+    },
+    /// A matrix that must be inverted is singular (the parameters are not identifiable).
+    #[error(
+        "the {what} matrix is singular: the parameters are not all identifiable from the data"
+    )]
+    Singular {
+        /// Which matrix.
+        what: &'static str,
+    },
+    /// No pulse was found in a waveform.
+    #[error("no pulse found: {why}")]
+    NoPulse {
+        /// What was looked for.
+        why: String,
+    },
+    /// A computation would need more work than allowed.
+    #[error("{what} needs {needed} terms, more than the limit {limit}")]
+    TooLarge {
+        /// What was being computed.
+        what: &'static str,
+        /// How many terms it needs.
+        needed: String,
+        /// The limit.
+        limit: usize,
+    },
+}
+
+/// Checks that `value` is finite, naming it in the error otherwise.
+pub(crate) fn check_finite(name: &'static str, value: f64) -> Result<f64, InverseError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(InverseError::InvalidParameter {
+            name,
+            value: value.to_string(),
+            why: "it must be a finite number",
+        })
+    }
+}
+
+/// Checks that `value` is finite and > 0.
+pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<f64, InverseError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(InverseError::InvalidParameter {
+            name,
+            value: value.to_string(),
+            why: "it must be finite and > 0",
+        })
+    }
+}
+
+/// Checks that `value` is finite and ≥ 0.
+pub(crate) fn check_nonnegative(name: &'static str, value: f64) -> Result<f64, InverseError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(InverseError::InvalidParameter {
+            name,
+            value: value.to_string(),
+            why: "it must be finite and ≥ 0",
+        })
+    }
+}
+
+/// Checks that [start, end) is finite and non-empty.
+pub(crate) fn check_range(name: &'static str, start: f64, end: f64) -> Result<(), InverseError> {
+    if start.is_finite() && end.is_finite() && start < end {
+        Ok(())
+    } else {
+        Err(InverseError::InvalidRange {
+            name,
+            start: start.to_string(),
+            end: end.to_string(),
+        })
+    }
+}
