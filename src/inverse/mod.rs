@@ -25,6 +25,7 @@ pub mod range;
 pub mod rod;
 
 pub use peel::{forward_exact, forward_f64, peel, PeelOptions, Stack, StackInterface, StackLayer};
+pub use rod::{bessel_i1, bessel_i1_scaled, Integral, RodModel};
 
 /// Why an inverse computation could not be done.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
