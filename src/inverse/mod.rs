@@ -24,6 +24,7 @@ pub mod peel;
 pub mod range;
 pub mod rod;
 
+pub use fisher::{cramer_rao, crb_std, fisher_gaussian, fisher_poisson, jacobian};
 pub use peel::{forward_exact, forward_f64, peel, PeelOptions, Stack, StackInterface, StackLayer};
 pub use rod::{bessel_i1, bessel_i1_scaled, Integral, RodModel};
 
