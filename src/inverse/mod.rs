@@ -26,6 +26,10 @@ pub mod rod;
 
 pub use fisher::{cramer_rao, crb_std, fisher_gaussian, fisher_poisson, jacobian};
 pub use peel::{forward_exact, forward_f64, peel, PeelOptions, Stack, StackInterface, StackLayer};
+pub use range::{
+    best_candidate, range_from_time, BinGrid, CandidateMatcher, CfdConfig, GaussianComponent,
+    GaussianFit, GaussianFitConfig, RangeEstimate,
+};
 pub use rod::{bessel_i1, bessel_i1_scaled, Integral, RodModel};
 
 /// Why an inverse computation could not be done.
