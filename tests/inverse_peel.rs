@@ -2,10 +2,87 @@
 //! identifiability gauge of lossy stacks.
 
 use proptest::prelude::*;
+use std::collections::BTreeMap;
 use tprf::inverse::peel::{forward_exact, peel, PeelOptions, Stack, StackInterface, StackLayer};
 use tprf::inverse::InverseError;
 use tprf::scalar::ratio;
 use tprf::{Exact, ImpulseTrain};
+
+/// An independent forward model: event-driven propagation of energy packets through the
+/// stack (no power series). A packet is (arrival time, interface, travelling right?);
+/// packets are processed in time order and merged when they coincide. One-way layer time is
+/// half the round-trip delay; the one-way transmittance a applies per traversal.
+fn path_sum(stack: &Stack<Exact>, horizon: &Exact) -> ImpulseTrain<Exact> {
+    let m = stack.interfaces.len();
+    let half = ratio(1, 2);
+    let mut queue: BTreeMap<(Exact, usize, bool), Exact> = BTreeMap::new();
+    queue.insert((ratio(0, 1), 0, true), ratio(1, 1));
+    let mut out = Vec::new();
+    let limit = horizon.clone() - stack.origin.clone();
+    while let Some(((t, j, rightward), e)) = queue.pop_first() {
+        let iface = &stack.interfaces[j];
+        let r = e.clone() * iface.reflectance.clone();
+        let tr = e * iface.transmittance.clone();
+        // Reflected goes back where it came from; transmitted continues.
+        let (left_energy, right_energy) = if rightward { (r, tr) } else { (tr, r) };
+        let mut send = |energy: Exact, to_right: bool, queue: &mut BTreeMap<_, _>| {
+            if energy == ratio(0, 1) {
+                return;
+            }
+            if to_right {
+                if j + 1 < m {
+                    let l = &stack.layers[j];
+                    let at = t.clone() + l.delay.clone() * half.clone();
+                    if at <= limit {
+                        *queue
+                            .entry((at, j + 1, true))
+                            .or_insert_with(|| ratio(0, 1)) += energy * l.transmittance.clone();
+                    }
+                }
+            } else if j == 0 {
+                out.push((t.clone() + stack.origin.clone(), energy));
+            } else {
+                let l = &stack.layers[j - 1];
+                let at = t.clone() + l.delay.clone() * half.clone();
+                if at <= limit {
+                    *queue
+                        .entry((at, j - 1, false))
+                        .or_insert_with(|| ratio(0, 1)) += energy * l.transmittance.clone();
+                }
+            }
+        };
+        send(left_energy, false, &mut queue);
+        send(right_energy, true, &mut queue);
+    }
+    ImpulseTrain::from_pairs(out)
+}
+
+/// A random lossy stack: R = p/q, T = (q − p − l)/q with l ≥ 0 absorbed, a = u/4, u ∈ 1..=4.
+fn lossy_stacks() -> impl Strategy<Value = Stack<Exact>> {
+    (1usize..=4).prop_flat_map(|m| {
+        (
+            prop::collection::vec((1i64..=5, 0i64..=2), m),
+            prop::collection::vec((1i64..=3, 1i64..=2, 1i64..=4), m - 1),
+        )
+            .prop_map(|(rs, ls)| Stack {
+                origin: ratio(1, 3),
+                interfaces: rs
+                    .into_iter()
+                    .map(|(p, l)| StackInterface {
+                        reflectance: ratio(p, 8),
+                        transmittance: ratio(8 - p - l, 8),
+                    })
+                    .collect(),
+                layers: ls
+                    .into_iter()
+                    .map(|(d, e, u)| StackLayer {
+                        delay: ratio(d, e),
+                        transmittance: ratio(u, 4),
+                    })
+                    .collect(),
+            })
+    })
+}
 
 fn sum(xs: &[Exact]) -> Exact {
     xs.iter().fold(ratio(0, 1), |a, b| a + b.clone())
@@ -33,6 +110,14 @@ fn stacks() -> impl Strategy<Value = Stack<Exact>> {
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+    /// The power-series forward model equals the independent event-driven path sum, for
+    /// lossy interfaces and absorbing layers alike.
+    #[test]
+    fn forward_equals_the_path_sum(stack in lossy_stacks()) {
+        let horizon = ratio(6, 1);
+        prop_assert_eq!(forward_exact(&stack, &horizon).unwrap(), path_sum(&stack, &horizon));
+    }
 
     /// Peeling the exact response recovers the exact stack, with the horizon just reaching
     /// the first return of the last interface (the shortest train that resolves it).

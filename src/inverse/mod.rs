@@ -4,7 +4,7 @@
 //! range finding, estimating subsurface scattering and decomposing a TPRF into layers. This
 //! module holds the self-contained mathematical pieces:
 //!
-//! - [`peel`]: an exact forward model of 1D interface stacks (power series in the delay
+//! - [`peel`](mod@peel): an exact forward model of 1D interface stacks (power series in the delay
 //!   variable, exact rationals) and exact **layer peeling**, which recovers every interface
 //!   reflectance and position from one reflection response.
 //! - [`rod`]: the 1D subsurface-scattering **rod model** R(t) = e^{−(μa+μb)t} I1(μb t)/t, with
@@ -151,19 +151,6 @@ pub(crate) fn check_nonnegative(name: &'static str, value: f64) -> Result<f64, I
             name,
             value: value.to_string(),
             why: "it must be finite and ≥ 0",
-        })
-    }
-}
-
-/// Checks that [start, end) is finite and non-empty.
-pub(crate) fn check_range(name: &'static str, start: f64, end: f64) -> Result<(), InverseError> {
-    if start.is_finite() && end.is_finite() && start < end {
-        Ok(())
-    } else {
-        Err(InverseError::InvalidRange {
-            name,
-            start: start.to_string(),
-            end: end.to_string(),
         })
     }
 }

@@ -192,7 +192,7 @@ impl<S: Scalar> Stack<S> {
             }
         }
         for l in &self.layers {
-            if !(l.delay > zero) || !l.delay.to_f64().is_finite() {
+            if l.delay <= zero || !l.delay.to_f64().is_finite() {
                 return Err(invalid(
                     "layer.delay",
                     &l.delay,

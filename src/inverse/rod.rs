@@ -16,7 +16,7 @@
 //!
 //! # Microgeometry
 //!
-//! [`RodModel::microgeometry`] builds the equivalent stack of [`crate::inverse::peel`]:
+//! [`RodModel::microgeometry`] builds the equivalent stack of [`crate::inverse::peel`](mod@crate::inverse::peel):
 //! interfaces at depths 0, dx, 2dx, … with R = 1 − e^{−μb dx} (the probability of at least
 //! one backscatter in a slab dx), T = 1 − R, and layers of one-way transmittance
 //! a = e^{−μa dx} and **round-trip delay 2·dx** (thickness dx, c = 1). Its impulse i arrives
@@ -286,7 +286,7 @@ impl RodModel {
     /// ∫ R(t) dt over [a, b) (`b` may be +∞), to a relative 1e−13 (absolute 1e−15), with an
     /// error estimate. Errors on NaN, a negative start, or an empty or inverted range.
     pub fn integral(&self, a: f64, b: f64) -> Result<Integral, InverseError> {
-        if a.is_nan() || b.is_nan() || a < 0.0 || !a.is_finite() || !(a < b) {
+        if a.is_nan() || b.is_nan() || a < 0.0 || !a.is_finite() || a >= b {
             return Err(InverseError::InvalidRange {
                 name: "integral bounds",
                 start: a.to_string(),
