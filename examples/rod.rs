@@ -54,6 +54,15 @@ fn main() -> Result<(), InverseError> {
             }
             prev = Some(err);
         }
+        println!("  microgeometry steady state against R∞");
+        for k in 0..4 {
+            let dx = 0.1 / 2f64.powi(k);
+            let y = rod.microgeometry_steady_state(dx)?;
+            println!(
+                "    dx = {dx:.6}: Y = {y:.12}, (Y − R∞)/dx = {:.6}",
+                (y - rod.r_infinity()) / dx
+            );
+        }
     }
     Ok(())
 }

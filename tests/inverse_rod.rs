@@ -215,3 +215,41 @@ fn microgeometry_single_scatter_factor() {
     let (r, t) = (-(-dx).exp_m1(), (-dx).exp());
     assert!((w[1] - t * t * r).abs() < 1e-17);
 }
+
+#[test]
+fn microgeometry_steady_state_converges_to_r_infinity_at_first_order() {
+    // Second route: the steady state of the semi-infinite stack (closed form) against R∞.
+    // Expanding the fixed point R a² Y² − (1 − a² + 2Ra²) Y + R = 0 in ε = dx with
+    // R = μb ε − μb²ε²/2, a² = 1 − 2μa ε + 2μa²ε² (by hand; p = μa + μb, b = μb,
+    // s = √(p² − b²)) gives Y = R∞ + C ε + O(ε²) with
+    // C = R∞(b/2 + 2μa) − [(2p² − b²) + (b²(b + 2μa) − p(2p² − b²))/s]/(2b).
+    for (mu_a, b) in [(0.5f64, 1.0f64), (0.1, 3.0), (2.0, 0.5)] {
+        let rod = RodModel::new(mu_a, b).unwrap();
+        let (p, r_inf) = (mu_a + b, rod.r_infinity());
+        let s = (p * p - b * b).sqrt();
+        let c = r_inf * (b / 2.0 + 2.0 * mu_a)
+            - ((2.0 * p * p - b * b) + (b * b * (b + 2.0 * mu_a) - p * (2.0 * p * p - b * b)) / s)
+                / (2.0 * b);
+        let dx = 1e-4;
+        let slope = (rod.microgeometry_steady_state(dx).unwrap() - r_inf) / dx;
+        assert!(
+            (slope - c).abs() < 1e-2 * c.abs(),
+            "μa={mu_a} μb={b}: {slope} vs {c}"
+        );
+        // The closed form is the sum of the time-resolved response, when the horizon is long
+        // enough for the tail to die out: energy still in the rod at time t has travelled a
+        // path t, so it is below e^{−μa t}; for μa ≥ 1/2 and t = 80 that is < 5e−18.
+        if mu_a >= 0.5 {
+            let dx = 0.1;
+            let w = rod.microgeometry_response(dx, 80.0).unwrap();
+            let total: f64 = w.iter().sum();
+            assert!(
+                (total - rod.microgeometry_steady_state(dx).unwrap()).abs() < 1e-13,
+                "{total}"
+            );
+        }
+    }
+    // Lossless rod: the semi-infinite stack reflects everything, at every dx.
+    let lossless = RodModel::new(0.0, 1.0).unwrap();
+    assert!((lossless.microgeometry_steady_state(0.1).unwrap() - 1.0).abs() < 1e-12);
+}

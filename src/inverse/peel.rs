@@ -158,6 +158,30 @@ impl<S: Scalar> Stack<S> {
         Ok(stack)
     }
 
+    /// The arrival time of each interface's first (single-bounce) return:
+    /// origin + τ_0 + … + τ_{j−1}. For a medium of index n, interface j lies at depth
+    /// (first_arrivals[j] − origin)/(2n) behind interface 0.
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::inverse::peel::Stack;
+    /// let s = Stack::lossless(1.0, vec![0.5, 0.5, 0.5], vec![2.0, 0.5]).unwrap();
+    /// assert_eq!(s.first_arrivals(), vec![1.0, 3.0, 3.5]);
+    /// ```
+    pub fn first_arrivals(&self) -> Vec<S> {
+        let mut t = self.origin.clone();
+        let mut out = vec![t.clone()];
+        for l in self
+            .layers
+            .iter()
+            .take(self.interfaces.len().saturating_sub(1))
+        {
+            t = t + l.delay.clone();
+            out.push(t.clone());
+        }
+        out
+    }
+
     /// Checks the stack: at least one interface, one layer fewer than interfaces,
     /// 0 ≤ R, 0 ≤ T, R + T ≤ 1, τ > 0, 0 ≤ a ≤ 1, and every value finite.
     pub fn validate(&self) -> Result<(), InverseError> {

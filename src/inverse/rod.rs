@@ -26,7 +26,10 @@
 //! the round-trip convention and by a half-bin shift).
 //!
 //! Convergence (checked in the tests and `examples/rod.rs`): the binned microgeometry
-//! response converges to the rod at **first order** in dx. The leading error is visible in
+//! response converges to the rod at **first order** in dx (observed orders 1.00–1.06 for
+//! dx = 0.1 … 0.003, with the cumulative error ≈ 0.11·dx for μa = 0, μb = 1), and so does its
+//! steady state [`RodModel::microgeometry_steady_state`] to R∞, with a leading coefficient
+//! derived in closed form (≈ 0.276·dx for μa = 0.5, μb = 1). The leading error is visible in
 //! closed form in the single-scattering term: for μa = 0 the stack gives
 //! e^{−2iμb dx}(1 − e^{−μb dx}) where the rod gives ∫ over the bin of the single-scatter
 //! density μb e^{−μb t}/2, i.e. ½e^{−2iμb dx}(1 − e^{−2μb dx}); the ratio 2/(1 + e^{−μb dx}) =
@@ -347,6 +350,22 @@ impl RodModel {
                 interfaces - 1
             ],
         })
+    }
+
+    /// The steady-state reflectance of the semi-infinite microgeometry stack of spacing `dx`:
+    /// the root in [0, 1] of the fixed point Y = R + T²a²Y/(1 − Ra²Y), i.e. of
+    /// Ra²Y² − (1 − a² + 2Ra²)Y + R = 0 (using R + T = 1). It tends to
+    /// [`RodModel::r_infinity`] at first order in dx for μa > 0 (the coefficient is derived
+    /// and tested in `tests/inverse_rod.rs`), and is exactly 1 for μa = 0.
+    pub fn microgeometry_steady_state(&self, dx: f64) -> Result<f64, InverseError> {
+        check_positive("dx", dx)?;
+        let r = -(-self.mu_b * dx).exp_m1();
+        let a2 = (-2.0 * self.mu_a * dx).exp();
+        // 1 − a² + 2Ra², with 1 − a² = −expm1(−2μa dx) computed without cancellation.
+        let b = -(-2.0 * self.mu_a * dx).exp_m1() + 2.0 * r * a2;
+        let disc = (b * b - 4.0 * r * r * a2).max(0.0);
+        // The smaller root, in the cancellation-free form 2R/(b + √disc).
+        Ok(2.0 * r / (b + disc.sqrt()))
     }
 
     /// The microgeometry response up to time `horizon`: entry i is the weight arriving at
