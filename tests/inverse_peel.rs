@@ -130,8 +130,14 @@ proptest! {
         let known = peel(&train, &PeelOptions { horizon: Some(horizon.clone()), interfaces: Some(m) }).unwrap();
         prop_assert_eq!(&known, &stack);
         // Without the count, the same stack comes out (nothing else is visible).
-        let blind = peel(&train, &PeelOptions { horizon: Some(horizon), interfaces: None }).unwrap();
+        let blind = peel(&train, &PeelOptions { horizon: Some(horizon.clone()), interfaces: None }).unwrap();
         prop_assert_eq!(&blind, &stack);
+        // A longer horizon over-determines the stack (reverberations must match); exact
+        // data passes the consistency check.
+        let longer = horizon + ratio(2, 1);
+        let train = forward_exact(&stack, &longer).unwrap();
+        let over = peel(&train, &PeelOptions { horizon: Some(longer), interfaces: Some(m) }).unwrap();
+        prop_assert_eq!(&over, &stack);
     }
 
     /// Cutting the horizon one quantum before the last interface's first return makes the

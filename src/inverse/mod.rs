@@ -15,6 +15,17 @@
 //! - [`fisher`]: **Fisher information** and the **Cramér–Rao bound** for a parametric mean
 //!   waveform in white Gaussian or Poisson noise.
 //!
+//! # Conventions
+//!
+//! - Time is optical path length (c = 1); a layer of thickness d and index n has round-trip
+//!   delay 2·n·d. Weights are energies (incoherent light).
+//! - Stacks ([`peel::Stack`]): side-symmetric interfaces (R, T), layers with a round-trip
+//!   delay and a one-way transmittance a; `origin` is the arrival time of the first return.
+//!   Exact series live on the common quantum q = gcd of the delays.
+//! - Waveforms ([`range::BinGrid`]): bin i covers [start + i·w, start + (i + 1)·w) and its
+//!   sample is attributed to the bin centre.
+//! - Range for a co-located emitter and sensor: (t − t_offset)/2.
+//!
 //! Units follow the crate: time is optical path length (c = 1). Bad inputs are reported as
 //! [`InverseError`] values naming the offending field and value; nothing here panics on bad
 //! data.

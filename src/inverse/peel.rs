@@ -160,7 +160,7 @@ impl<S: Scalar> Stack<S> {
 
     /// The arrival time of each interface's first (single-bounce) return:
     /// origin + τ_0 + … + τ_{j−1}. For a medium of index n, interface j lies at depth
-    /// (first_arrivals[j] − origin)/(2n) behind interface 0.
+    /// (t_j − origin)/(2n) behind interface 0, t_j being entry j.
     ///
     /// # Example
     /// ```
