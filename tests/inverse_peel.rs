@@ -180,6 +180,24 @@ fn errors_are_values_not_panics() {
             other => panic!("{other:?}"),
         }
     }
+    let one = ImpulseTrain::from_pairs([(ratio(0, 1), ratio(1, 2))]);
+    let r = peel(
+        &one,
+        &PeelOptions {
+            horizon: None,
+            interfaces: Some(0),
+        },
+    );
+    assert!(
+        matches!(
+            r,
+            Err(InverseError::InvalidParameter {
+                name: "interfaces",
+                ..
+            })
+        ),
+        "{r:?}"
+    );
     // A horizon before the last impulse.
     let t = ImpulseTrain::from_pairs([(ratio(0, 1), ratio(1, 2)), (ratio(2, 1), ratio(1, 10))]);
     let r = peel(

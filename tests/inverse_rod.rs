@@ -253,3 +253,55 @@ fn microgeometry_steady_state_converges_to_r_infinity_at_first_order() {
     let lossless = RodModel::new(0.0, 1.0).unwrap();
     assert!((lossless.microgeometry_steady_state(0.1).unwrap() - 1.0).abs() < 1e-12);
 }
+
+#[test]
+fn rod_fit_is_unbiased_against_the_cramer_rao_bound() {
+    use rand::rngs::StdRng;
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    use tprf::inverse::fisher::{cramer_rao, fisher_gaussian};
+    use tprf::inverse::range::BinGrid;
+    use tprf::inverse::rod::fit_rod;
+    // E·∫_bin R with μa = 0.3, μb = 2, E = 5 on 60 bins of 0.2; white noise σ_n = 0.01
+    // (the largest bin is ≈ E·0.2·μb/2·… ≈ 0.8).
+    let grid = BinGrid::new(0.0, 0.2).unwrap();
+    let truth = [0.3, 2.0, 5.0];
+    let model = |th: &[f64]| -> Vec<f64> {
+        RodModel {
+            mu_a: th[0],
+            mu_b: th[1],
+        }
+        .binned(&grid, 60)
+        .unwrap()
+        .iter()
+        .map(|v| v * th[2])
+        .collect()
+    };
+    let clean = model(&truth);
+    let sigma_n = 0.01;
+    let crb = cramer_rao(&fisher_gaussian(&model, &truth, sigma_n, None).unwrap()).unwrap();
+    let k = 40;
+    let noise = Normal::new(0.0, sigma_n).unwrap();
+    let mut est = vec![Vec::new(); 3];
+    for seed in 0..k {
+        let mut rng = StdRng::seed_from_u64(seed);
+        let y: Vec<f64> = clean.iter().map(|v| v + noise.sample(&mut rng)).collect();
+        let fit = fit_rod(&y, &grid, RodModel::new(0.1, 1.0).unwrap(), 1.0).unwrap();
+        est[0].push(fit.model.mu_a);
+        est[1].push(fit.model.mu_b);
+        est[2].push(fit.energy);
+    }
+    for p in 0..3 {
+        let n = k as f64;
+        let m = est[p].iter().sum::<f64>() / n;
+        let var = est[p].iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+        // Mean within 4 standard errors; variance ratio within the loose band that 40
+        // samples allow (sd of the ratio ≈ √(2/40) ≈ 0.22).
+        assert!(
+            (m - truth[p]).abs() < 4.0 * (crb[(p, p)] / n).sqrt(),
+            "param {p}: mean {m}"
+        );
+        let ratio = var / crb[(p, p)];
+        assert!((0.3..2.2).contains(&ratio), "param {p}: var/CRB {ratio}");
+    }
+}

@@ -9,7 +9,9 @@
 //!   reflectance and position from one reflection response.
 //! - [`rod`]: the 1D subsurface-scattering **rod model** R(t) = e^{−(μa+μb)t} I1(μb t)/t, with
 //!   its own Bessel function, adaptive Gauss–Kronrod quadrature with an error estimate, the
-//!   Kubelka–Munk total R∞, and the equivalent microgeometry stack.
+//!   Kubelka–Munk total R∞, the equivalent microgeometry stack, and [`rod::fit_rod`], which
+//!   estimates (μa, μb) from a binned measurement (the seed's "estimate subsurface
+//!   scattering").
 //! - [`range`]: first-surface **range estimators** on sampled waveforms (constant-fraction
 //!   timing, Gaussian decomposition by Levenberg–Marquardt) and a hook for candidate matching.
 //! - [`fisher`]: **Fisher information** and the **Cramér–Rao bound** for a parametric mean
@@ -41,7 +43,7 @@ pub use range::{
     best_candidate, range_from_time, BinGrid, CandidateMatcher, CfdConfig, GaussianComponent,
     GaussianFit, GaussianFitConfig, RangeEstimate,
 };
-pub use rod::{bessel_i1, bessel_i1_scaled, Integral, RodModel};
+pub use rod::{bessel_i1, bessel_i1_scaled, fit_rod, Integral, RodFit, RodModel};
 
 /// Why an inverse computation could not be done.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

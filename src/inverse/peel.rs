@@ -471,6 +471,13 @@ pub fn peel(
         (Some(f), Some(l)) => (f, l),
         _ => return Err(InverseError::EmptyMeasurement { what: "train" }),
     };
+    if options.interfaces == Some(0) {
+        return Err(InverseError::InvalidParameter {
+            name: "interfaces",
+            value: "0".into(),
+            why: "a response comes from at least one interface",
+        });
+    }
     let t0 = first.time.clone();
     let horizon = options.horizon.clone().unwrap_or_else(|| last.time.clone());
     if horizon < last.time {

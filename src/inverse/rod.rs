@@ -47,8 +47,11 @@
 //! assert!(total.abs_error < 1e-9);
 //! ```
 
+use crate::inverse::fisher::jacobian;
 use crate::inverse::peel::{forward_f64, Stack, StackInterface, StackLayer};
-use crate::inverse::{check_nonnegative, check_positive, InverseError};
+use crate::inverse::range::BinGrid;
+use crate::inverse::{check_finite, check_nonnegative, check_positive, InverseError};
+use nalgebra::DVector;
 
 /// Below this argument I1 is summed from its power series, above it from the asymptotic
 /// expansion (whose smallest term there is ~e^{−2x} ≈ 4e−18 relative).
@@ -399,6 +402,164 @@ impl RodModel {
         let stack = self.microgeometry(dx, n)?;
         forward_f64(&stack, 2.0 * dx, n)
     }
+}
+
+impl RodModel {
+    /// The binned response: entry i is ∫ R over bin i of `grid` (the part at t ≥ 0), the
+    /// noise-free measurement of a unit pulse with an ideal box sensor.
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::inverse::{range::BinGrid, rod::RodModel};
+    /// let rod = RodModel::new(0.5, 1.0).unwrap();
+    /// let bins = rod.binned(&BinGrid::new(-1.0, 0.5).unwrap(), 400).unwrap();
+    /// assert_eq!(bins[0], 0.0); // [−1, −0.5) is before the pulse
+    /// let total: f64 = bins.iter().sum();
+    /// assert!((total - rod.r_infinity()).abs() < 1e-9); // the bins cover [−1, 199)
+    /// ```
+    pub fn binned(&self, grid: &BinGrid, bins: usize) -> Result<Vec<f64>, InverseError> {
+        (0..bins)
+            .map(|i| {
+                let lo = grid.start + i as f64 * grid.width;
+                let hi = lo + grid.width;
+                if hi <= 0.0 {
+                    Ok(0.0)
+                } else {
+                    Ok(self.integral(lo.max(0.0), hi)?.value)
+                }
+            })
+            .collect()
+    }
+}
+
+/// The result of [`fit_rod`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RodFit {
+    /// The fitted rod (μa, μb).
+    pub model: RodModel,
+    /// The fitted pulse energy E (the measurement is E × [`RodModel::binned`]).
+    pub energy: f64,
+    /// Levenberg–Marquardt iterations taken.
+    pub iterations: usize,
+    /// √(mean squared residual).
+    pub residual_rms: f64,
+}
+
+/// The binned model E × ∫_bin R for θ = (μa, μb, E), without validation (the fit keeps θ
+/// in range; the formula is defined for any μb > 0 and real μa).
+fn rod_model_bins(theta: &[f64], grid: &BinGrid, bins: usize) -> Vec<f64> {
+    let rod = RodModel {
+        mu_a: theta[0],
+        mu_b: theta[1].max(1e-300),
+    };
+    match rod.binned(grid, bins) {
+        Ok(v) => v.into_iter().map(|x| x * theta[2]).collect(),
+        Err(_) => vec![f64::NAN; bins],
+    }
+}
+
+/// Estimates subsurface scattering: fits (μa, μb, E) of E·∫_bin R(t) dt to a binned
+/// measurement by Levenberg–Marquardt (least squares, i.e. maximum likelihood in white
+/// Gaussian noise; the Jacobian by central differences). Keeps μa ≥ 0 and μb > 0. The
+/// Cramér–Rao bound of the estimate follows from [`crate::inverse::fisher::fisher_gaussian`]
+/// on the same model.
+///
+/// # Example
+/// ```
+/// use tprf::inverse::{range::BinGrid, rod::{fit_rod, RodModel}};
+/// let grid = BinGrid::new(0.0, 0.2).unwrap();
+/// let truth = RodModel::new(0.3, 2.0).unwrap();
+/// let y: Vec<f64> = truth.binned(&grid, 60).unwrap().iter().map(|v| 5.0 * v).collect();
+/// let fit = fit_rod(&y, &grid, RodModel::new(0.1, 1.0).unwrap(), 1.0).unwrap();
+/// assert!((fit.model.mu_a - 0.3).abs() < 1e-6 && (fit.model.mu_b - 2.0).abs() < 1e-6);
+/// assert!((fit.energy - 5.0).abs() < 1e-6);
+/// ```
+pub fn fit_rod(
+    measured: &[f64],
+    grid: &BinGrid,
+    initial: RodModel,
+    initial_energy: f64,
+) -> Result<RodFit, InverseError> {
+    if measured.is_empty() {
+        return Err(InverseError::EmptyMeasurement { what: "measured" });
+    }
+    for &v in measured {
+        check_finite("measured", v)?;
+    }
+    check_nonnegative("initial.mu_a", initial.mu_a)?;
+    check_positive("initial.mu_b", initial.mu_b)?;
+    check_positive("initial_energy", initial_energy)?;
+    let n = measured.len();
+    let y = DVector::from_column_slice(measured);
+    let model = |th: &[f64]| rod_model_bins(th, grid, n);
+    let cost = |th: &[f64]| -> f64 {
+        let m = model(th);
+        measured
+            .iter()
+            .zip(&m)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum()
+    };
+    let project = |th: &mut [f64]| {
+        th[0] = th[0].max(0.0);
+        th[1] = th[1].max(1e-9);
+    };
+    let mut th = vec![initial.mu_a, initial.mu_b, initial_energy];
+    let mut c = cost(&th);
+    let mut lambda = 1e-3;
+    let mut iterations = 0;
+    while iterations < 200 {
+        iterations += 1;
+        // Steps small against the parameters, and kept inside μa ≥ 0 by one-sided room.
+        let steps = [
+            1e-6 * th[0].max(1e-3 * th[1]),
+            1e-6 * th[1],
+            1e-6 * th[2].abs().max(1e-12),
+        ];
+        let mut probe = th.clone();
+        probe[0] = probe[0].max(steps[0]);
+        let j = jacobian(&model, &probe, Some(&steps))?;
+        let r = &y - DVector::from_vec(model(&th));
+        let jtj = j.transpose() * &j;
+        let g = j.transpose() * r;
+        let mut improved = false;
+        let mut rel = 1.0;
+        for _ in 0..30 {
+            let mut a = jtj.clone();
+            for d in 0..3 {
+                a[(d, d)] += lambda * jtj[(d, d)].max(1e-300);
+            }
+            let Some(ch) = a.cholesky() else {
+                lambda *= 10.0;
+                continue;
+            };
+            let step = ch.solve(&g);
+            let mut trial: Vec<f64> = th.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
+            project(&mut trial);
+            let ct = cost(&trial);
+            if ct.is_finite() && ct <= c {
+                rel = (c - ct) / c.max(f64::MIN_POSITIVE);
+                th = trial;
+                c = ct;
+                lambda = (lambda / 10.0).max(1e-12);
+                improved = true;
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved || rel < 1e-15 {
+            break;
+        }
+    }
+    Ok(RodFit {
+        model: RodModel {
+            mu_a: th[0],
+            mu_b: th[1],
+        },
+        energy: th[2],
+        iterations,
+        residual_rms: (c / n as f64).sqrt(),
+    })
 }
 
 #[cfg(test)]
