@@ -40,18 +40,22 @@
 //! With T_j and a_j free the response is invariant under one scaling per interface g ≥ 1
 //! (proved by substitution in the recursion, and tested in exact arithmetic):
 //!
-//! (a_{g−1}², R_g, T_g, a_g²) → (a_{g−1}²/λ, λR_g, λT_g, a_g²/λ)   for any λ > 0
+//! (a_{g−1}², R_g, T_g, a_g²) → (a_{g−1}²/λ, λR_g, λT_g, a_g²/λ)   for any λ > 0.
 //!
-//! (λ R_g z-series scale the sub-response R_g(z) by λ while R_g·X_g stays fixed). So from one
-//! reflection response only R_0, T_0 and, for g ≥ 1, the gauge invariants a_{g−1}² R_g,
-//! a_{g−1}² T_g, T_g/R_g and a_{g−1}² a_g² (and the delays) are identifiable. Fixing
-//! T_g = 1 − R_g removes the freedom at every interface but the last (λ(R_g + T_g) = 1 forces
-//! λ = 1), whose T is never seen: with lossless interfaces and absorbing layers all R_j and
-//! a_0..a_{m−3} are identifiable, but of the last layer only the product a_{m−2}² R_{m−1}.
-//! Fixing a_j = 1 instead removes every freedom (λ = 1): with clear layers and absorbing
-//! interfaces all R_j and T_0..T_{m−2} are identifiable (T_{m−1} never is). [`peel`]
-//! implements the lossless model only; the two partially lossy models need a nonlinear solve
-//! and are not implemented.
+//! (With X_g = a_g² z^{τ_g} R_{g+1}(z) → X_g/λ, it keeps R_g X_g and maps T_g² X_g → λT_g² X_g,
+//! so R_g(z) → λR_g(z), and a_{g−1}² R_g(z), all that the layer above sees, is unchanged.)
+//! The transmittance
+//! T_{m−1} of the last interface never enters the response. So at most R_0, T_0, the delays
+//! and, for g ≥ 1, gauge invariants such as a_{g−1}² R_g, a_{g−1}² T_g, T_g/R_g and
+//! a_{g−1}²/a_g² are identifiable. Fixing T_g = 1 − R_g removes the freedom at every
+//! interface but the last (λ(R_g + T_g) = 1 forces λ = 1): with lossless interfaces and
+//! absorbing layers, of the last layer only the product a_{m−2}² R_{m−1} can be known (tested:
+//! [`peel`] then returns the lossless stack with R_{m−1} replaced by a_{m−2}² R_{m−1}).
+//! Fixing a_j = 1 instead removes every scaling (a²/λ = 1 forces λ = 1). That no further
+//! freedom exists we checked by hand for m ≤ 3 only: for m = 3 the stripped series
+//! p + A z^τ/(1 − r z^τ) has three numbers, which fix (R_1, a_0², a_1²R_2) when T = 1 − R
+//! and (R_1, T_1, R_2) when a = 1. [`peel`] implements the lossless model only; the two
+//! partially lossy models need a joint nonlinear solve and are not implemented.
 //!
 //! # Example
 //! ```
