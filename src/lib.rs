@@ -10,6 +10,7 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod inverse;
 pub mod scalar;
 pub mod sensor;
 pub mod train;

@@ -1,0 +1,169 @@
+//! Inverse applications: recovering scene properties from transient responses.
+//!
+//! The seed report ("Transient Rendering", Smith, Skorupski, Davis) lists as applications
+//! range finding, estimating subsurface scattering and decomposing a TPRF into layers. This
+//! module holds the self-contained mathematical pieces:
+//!
+//! - [`peel`](mod@peel): an exact forward model of 1D interface stacks (power series in the delay
+//!   variable, exact rationals) and exact **layer peeling**, which recovers every interface
+//!   reflectance and position from one reflection response.
+//! - [`rod`]: the 1D subsurface-scattering **rod model** R(t) = e^{−(μa+μb)t} I1(μb t)/t, with
+//!   its own Bessel function, adaptive Gauss–Kronrod quadrature with an error estimate, the
+//!   Kubelka–Munk total R∞, the equivalent microgeometry stack, and [`rod::fit_rod`], which
+//!   estimates (μa, μb) from a binned measurement (the seed's "estimate subsurface
+//!   scattering").
+//! - [`range`]: first-surface **range estimators** on sampled waveforms (constant-fraction
+//!   timing, Gaussian decomposition by Levenberg–Marquardt) and a hook for candidate matching.
+//! - [`fisher`]: **Fisher information** and the **Cramér–Rao bound** for a parametric mean
+//!   waveform in white Gaussian or Poisson noise.
+//!
+//! # Conventions
+//!
+//! - Time is optical path length (c = 1); a layer of thickness d and index n has round-trip
+//!   delay 2·n·d. Weights are energies (incoherent light).
+//! - Stacks ([`peel::Stack`]): side-symmetric interfaces (R, T), layers with a round-trip
+//!   delay and a one-way transmittance a; `origin` is the arrival time of the first return.
+//!   Exact series live on the common quantum q = gcd of the delays.
+//! - Waveforms ([`range::BinGrid`]): bin i covers [start + i·w, start + (i + 1)·w) and its
+//!   sample is attributed to the bin centre.
+//! - Range for a co-located emitter and sensor: (t − t_offset)/2.
+//!
+//! Units follow the crate: time is optical path length (c = 1). Bad inputs are reported as
+//! [`InverseError`] values naming the offending field and value; nothing here panics on bad
+//! data.
+
+pub mod fisher;
+pub mod peel;
+pub mod range;
+pub mod rod;
+
+pub use fisher::{cramer_rao, crb_std, fisher_gaussian, fisher_poisson, jacobian};
+pub use peel::{forward_exact, forward_f64, peel, PeelOptions, Stack, StackInterface, StackLayer};
+pub use range::{
+    best_candidate, range_from_time, BinGrid, CandidateMatcher, CfdConfig, GaussianComponent,
+    GaussianFit, GaussianFitConfig, RangeEstimate,
+};
+pub use rod::{bessel_i1, bessel_i1_scaled, fit_rod, Integral, RodFit, RodModel};
+
+/// Why an inverse computation could not be done.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum InverseError {
+    /// A measurement (train, waveform, parameter vector) has no entries.
+    #[error("the measurement `{what}` is empty")]
+    EmptyMeasurement {
+        /// Which input was empty.
+        what: &'static str,
+    },
+    /// A parameter has a value outside its domain (NaN, negative, zero where positive is
+    /// required, …).
+    #[error("invalid `{name}` = {value}: {why}")]
+    InvalidParameter {
+        /// The parameter's name.
+        name: &'static str,
+        /// Its value, as text.
+        value: String,
+        /// What is required of it.
+        why: &'static str,
+    },
+    /// An interval [start, end) that is empty, inverted or not finite.
+    #[error("invalid range `{name}` = [{start}, {end}): it must be finite with start < end")]
+    InvalidRange {
+        /// The range's name.
+        name: &'static str,
+        /// Its start, as text.
+        start: String,
+        /// Its end, as text.
+        end: String,
+    },
+    /// A term that should be the local reflectance of an interface is not in (0, 1].
+    #[error("the return at t = {time} has weight {value}, which is not a reflectance in (0, 1] (interface {index})")]
+    InvalidReflectance {
+        /// The index of the interface being peeled.
+        index: usize,
+        /// The arrival time of the offending term, as text.
+        time: String,
+        /// Its weight, as text.
+        value: String,
+    },
+    /// The train ends before every expected interface was resolved.
+    #[error("the response up to the horizon t = {horizon} resolves only {resolved} of the {expected} expected interfaces; extend the horizon")]
+    TooShort {
+        /// How many interfaces were resolved.
+        resolved: usize,
+        /// How many were expected.
+        expected: usize,
+        /// The horizon, as text.
+        horizon: String,
+    },
+    /// The data cannot come from the assumed forward model.
+    #[error("the response is inconsistent with the model at interface {index}: {why}")]
+    Inconsistent {
+        /// The interface (or component) index where the contradiction showed.
+        index: usize,
+        /// What contradicts the model.
+        why: String,
+    },
+    /// A matrix that must be inverted is singular (the parameters are not identifiable).
+    #[error(
+        "the {what} matrix is singular: the parameters are not all identifiable from the data"
+    )]
+    Singular {
+        /// Which matrix.
+        what: &'static str,
+    },
+    /// No pulse was found in a waveform.
+    #[error("no pulse found: {why}")]
+    NoPulse {
+        /// What was looked for.
+        why: String,
+    },
+    /// A computation would need more work than allowed.
+    #[error("{what} needs {needed} terms, more than the limit {limit}")]
+    TooLarge {
+        /// What was being computed.
+        what: &'static str,
+        /// How many terms it needs.
+        needed: String,
+        /// The limit.
+        limit: usize,
+    },
+}
+
+/// Checks that `value` is finite, naming it in the error otherwise.
+pub(crate) fn check_finite(name: &'static str, value: f64) -> Result<f64, InverseError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(InverseError::InvalidParameter {
+            name,
+            value: value.to_string(),
+            why: "it must be a finite number",
+        })
+    }
+}
+
+/// Checks that `value` is finite and > 0.
+pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<f64, InverseError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(InverseError::InvalidParameter {
+            name,
+            value: value.to_string(),
+            why: "it must be finite and > 0",
+        })
+    }
+}
+
+/// Checks that `value` is finite and ≥ 0.
+pub(crate) fn check_nonnegative(name: &'static str, value: f64) -> Result<f64, InverseError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(InverseError::InvalidParameter {
+            name,
+            value: value.to_string(),
+            why: "it must be finite and ≥ 0",
+        })
+    }
+}
