@@ -26,3 +26,4 @@ pub mod wavefront;
 pub use wavefront::{
     unmerged_render, wavefront_tree, WavefrontEvent, WavefrontNode, WavefrontTree,
 };
+pub mod plot;

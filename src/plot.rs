@@ -1,0 +1,1607 @@
+//! Figures: TPRF stem plots, bounce-layer decompositions, 1D world diagrams, wavefront trees
+//! (space–time lattice diagrams and abstract trees), after the seed's "Supporting Figures".
+//!
+//! Every function writes one image. The file extension chooses the backend: `.svg` gives a
+//! vector image (text as `<text>` elements, so labels are searchable), `.png` a bitmap. Text
+//! is laid out with the DejaVu Sans font bundled in `assets/`, so no system fonts are needed.
+//!
+//! Exact values (weights, coefficients, positions, indices) are printed as fractions such as
+//! `3/8`; long fractions fall back to four significant digits.
+//!
+//! Odd input never panics: an empty train gives a figure that says so, a single term gets a
+//! sensible axis range, and non-finite numbers or a bad path give a [`PlotError`].
+
+use crate::scalar::{format_exact, Exact, Scalar};
+use crate::train::{ImpulseTrain, LayeredTrain};
+use crate::transport::Direction;
+use crate::wavefront::{WavefrontEvent, WavefrontNode, WavefrontTree};
+use crate::world::{Coefficients, ScatteringKernel, World};
+use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+const FONT: &str = "sans-serif";
+const FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+/// Why a figure could not be made.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum PlotError {
+    /// The file extension names no supported image format.
+    #[error("{path}: unsupported image format {extension:?}; the file name must end in .svg or .png")]
+    UnsupportedFormat {
+        /// The path asked for.
+        path: PathBuf,
+        /// Its extension (empty when there is none).
+        extension: String,
+    },
+    /// The file could not be written.
+    #[error("{path}: cannot write the image: {message}")]
+    Io {
+        /// The path asked for.
+        path: PathBuf,
+        /// The operating system's reason.
+        message: String,
+    },
+    /// The plotting backend failed while drawing.
+    #[error("{path}: drawing failed: {message}")]
+    Draw {
+        /// The path asked for.
+        path: PathBuf,
+        /// The backend's reason.
+        message: String,
+    },
+    /// The bundled font could not be loaded.
+    #[error("the bundled font assets/DejaVuSans.ttf could not be loaded")]
+    Font,
+    /// The data to plot is not plottable (a non-finite number, a non-positive bin width…).
+    #[error("{field}: {message}")]
+    InvalidInput {
+        /// What is wrong, e.g. `overlay.bins.width`.
+        field: String,
+        /// Why.
+        message: String,
+    },
+}
+
+/// A measured signal to draw over a TPRF: plain data, so any sensor model can supply it.
+///
+/// Stems are energies (integrals of Dirac terms); a curve is a density (energy per unit time)
+/// and bins hold per-bin values, so overlays are drawn against a second y axis on the right.
+///
+/// # Example
+/// ```
+/// use tprf::plot::Overlay;
+/// let o = Overlay::curve("gaussian sensor", vec![(0.0, 0.0), (1.0, 0.5), (2.0, 0.0)])
+///     .with_bins(0.0, 0.5, vec![0.1, 0.4, 0.4, 0.1]);
+/// assert_eq!(o.bins.as_ref().unwrap().values.len(), 4);
+/// ```
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Overlay {
+    /// A name for the legend, e.g. "sensor response (σ = 0.1)".
+    pub label: String,
+    /// A sampled curve (time, value), drawn as a line; may be empty.
+    pub curve: Vec<(f64, f64)>,
+    /// A binned measurement, drawn as steps with shaded bars.
+    pub bins: Option<Bins>,
+}
+
+/// A binned measurement: bin i covers [start + i·width, start + (i+1)·width).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bins {
+    /// The start of the first bin.
+    pub start: f64,
+    /// The width of every bin (> 0).
+    pub width: f64,
+    /// The value of each bin.
+    pub values: Vec<f64>,
+}
+
+impl Overlay {
+    /// An overlay holding a sampled curve.
+    pub fn curve(label: &str, curve: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: label.to_string(),
+            curve,
+            bins: None,
+        }
+    }
+
+    /// An overlay holding a binned measurement.
+    pub fn bins(label: &str, start: f64, width: f64, values: Vec<f64>) -> Self {
+        Self {
+            label: label.to_string(),
+            curve: Vec::new(),
+            bins: Some(Bins {
+                start,
+                width,
+                values,
+            }),
+        }
+    }
+
+    /// Adds a binned measurement (builder style).
+    pub fn with_bins(mut self, start: f64, width: f64, values: Vec<f64>) -> Self {
+        self.bins = Some(Bins {
+            start,
+            width,
+            values,
+        });
+        self
+    }
+
+    fn validate(&self) -> Result<(), PlotError> {
+        for (i, (x, y)) in self.curve.iter().enumerate() {
+            if !x.is_finite() || !y.is_finite() {
+                return Err(invalid(
+                    &format!("overlay.curve[{i}]"),
+                    &format!("({x}, {y}) is not finite"),
+                ));
+            }
+        }
+        if let Some(b) = &self.bins {
+            if !b.start.is_finite() {
+                return Err(invalid("overlay.bins.start", "is not finite"));
+            }
+            if !(b.width.is_finite() && b.width > 0.0) {
+                return Err(invalid(
+                    "overlay.bins.width",
+                    &format!("{} is not a positive finite number", b.width),
+                ));
+            }
+            if let Some(i) = b.values.iter().position(|v| !v.is_finite()) {
+                return Err(invalid(
+                    &format!("overlay.bins.values[{i}]"),
+                    &format!("{} is not finite", b.values[i]),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn is_empty(&self) -> bool {
+        self.curve.is_empty() && self.bins.as_ref().is_none_or(|b| b.values.is_empty())
+    }
+}
+
+/// How to scale the energy axis of [`plot_bounce_layers`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum YScale {
+    /// A linear axis from 0.
+    #[default]
+    Linear,
+    /// A logarithmic axis (base 10): small late layers stay visible. Stems start at the
+    /// bottom of the axis.
+    Log,
+}
+
+/// One stem of a stem plot, ready to draw.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stem {
+    /// The time τ.
+    pub time: f64,
+    /// The energy w.
+    pub weight: f64,
+    /// The bounce count, when known.
+    pub bounces: Option<u32>,
+    /// The weight as text (a fraction for exact trains).
+    pub label: String,
+}
+
+/// Anything that can be drawn as stems: [`ImpulseTrain`] and [`LayeredTrain`] of any scalar.
+pub trait Stems {
+    /// The stems, in time order.
+    fn stems(&self) -> Vec<Stem>;
+}
+
+impl<S: Scalar> Stems for ImpulseTrain<S> {
+    fn stems(&self) -> Vec<Stem> {
+        self.terms()
+            .iter()
+            .map(|t| Stem {
+                time: t.time.to_f64(),
+                weight: t.weight.to_f64(),
+                bounces: None,
+                label: scalar_label(&t.weight),
+            })
+            .collect()
+    }
+}
+
+impl<S: Scalar> Stems for LayeredTrain<S> {
+    fn stems(&self) -> Vec<Stem> {
+        self.terms()
+            .iter()
+            .map(|t| Stem {
+                time: t.time.to_f64(),
+                weight: t.weight.to_f64(),
+                bounces: Some(t.bounces),
+                label: scalar_label(&t.weight),
+            })
+            .collect()
+    }
+}
+
+fn invalid(field: &str, message: &str) -> PlotError {
+    PlotError::InvalidInput {
+        field: field.to_string(),
+        message: message.to_string(),
+    }
+}
+
+/// A number as short text: integers plainly, otherwise four significant digits.
+fn float_label(v: f64) -> String {
+    if v == 0.0 {
+        return "0".to_string();
+    }
+    if v.fract() == 0.0 && v.abs() < 1e6 {
+        return format!("{v:.0}");
+    }
+    let a = v.abs();
+    if !(1e-3..1e5).contains(&a) {
+        return format!("{v:.3e}");
+    }
+    let digits = (3 - a.log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// An exact value as a fraction when it is short, else as a decimal.
+fn exact_label(x: &Exact) -> String {
+    let s = format_exact(x);
+    if s.len() <= 9 {
+        s
+    } else {
+        float_label(x.to_f64())
+    }
+}
+
+fn scalar_label<S: Scalar>(x: &S) -> String {
+    if S::EXACT {
+        match x.to_exact() {
+            Some(e) => exact_label(&e),
+            None => float_label(x.to_f64()),
+        }
+    } else {
+        float_label(x.to_f64())
+    }
+}
+
+/// Colour of bounce layer k (Tableau 10).
+fn bounce_color(k: u32) -> RGBColor {
+    const PALETTE: [RGBColor; 10] = [
+        RGBColor(31, 119, 180),
+        RGBColor(255, 127, 14),
+        RGBColor(44, 160, 44),
+        RGBColor(214, 39, 40),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(127, 127, 127),
+        RGBColor(188, 189, 34),
+        RGBColor(23, 190, 207),
+    ];
+    PALETTE[k as usize % PALETTE.len()]
+}
+
+fn font(size: f64) -> TextStyle<'static> {
+    TextStyle::from((FONT, size).into_font())
+}
+
+fn anchored(size: f64, h: HPos, v: VPos) -> TextStyle<'static> {
+    font(size).pos(Pos::new(h, v))
+}
+
+fn ensure_font() -> Result<(), PlotError> {
+    static LOADED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    let ok = *LOADED.get_or_init(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, FONT_BYTES).is_ok()
+    });
+    if ok {
+        Ok(())
+    } else {
+        Err(PlotError::Font)
+    }
+}
+
+/// A drawing error inside a figure, before the path is attached.
+struct DrawErr(String);
+
+impl<E: std::error::Error + Send + Sync> From<DrawingAreaErrorKind<E>> for DrawErr {
+    fn from(e: DrawingAreaErrorKind<E>) -> Self {
+        DrawErr(e.to_string())
+    }
+}
+
+/// A figure that can be drawn on any plotters backend.
+trait Figure {
+    fn size(&self) -> (u32, u32);
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr>;
+}
+
+/// Draws `figure` into `path`, choosing the backend by the extension.
+fn save(path: &Path, figure: &impl Figure) -> Result<(), PlotError> {
+    let extension = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let draw_err = |e: DrawErr| PlotError::Draw {
+        path: path.to_path_buf(),
+        message: e.0,
+    };
+    let io_err = |e: std::io::Error| PlotError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    };
+    match extension.as_str() {
+        "svg" => {
+            ensure_font()?;
+            let mut text = String::new();
+            {
+                let root = SVGBackend::with_string(&mut text, figure.size()).into_drawing_area();
+                root.fill(&WHITE).map_err(|e| draw_err(e.into()))?;
+                figure.draw(&root).map_err(draw_err)?;
+                root.present().map_err(|e| draw_err(e.into()))?;
+            }
+            std::fs::write(path, text).map_err(io_err)
+        }
+        "png" => {
+            ensure_font()?;
+            // Fail early, with the operating system's reason, if the file cannot be created.
+            std::fs::File::create(path).map_err(io_err)?;
+            let root = BitMapBackend::new(path, figure.size()).into_drawing_area();
+            root.fill(&WHITE).map_err(|e| draw_err(e.into()))?;
+            figure.draw(&root).map_err(draw_err)?;
+            root.present().map_err(|e| draw_err(e.into()))
+        }
+        _ => Err(PlotError::UnsupportedFormat {
+            path: path.to_path_buf(),
+            extension,
+        }),
+    }
+}
+
+fn check_stems(stems: &[Stem]) -> Result<(), PlotError> {
+    for (i, s) in stems.iter().enumerate() {
+        if !s.time.is_finite() || !s.weight.is_finite() {
+            return Err(invalid(
+                &format!("train.terms[{i}]"),
+                &format!("time {} / weight {} is not finite", s.time, s.weight),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A padded range around the values, never empty.
+fn padded_range(values: impl IntoIterator<Item = f64>, pad: f64) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if !lo.is_finite() || !hi.is_finite() {
+        return (0.0, 1.0);
+    }
+    let span = hi - lo;
+    if span <= 0.0 {
+        let half = if lo == 0.0 { 1.0 } else { lo.abs() * 0.5 };
+        return (lo - half, hi + half);
+    }
+    (lo - span * pad, hi + span * pad)
+}
+
+/// The y range for stems from 0 to each weight, with headroom for labels.
+fn weight_range(weights: impl IntoIterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (0.0f64, 0.0f64);
+    for w in weights {
+        lo = lo.min(w);
+        hi = hi.max(w);
+    }
+    if lo == 0.0 && hi == 0.0 {
+        return (0.0, 1.0);
+    }
+    let span = hi - lo;
+    (
+        if lo < 0.0 { lo - 0.12 * span } else { 0.0 },
+        if hi > 0.0 { hi + 0.15 * span } else { 0.0 },
+    )
+}
+
+/// Whether stem labels fit: few stems, not too close together.
+fn labels_fit(times: &[f64], x_span: f64, max: usize) -> bool {
+    if times.len() > max {
+        return false;
+    }
+    let mut sorted = times.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    sorted.windows(2).all(|p| p[1] - p[0] >= x_span / 18.0)
+}
+
+// ---------------------------------------------------------------------------------------
+// 1. TPRF stem plot
+
+struct TprfFigure<'a> {
+    title: &'a str,
+    stems: Vec<Stem>,
+    overlay: Option<&'a Overlay>,
+}
+
+impl Figure for TprfFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1000, 600)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr> {
+        let overlay = self.overlay.filter(|o| !o.is_empty());
+        let mut xs: Vec<f64> = self.stems.iter().map(|s| s.time).collect();
+        let mut ys: Vec<f64> = Vec::new();
+        if let Some(o) = overlay {
+            xs.extend(o.curve.iter().map(|p| p.0));
+            ys.extend(o.curve.iter().map(|p| p.1));
+            if let Some(b) = &o.bins {
+                if !b.values.is_empty() {
+                    xs.push(b.start);
+                    xs.push(b.start + b.width * b.values.len() as f64);
+                    ys.extend(b.values.iter().copied());
+                }
+            }
+        }
+        let (x0, x1) = padded_range(xs, 0.06);
+        let (y0, y1) = weight_range(self.stems.iter().map(|s| s.weight));
+        let (s0, s1) = weight_range(ys);
+        let mut chart = ChartBuilder::on(root)
+            .caption(self.title, font(26.0))
+            .margin(20)
+            .x_label_area_size(55)
+            .y_label_area_size(80)
+            .right_y_label_area_size(if overlay.is_some() { 80 } else { 0 })
+            .build_cartesian_2d(x0..x1, y0..y1)?
+            .set_secondary_coord(x0..x1, s0..s1);
+        chart
+            .configure_mesh()
+            .x_desc("time (optical path length)")
+            .y_desc(if overlay.is_some() {
+                "energy (stems)"
+            } else {
+                "energy"
+            })
+            .label_style(font(16.0))
+            .axis_desc_style(font(18.0))
+            .x_label_formatter(&|v| float_label(*v))
+            .y_label_formatter(&|v| float_label(*v))
+            .light_line_style(WHITE.mix(0.0))
+            .draw()?;
+        let stem_color = bounce_color(0);
+        if self.stems.is_empty() {
+            root.draw(&Text::new(
+                "empty train: no impulses reach this observer",
+                (500, 300),
+                anchored(22.0, HPos::Center, VPos::Center).color(&RED),
+            ))?;
+        }
+        chart
+            .draw_series(self.stems.iter().map(|s| {
+                PathElement::new(vec![(s.time, 0.0), (s.time, s.weight)], stem_color.stroke_width(2))
+            }))?
+            .label("impulse energies wᵢ (Dirac terms)")
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y - 8), (x, y + 8)], stem_color.stroke_width(2))
+            });
+        chart.draw_series(
+            self.stems
+                .iter()
+                .map(|s| Circle::new((s.time, s.weight), 4, stem_color.filled())),
+        )?;
+        let times: Vec<f64> = self.stems.iter().map(|s| s.time).collect();
+        if labels_fit(&times, x1 - x0, 14) {
+            chart.draw_series(self.stems.iter().map(|s| {
+                let v = if s.weight >= 0.0 {
+                    VPos::Bottom
+                } else {
+                    VPos::Top
+                };
+                let dy = if s.weight >= 0.0 { -7 } else { 7 };
+                EmptyElement::at((s.time, s.weight))
+                    + Text::new(s.label.clone(), (0, dy), anchored(15.0, HPos::Center, v))
+            }))?;
+        }
+        if let Some(o) = overlay {
+            let name = if o.label.is_empty() {
+                "measurement"
+            } else {
+                o.label.as_str()
+            };
+            chart
+                .configure_secondary_axes()
+                .y_desc("density / bin value (overlay)")
+                .label_style(font(16.0))
+                .axis_desc_style(font(18.0))
+                .y_label_formatter(&|v| float_label(*v))
+                .draw()?;
+            if let Some(b) = o.bins.as_ref().filter(|b| !b.values.is_empty()) {
+                let fill = RGBColor(44, 160, 44);
+                chart.draw_secondary_series(b.values.iter().enumerate().map(|(i, v)| {
+                    let a = b.start + b.width * i as f64;
+                    Rectangle::new([(a, 0.0), (a + b.width, *v)], fill.mix(0.18).filled())
+                }))?;
+                let mut steps = Vec::with_capacity(2 * b.values.len() + 2);
+                steps.push((b.start, 0.0));
+                for (i, v) in b.values.iter().enumerate() {
+                    let a = b.start + b.width * i as f64;
+                    steps.push((a, *v));
+                    steps.push((a + b.width, *v));
+                }
+                steps.push((b.start + b.width * b.values.len() as f64, 0.0));
+                chart
+                    .draw_secondary_series(LineSeries::new(steps, fill.stroke_width(2)))?
+                    .label(format!("{name}: bin values (right axis)"))
+                    .legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill.mix(0.4).filled())
+                    });
+            }
+            if !o.curve.is_empty() {
+                let red = RGBColor(214, 39, 40);
+                chart
+                    .draw_secondary_series(LineSeries::new(
+                        o.curve.iter().copied(),
+                        red.stroke_width(2),
+                    ))?
+                    .label(format!("{name}: density (right axis)"))
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2))
+                    });
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK.mix(0.5))
+            .label_font(font(16.0))
+            .draw()?;
+        Ok(())
+    }
+}
+
+/// Plots a TPRF as a stem plot: a vertical line from 0 to wᵢ at each τᵢ, with a marker and
+/// (when they fit) the weight as a fraction; optionally a measured signal over it on a second
+/// y axis. Accepts an [`ImpulseTrain`] or a [`LayeredTrain`] of any scalar.
+///
+/// An empty train gives a figure with empty axes and a note saying so.
+///
+/// # Example
+/// ```
+/// use tprf::{ImpulseTrain, plot::{plot_tprf, Overlay}};
+/// let train = ImpulseTrain::from_pairs([(1.5, 0.5), (3.5, 0.25)]);
+/// let path = std::env::temp_dir().join(format!("tprf-doc-{}.svg", std::process::id()));
+/// let sensor = Overlay::curve("sensor", vec![(1.0, 0.0), (1.5, 1.0), (2.0, 0.0)]);
+/// plot_tprf(&path, "observer o", &train, Some(&sensor)).unwrap();
+/// let svg = std::fs::read_to_string(&path).unwrap();
+/// assert!(svg.contains("observer o") && svg.contains("0.25"));
+/// assert!(svg.contains("time (optical path length)"));
+/// # std::fs::remove_file(&path).unwrap();
+/// ```
+pub fn plot_tprf(
+    path: impl AsRef<Path>,
+    title: &str,
+    train: &impl Stems,
+    overlay: Option<&Overlay>,
+) -> Result<(), PlotError> {
+    let stems = train.stems();
+    check_stems(&stems)?;
+    if let Some(o) = overlay {
+        o.validate()?;
+    }
+    save(
+        path.as_ref(),
+        &TprfFigure {
+            title,
+            stems,
+            overlay,
+        },
+    )
+}
+
+// ---------------------------------------------------------------------------------------
+// 2. Bounce layers
+
+struct LayersFigure<'a> {
+    title: &'a str,
+    stems: Vec<Stem>,
+    max_layers: u32,
+    scale: YScale,
+}
+
+fn superscript(n: i32) -> String {
+    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    let mut out = String::new();
+    if n < 0 {
+        out.push('⁻');
+    }
+    for c in n.unsigned_abs().to_string().chars() {
+        out.push(DIGITS[c.to_digit(10).unwrap_or(0) as usize]);
+    }
+    out
+}
+
+impl Figure for LayersFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1000, 600)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr> {
+        let max_layers = self.max_layers.max(1);
+        // Layer of each stem: k, or max_layers for the grouped rest "k ≥ max_layers".
+        let layer = |s: &Stem| s.bounces.unwrap_or(0).min(max_layers);
+        let log = self.scale == YScale::Log;
+        let positive: Vec<f64> = self
+            .stems
+            .iter()
+            .map(|s| s.weight)
+            .filter(|w| *w > 0.0)
+            .collect();
+        let (x0, x1) = padded_range(self.stems.iter().map(|s| s.time), 0.06);
+        let (y0, y1) = if log {
+            let lo = positive.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = positive.iter().copied().fold(0.0, f64::max);
+            if positive.is_empty() {
+                (-3.0, 0.0)
+            } else {
+                let (a, b) = (lo.log10().floor(), hi.log10());
+                (a - 0.2, b + 0.35 + if b - a < 1.0 { 0.5 } else { 0.0 })
+            }
+        } else {
+            weight_range(self.stems.iter().map(|s| s.weight))
+        };
+        let y_of = |w: f64| if log { w.max(1e-300).log10() } else { w };
+        let mut chart = ChartBuilder::on(root)
+            .caption(self.title, font(26.0))
+            .margin(20)
+            .x_label_area_size(55)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x0..x1, y0..y1)?;
+        chart
+            .configure_mesh()
+            .x_desc("time (optical path length)")
+            .y_desc(if log {
+                "energy (log scale)"
+            } else {
+                "energy"
+            })
+            .label_style(font(16.0))
+            .axis_desc_style(font(18.0))
+            .x_label_formatter(&|v| float_label(*v))
+            .y_label_formatter(&|v| {
+                if log {
+                    let e = v.round();
+                    if (v - e).abs() < 1e-9 {
+                        format!("10{}", superscript(e as i32))
+                    } else {
+                        String::new()
+                    }
+                } else {
+                    float_label(*v)
+                }
+            })
+            .y_labels(if log {
+                ((y1 - y0).ceil() as usize + 1).max(2)
+            } else {
+                10
+            })
+            .light_line_style(WHITE.mix(0.0))
+            .draw()?;
+        if self.stems.is_empty() {
+            root.draw(&Text::new(
+                "empty train: no impulses reach this observer",
+                (500, 300),
+                anchored(22.0, HPos::Center, VPos::Center).color(&RED),
+            ))?;
+        }
+        let mut layers: BTreeMap<u32, Vec<&Stem>> = BTreeMap::new();
+        for s in &self.stems {
+            layers.entry(layer(s)).or_default().push(s);
+        }
+        let n_layers = layers.len().max(1) as f64;
+        let offset_step = (x1 - x0) * 0.004;
+        let base = if log { y0 } else { 0.0 };
+        for (index, (k, stems)) in layers.iter().enumerate() {
+            let color = bounce_color(*k);
+            let dx = (index as f64 - (n_layers - 1.0) / 2.0) * offset_step;
+            let total: f64 = stems.iter().map(|s| s.weight).sum();
+            let name = if *k >= max_layers {
+                format!("k ≥ {k}  (Σw = {})", float_label(total))
+            } else {
+                format!("k = {k}  (Σw = {})", float_label(total))
+            };
+            chart
+                .draw_series(stems.iter().map(|s| {
+                    PathElement::new(
+                        vec![(s.time + dx, base), (s.time + dx, y_of(s.weight))],
+                        color.stroke_width(2),
+                    )
+                }))?
+                .label(name)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
+                });
+            chart.draw_series(
+                stems
+                    .iter()
+                    .filter(|s| !log || s.weight > 0.0)
+                    .map(|s| Circle::new((s.time + dx, y_of(s.weight)), 4, color.filled())),
+            )?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK.mix(0.5))
+            .label_font(font(16.0))
+            .draw()?;
+        Ok(())
+    }
+}
+
+/// Plots the bounce decomposition of a TPRF: the k-bounce layer (the Neumann term Gᵏ R0) in
+/// its own colour, stems of different layers at the same time offset slightly, with a legend
+/// "k = 0, 1, 2…" and each layer's total energy. Layers from `max_layers` on are grouped as
+/// "k ≥ max_layers". [`YScale::Log`] keeps small late layers visible.
+///
+/// # Example
+/// ```
+/// use tprf::{LayeredTrain, plot::{plot_bounce_layers, YScale}};
+/// let t = LayeredTrain::from_triples([(1.0, 0, 1.0), (3.0, 1, 0.5), (3.0, 2, 0.25), (5.0, 3, 0.125)]);
+/// let path = std::env::temp_dir().join(format!("tprf-doc-layers-{}.svg", std::process::id()));
+/// plot_bounce_layers(&path, "layers", &t, 3, YScale::Log).unwrap();
+/// let svg = std::fs::read_to_string(&path).unwrap();
+/// assert!(svg.contains("k = 0") && svg.contains("k ≥ 3"));
+/// # std::fs::remove_file(&path).unwrap();
+/// ```
+pub fn plot_bounce_layers<S: Scalar>(
+    path: impl AsRef<Path>,
+    title: &str,
+    train: &LayeredTrain<S>,
+    max_layers: u32,
+    scale: YScale,
+) -> Result<(), PlotError> {
+    let stems = train.stems();
+    check_stems(&stems)?;
+    save(
+        path.as_ref(),
+        &LayersFigure {
+            title,
+            stems,
+            max_layers,
+            scale,
+        },
+    )
+}
+
+// ---------------------------------------------------------------------------------------
+// 3. World diagram
+
+struct WorldFigure<'a> {
+    world: &'a World,
+}
+
+const WORLD_W: i32 = 1200;
+const WORLD_H: i32 = 500;
+const LINE_Y: i32 = 270;
+const CELL_TOP: i32 = 180;
+const CELL_BOTTOM: i32 = 360;
+
+fn coefficient_text(arrow: &str, c: &Coefficients) -> String {
+    format!(
+        "{arrow} R = {}, T = {}",
+        exact_label(&c.reflectance),
+        exact_label(&c.transmittance)
+    )
+}
+
+/// The label lines of an interface, top to bottom.
+fn interface_lines(index: usize, kernel: &ScatteringKernel, fresnel: bool) -> Vec<String> {
+    let mut lines = vec![format!("I{index}")];
+    match kernel {
+        ScatteringKernel::Scatter {
+            from_left,
+            from_right,
+        } => {
+            if fresnel {
+                lines.push("Fresnel".to_string());
+            }
+            if from_left == from_right {
+                lines.push(format!("R = {}", exact_label(&from_left.reflectance)));
+                lines.push(format!("T = {}", exact_label(&from_left.transmittance)));
+            } else {
+                lines.push(coefficient_text("→", from_left));
+                lines.push(coefficient_text("←", from_right));
+            }
+        }
+        ScatteringKernel::Identity => lines.push("virtual".to_string()),
+        ScatteringKernel::Escape => {
+            lines.push("boundary".to_string());
+            lines.push("(S = 0)".to_string());
+        }
+    }
+    lines
+}
+
+fn arrow<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    from: (i32, i32),
+    to: (i32, i32),
+    color: RGBColor,
+) -> Result<(), DrawErr> {
+    root.draw(&PathElement::new(vec![from, to], color.stroke_width(3)))?;
+    let dir = if to.0 >= from.0 { 1 } else { -1 };
+    root.draw(&Polygon::new(
+        vec![
+            (to.0 + 4 * dir, to.1),
+            (to.0 - 8 * dir, to.1 - 6),
+            (to.0 - 8 * dir, to.1 + 6),
+        ],
+        color.filled(),
+    ))?;
+    Ok(())
+}
+
+impl Figure for WorldFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (WORLD_W as u32, WORLD_H as u32)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr> {
+        let world = self.world;
+        let interfaces = world.interfaces();
+        let spec = world.spec();
+        let (left_px, right_px) = (150, WORLD_W - 150);
+        let p0 = interfaces[0].position.to_f64();
+        let p1 = interfaces[interfaces.len() - 1].position.to_f64();
+        let single = interfaces.len() == 1 || p1 <= p0;
+        let px = |x: &Exact| -> i32 {
+            if single {
+                return (left_px + right_px) / 2;
+            }
+            let f = (x.to_f64() - p0) / (p1 - p0);
+            left_px + (f * (right_px - left_px) as f64).round() as i32
+        };
+        let mut title = format!("1D world: {}", world.name());
+        if !spec.description.is_empty() {
+            title.push_str(&format!(" — {}", spec.description));
+        }
+        root.draw(&Text::new(
+            title,
+            (WORLD_W / 2, 18),
+            anchored(24.0, HPos::Center, VPos::Top),
+        ))?;
+        // The exterior on both sides.
+        let first = px(&interfaces[0].position);
+        let last = px(&interfaces[interfaces.len() - 1].position);
+        let exterior = format!("outside, n = {}", exact_label(&spec.exterior_index));
+        for (a, b) in [(30, first), (last, WORLD_W - 30)] {
+            root.draw(&Rectangle::new(
+                [(a, CELL_TOP), (b, CELL_BOTTOM)],
+                RGBColor(235, 235, 235).filled(),
+            ))?;
+            root.draw(&Text::new(
+                exterior.clone(),
+                ((a + b) / 2, CELL_TOP + 8),
+                anchored(14.0, HPos::Center, VPos::Top).color(&BLACK.mix(0.6)),
+            ))?;
+        }
+        // The media, shaded by index.
+        for (j, m) in world.media().iter().enumerate() {
+            let a = px(&interfaces[j].position);
+            let b = px(&interfaces[j + 1].position);
+            let n = m.index.to_f64();
+            let t = ((n - 1.0).abs() / 1.5).clamp(0.0, 1.0);
+            let mix = |c: f64| (255.0 - t * (255.0 - c)).round() as u8;
+            let mut fill = RGBColor(mix(110.0), mix(160.0), mix(235.0));
+            if n == 1.0 {
+                fill = RGBColor(250, 252, 255);
+            }
+            root.draw(&Rectangle::new([(a, CELL_TOP), (b, CELL_BOTTOM)], fill.filled()))?;
+            let mut lines = vec![format!("n = {}", exact_label(&m.index))];
+            if m.transmittance != Exact::from_integer(1.into()) {
+                lines.push(format!("a = {}", exact_label(&m.transmittance)));
+            }
+            for (i, line) in lines.iter().enumerate() {
+                root.draw(&Text::new(
+                    line.clone(),
+                    ((a + b) / 2, CELL_TOP + 8 + 20 * i as i32),
+                    anchored(16.0, HPos::Center, VPos::Top),
+                ))?;
+            }
+        }
+        // The line itself.
+        root.draw(&PathElement::new(
+            vec![(30, LINE_Y), (WORLD_W - 30, LINE_Y)],
+            BLACK.mix(0.5).stroke_width(1),
+        ))?;
+        // Interfaces, with staggered labels where neighbours are close.
+        let label_style = anchored(15.0, HPos::Center, VPos::Bottom);
+        let mut previous: Option<(i32, i32, usize)> = None; // (pixel, half width, row)
+        for (i, (interface, kernel)) in interfaces.iter().zip(world.kernels()).enumerate() {
+            let x = px(&interface.position);
+            let fresnel = matches!(interface.kind, crate::world::InterfaceKind::Fresnel);
+            let lines = interface_lines(i, kernel, fresnel);
+            let mut half = 0;
+            for l in &lines {
+                half = half.max(root.estimate_text_size(l, &label_style)?.0 as i32 / 2);
+            }
+            let row = match previous {
+                Some((px0, h0, r0)) if x - px0 < h0 + half + 12 => (r0 + 1) % 2,
+                _ => 0,
+            };
+            previous = Some((x, half, row));
+            let (style, color) = match kernel {
+                ScatteringKernel::Scatter { .. } => (BLACK.stroke_width(5), BLACK),
+                ScatteringKernel::Identity => (RGBColor(120, 120, 120).stroke_width(2), BLACK),
+                ScatteringKernel::Escape => (RGBColor(150, 20, 20).stroke_width(7), BLACK),
+            };
+            if matches!(kernel, ScatteringKernel::Identity) {
+                root.draw(&DashedPathElement::new(
+                    vec![(x, CELL_TOP - 12), (x, CELL_BOTTOM + 12)],
+                    8,
+                    6,
+                    style,
+                ))?;
+            } else {
+                root.draw(&PathElement::new(
+                    vec![(x, CELL_TOP - 12), (x, CELL_BOTTOM + 12)],
+                    style,
+                ))?;
+            }
+            let bottom = CELL_TOP - 16 - 70 * row as i32;
+            let n = lines.len() as i32;
+            for (k, line) in lines.iter().enumerate() {
+                root.draw(&Text::new(
+                    line.clone(),
+                    (x, bottom - 18 * (n - 1 - k as i32)),
+                    label_style.color(&color),
+                ))?;
+            }
+            root.draw(&Text::new(
+                format!("x = {}", exact_label(&interface.position)),
+                (x, CELL_BOTTOM + 16),
+                anchored(15.0, HPos::Center, VPos::Top),
+            ))?;
+        }
+        // Every point of interest, for arrow lengths.
+        let mut marks: Vec<i32> = interfaces.iter().map(|f| px(&f.position)).collect();
+        marks.extend(world.emitters().iter().map(|e| px(&e.position)));
+        marks.extend(world.observers().iter().map(|o| px(&o.position)));
+        let room = |x: i32, dir: i32| -> i32 {
+            marks
+                .iter()
+                .filter(|m| (**m - x) * dir > 0)
+                .map(|m| (m - x).abs())
+                .min()
+                .unwrap_or(120)
+        };
+        let orange = RGBColor(230, 120, 0);
+        for (e, emitter) in world.emitters().iter().enumerate() {
+            let x = px(&emitter.position);
+            for r in 0..8 {
+                let angle = std::f64::consts::PI * r as f64 / 4.0;
+                let (c, s) = (angle.cos(), angle.sin());
+                root.draw(&PathElement::new(
+                    vec![
+                        (x + (7.0 * c) as i32, LINE_Y + (7.0 * s) as i32),
+                        (x + (15.0 * c) as i32, LINE_Y + (15.0 * s) as i32),
+                    ],
+                    orange.stroke_width(2),
+                ))?;
+            }
+            root.draw(&Circle::new((x, LINE_Y), 6, RGBColor(255, 200, 0).filled()))?;
+            let mut head = format!("E{e}");
+            if emitter.start_time != Exact::from_integer(0.into()) {
+                head.push_str(&format!(", t₀ = {}", exact_label(&emitter.start_time)));
+            }
+            root.draw(&Text::new(
+                head,
+                (x, LINE_Y - 20),
+                anchored(15.0, HPos::Center, VPos::Bottom).color(&orange),
+            ))?;
+            for (dir, energy) in [(-1, &emitter.to_left), (1, &emitter.to_right)] {
+                if *energy == Exact::from_integer(0.into()) {
+                    continue;
+                }
+                let length = (room(x, dir) * 45 / 100).clamp(24, 70);
+                let (a, b) = (x + 16 * dir, x + (16 + length) * dir);
+                arrow(root, (a, LINE_Y), (b, LINE_Y), orange)?;
+                root.draw(&Text::new(
+                    exact_label(energy),
+                    ((a + b) / 2, LINE_Y - 6),
+                    anchored(15.0, HPos::Center, VPos::Bottom).color(&orange),
+                ))?;
+            }
+        }
+        let purple = RGBColor(120, 40, 160);
+        for observer in world.observers() {
+            let x = px(&observer.position);
+            root.draw(&Polygon::new(
+                vec![(x, LINE_Y + 4), (x - 10, LINE_Y + 22), (x + 10, LINE_Y + 22)],
+                purple.filled(),
+            ))?;
+            let name = if observer.name.is_empty() {
+                "observer".to_string()
+            } else {
+                observer.name.clone()
+            };
+            let lines = [
+                name,
+                format!("from left: {}", exact_label(&observer.from_left)),
+                format!("from right: {}", exact_label(&observer.from_right)),
+            ];
+            for (k, line) in lines.iter().enumerate() {
+                root.draw(&Text::new(
+                    line.clone(),
+                    (x, LINE_Y + 26 + 17 * k as i32),
+                    anchored(14.0, HPos::Center, VPos::Top).color(&purple),
+                ))?;
+            }
+        }
+        let notes = [
+            "Bars: interfaces (R, T: reflectance, transmittance; → for light arriving from the left, ← from the right). Cells: media, n = refractive index, a = one-way transmittance.",
+            "Star: pulse emitter with the energy sent each way. Triangle: observer, with its sensitivity to light arriving from each side. Time = optical path length (c = 1).",
+        ];
+        for (k, note) in notes.iter().enumerate() {
+            root.draw(&Text::new(
+                *note,
+                (WORLD_W / 2, WORLD_H - 52 + 22 * k as i32),
+                anchored(13.0, HPos::Center, VPos::Top).color(&BLACK.mix(0.75)),
+            ))?;
+        }
+        Ok(())
+    }
+}
+
+/// Draws a diagram of a 1D world: the line; each interface as a bar labelled with its R and T
+/// (from both sides when they differ), or "virtual" / "boundary"; media shaded by refractive
+/// index and labelled "n = 3/2" (and "a = 9/10" when absorbing); emitters as starbursts with
+/// arrows carrying their energies; observers as triangles with their name and sensitivities.
+/// Exact values are printed as fractions.
+///
+/// # Example
+/// ```
+/// use tprf::{plot::plot_world, WorldSpec, Interface, Emitter, Observer, parse_exact as q};
+/// let world = WorldSpec::new("two walls")
+///     .interface(Interface::partial(q("-1")?, q("1/2")?, q("0")?))
+///     .interface(Interface::partial(q("1")?, q("1/2")?, q("0")?))
+///     .emitter(Emitter::new(q("0")?, q("1")?, q("1")?))
+///     .observer(Observer::new("o", q("1/2")?, q("1")?, q("0")?))
+///     .build().unwrap();
+/// let path = std::env::temp_dir().join(format!("tprf-doc-world-{}.svg", std::process::id()));
+/// plot_world(&path, &world).unwrap();
+/// assert!(std::fs::read_to_string(&path).unwrap().contains("R = 1/2"));
+/// # std::fs::remove_file(&path).unwrap();
+/// # Ok::<(), tprf::scalar::ParseRationalError>(())
+/// ```
+pub fn plot_world(path: impl AsRef<Path>, world: &World) -> Result<(), PlotError> {
+    save(path.as_ref(), &WorldFigure { world })
+}
+
+// ---------------------------------------------------------------------------------------
+// 4. Wavefront trees
+
+fn event_short(node: &WavefrontNode, world: &World) -> String {
+    let at = exact_label(&node.position);
+    match &node.event {
+        WavefrontEvent::Emitted { emitter } => {
+            let arrow = match node.direction {
+                Direction::Left => "←",
+                Direction::Right => "→",
+            };
+            format!("E{emitter}{arrow} @{at}")
+        }
+        WavefrontEvent::Reflected { .. } => format!("R@{at}"),
+        WavefrontEvent::Transmitted { .. } => format!("T@{at}"),
+        WavefrontEvent::Observed { observer } => {
+            let name = world
+                .observers()
+                .get(*observer)
+                .map(|o| o.name.clone())
+                .unwrap_or_default();
+            format!("seen by {name} @{at}")
+        }
+        WavefrontEvent::Escaped { .. } => format!("escaped @{at}"),
+        WavefrontEvent::Held { .. } => format!("held @{at}"),
+    }
+}
+
+fn check_tree(tree: &WavefrontTree) -> Result<(), PlotError> {
+    for (i, n) in tree.nodes.iter().enumerate() {
+        if let Some(p) = n.parent {
+            if p >= i {
+                return Err(invalid(
+                    &format!("tree.nodes[{i}].parent"),
+                    &format!("{p} does not come before the node; parents must precede children"),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+struct SpaceTimeFigure<'a> {
+    tree: &'a WavefrontTree,
+    world: &'a World,
+}
+
+impl Figure for SpaceTimeFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1100, 850)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr> {
+        let (tree, world) = (self.tree, self.world);
+        let nodes = &tree.nodes;
+        let (x0, x1) = padded_range(
+            world
+                .interfaces()
+                .iter()
+                .map(|f| f.position.to_f64())
+                .chain(nodes.iter().map(|n| n.position.to_f64())),
+            0.08,
+        );
+        let times: Vec<f64> = nodes.iter().map(|n| n.time.to_f64()).collect();
+        let t_min = times.iter().copied().fold(f64::INFINITY, f64::min);
+        let t_max = times.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let (t_min, t_max) = if t_min.is_finite() && t_max > t_min {
+            (t_min, t_max)
+        } else if t_min.is_finite() {
+            (t_min, t_min + 1.0)
+        } else {
+            (0.0, 1.0)
+        };
+        let pad = (t_max - t_min) * 0.04;
+        // y = −time, so time runs down the page.
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                format!(
+                    "{}: wavefronts in space–time (up to {} bounces)",
+                    world.name(),
+                    tree.max_bounces
+                ),
+                font(24.0),
+            )
+            .margin(20)
+            .margin_top(10)
+            .x_label_area_size(50)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, -(t_max + pad)..-(t_min - 3.0 * pad))?;
+        chart
+            .configure_mesh()
+            .x_desc("position")
+            .y_desc("time (optical path length) ↓")
+            .label_style(font(15.0))
+            .axis_desc_style(font(17.0))
+            .x_label_formatter(&|v| float_label(*v))
+            .y_label_formatter(&|v| float_label(-*v))
+            .light_line_style(WHITE.mix(0.0))
+            .bold_line_style(BLACK.mix(0.06))
+            .draw()?;
+        let top = -(t_min - 2.0 * pad);
+        let bottom = -(t_max + pad);
+        for (i, (f, kernel)) in world.interfaces().iter().zip(world.kernels()).enumerate() {
+            let x = f.position.to_f64();
+            let style = match kernel {
+                ScatteringKernel::Scatter { .. } => BLACK.mix(0.55).stroke_width(3),
+                ScatteringKernel::Identity => BLACK.mix(0.3).stroke_width(1),
+                ScatteringKernel::Escape => RGBColor(150, 20, 20).mix(0.6).stroke_width(4),
+            };
+            chart.draw_series(std::iter::once(PathElement::new(
+                vec![(x, top), (x, bottom)],
+                style,
+            )))?;
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((x, top))
+                    + Text::new(
+                        format!("I{i}"),
+                        (0, -4),
+                        anchored(14.0, HPos::Center, VPos::Bottom),
+                    ),
+            ))?;
+        }
+        let purple = RGBColor(120, 40, 160);
+        for o in world.observers() {
+            let x = o.position.to_f64();
+            chart.draw_series(std::iter::once(DashedPathElement::new(
+                vec![(x, top), (x, bottom)],
+                6,
+                5,
+                purple.mix(0.6).stroke_width(1),
+            )))?;
+            chart.draw_series(std::iter::once(
+                EmptyElement::at((x, top))
+                    + Text::new(
+                        o.name.clone(),
+                        (0, -4),
+                        anchored(14.0, HPos::Center, VPos::Bottom).color(&purple),
+                    ),
+            ))?;
+        }
+        // One travel segment per wavefront: from its event to the end of its hop (the first
+        // child that is not an observer read; reads lie on the segment).
+        let mut end: Vec<Option<usize>> = vec![None; nodes.len()];
+        for n in nodes {
+            if let Some(p) = n.parent {
+                if !matches!(n.event, WavefrontEvent::Observed { .. }) && end[p].is_none() {
+                    end[p] = Some(n.id.min(nodes.len() - 1));
+                }
+            }
+        }
+        let pt = |n: &WavefrontNode| (n.position.to_f64(), -n.time.to_f64());
+        let label_weights = nodes.len() <= 160;
+        let mut layers_seen = std::collections::BTreeSet::new();
+        for (p, e) in end.iter().enumerate() {
+            let Some(e) = e else { continue };
+            let (a, b) = (pt(&nodes[p]), pt(&nodes[*e]));
+            let k = nodes[p].bounces;
+            let color = bounce_color(k);
+            let series = chart.draw_series(std::iter::once(PathElement::new(
+                vec![a, b],
+                color.stroke_width(2),
+            )))?;
+            if layers_seen.insert(k) {
+                series.label(format!("wavefront after k = {k} bounces")).legend(
+                    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)),
+                );
+            }
+            if label_weights {
+                let f = 0.3;
+                let m = (a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f);
+                chart.draw_series(std::iter::once(
+                    EmptyElement::at(m)
+                        + Text::new(
+                            exact_label(&nodes[p].weight),
+                            (4, 0),
+                            anchored(13.0, HPos::Left, VPos::Center).color(&color),
+                        ),
+                ))?;
+            }
+        }
+        // Events.
+        let mut reads = Vec::new();
+        let mut escapes = Vec::new();
+        let mut held = Vec::new();
+        for n in nodes {
+            match n.event {
+                WavefrontEvent::Observed { .. } => reads.push(n),
+                WavefrontEvent::Escaped { .. } => escapes.push(n),
+                WavefrontEvent::Held { .. } => held.push(n),
+                WavefrontEvent::Emitted { .. } => {
+                    chart.draw_series(std::iter::once(Circle::new(
+                        pt(n),
+                        7,
+                        RGBColor(255, 200, 0).filled(),
+                    )))?;
+                }
+                _ => {
+                    chart.draw_series(std::iter::once(Circle::new(
+                        pt(n),
+                        3,
+                        bounce_color(n.bounces).filled(),
+                    )))?;
+                }
+            }
+        }
+        chart
+            .draw_series(reads.iter().map(|n| {
+                let (x, y) = pt(n);
+                EmptyElement::at((x, y))
+                    + TriangleMarker::new((0, 0), 7, purple.filled())
+                    + Text::new(
+                        if label_weights {
+                            exact_label(&n.weight)
+                        } else {
+                            String::new()
+                        },
+                        (-8, 0),
+                        anchored(13.0, HPos::Right, VPos::Center).color(&purple),
+                    )
+            }))?
+            .label("observer read (energy read)")
+            .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 6, purple.filled()));
+        let red = RGBColor(150, 20, 20);
+        if !escapes.is_empty() {
+            chart
+                .draw_series(escapes.iter().map(|n| Cross::new(pt(n), 6, red.stroke_width(2))))?
+                .label("left the world")
+                .legend(move |(x, y)| Cross::new((x + 10, y), 5, red.stroke_width(2)));
+        }
+        if !held.is_empty() {
+            chart
+                .draw_series(
+                    held.iter()
+                        .map(|n| Circle::new(pt(n), 5, BLACK.mix(0.6).stroke_width(2))),
+                )?
+                .label("held at the bounce limit")
+                .legend(move |(x, y)| Circle::new((x + 10, y), 4, BLACK.mix(0.6).stroke_width(2)));
+        }
+        if nodes.is_empty() {
+            root.draw(&Text::new(
+                "empty tree: the world has no emitters",
+                (550, 425),
+                anchored(22.0, HPos::Center, VPos::Center).color(&RED),
+            ))?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .background_style(WHITE.mix(0.92))
+            .border_style(BLACK.mix(0.5))
+            .label_font(font(14.0))
+            .draw()?;
+        Ok(())
+    }
+}
+
+/// Draws a wavefront tree as a space–time (lattice) diagram: x = position, time running down.
+/// Each wavefront is a segment from the event that made it to the end of its hop, coloured by
+/// its bounce count and labelled with its energy as a fraction; observer reads are purple
+/// triangles labelled with the energy read; escapes are crosses, wavefronts held at the bounce
+/// limit hollow circles. Interfaces and observers are drawn as vertical lines. Legible up to
+/// about 4 bounces; weights are not printed above 160 nodes.
+///
+/// # Example
+/// ```
+/// use tprf::{plot::plot_wavefront_tree, wavefront_tree, WorldSpec, Interface, Emitter, Observer, parse_exact as q};
+/// let world = WorldSpec::new("two walls")
+///     .interface(Interface::partial(q("-1")?, q("1/2")?, q("0")?))
+///     .interface(Interface::partial(q("1")?, q("1/2")?, q("0")?))
+///     .emitter(Emitter::new(q("0")?, q("1")?, q("1")?))
+///     .observer(Observer::new("o", q("1/2")?, q("1")?, q("0")?))
+///     .build().unwrap();
+/// let tree = wavefront_tree(&world, 2, 1000).unwrap();
+/// let path = std::env::temp_dir().join(format!("tprf-doc-st-{}.svg", std::process::id()));
+/// plot_wavefront_tree(&path, &tree, &world).unwrap();
+/// assert!(std::fs::read_to_string(&path).unwrap().contains("1/4"));
+/// # std::fs::remove_file(&path).unwrap();
+/// # Ok::<(), tprf::scalar::ParseRationalError>(())
+/// ```
+pub fn plot_wavefront_tree(
+    path: impl AsRef<Path>,
+    tree: &WavefrontTree,
+    world: &World,
+) -> Result<(), PlotError> {
+    check_tree(tree)?;
+    save(path.as_ref(), &SpaceTimeFigure { tree, world })
+}
+
+struct AbstractTreeFigure<'a> {
+    tree: &'a WavefrontTree,
+    world: &'a World,
+    /// Node ids shown, with (depth, slot centre).
+    layout: Vec<(usize, usize, f64)>,
+    /// Nodes whose children are not shown.
+    elided: Vec<usize>,
+    slots: usize,
+    depth: usize,
+}
+
+const BOX_W: i32 = 150;
+const BOX_H: i32 = 44;
+const SLOT_W: i32 = 162;
+const ROW_H: i32 = 92;
+
+impl AbstractTreeFigure<'_> {
+    fn new<'a>(
+        tree: &'a WavefrontTree,
+        world: &'a World,
+        max_generations: usize,
+    ) -> AbstractTreeFigure<'a> {
+        let n = tree.nodes.len();
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
+        let mut roots = Vec::new();
+        for node in &tree.nodes {
+            match node.parent {
+                Some(p) if p < n => children[p].push(node.id.min(n - 1)),
+                _ => roots.push(node.id.min(n - 1)),
+            }
+        }
+        let mut layout = Vec::new();
+        let mut elided = Vec::new();
+        let mut next_slot = 0usize;
+        let mut depth_seen = 0usize;
+        // Iterative post-order placement: leaves take the next slot, parents centre above.
+        fn place(
+            id: usize,
+            depth: usize,
+            max: usize,
+            children: &[Vec<usize>],
+            next_slot: &mut usize,
+            layout: &mut Vec<(usize, usize, f64)>,
+            elided: &mut Vec<usize>,
+            depth_seen: &mut usize,
+        ) -> f64 {
+            *depth_seen = (*depth_seen).max(depth);
+            let kids = &children[id];
+            let centre = if kids.is_empty() || depth >= max {
+                if !kids.is_empty() {
+                    elided.push(id);
+                }
+                *next_slot += 1;
+                (*next_slot - 1) as f64
+            } else {
+                let xs: Vec<f64> = kids
+                    .iter()
+                    .map(|&c| {
+                        place(
+                            c,
+                            depth + 1,
+                            max,
+                            children,
+                            next_slot,
+                            layout,
+                            elided,
+                            depth_seen,
+                        )
+                    })
+                    .collect();
+                (xs[0] + xs[xs.len() - 1]) / 2.0
+            };
+            layout.push((id, depth, centre));
+            centre
+        }
+        for r in roots {
+            place(
+                r,
+                0,
+                max_generations,
+                &children,
+                &mut next_slot,
+                &mut layout,
+                &mut elided,
+                &mut depth_seen,
+            );
+        }
+        AbstractTreeFigure {
+            tree,
+            world,
+            layout,
+            elided,
+            slots: next_slot,
+            depth: depth_seen,
+        }
+    }
+
+    fn centre(&self, depth: usize, slot: f64) -> (i32, i32) {
+        (
+            40 + SLOT_W / 2 + (slot * SLOT_W as f64).round() as i32,
+            90 + BOX_H / 2 + depth as i32 * ROW_H,
+        )
+    }
+}
+
+impl Figure for AbstractTreeFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        let w = (self.slots as i32 * SLOT_W + 80).max(900);
+        let h = 90 + (self.depth as i32 + 1) * ROW_H + 70;
+        (w as u32, h as u32)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr> {
+        let (w, _) = self.size();
+        root.draw(&Text::new(
+            format!(
+                "{}: wavefront tree, first {} generations",
+                self.world.name(),
+                self.depth
+            ),
+            (w as i32 / 2, 16),
+            anchored(24.0, HPos::Center, VPos::Top),
+        ))?;
+        root.draw(&Text::new(
+            "E: emission, R/T: reflected/transmitted at position, t: time, w: energy, k: bounces; purple: observer reads; \"…\": subtree not shown",
+            (w as i32 / 2, 50),
+            anchored(13.0, HPos::Center, VPos::Top).color(&BLACK.mix(0.7)),
+        ))?;
+        if self.layout.is_empty() {
+            root.draw(&Text::new(
+                "empty tree: the world has no emitters",
+                (w as i32 / 2, 120),
+                anchored(22.0, HPos::Center, VPos::Center).color(&RED),
+            ))?;
+            return Ok(());
+        }
+        let mut position: Vec<Option<(i32, i32)>> = vec![None; self.tree.nodes.len()];
+        for &(id, depth, slot) in &self.layout {
+            position[id] = Some(self.centre(depth, slot));
+        }
+        for &(id, _, _) in &self.layout {
+            let node = &self.tree.nodes[id];
+            if let (Some(p), Some((cx, cy))) = (node.parent, position[id]) {
+                if let Some((px, py)) = position[p] {
+                    root.draw(&PathElement::new(
+                        vec![(px, py + BOX_H / 2), (cx, cy - BOX_H / 2)],
+                        BLACK.mix(0.45).stroke_width(1),
+                    ))?;
+                }
+            }
+        }
+        let purple = RGBColor(120, 40, 160);
+        for &(id, _, _) in &self.layout {
+            let node = &self.tree.nodes[id];
+            let Some((cx, cy)) = position[id] else { continue };
+            let observed = matches!(node.event, WavefrontEvent::Observed { .. });
+            let border = if observed {
+                purple
+            } else {
+                bounce_color(node.bounces)
+            };
+            let fill = if observed {
+                RGBColor(240, 228, 250)
+            } else {
+                WHITE
+            };
+            let (a, b) = ((cx - BOX_W / 2, cy - BOX_H / 2), (cx + BOX_W / 2, cy + BOX_H / 2));
+            root.draw(&Rectangle::new([a, b], fill.filled()))?;
+            root.draw(&Rectangle::new([a, b], border.stroke_width(2)))?;
+            let line1 = format!("{}  k={}", event_short(node, self.world), node.bounces);
+            let line2 = format!(
+                "t={}, w={}",
+                exact_label(&node.time),
+                exact_label(&node.weight)
+            );
+            for (k, line) in [line1, line2].into_iter().enumerate() {
+                root.draw(&Text::new(
+                    line,
+                    (cx, cy - 10 + 20 * k as i32),
+                    anchored(13.0, HPos::Center, VPos::Center),
+                ))?;
+            }
+            if self.elided.contains(&id) {
+                root.draw(&Text::new(
+                    "…",
+                    (cx, cy + BOX_H / 2 + 4),
+                    anchored(18.0, HPos::Center, VPos::Top),
+                ))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Draws a wavefront tree as an abstract tree: one box per node, "R@1  k=1" over
+/// "t=5/2, w=1/4", one row per generation, children under their parent. Shows the first
+/// `max_generations` generations below the emissions; deeper subtrees are marked "…".
+/// The image grows with the number of leaves; keep `max_generations` ≤ 4 for legibility.
+///
+/// # Example
+/// ```
+/// use tprf::{plot::plot_wavefront_tree_abstract, wavefront_tree, WorldSpec, Interface, Emitter, Observer, parse_exact as q};
+/// let world = WorldSpec::new("two walls")
+///     .interface(Interface::partial(q("-1")?, q("1/2")?, q("0")?))
+///     .interface(Interface::partial(q("1")?, q("1/2")?, q("0")?))
+///     .emitter(Emitter::new(q("0")?, q("1")?, q("1")?))
+///     .observer(Observer::new("o", q("1/2")?, q("1")?, q("0")?))
+///     .build().unwrap();
+/// let tree = wavefront_tree(&world, 3, 1000).unwrap();
+/// let path = std::env::temp_dir().join(format!("tprf-doc-tree-{}.svg", std::process::id()));
+/// plot_wavefront_tree_abstract(&path, &tree, &world, 3).unwrap();
+/// assert!(std::fs::read_to_string(&path).unwrap().contains("R@1"));
+/// # std::fs::remove_file(&path).unwrap();
+/// # Ok::<(), tprf::scalar::ParseRationalError>(())
+/// ```
+pub fn plot_wavefront_tree_abstract(
+    path: impl AsRef<Path>,
+    tree: &WavefrontTree,
+    world: &World,
+    max_generations: usize,
+) -> Result<(), PlotError> {
+    check_tree(tree)?;
+    save(
+        path.as_ref(),
+        &AbstractTreeFigure::new(tree, world, max_generations),
+    )
+}
