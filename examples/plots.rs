@@ -69,7 +69,7 @@ fn blurred(train: &tprf::ImpulseTrain<f64>, sigma: f64, t1: f64) -> Overlay {
             .sum::<f64>()
     };
     let curve: Vec<(f64, f64)> = (0..=600).map(|i| t1 * i as f64 / 600.0).map(|t| (t, density(t))).collect();
-    let width = 0.5;
+    let width = 1.0;
     let bins: Vec<f64> = (0..(t1 / width) as usize)
         .map(|b| train.window(&(b as f64 * width), &((b + 1) as f64 * width)).total_weight() / width)
         .collect();

@@ -252,6 +252,18 @@ fn float_label(v: f64) -> String {
     }
 }
 
+/// Axis ticks for an axis of the given span: like [`float_label`], with rounding noise
+/// around zero snapped to 0.
+fn axis_label(span: f64) -> impl Fn(&f64) -> String {
+    move |v: &f64| {
+        if v.abs() <= span.abs() * 1e-9 {
+            "0".to_string()
+        } else {
+            float_label(*v)
+        }
+    }
+}
+
 /// An exact value as a fraction when it is short, else as a decimal.
 fn exact_label(x: &Exact) -> String {
     let s = format_exact(x);
@@ -457,6 +469,11 @@ impl Figure for TprfFigure<'_> {
         let (x0, x1) = padded_range(xs, 0.06);
         let (y0, y1) = weight_range(self.stems.iter().map(|s| s.weight));
         let (s0, s1) = weight_range(ys);
+        let (fx, fy, fs) = (
+            axis_label(x1 - x0),
+            axis_label(y1 - y0),
+            axis_label(s1 - s0),
+        );
         let mut chart = ChartBuilder::on(root)
             .caption(self.title, font(26.0))
             .margin(20)
@@ -475,44 +492,10 @@ impl Figure for TprfFigure<'_> {
             })
             .label_style(font(16.0))
             .axis_desc_style(font(18.0))
-            .x_label_formatter(&|v| float_label(*v))
-            .y_label_formatter(&|v| float_label(*v))
+            .x_label_formatter(&fx)
+            .y_label_formatter(&fy)
             .light_line_style(WHITE.mix(0.0))
             .draw()?;
-        let stem_color = bounce_color(0);
-        if self.stems.is_empty() {
-            root.draw(&Text::new(
-                "empty train: no impulses reach this observer",
-                (500, 300),
-                anchored(22.0, HPos::Center, VPos::Center).color(&RED),
-            ))?;
-        }
-        chart
-            .draw_series(self.stems.iter().map(|s| {
-                PathElement::new(vec![(s.time, 0.0), (s.time, s.weight)], stem_color.stroke_width(2))
-            }))?
-            .label("impulse energies wᵢ (Dirac terms)")
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y - 8), (x, y + 8)], stem_color.stroke_width(2))
-            });
-        chart.draw_series(
-            self.stems
-                .iter()
-                .map(|s| Circle::new((s.time, s.weight), 4, stem_color.filled())),
-        )?;
-        let times: Vec<f64> = self.stems.iter().map(|s| s.time).collect();
-        if labels_fit(&times, x1 - x0, 14) {
-            chart.draw_series(self.stems.iter().map(|s| {
-                let v = if s.weight >= 0.0 {
-                    VPos::Bottom
-                } else {
-                    VPos::Top
-                };
-                let dy = if s.weight >= 0.0 { -7 } else { 7 };
-                EmptyElement::at((s.time, s.weight))
-                    + Text::new(s.label.clone(), (0, dy), anchored(15.0, HPos::Center, v))
-            }))?;
-        }
         if let Some(o) = overlay {
             let name = if o.label.is_empty() {
                 "measurement"
@@ -524,7 +507,7 @@ impl Figure for TprfFigure<'_> {
                 .y_desc("density / bin value (overlay)")
                 .label_style(font(16.0))
                 .axis_desc_style(font(18.0))
-                .y_label_formatter(&|v| float_label(*v))
+                .y_label_formatter(&fs)
                 .draw()?;
             if let Some(b) = o.bins.as_ref().filter(|b| !b.values.is_empty()) {
                 let fill = RGBColor(44, 160, 44);
@@ -559,6 +542,40 @@ impl Figure for TprfFigure<'_> {
                         PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2))
                     });
             }
+        }
+        let stem_color = bounce_color(0);
+        if self.stems.is_empty() {
+            root.draw(&Text::new(
+                "empty train: no impulses reach this observer",
+                (500, 300),
+                anchored(22.0, HPos::Center, VPos::Center).color(&RED),
+            ))?;
+        }
+        chart
+            .draw_series(self.stems.iter().map(|s| {
+                PathElement::new(vec![(s.time, 0.0), (s.time, s.weight)], stem_color.stroke_width(2))
+            }))?
+            .label("impulse energies wᵢ (Dirac terms)")
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y - 8), (x, y + 8)], stem_color.stroke_width(2))
+            });
+        chart.draw_series(
+            self.stems
+                .iter()
+                .map(|s| Circle::new((s.time, s.weight), 4, stem_color.filled())),
+        )?;
+        let times: Vec<f64> = self.stems.iter().map(|s| s.time).collect();
+        if labels_fit(&times, x1 - x0, 14) {
+            chart.draw_series(self.stems.iter().map(|s| {
+                let v = if s.weight >= 0.0 {
+                    VPos::Bottom
+                } else {
+                    VPos::Top
+                };
+                let dy = if s.weight >= 0.0 { -7 } else { 7 };
+                EmptyElement::at((s.time, s.weight))
+                    + Text::new(s.label.clone(), (0, dy), anchored(15.0, HPos::Center, v))
+            }))?;
         }
         chart
             .configure_series_labels()
@@ -618,6 +635,8 @@ struct LayersFigure<'a> {
     stems: Vec<Stem>,
     max_layers: u32,
     scale: YScale,
+    /// Each layer's total energy as text, by (grouped) layer.
+    totals: BTreeMap<u32, String>,
 }
 
 fn superscript(n: i32) -> String {
@@ -662,6 +681,7 @@ impl Figure for LayersFigure<'_> {
             weight_range(self.stems.iter().map(|s| s.weight))
         };
         let y_of = |w: f64| if log { w.max(1e-300).log10() } else { w };
+        let (fx, fy) = (axis_label(x1 - x0), axis_label(y1 - y0));
         let mut chart = ChartBuilder::on(root)
             .caption(self.title, font(26.0))
             .margin(20)
@@ -678,7 +698,7 @@ impl Figure for LayersFigure<'_> {
             })
             .label_style(font(16.0))
             .axis_desc_style(font(18.0))
-            .x_label_formatter(&|v| float_label(*v))
+            .x_label_formatter(&fx)
             .y_label_formatter(&|v| {
                 if log {
                     let e = v.round();
@@ -688,7 +708,7 @@ impl Figure for LayersFigure<'_> {
                         String::new()
                     }
                 } else {
-                    float_label(*v)
+                    fy(v)
                 }
             })
             .y_labels(if log {
@@ -713,13 +733,19 @@ impl Figure for LayersFigure<'_> {
         let offset_step = (x1 - x0) * 0.004;
         let base = if log { y0 } else { 0.0 };
         for (index, (k, stems)) in layers.iter().enumerate() {
-            let color = bounce_color(*k);
-            let dx = (index as f64 - (n_layers - 1.0) / 2.0) * offset_step;
-            let total: f64 = stems.iter().map(|s| s.weight).sum();
-            let name = if *k >= max_layers {
-                format!("k ≥ {k}  (Σw = {})", float_label(total))
+            let color = if *k >= max_layers {
+                RGBColor(90, 90, 90)
             } else {
-                format!("k = {k}  (Σw = {})", float_label(total))
+                bounce_color(*k)
+            };
+            let dx = (index as f64 - (n_layers - 1.0) / 2.0) * offset_step;
+            let total = self.totals.get(k).cloned().unwrap_or_else(|| {
+                float_label(stems.iter().map(|s| s.weight).sum::<f64>())
+            });
+            let name = if *k >= max_layers {
+                format!("k ≥ {k}  (Σw = {total})")
+            } else {
+                format!("k = {k}  (Σw = {total})")
             };
             chart
                 .draw_series(stems.iter().map(|s| {
@@ -774,6 +800,12 @@ pub fn plot_bounce_layers<S: Scalar>(
 ) -> Result<(), PlotError> {
     let stems = train.stems();
     check_stems(&stems)?;
+    let max_layers = max_layers.max(1);
+    let mut sums: BTreeMap<u32, S> = BTreeMap::new();
+    for t in train.terms() {
+        *sums.entry(t.bounces.min(max_layers)).or_insert_with(S::zero) += &t.weight;
+    }
+    let totals = sums.iter().map(|(k, w)| (*k, scalar_label(w))).collect();
     save(
         path.as_ref(),
         &LayersFigure {
@@ -781,6 +813,7 @@ pub fn plot_bounce_layers<S: Scalar>(
             stems,
             max_layers,
             scale,
+            totals,
         },
     )
 }
@@ -797,6 +830,17 @@ const WORLD_H: i32 = 500;
 const LINE_Y: i32 = 270;
 const CELL_TOP: i32 = 180;
 const CELL_BOTTOM: i32 = 360;
+
+/// The shade of a medium: near-white for index 1, bluer for larger contrast.
+fn medium_fill(index: &Exact) -> RGBColor {
+    let n = index.to_f64();
+    if n == 1.0 {
+        return RGBColor(250, 252, 255);
+    }
+    let t = ((n - 1.0).abs() / 1.5).clamp(0.15, 1.0);
+    let mix = |c: f64| (255.0 - t * (255.0 - c)).round() as u8;
+    RGBColor(mix(110.0), mix(160.0), mix(235.0))
+}
 
 fn coefficient_text(arrow: &str, c: &Coefficients) -> String {
     format!(
@@ -901,13 +945,7 @@ impl Figure for WorldFigure<'_> {
         for (j, m) in world.media().iter().enumerate() {
             let a = px(&interfaces[j].position);
             let b = px(&interfaces[j + 1].position);
-            let n = m.index.to_f64();
-            let t = ((n - 1.0).abs() / 1.5).clamp(0.0, 1.0);
-            let mix = |c: f64| (255.0 - t * (255.0 - c)).round() as u8;
-            let mut fill = RGBColor(mix(110.0), mix(160.0), mix(235.0));
-            if n == 1.0 {
-                fill = RGBColor(250, 252, 255);
-            }
+            let fill = medium_fill(&m.index);
             root.draw(&Rectangle::new([(a, CELL_TOP), (b, CELL_BOTTOM)], fill.filled()))?;
             let mut lines = vec![format!("n = {}", exact_label(&m.index))];
             if m.transmittance != Exact::from_integer(1.into()) {
@@ -1058,7 +1096,7 @@ impl Figure for WorldFigure<'_> {
             root.draw(&Text::new(
                 *note,
                 (WORLD_W / 2, WORLD_H - 52 + 22 * k as i32),
-                anchored(13.0, HPos::Center, VPos::Top).color(&BLACK.mix(0.75)),
+                anchored(14.0, HPos::Center, VPos::Top).color(&BLACK.mix(0.75)),
             ))?;
         }
         Ok(())
@@ -1137,14 +1175,87 @@ struct SpaceTimeFigure<'a> {
     world: &'a World,
 }
 
+/// Text on a white box, at a pixel position of `root`.
+fn boxed_text<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    text: &str,
+    at: (i32, i32),
+    style: &TextStyle,
+) -> Result<(), DrawErr> {
+    if text.is_empty() {
+        return Ok(());
+    }
+    let (w, h) = root.estimate_text_size(text, style)?;
+    let (w, h) = (w as i32, h as i32);
+    let x0 = match style.pos.h_pos {
+        HPos::Left => at.0,
+        HPos::Center => at.0 - w / 2,
+        HPos::Right => at.0 - w,
+    };
+    let y0 = match style.pos.v_pos {
+        VPos::Top => at.1,
+        VPos::Center => at.1 - h / 2,
+        VPos::Bottom => at.1 - h,
+    };
+    root.draw(&Rectangle::new(
+        [(x0 - 2, y0 - 1), (x0 + w + 2, y0 + h + 1)],
+        WHITE.mix(0.85).filled(),
+    ))?;
+    root.draw(&Text::new(text.to_string(), at, style.clone()))?;
+    Ok(())
+}
+
+/// A legend entry of a hand-drawn legend.
+enum Key {
+    Line(RGBColor),
+    Triangle(RGBColor),
+    Cross(RGBColor),
+    Ring(RGBColor),
+    Dot(RGBColor),
+}
+
+fn draw_key<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    key: &Key,
+    text: &str,
+    (x, y): (i32, i32),
+) -> Result<(), DrawErr> {
+    let c = (x + 12, y);
+    match key {
+        Key::Line(color) => {
+            area.draw(&PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3)))?
+        }
+        Key::Triangle(color) => area.draw(&TriangleMarker::new(c, 7, color.filled()))?,
+        Key::Cross(color) => area.draw(&Cross::new(c, 6, color.stroke_width(2)))?,
+        Key::Ring(color) => area.draw(&Circle::new(c, 5, color.stroke_width(2)))?,
+        Key::Dot(color) => area.draw(&Circle::new(c, 7, color.filled()))?,
+    }
+    area.draw(&Text::new(
+        text.to_string(),
+        (x + 34, y),
+        anchored(14.0, HPos::Left, VPos::Center),
+    ))?;
+    Ok(())
+}
+
 impl Figure for SpaceTimeFigure<'_> {
     fn size(&self) -> (u32, u32) {
-        (1100, 850)
+        (1150, 850)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr> {
         let (tree, world) = (self.tree, self.world);
         let nodes = &tree.nodes;
+        root.draw(&Text::new(
+            format!(
+                "{}: wavefronts in space–time (up to {} bounces)",
+                world.name(),
+                tree.max_bounces
+            ),
+            (575, 12),
+            anchored(24.0, HPos::Center, VPos::Top),
+        ))?;
+        let (main, side) = root.split_horizontally(880);
         let (x0, x1) = padded_range(
             world
                 .interfaces()
@@ -1164,18 +1275,11 @@ impl Figure for SpaceTimeFigure<'_> {
             (0.0, 1.0)
         };
         let pad = (t_max - t_min) * 0.04;
+        let (fx, fy) = (axis_label(x1 - x0), axis_label(t_max - t_min));
         // y = −time, so time runs down the page.
-        let mut chart = ChartBuilder::on(root)
-            .caption(
-                format!(
-                    "{}: wavefronts in space–time (up to {} bounces)",
-                    world.name(),
-                    tree.max_bounces
-                ),
-                font(24.0),
-            )
+        let mut chart = ChartBuilder::on(&main)
             .margin(20)
-            .margin_top(10)
+            .margin_top(50)
             .x_label_area_size(50)
             .y_label_area_size(70)
             .build_cartesian_2d(x0..x1, -(t_max + pad)..-(t_min - 3.0 * pad))?;
@@ -1185,13 +1289,33 @@ impl Figure for SpaceTimeFigure<'_> {
             .y_desc("time (optical path length) ↓")
             .label_style(font(15.0))
             .axis_desc_style(font(17.0))
-            .x_label_formatter(&|v| float_label(*v))
-            .y_label_formatter(&|v| float_label(-*v))
+            .x_label_formatter(&fx)
+            .y_label_formatter(&|v| fy(&-*v))
             .light_line_style(WHITE.mix(0.0))
             .bold_line_style(BLACK.mix(0.06))
             .draw()?;
         let top = -(t_min - 2.0 * pad);
         let bottom = -(t_max + pad);
+        let mut keys: Vec<(Key, String)> = Vec::new();
+        for (j, m) in world.media().iter().enumerate() {
+            if m.index == Exact::from_integer(1.into()) {
+                continue;
+            }
+            let a = world.interfaces()[j].position.to_f64();
+            let b = world.interfaces()[j + 1].position.to_f64();
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(a, top), (b, bottom)],
+                medium_fill(&m.index).filled(),
+            )))?;
+            chart.draw_series(std::iter::once(
+                EmptyElement::at(((a + b) / 2.0, bottom))
+                    + Text::new(
+                        format!("n = {}", exact_label(&m.index)),
+                        (0, -6),
+                        anchored(14.0, HPos::Center, VPos::Bottom),
+                    ),
+            ))?;
+        }
         for (i, (f, kernel)) in world.interfaces().iter().zip(world.kernels()).enumerate() {
             let x = f.position.to_f64();
             let style = match kernel {
@@ -1243,105 +1367,128 @@ impl Figure for SpaceTimeFigure<'_> {
         let pt = |n: &WavefrontNode| (n.position.to_f64(), -n.time.to_f64());
         let label_weights = nodes.len() <= 160;
         let mut layers_seen = std::collections::BTreeSet::new();
+        let mut labels: Vec<(String, (i32, i32), RGBColor, HPos)> = Vec::new();
         for (p, e) in end.iter().enumerate() {
             let Some(e) = e else { continue };
             let (a, b) = (pt(&nodes[p]), pt(&nodes[*e]));
+            if a == b {
+                continue; // e.g. a transmission out of the world, escaping where it is made
+            }
             let k = nodes[p].bounces;
             let color = bounce_color(k);
-            let series = chart.draw_series(std::iter::once(PathElement::new(
+            chart.draw_series(std::iter::once(PathElement::new(
                 vec![a, b],
                 color.stroke_width(2),
             )))?;
-            if layers_seen.insert(k) {
-                series.label(format!("wavefront after k = {k} bounces")).legend(
-                    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)),
-                );
-            }
+            layers_seen.insert(k);
             if label_weights {
                 let f = 0.3;
                 let m = (a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f);
-                chart.draw_series(std::iter::once(
-                    EmptyElement::at(m)
-                        + Text::new(
-                            exact_label(&nodes[p].weight),
-                            (4, 0),
-                            anchored(13.0, HPos::Left, VPos::Center).color(&color),
-                        ),
-                ))?;
+                labels.push((
+                    exact_label(&nodes[p].weight),
+                    chart.backend_coord(&m),
+                    color,
+                    HPos::Center,
+                ));
             }
         }
+        for k in &layers_seen {
+            keys.push((
+                Key::Line(bounce_color(*k)),
+                format!("wavefront, k = {k} bounces"),
+            ));
+        }
         // Events.
-        let mut reads = Vec::new();
-        let mut escapes = Vec::new();
-        let mut held = Vec::new();
+        let red = RGBColor(150, 20, 20);
+        let (mut reads, mut escapes, mut held, mut emitted) = (0, 0, 0, 0);
         for n in nodes {
+            let at = pt(n);
             match n.event {
-                WavefrontEvent::Observed { .. } => reads.push(n),
-                WavefrontEvent::Escaped { .. } => escapes.push(n),
-                WavefrontEvent::Held { .. } => held.push(n),
-                WavefrontEvent::Emitted { .. } => {
+                WavefrontEvent::Observed { .. } => {
+                    reads += 1;
+                    chart.draw_series(std::iter::once(TriangleMarker::new(
+                        at,
+                        7,
+                        purple.filled(),
+                    )))?;
+                    if label_weights {
+                        let (x, y) = chart.backend_coord(&at);
+                        labels.push((
+                            exact_label(&n.weight),
+                            (x - 10, y),
+                            purple,
+                            HPos::Right,
+                        ));
+                    }
+                }
+                WavefrontEvent::Escaped { .. } => {
+                    escapes += 1;
+                    chart.draw_series(std::iter::once(Cross::new(at, 6, red.stroke_width(2))))?;
+                }
+                WavefrontEvent::Held { .. } => {
+                    held += 1;
                     chart.draw_series(std::iter::once(Circle::new(
-                        pt(n),
+                        at,
+                        5,
+                        RGBColor(100, 100, 100).stroke_width(2),
+                    )))?;
+                }
+                WavefrontEvent::Emitted { .. } => {
+                    emitted += 1;
+                    chart.draw_series(std::iter::once(Circle::new(
+                        at,
                         7,
                         RGBColor(255, 200, 0).filled(),
                     )))?;
                 }
                 _ => {
                     chart.draw_series(std::iter::once(Circle::new(
-                        pt(n),
+                        at,
                         3,
                         bounce_color(n.bounces).filled(),
                     )))?;
                 }
             }
         }
-        chart
-            .draw_series(reads.iter().map(|n| {
-                let (x, y) = pt(n);
-                EmptyElement::at((x, y))
-                    + TriangleMarker::new((0, 0), 7, purple.filled())
-                    + Text::new(
-                        if label_weights {
-                            exact_label(&n.weight)
-                        } else {
-                            String::new()
-                        },
-                        (-8, 0),
-                        anchored(13.0, HPos::Right, VPos::Center).color(&purple),
-                    )
-            }))?
-            .label("observer read (energy read)")
-            .legend(move |(x, y)| TriangleMarker::new((x + 10, y), 6, purple.filled()));
-        let red = RGBColor(150, 20, 20);
-        if !escapes.is_empty() {
-            chart
-                .draw_series(escapes.iter().map(|n| Cross::new(pt(n), 6, red.stroke_width(2))))?
-                .label("left the world")
-                .legend(move |(x, y)| Cross::new((x + 10, y), 5, red.stroke_width(2)));
+        for (text, at, color, h) in &labels {
+            let style = anchored(13.0, *h, VPos::Center).color(color);
+            boxed_text(root, text, *at, &style)?;
         }
-        if !held.is_empty() {
-            chart
-                .draw_series(
-                    held.iter()
-                        .map(|n| Circle::new(pt(n), 5, BLACK.mix(0.6).stroke_width(2))),
-                )?
-                .label("held at the bounce limit")
-                .legend(move |(x, y)| Circle::new((x + 10, y), 4, BLACK.mix(0.6).stroke_width(2)));
+        if emitted > 0 {
+            keys.push((Key::Dot(RGBColor(255, 200, 0)), "pulse emitted".to_string()));
+        }
+        if reads > 0 {
+            keys.push((Key::Triangle(purple), "observer read".to_string()));
+        }
+        if escapes > 0 {
+            keys.push((Key::Cross(red), "left the world".to_string()));
+        }
+        if held > 0 {
+            keys.push((Key::Ring(RGBColor(100, 100, 100)), "bounce limit".to_string()));
         }
         if nodes.is_empty() {
-            root.draw(&Text::new(
+            main.draw(&Text::new(
                 "empty tree: the world has no emitters",
-                (550, 425),
+                (440, 425),
                 anchored(22.0, HPos::Center, VPos::Center).color(&RED),
             ))?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .background_style(WHITE.mix(0.92))
-            .border_style(BLACK.mix(0.5))
-            .label_font(font(14.0))
-            .draw()?;
+        let notes = [
+            "Numbers: energy of each",
+            "wavefront as it departs,",
+            "and energy each observer",
+            "read (purple).",
+        ];
+        for (n, (key, text)) in keys.iter().enumerate() {
+            draw_key(&side, key, text, (10, 80 + 26 * n as i32))?;
+        }
+        for (n, note) in notes.iter().enumerate() {
+            side.draw(&Text::new(
+                *note,
+                (10, 100 + 26 * keys.len() as i32 + 19 * n as i32),
+                anchored(13.0, HPos::Left, VPos::Top).color(&BLACK.mix(0.75)),
+            ))?;
+        }
         Ok(())
     }
 }
@@ -1486,7 +1633,7 @@ impl AbstractTreeFigure<'_> {
 impl Figure for AbstractTreeFigure<'_> {
     fn size(&self) -> (u32, u32) {
         let w = (self.slots as i32 * SLOT_W + 80).max(900);
-        let h = 90 + (self.depth as i32 + 1) * ROW_H + 70;
+        let h = 90 + self.depth as i32 * ROW_H + BOX_H + 50;
         (w as u32, h as u32)
     }
 
