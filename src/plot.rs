@@ -729,16 +729,27 @@ impl Figure for LayersFigure<'_> {
         for s in &self.stems {
             layers.entry(layer(s)).or_default().push(s);
         }
-        let n_layers = layers.len().max(1) as f64;
-        let offset_step = (x1 - x0) * 0.004;
+        // Stems of different layers at the same time are spread apart; others stay put.
+        let mut at_time: BTreeMap<u64, Vec<u32>> = BTreeMap::new();
+        for s in &self.stems {
+            let group = at_time.entry(s.time.to_bits()).or_default();
+            if !group.contains(&layer(s)) {
+                group.push(layer(s));
+            }
+        }
+        let offset_step = (x1 - x0) * 0.006;
+        let dx = |s: &Stem| -> f64 {
+            let group = &at_time[&s.time.to_bits()];
+            let i = group.iter().position(|k| *k == layer(s)).unwrap_or(0) as f64;
+            (i - (group.len() as f64 - 1.0) / 2.0) * offset_step
+        };
         let base = if log { y0 } else { 0.0 };
-        for (index, (k, stems)) in layers.iter().enumerate() {
+        for (k, stems) in layers.iter() {
             let color = if *k >= max_layers {
                 RGBColor(90, 90, 90)
             } else {
                 bounce_color(*k)
             };
-            let dx = (index as f64 - (n_layers - 1.0) / 2.0) * offset_step;
             let total = self.totals.get(k).cloned().unwrap_or_else(|| {
                 float_label(stems.iter().map(|s| s.weight).sum::<f64>())
             });
@@ -750,7 +761,7 @@ impl Figure for LayersFigure<'_> {
             chart
                 .draw_series(stems.iter().map(|s| {
                     PathElement::new(
-                        vec![(s.time + dx, base), (s.time + dx, y_of(s.weight))],
+                        vec![(s.time + dx(s), base), (s.time + dx(s), y_of(s.weight))],
                         color.stroke_width(2),
                     )
                 }))?
@@ -762,7 +773,7 @@ impl Figure for LayersFigure<'_> {
                 stems
                     .iter()
                     .filter(|s| !log || s.weight > 0.0)
-                    .map(|s| Circle::new((s.time + dx, y_of(s.weight)), 4, color.filled())),
+                    .map(|s| Circle::new((s.time + dx(s), y_of(s.weight)), 4, color.filled())),
             )?;
         }
         chart
