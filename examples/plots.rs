@@ -5,8 +5,8 @@
 
 use std::error::Error;
 use tprf::plot::{
-    plot_bounce_layers, plot_tprf, plot_wavefront_tree, plot_wavefront_tree_abstract,
-    plot_world, Overlay, YScale,
+    plot_bounce_layers, plot_tprf, plot_wavefront_tree, plot_wavefront_tree_abstract, plot_world,
+    Overlay, YScale,
 };
 use tprf::{
     parse_exact, render, wavefront_tree, Budget, Emitter, Exact, Interface, Medium, Observer,
@@ -68,17 +68,28 @@ fn blurred(train: &tprf::ImpulseTrain<f64>, sigma: f64, t1: f64) -> Overlay {
             })
             .sum::<f64>()
     };
-    let curve: Vec<(f64, f64)> = (0..=600).map(|i| t1 * i as f64 / 600.0).map(|t| (t, density(t))).collect();
+    let curve: Vec<(f64, f64)> = (0..=600)
+        .map(|i| t1 * i as f64 / 600.0)
+        .map(|t| (t, density(t)))
+        .collect();
     let width = 1.0;
     let bins: Vec<f64> = (0..(t1 / width) as usize)
-        .map(|b| train.window(&(b as f64 * width), &((b + 1) as f64 * width)).total_weight() / width)
+        .map(|b| {
+            train
+                .window(&(b as f64 * width), &((b + 1) as f64 * width))
+                .total_weight()
+                / width
+        })
         .collect();
     Overlay::curve(&format!("Gaussian sensor σ = {sigma}"), curve).with_bins(0.0, width, bins)
 }
 
 fn main() -> Result<(), Box<dyn Error>> {
     std::fs::create_dir_all("out")?;
-    for (stem, world, horizon) in [("two_walls", two_walls(), "12"), ("glass_stack", glass_stack(), "14")] {
+    for (stem, world, horizon) in [
+        ("two_walls", two_walls(), "12"),
+        ("glass_stack", glass_stack(), "14"),
+    ] {
         let run = render::<Exact>(&world, &Budget::new().with_horizon(q(horizon)))?;
         let h = tprf::Scalar::to_f64(&q(horizon));
         for ext in ["svg", "png"] {
@@ -86,7 +97,12 @@ fn main() -> Result<(), Box<dyn Error>> {
             for tprf in &run.tprfs {
                 let name = &tprf.observer;
                 let title = format!("{}: TPRF of observer {name}", world.name());
-                plot_tprf(format!("out/{stem}_tprf_{name}.{ext}"), &title, &tprf.terms, None)?;
+                plot_tprf(
+                    format!("out/{stem}_tprf_{name}.{ext}"),
+                    &title,
+                    &tprf.terms,
+                    None,
+                )?;
                 let f = tprf.terms.to_f64().train();
                 plot_tprf(
                     format!("out/{stem}_tprf_{name}_sensor.{ext}"),
@@ -95,8 +111,20 @@ fn main() -> Result<(), Box<dyn Error>> {
                     Some(&blurred(&f, 0.15, h)),
                 )?;
                 let title = format!("{}: bounce layers at observer {name}", world.name());
-                plot_bounce_layers(format!("out/{stem}_layers_{name}.{ext}"), &title, &tprf.terms, 6, YScale::Linear)?;
-                plot_bounce_layers(format!("out/{stem}_layers_{name}_log.{ext}"), &title, &tprf.terms, 6, YScale::Log)?;
+                plot_bounce_layers(
+                    format!("out/{stem}_layers_{name}.{ext}"),
+                    &title,
+                    &tprf.terms,
+                    6,
+                    YScale::Linear,
+                )?;
+                plot_bounce_layers(
+                    format!("out/{stem}_layers_{name}_log.{ext}"),
+                    &title,
+                    &tprf.terms,
+                    6,
+                    YScale::Log,
+                )?;
             }
             let tree = wavefront_tree(&world, 3, 10_000)?;
             plot_wavefront_tree(format!("out/{stem}_spacetime.{ext}"), &tree, &world)?;

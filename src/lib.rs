@@ -10,6 +10,7 @@
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
+pub mod plot;
 pub mod scalar;
 pub mod train;
 pub mod world;
@@ -26,4 +27,3 @@ pub mod wavefront;
 pub use wavefront::{
     unmerged_render, wavefront_tree, WavefrontEvent, WavefrontNode, WavefrontTree,
 };
-pub mod plot;

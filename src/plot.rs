@@ -30,7 +30,9 @@ const FONT_BYTES: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum PlotError {
     /// The file extension names no supported image format.
-    #[error("{path}: unsupported image format {extension:?}; the file name must end in .svg or .png")]
+    #[error(
+        "{path}: unsupported image format {extension:?}; the file name must end in .svg or .png"
+    )]
     UnsupportedFormat {
         /// The path asked for.
         path: PathBuf,
@@ -553,7 +555,10 @@ impl Figure for TprfFigure<'_> {
         }
         chart
             .draw_series(self.stems.iter().map(|s| {
-                PathElement::new(vec![(s.time, 0.0), (s.time, s.weight)], stem_color.stroke_width(2))
+                PathElement::new(
+                    vec![(s.time, 0.0), (s.time, s.weight)],
+                    stem_color.stroke_width(2),
+                )
             }))?
             .label("impulse energies wᵢ (Dirac terms)")
             .legend(move |(x, y)| {
@@ -653,7 +658,7 @@ fn superscript(n: i32) -> String {
 
 impl Figure for LayersFigure<'_> {
     fn size(&self) -> (u32, u32) {
-        (1000, 600)
+        (1150, 600)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr> {
@@ -682,20 +687,23 @@ impl Figure for LayersFigure<'_> {
         };
         let y_of = |w: f64| if log { w.max(1e-300).log10() } else { w };
         let (fx, fy) = (axis_label(x1 - x0), axis_label(y1 - y0));
-        let mut chart = ChartBuilder::on(root)
-            .caption(self.title, font(26.0))
+        root.draw(&Text::new(
+            self.title.to_string(),
+            (575, 14),
+            anchored(26.0, HPos::Center, VPos::Top),
+        ))?;
+        let (main, side) = root.split_horizontally(900);
+        let mut keys: Vec<(Key, String)> = Vec::new();
+        let mut chart = ChartBuilder::on(&main)
             .margin(20)
+            .margin_top(60)
             .x_label_area_size(55)
             .y_label_area_size(80)
             .build_cartesian_2d(x0..x1, y0..y1)?;
         chart
             .configure_mesh()
             .x_desc("time (optical path length)")
-            .y_desc(if log {
-                "energy (log scale)"
-            } else {
-                "energy"
-            })
+            .y_desc(if log { "energy (log scale)" } else { "energy" })
             .label_style(font(16.0))
             .axis_desc_style(font(18.0))
             .x_label_formatter(&fx)
@@ -721,7 +729,7 @@ impl Figure for LayersFigure<'_> {
         if self.stems.is_empty() {
             root.draw(&Text::new(
                 "empty train: no impulses reach this observer",
-                (500, 300),
+                (450, 300),
                 anchored(22.0, HPos::Center, VPos::Center).color(&RED),
             ))?;
         }
@@ -750,25 +758,23 @@ impl Figure for LayersFigure<'_> {
             } else {
                 bounce_color(*k)
             };
-            let total = self.totals.get(k).cloned().unwrap_or_else(|| {
-                float_label(stems.iter().map(|s| s.weight).sum::<f64>())
-            });
+            let total = self
+                .totals
+                .get(k)
+                .cloned()
+                .unwrap_or_else(|| float_label(stems.iter().map(|s| s.weight).sum::<f64>()));
             let name = if *k >= max_layers {
                 format!("k ≥ {k}  (Σw = {total})")
             } else {
                 format!("k = {k}  (Σw = {total})")
             };
-            chart
-                .draw_series(stems.iter().map(|s| {
-                    PathElement::new(
-                        vec![(s.time + dx(s), base), (s.time + dx(s), y_of(s.weight))],
-                        color.stroke_width(2),
-                    )
-                }))?
-                .label(name)
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3))
-                });
+            chart.draw_series(stems.iter().map(|s| {
+                PathElement::new(
+                    vec![(s.time + dx(s), base), (s.time + dx(s), y_of(s.weight))],
+                    color.stroke_width(2),
+                )
+            }))?;
+            keys.push((Key::Line(color), name));
             chart.draw_series(
                 stems
                     .iter()
@@ -776,13 +782,14 @@ impl Figure for LayersFigure<'_> {
                     .map(|s| Circle::new((s.time + dx(s), y_of(s.weight)), 4, color.filled())),
             )?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK.mix(0.5))
-            .label_font(font(16.0))
-            .draw()?;
+        side.draw(&Text::new(
+            "bounce layer (Neumann order)",
+            (4, 70),
+            anchored(14.0, HPos::Left, VPos::Top).color(&BLACK.mix(0.75)),
+        ))?;
+        for (n, (key, text)) in keys.iter().enumerate() {
+            draw_key(&side, key, text, (4, 104 + 26 * n as i32))?;
+        }
         Ok(())
     }
 }
@@ -814,7 +821,9 @@ pub fn plot_bounce_layers<S: Scalar>(
     let max_layers = max_layers.max(1);
     let mut sums: BTreeMap<u32, S> = BTreeMap::new();
     for t in train.terms() {
-        *sums.entry(t.bounces.min(max_layers)).or_insert_with(S::zero) += &t.weight;
+        *sums
+            .entry(t.bounces.min(max_layers))
+            .or_insert_with(S::zero) += &t.weight;
     }
     let totals = sums.iter().map(|(k, w)| (*k, scalar_label(w))).collect();
     save(
@@ -957,7 +966,10 @@ impl Figure for WorldFigure<'_> {
             let a = px(&interfaces[j].position);
             let b = px(&interfaces[j + 1].position);
             let fill = medium_fill(&m.index);
-            root.draw(&Rectangle::new([(a, CELL_TOP), (b, CELL_BOTTOM)], fill.filled()))?;
+            root.draw(&Rectangle::new(
+                [(a, CELL_TOP), (b, CELL_BOTTOM)],
+                fill.filled(),
+            ))?;
             let mut lines = vec![format!("n = {}", exact_label(&m.index))];
             if m.transmittance != Exact::from_integer(1.into()) {
                 lines.push(format!("a = {}", exact_label(&m.transmittance)));
@@ -1078,7 +1090,11 @@ impl Figure for WorldFigure<'_> {
         for observer in world.observers() {
             let x = px(&observer.position);
             root.draw(&Polygon::new(
-                vec![(x, LINE_Y + 4), (x - 10, LINE_Y + 22), (x + 10, LINE_Y + 22)],
+                vec![
+                    (x, LINE_Y + 4),
+                    (x - 10, LINE_Y + 22),
+                    (x + 10, LINE_Y + 22),
+                ],
                 purple.filled(),
             ))?;
             let name = if observer.name.is_empty() {
@@ -1233,9 +1249,10 @@ fn draw_key<DB: DrawingBackend>(
 ) -> Result<(), DrawErr> {
     let c = (x + 12, y);
     match key {
-        Key::Line(color) => {
-            area.draw(&PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3)))?
-        }
+        Key::Line(color) => area.draw(&PathElement::new(
+            vec![(x, y), (x + 24, y)],
+            color.stroke_width(3),
+        ))?,
         Key::Triangle(color) => area.draw(&TriangleMarker::new(c, 7, color.filled()))?,
         Key::Cross(color) => area.draw(&Cross::new(c, 6, color.stroke_width(2)))?,
         Key::Ring(color) => area.draw(&Circle::new(c, 5, color.stroke_width(2)))?,
@@ -1424,12 +1441,7 @@ impl Figure for SpaceTimeFigure<'_> {
                     )))?;
                     if label_weights {
                         let (x, y) = chart.backend_coord(&at);
-                        labels.push((
-                            exact_label(&n.weight),
-                            (x - 10, y),
-                            purple,
-                            HPos::Right,
-                        ));
+                        labels.push((exact_label(&n.weight), (x - 10, y), purple, HPos::Right));
                     }
                 }
                 WavefrontEvent::Escaped { .. } => {
@@ -1475,7 +1487,10 @@ impl Figure for SpaceTimeFigure<'_> {
             keys.push((Key::Cross(red), "left the world".to_string()));
         }
         if held > 0 {
-            keys.push((Key::Ring(RGBColor(100, 100, 100)), "bounce limit".to_string()));
+            keys.push((
+                Key::Ring(RGBColor(100, 100, 100)),
+                "bounce limit".to_string(),
+            ));
         }
         if nodes.is_empty() {
             main.draw(&Text::new(
@@ -1552,6 +1567,36 @@ const BOX_H: i32 = 44;
 const SLOT_W: i32 = 162;
 const ROW_H: i32 = 92;
 
+/// A tidy tree layout: leaves take consecutive slots, parents are centred over their children.
+struct TreeLayout {
+    children: Vec<Vec<usize>>,
+    max: usize,
+    next_slot: usize,
+    layout: Vec<(usize, usize, f64)>,
+    elided: Vec<usize>,
+    depth: usize,
+}
+
+impl TreeLayout {
+    /// Places the subtree of `id` (at `depth`), returning its slot centre.
+    fn place(&mut self, id: usize, depth: usize) -> f64 {
+        self.depth = self.depth.max(depth);
+        let kids = self.children[id].clone();
+        let centre = if kids.is_empty() || depth >= self.max {
+            if !kids.is_empty() {
+                self.elided.push(id);
+            }
+            self.next_slot += 1;
+            (self.next_slot - 1) as f64
+        } else {
+            let xs: Vec<f64> = kids.iter().map(|&c| self.place(c, depth + 1)).collect();
+            (xs[0] + xs[xs.len() - 1]) / 2.0
+        };
+        self.layout.push((id, depth, centre));
+        centre
+    }
+}
+
 impl AbstractTreeFigure<'_> {
     fn new<'a>(
         tree: &'a WavefrontTree,
@@ -1567,69 +1612,24 @@ impl AbstractTreeFigure<'_> {
                 _ => roots.push(node.id.min(n - 1)),
             }
         }
-        let mut layout = Vec::new();
-        let mut elided = Vec::new();
-        let mut next_slot = 0usize;
-        let mut depth_seen = 0usize;
-        // Iterative post-order placement: leaves take the next slot, parents centre above.
-        fn place(
-            id: usize,
-            depth: usize,
-            max: usize,
-            children: &[Vec<usize>],
-            next_slot: &mut usize,
-            layout: &mut Vec<(usize, usize, f64)>,
-            elided: &mut Vec<usize>,
-            depth_seen: &mut usize,
-        ) -> f64 {
-            *depth_seen = (*depth_seen).max(depth);
-            let kids = &children[id];
-            let centre = if kids.is_empty() || depth >= max {
-                if !kids.is_empty() {
-                    elided.push(id);
-                }
-                *next_slot += 1;
-                (*next_slot - 1) as f64
-            } else {
-                let xs: Vec<f64> = kids
-                    .iter()
-                    .map(|&c| {
-                        place(
-                            c,
-                            depth + 1,
-                            max,
-                            children,
-                            next_slot,
-                            layout,
-                            elided,
-                            depth_seen,
-                        )
-                    })
-                    .collect();
-                (xs[0] + xs[xs.len() - 1]) / 2.0
-            };
-            layout.push((id, depth, centre));
-            centre
-        }
+        let mut placer = TreeLayout {
+            children,
+            max: max_generations,
+            next_slot: 0,
+            layout: Vec::new(),
+            elided: Vec::new(),
+            depth: 0,
+        };
         for r in roots {
-            place(
-                r,
-                0,
-                max_generations,
-                &children,
-                &mut next_slot,
-                &mut layout,
-                &mut elided,
-                &mut depth_seen,
-            );
+            placer.place(r, 0);
         }
         AbstractTreeFigure {
             tree,
             world,
-            layout,
-            elided,
-            slots: next_slot,
-            depth: depth_seen,
+            layout: placer.layout,
+            elided: placer.elided,
+            slots: placer.next_slot,
+            depth: placer.depth,
         }
     }
 
@@ -1690,7 +1690,9 @@ impl Figure for AbstractTreeFigure<'_> {
         let purple = RGBColor(120, 40, 160);
         for &(id, _, _) in &self.layout {
             let node = &self.tree.nodes[id];
-            let Some((cx, cy)) = position[id] else { continue };
+            let Some((cx, cy)) = position[id] else {
+                continue;
+            };
             let observed = matches!(node.event, WavefrontEvent::Observed { .. });
             let border = if observed {
                 purple
@@ -1702,7 +1704,10 @@ impl Figure for AbstractTreeFigure<'_> {
             } else {
                 WHITE
             };
-            let (a, b) = ((cx - BOX_W / 2, cy - BOX_H / 2), (cx + BOX_W / 2, cy + BOX_H / 2));
+            let (a, b) = (
+                (cx - BOX_W / 2, cy - BOX_H / 2),
+                (cx + BOX_W / 2, cy + BOX_H / 2),
+            );
             root.draw(&Rectangle::new([a, b], fill.filled()))?;
             root.draw(&Rectangle::new([a, b], border.stroke_width(2)))?;
             let line1 = format!("{}  k={}", event_short(node, self.world), node.bounces);

@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 use tprf::plot::{
-    plot_bounce_layers, plot_tprf, plot_wavefront_tree, plot_wavefront_tree_abstract,
-    plot_world, Overlay, PlotError, YScale,
+    plot_bounce_layers, plot_tprf, plot_wavefront_tree, plot_wavefront_tree_abstract, plot_world,
+    Overlay, PlotError, YScale,
 };
 use tprf::{
     parse_exact, render, wavefront_tree, Budget, Emitter, Exact, ImpulseTrain, Interface,
@@ -34,7 +34,11 @@ fn seed_world() -> World {
 
 fn read(path: &PathBuf) -> String {
     let text = std::fs::read_to_string(path).unwrap();
-    assert!(text.starts_with("<svg"), "not an SVG: {}", &text[..text.len().min(80)]);
+    assert!(
+        text.starts_with("<svg"),
+        "not an SVG: {}",
+        &text[..text.len().min(80)]
+    );
     assert!(text.trim_end().ends_with("</svg>"));
     text
 }
@@ -49,7 +53,15 @@ fn seed_world_figures_hold_their_labels() {
     let path = dir.join("world.svg");
     plot_world(&path, &world).unwrap();
     let svg = read(&path);
-    for label in ["R = 1/2", "T = 0", "seer", "from left: 1", "from right: 0", "x = -1", "n = 1"] {
+    for label in [
+        "R = 1/2",
+        "T = 0",
+        "seer",
+        "from left: 1",
+        "from right: 0",
+        "x = -1",
+        "n = 1",
+    ] {
         assert!(svg.contains(label), "world diagram lacks {label:?}");
     }
 
@@ -57,7 +69,14 @@ fn seed_world_figures_hold_their_labels() {
     plot_tprf(&path, "TPRF at seer", terms, None).unwrap();
     let svg = read(&path);
     // The seed's TPRF: δ(t − 1/2) + 1/2 δ(t − 5/2) + 1/4 δ(t − 9/2) + 1/8 δ(t − 13/2).
-    for label in ["TPRF at seer", "1/2", "1/4", "1/8", "time (optical path length)", "energy"] {
+    for label in [
+        "TPRF at seer",
+        "1/2",
+        "1/4",
+        "1/8",
+        "time (optical path length)",
+        "energy",
+    ] {
         assert!(svg.contains(label), "TPRF plot lacks {label:?}");
     }
 
@@ -65,7 +84,10 @@ fn seed_world_figures_hold_their_labels() {
     plot_bounce_layers(&path, "layers", terms, 2, YScale::Linear).unwrap();
     let svg = read(&path);
     assert!(svg.contains("k = 0") && svg.contains("k = 1"));
-    assert!(svg.contains("k ≥ 2  (Σw = 3/8)"), "layers 2 and 3 grouped: 1/4 + 1/8");
+    assert!(
+        svg.contains("k ≥ 2  (Σw = 3/8)"),
+        "layers 2 and 3 grouped: 1/4 + 1/8"
+    );
 
     let tree = wavefront_tree(&world, 2, 1000).unwrap();
     let path = dir.join("spacetime.svg");
@@ -87,7 +109,12 @@ fn png_files_are_png() {
     let world = seed_world();
     let train = LayeredTrain::from_triples([(0.5, 0, 1.0), (2.5, 1, 0.5)]);
     let tree = wavefront_tree(&world, 1, 1000).unwrap();
-    let paths = [dir.join("a.png"), dir.join("b.PNG"), dir.join("c.png"), dir.join("d.png")];
+    let paths = [
+        dir.join("a.png"),
+        dir.join("b.PNG"),
+        dir.join("c.png"),
+        dir.join("d.png"),
+    ];
     plot_tprf(&paths[0], "t", &train, None).unwrap();
     plot_bounce_layers(&paths[1], "t", &train, 4, YScale::Log).unwrap();
     plot_world(&paths[2], &world).unwrap();
@@ -110,8 +137,14 @@ fn empty_and_single_term_trains_give_figures() {
 
     let empty_layers = LayeredTrain::<Exact>::default();
     for scale in [YScale::Linear, YScale::Log] {
-        plot_bounce_layers(dir.join("empty_layers.svg"), "nothing", &empty_layers, 3, scale)
-            .unwrap();
+        plot_bounce_layers(
+            dir.join("empty_layers.svg"),
+            "nothing",
+            &empty_layers,
+            3,
+            scale,
+        )
+        .unwrap();
         assert!(read(&dir.join("empty_layers.svg")).contains("empty train"));
     }
 
@@ -129,7 +162,14 @@ fn empty_and_single_term_trains_give_figures() {
     let odd = ImpulseTrain::from_pairs([(0.0, -0.5)]);
     plot_tprf(dir.join("neg.svg"), "neg", &odd, None).unwrap();
     let one_layer = LayeredTrain::from_triples([(0.0, 7, 1e-9)]);
-    plot_bounce_layers(dir.join("one_layer.svg"), "deep", &one_layer, 3, YScale::Log).unwrap();
+    plot_bounce_layers(
+        dir.join("one_layer.svg"),
+        "deep",
+        &one_layer,
+        3,
+        YScale::Log,
+    )
+    .unwrap();
     assert!(read(&dir.join("one_layer.svg")).contains("k ≥ 3"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -138,8 +178,14 @@ fn empty_and_single_term_trains_give_figures() {
 fn overlays_are_drawn_on_a_second_axis() {
     let dir = temp_dir("overlay");
     let train = ImpulseTrain::from_pairs([(1.0, 1.0), (2.0, 0.5)]);
-    let curve: Vec<(f64, f64)> = (0..50).map(|i| (i as f64 * 0.06, (i as f64 * 0.3).sin().abs())).collect();
-    let both = Overlay::curve("my sensor", curve.clone()).with_bins(0.0, 0.5, vec![0.0, 2.0, 0.2, 1.0, 0.0]);
+    let curve: Vec<(f64, f64)> = (0..50)
+        .map(|i| (i as f64 * 0.06, (i as f64 * 0.3).sin().abs()))
+        .collect();
+    let both = Overlay::curve("my sensor", curve.clone()).with_bins(
+        0.0,
+        0.5,
+        vec![0.0, 2.0, 0.2, 1.0, 0.0],
+    );
     let path = dir.join("both.svg");
     plot_tprf(&path, "overlay", &train, Some(&both)).unwrap();
     let svg = read(&path);
@@ -150,10 +196,22 @@ fn overlays_are_drawn_on_a_second_axis() {
     plot_tprf(dir.join("bins.svg"), "bins", &train, Some(&bins_only)).unwrap();
     assert!(!read(&dir.join("bins.svg")).contains("density (right axis)"));
     // An empty overlay is no overlay; an overlay over an empty train still works.
-    plot_tprf(dir.join("blank.svg"), "blank", &train, Some(&Overlay::default())).unwrap();
+    plot_tprf(
+        dir.join("blank.svg"),
+        "blank",
+        &train,
+        Some(&Overlay::default()),
+    )
+    .unwrap();
     assert!(!read(&dir.join("blank.svg")).contains("right axis"));
     let empty = ImpulseTrain::<f64>::empty();
-    plot_tprf(dir.join("only.svg"), "only", &empty, Some(&Overlay::curve("c", curve))).unwrap();
+    plot_tprf(
+        dir.join("only.svg"),
+        "only",
+        &empty,
+        Some(&Overlay::curve("c", curve)),
+    )
+    .unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -169,8 +227,14 @@ fn bad_input_and_bad_paths_are_errors() {
     assert!(matches!(e, PlotError::Io { .. }), "{e:?}");
 
     let e = plot_tprf(dir.join("x.jpg"), "t", &train, None).unwrap_err();
-    assert!(matches!(&e, PlotError::UnsupportedFormat { extension, .. } if extension == "jpg"), "{e:?}");
-    assert!(matches!(plot_world(dir.join("noext"), &seed_world()), Err(PlotError::UnsupportedFormat { .. })));
+    assert!(
+        matches!(&e, PlotError::UnsupportedFormat { extension, .. } if extension == "jpg"),
+        "{e:?}"
+    );
+    assert!(matches!(
+        plot_world(dir.join("noext"), &seed_world()),
+        Err(PlotError::UnsupportedFormat { .. })
+    ));
 
     let nan = ImpulseTrain::from_pairs([(f64::NAN, 1.0)]);
     let e = plot_tprf(dir.join("nan.svg"), "t", &nan, None).unwrap_err();
@@ -186,7 +250,10 @@ fn bad_input_and_bad_paths_are_errors() {
 #[test]
 fn one_interface_world_and_empty_tree() {
     let dir = temp_dir("lonely");
-    let world = WorldSpec::new("lonely").interface(Interface::virtual_at(q("0"))).build().unwrap();
+    let world = WorldSpec::new("lonely")
+        .interface(Interface::virtual_at(q("0")))
+        .build()
+        .unwrap();
     let path = dir.join("world.svg");
     plot_world(&path, &world).unwrap();
     assert!(read(&path).contains("virtual"));
@@ -209,7 +276,10 @@ fn one_interface_world_and_empty_tree() {
             tprf::Coefficients::new(q("1/3"), q("2/3")),
         ))
         .medium(tprf::Medium::vacuum())
-        .medium(tprf::Medium { index: q("3/2"), transmittance: q("9/10") })
+        .medium(tprf::Medium {
+            index: q("3/2"),
+            transmittance: q("9/10"),
+        })
         .medium(tprf::Medium::vacuum())
         .emitter(Emitter::new(q("1/2"), q("0"), q("1")))
         .build()
@@ -217,7 +287,15 @@ fn one_interface_world_and_empty_tree() {
     let path = dir.join("stack.svg");
     plot_world(&path, &world).unwrap();
     let svg = read(&path);
-    for label in ["boundary", "Fresnel", "R = 1/25", "→ R = 1/2, T = 1/4", "← R = 1/3, T = 2/3", "n = 3/2", "a = 9/10"] {
+    for label in [
+        "boundary",
+        "Fresnel",
+        "R = 1/25",
+        "→ R = 1/2, T = 1/4",
+        "← R = 1/3, T = 2/3",
+        "n = 3/2",
+        "a = 9/10",
+    ] {
         assert!(svg.contains(label), "stack diagram lacks {label:?}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
