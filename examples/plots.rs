@@ -5,8 +5,8 @@
 
 use std::error::Error;
 use tprf::plot::{
-    plot_bounce_layers, plot_tprf, plot_wavefront_tree, plot_wavefront_tree_abstract, plot_world,
-    Overlay, YScale,
+    plot_bounce_layers, plot_streak, plot_tprf, plot_wavefront_tree, plot_wavefront_tree_abstract,
+    plot_world, Overlay, YScale,
 };
 use tprf::{
     parse_exact, render, wavefront_tree, Budget, Emitter, Exact, Interface, Medium, Observer,
@@ -129,6 +129,13 @@ fn main() -> Result<(), Box<dyn Error>> {
             let tree = wavefront_tree(&world, 3, 10_000)?;
             plot_wavefront_tree(format!("out/{stem}_spacetime.{ext}"), &tree, &world)?;
             plot_wavefront_tree_abstract(format!("out/{stem}_tree.{ext}"), &tree, &world, 4)?;
+            let deep = wavefront_tree(&world, 8, 200_000)?;
+            plot_streak(
+                format!("out/{stem}_streak.{ext}"),
+                &deep,
+                &world,
+                (300, 300),
+            )?;
         }
     }
     println!("figures written to out/");

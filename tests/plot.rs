@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 use tprf::plot::{
-    plot_bounce_layers, plot_tprf, plot_wavefront_tree, plot_wavefront_tree_abstract, plot_world,
-    Overlay, PlotError, YScale,
+    plot_bounce_layers, plot_streak, plot_tprf, plot_wavefront_tree, plot_wavefront_tree_abstract,
+    plot_world, Overlay, PlotError, YScale,
 };
 use tprf::{
     parse_exact, render, wavefront_tree, Budget, Emitter, Exact, ImpulseTrain, Interface,
@@ -298,5 +298,28 @@ fn one_interface_world_and_empty_tree() {
     ] {
         assert!(svg.contains(label), "stack diagram lacks {label:?}");
     }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn streak_images() {
+    let dir = temp_dir("streak");
+    let world = seed_world();
+    let tree = wavefront_tree(&world, 5, 10_000).unwrap();
+    let path = dir.join("streak.svg");
+    plot_streak(&path, &tree, &world, (60, 40)).unwrap();
+    let svg = read(&path);
+    // Both pulses leave x = 0 together: the brightest cell holds 1 + 1.
+    assert!(svg.contains("streak image") && svg.contains("max = 2"));
+    // Lit cells are drawn as rectangles: more than the background and the colour bar frame.
+    assert!(svg.matches("<rect").count() > 40, "too few lit cells");
+    plot_streak(dir.join("streak.png"), &tree, &world, (0, usize::MAX)).unwrap();
+    let lonely = WorldSpec::new("lonely")
+        .interface(Interface::virtual_at(q("0")))
+        .build()
+        .unwrap();
+    let empty = wavefront_tree(&lonely, 3, 100).unwrap();
+    plot_streak(dir.join("empty.svg"), &empty, &lonely, (10, 10)).unwrap();
+    assert!(read(&dir.join("empty.svg")).contains("no light in flight"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
