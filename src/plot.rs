@@ -917,6 +917,82 @@ fn arrow<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Where the world diagram draws each position: to scale when the marks (interfaces,
+/// emitters, observers) are far enough apart, else blended towards equal spacing, keeping
+/// their order.
+struct PositionScale {
+    /// Sorted distinct mark positions and their pixels.
+    marks: Vec<(f64, f64)>,
+    /// Whether positions are drawn to scale.
+    to_scale: bool,
+}
+
+impl PositionScale {
+    fn new(world: &World, left: i32, right: i32, min_gap: f64) -> Self {
+        let mut xs: Vec<f64> = world
+            .interfaces()
+            .iter()
+            .map(|f| f.position.to_f64())
+            .chain(world.emitters().iter().map(|e| e.position.to_f64()))
+            .chain(world.observers().iter().map(|o| o.position.to_f64()))
+            .collect();
+        xs.sort_by(f64::total_cmp);
+        xs.dedup();
+        let (l, r) = (left as f64, right as f64);
+        if xs.len() < 2 {
+            let x = xs.first().copied().unwrap_or(0.0);
+            return Self {
+                marks: vec![(x, (l + r) / 2.0)],
+                to_scale: true,
+            };
+        }
+        let (x0, x1) = (xs[0], xs[xs.len() - 1]);
+        let n = (xs.len() - 1) as f64;
+        let at = |alpha: f64| -> Vec<(f64, f64)> {
+            xs.iter()
+                .enumerate()
+                .map(|(i, x)| {
+                    let f = alpha * (x - x0) / (x1 - x0) + (1.0 - alpha) * i as f64 / n;
+                    (*x, l + f * (r - l))
+                })
+                .collect()
+        };
+        let min_gap_of = |m: &[(f64, f64)]| {
+            m.windows(2)
+                .map(|p| p[1].1 - p[0].1)
+                .fold(f64::INFINITY, f64::min)
+        };
+        for (step, alpha) in [1.0, 0.8, 0.6, 0.4, 0.2].into_iter().enumerate() {
+            let marks = at(alpha);
+            if min_gap_of(&marks) >= min_gap.min((r - l) / n) - 0.5 {
+                return Self {
+                    marks,
+                    to_scale: step == 0,
+                };
+            }
+        }
+        Self {
+            marks: at(0.0),
+            to_scale: false,
+        }
+    }
+
+    fn px(&self, x: &Exact) -> i32 {
+        let x = x.to_f64();
+        let m = &self.marks;
+        if m.len() == 1 || x <= m[0].0 {
+            return m[0].1.round() as i32;
+        }
+        for p in m.windows(2) {
+            if x <= p[1].0 {
+                let f = (x - p[0].0) / (p[1].0 - p[0].0);
+                return (p[0].1 + f * (p[1].1 - p[0].1)).round() as i32;
+            }
+        }
+        m[m.len() - 1].1.round() as i32
+    }
+}
+
 impl Figure for WorldFigure<'_> {
     fn size(&self) -> (u32, u32) {
         (WORLD_W as u32, WORLD_H as u32)
@@ -927,19 +1003,18 @@ impl Figure for WorldFigure<'_> {
         let interfaces = world.interfaces();
         let spec = world.spec();
         let (left_px, right_px) = (150, WORLD_W - 150);
-        let p0 = interfaces[0].position.to_f64();
-        let p1 = interfaces[interfaces.len() - 1].position.to_f64();
-        let single = interfaces.len() == 1 || p1 <= p0;
-        let px = |x: &Exact| -> i32 {
-            if single {
-                return (left_px + right_px) / 2;
-            }
-            let f = (x.to_f64() - p0) / (p1 - p0);
-            left_px + (f * (right_px - left_px) as f64).round() as i32
-        };
+        let scale = PositionScale::new(world, left_px, right_px, 105.0);
+        let px = |x: &Exact| scale.px(x);
         let mut title = format!("1D world: {}", world.name());
         if !spec.description.is_empty() {
             title.push_str(&format!(" — {}", spec.description));
+        }
+        if !scale.to_scale {
+            root.draw(&Text::new(
+                "(positions not to scale, spread out for legibility)",
+                (WORLD_W / 2, 50),
+                anchored(14.0, HPos::Center, VPos::Top).color(&BLACK.mix(0.6)),
+            ))?;
         }
         root.draw(&Text::new(
             title,
@@ -1202,33 +1277,59 @@ struct SpaceTimeFigure<'a> {
     world: &'a World,
 }
 
-/// Text on a white box, at a pixel position of `root`.
-fn boxed_text<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    text: &str,
+/// A label waiting to be placed: text, pixel anchor, colour, anchor sides, size, whether it
+/// gets a white box, priority (lower first).
+struct Label {
+    text: String,
     at: (i32, i32),
-    style: &TextStyle,
+    color: RGBColor,
+    h: HPos,
+    v: VPos,
+    size: f64,
+    boxed: bool,
+    priority: u8,
+}
+
+/// Draws labels in priority order, skipping any that would overlap one already drawn.
+fn place_labels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    mut labels: Vec<Label>,
 ) -> Result<(), DrawErr> {
-    if text.is_empty() {
-        return Ok(());
+    labels.sort_by_key(|l| l.priority);
+    let mut placed: Vec<[i32; 4]> = Vec::new();
+    for l in &labels {
+        if l.text.is_empty() {
+            continue;
+        }
+        let style = anchored(l.size, l.h, l.v).color(&l.color);
+        let (w, h) = root.estimate_text_size(&l.text, &style)?;
+        let (w, h) = (w as i32, h as i32);
+        let x0 = match l.h {
+            HPos::Left => l.at.0,
+            HPos::Center => l.at.0 - w / 2,
+            HPos::Right => l.at.0 - w,
+        };
+        let y0 = match l.v {
+            VPos::Top => l.at.1,
+            VPos::Center => l.at.1 - h / 2,
+            VPos::Bottom => l.at.1 - h,
+        };
+        let rect = [x0 - 2, y0 - 1, x0 + w + 2, y0 + h + 1];
+        if placed
+            .iter()
+            .any(|r| rect[0] < r[2] && r[0] < rect[2] && rect[1] < r[3] && r[1] < rect[3])
+        {
+            continue;
+        }
+        placed.push(rect);
+        if l.boxed {
+            root.draw(&Rectangle::new(
+                [(rect[0], rect[1]), (rect[2], rect[3])],
+                WHITE.mix(0.85).filled(),
+            ))?;
+        }
+        root.draw(&Text::new(l.text.clone(), l.at, style))?;
     }
-    let (w, h) = root.estimate_text_size(text, style)?;
-    let (w, h) = (w as i32, h as i32);
-    let x0 = match style.pos.h_pos {
-        HPos::Left => at.0,
-        HPos::Center => at.0 - w / 2,
-        HPos::Right => at.0 - w,
-    };
-    let y0 = match style.pos.v_pos {
-        VPos::Top => at.1,
-        VPos::Center => at.1 - h / 2,
-        VPos::Bottom => at.1 - h,
-    };
-    root.draw(&Rectangle::new(
-        [(x0 - 2, y0 - 1), (x0 + w + 2, y0 + h + 1)],
-        WHITE.mix(0.85).filled(),
-    ))?;
-    root.draw(&Text::new(text.to_string(), at, style.clone()))?;
     Ok(())
 }
 
@@ -1325,6 +1426,7 @@ impl Figure for SpaceTimeFigure<'_> {
         let top = -(t_min - 2.0 * pad);
         let bottom = -(t_max + pad);
         let mut keys: Vec<(Key, String)> = Vec::new();
+        let mut labels: Vec<Label> = Vec::new();
         for (j, m) in world.media().iter().enumerate() {
             if m.index == Exact::from_integer(1.into()) {
                 continue;
@@ -1335,14 +1437,17 @@ impl Figure for SpaceTimeFigure<'_> {
                 [(a, top), (b, bottom)],
                 medium_fill(&m.index).filled(),
             )))?;
-            chart.draw_series(std::iter::once(
-                EmptyElement::at(((a + b) / 2.0, bottom))
-                    + Text::new(
-                        format!("n = {}", exact_label(&m.index)),
-                        (0, -6),
-                        anchored(14.0, HPos::Center, VPos::Bottom),
-                    ),
-            ))?;
+            let (x, y) = chart.backend_coord(&((a + b) / 2.0, bottom));
+            labels.push(Label {
+                text: format!("n = {}", exact_label(&m.index)),
+                at: (x, y - 6),
+                color: BLACK,
+                h: HPos::Center,
+                v: VPos::Bottom,
+                size: 14.0,
+                boxed: false,
+                priority: 2,
+            });
         }
         for (i, (f, kernel)) in world.interfaces().iter().zip(world.kernels()).enumerate() {
             let x = f.position.to_f64();
@@ -1355,14 +1460,17 @@ impl Figure for SpaceTimeFigure<'_> {
                 vec![(x, top), (x, bottom)],
                 style,
             )))?;
-            chart.draw_series(std::iter::once(
-                EmptyElement::at((x, top))
-                    + Text::new(
-                        format!("I{i}"),
-                        (0, -4),
-                        anchored(14.0, HPos::Center, VPos::Bottom),
-                    ),
-            ))?;
+            let (px, py) = chart.backend_coord(&(x, top));
+            labels.push(Label {
+                text: format!("I{i}"),
+                at: (px, py - 4),
+                color: BLACK,
+                h: HPos::Center,
+                v: VPos::Bottom,
+                size: 14.0,
+                boxed: false,
+                priority: 0,
+            });
         }
         let purple = RGBColor(120, 40, 160);
         for o in world.observers() {
@@ -1373,14 +1481,17 @@ impl Figure for SpaceTimeFigure<'_> {
                 5,
                 purple.mix(0.6).stroke_width(1),
             )))?;
-            chart.draw_series(std::iter::once(
-                EmptyElement::at((x, top))
-                    + Text::new(
-                        o.name.clone(),
-                        (0, -4),
-                        anchored(14.0, HPos::Center, VPos::Bottom).color(&purple),
-                    ),
-            ))?;
+            let (px, py) = chart.backend_coord(&(x, top));
+            labels.push(Label {
+                text: o.name.clone(),
+                at: (px, py + 4),
+                color: purple,
+                h: HPos::Center,
+                v: VPos::Top,
+                size: 14.0,
+                boxed: true,
+                priority: 1,
+            });
         }
         // One travel segment per wavefront: from its event to the end of its hop (the first
         // child that is not an observer read; reads lie on the segment).
@@ -1395,7 +1506,6 @@ impl Figure for SpaceTimeFigure<'_> {
         let pt = |n: &WavefrontNode| (n.position.to_f64(), -n.time.to_f64());
         let label_weights = nodes.len() <= 160;
         let mut layers_seen = std::collections::BTreeSet::new();
-        let mut labels: Vec<(String, (i32, i32), RGBColor, HPos)> = Vec::new();
         for (p, e) in end.iter().enumerate() {
             let Some(e) = e else { continue };
             let (a, b) = (pt(&nodes[p]), pt(&nodes[*e]));
@@ -1412,12 +1522,16 @@ impl Figure for SpaceTimeFigure<'_> {
             if label_weights {
                 let f = 0.3;
                 let m = (a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f);
-                labels.push((
-                    exact_label(&nodes[p].weight),
-                    chart.backend_coord(&m),
+                labels.push(Label {
+                    text: exact_label(&nodes[p].weight),
+                    at: chart.backend_coord(&m),
                     color,
-                    HPos::Center,
-                ));
+                    h: HPos::Center,
+                    v: VPos::Center,
+                    size: 13.0,
+                    boxed: true,
+                    priority: 4,
+                });
             }
         }
         for k in &layers_seen {
@@ -1441,7 +1555,16 @@ impl Figure for SpaceTimeFigure<'_> {
                     )))?;
                     if label_weights {
                         let (x, y) = chart.backend_coord(&at);
-                        labels.push((exact_label(&n.weight), (x - 10, y), purple, HPos::Right));
+                        labels.push(Label {
+                            text: exact_label(&n.weight),
+                            at: (x - 10, y),
+                            color: purple,
+                            h: HPos::Right,
+                            v: VPos::Center,
+                            size: 13.0,
+                            boxed: true,
+                            priority: 3,
+                        });
                     }
                 }
                 WavefrontEvent::Escaped { .. } => {
@@ -1473,10 +1596,7 @@ impl Figure for SpaceTimeFigure<'_> {
                 }
             }
         }
-        for (text, at, color, h) in &labels {
-            let style = anchored(13.0, *h, VPos::Center).color(color);
-            boxed_text(root, text, *at, &style)?;
-        }
+        place_labels(root, labels)?;
         if emitted > 0 {
             keys.push((Key::Dot(RGBColor(255, 200, 0)), "pulse emitted".to_string()));
         }
