@@ -194,8 +194,12 @@ pub struct Stem {
 
 /// Anything that can be drawn as stems: [`ImpulseTrain`] and [`LayeredTrain`] of any scalar.
 pub trait Stems {
-    /// The stems, in time order.
+    /// The stems, in time order (one per bounce layer and time for a layered train).
     fn stems(&self) -> Vec<Stem>;
+    /// The stems of the summed train: one per distinct time.
+    fn summed_stems(&self) -> Vec<Stem> {
+        self.stems()
+    }
 }
 
 impl<S: Scalar> Stems for ImpulseTrain<S> {
@@ -213,6 +217,10 @@ impl<S: Scalar> Stems for ImpulseTrain<S> {
 }
 
 impl<S: Scalar> Stems for LayeredTrain<S> {
+    fn summed_stems(&self) -> Vec<Stem> {
+        self.train().stems()
+    }
+
     fn stems(&self) -> Vec<Stem> {
         self.terms()
             .iter()
@@ -243,7 +251,14 @@ fn float_label(v: f64) -> String {
     }
     let a = v.abs();
     if !(1e-3..1e5).contains(&a) {
-        return format!("{v:.3e}");
+        let text = format!("{v:.3e}");
+        return match text.split_once('e') {
+            Some((mantissa, exponent)) if mantissa.contains('.') => format!(
+                "{}e{exponent}",
+                mantissa.trim_end_matches('0').trim_end_matches('.')
+            ),
+            _ => text,
+        };
     }
     let digits = (3 - a.log10().floor() as i32).max(0) as usize;
     let s = format!("{v:.digits$}");
@@ -429,16 +444,6 @@ fn weight_range(weights: impl IntoIterator<Item = f64>) -> (f64, f64) {
     )
 }
 
-/// Whether stem labels fit: few stems, not too close together.
-fn labels_fit(times: &[f64], x_span: f64, max: usize) -> bool {
-    if times.len() > max {
-        return false;
-    }
-    let mut sorted = times.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    sorted.windows(2).all(|p| p[1] - p[0] >= x_span / 18.0)
-}
-
 // ---------------------------------------------------------------------------------------
 // 1. TPRF stem plot
 
@@ -569,19 +574,28 @@ impl Figure for TprfFigure<'_> {
                 .iter()
                 .map(|s| Circle::new((s.time, s.weight), 4, stem_color.filled())),
         )?;
-        let times: Vec<f64> = self.stems.iter().map(|s| s.time).collect();
-        if labels_fit(&times, x1 - x0, 14) {
-            chart.draw_series(self.stems.iter().map(|s| {
-                let v = if s.weight >= 0.0 {
-                    VPos::Bottom
-                } else {
-                    VPos::Top
-                };
-                let dy = if s.weight >= 0.0 { -7 } else { 7 };
-                EmptyElement::at((s.time, s.weight))
-                    + Text::new(s.label.clone(), (0, dy), anchored(15.0, HPos::Center, v))
-            }))?;
-        }
+        // Label the stems, largest first, skipping labels that would overlap.
+        let mut order: Vec<&Stem> = self.stems.iter().collect();
+        order.sort_by(|a, b| b.weight.abs().total_cmp(&a.weight.abs()));
+        let labels = order
+            .into_iter()
+            .take(60)
+            .map(|s| {
+                let (x, y) = chart.backend_coord(&(s.time, s.weight));
+                let up = s.weight >= 0.0;
+                Label {
+                    text: s.label.clone(),
+                    at: (x, if up { y - 7 } else { y + 7 }),
+                    color: BLACK,
+                    h: HPos::Center,
+                    v: if up { VPos::Bottom } else { VPos::Top },
+                    size: 15.0,
+                    boxed: false,
+                    priority: 0,
+                }
+            })
+            .collect();
+        place_labels(root, labels)?;
         chart
             .configure_series_labels()
             .position(SeriesLabelPosition::UpperRight)
@@ -617,7 +631,7 @@ pub fn plot_tprf(
     train: &impl Stems,
     overlay: Option<&Overlay>,
 ) -> Result<(), PlotError> {
-    let stems = train.stems();
+    let stems = train.summed_stems();
     check_stems(&stems)?;
     if let Some(o) = overlay {
         o.validate()?;
@@ -1314,7 +1328,7 @@ fn place_labels<DB: DrawingBackend>(
             VPos::Center => l.at.1 - h / 2,
             VPos::Bottom => l.at.1 - h,
         };
-        let rect = [x0 - 2, y0 - 1, x0 + w + 2, y0 + h + 1];
+        let rect = [x0 - 4, y0 - 1, x0 + w + 4, y0 + h + 1];
         if placed
             .iter()
             .any(|r| rect[0] < r[2] && r[0] < rect[2] && rect[1] < r[3] && r[1] < rect[3])
@@ -1324,7 +1338,7 @@ fn place_labels<DB: DrawingBackend>(
         placed.push(rect);
         if l.boxed {
             root.draw(&Rectangle::new(
-                [(rect[0], rect[1]), (rect[2], rect[3])],
+                [(rect[0] + 2, rect[1]), (rect[2] - 2, rect[3])],
                 WHITE.mix(0.85).filled(),
             ))?;
         }

@@ -158,6 +158,23 @@ fn empty_and_single_term_trains_give_figures() {
     plot_tprf(&path, "one", &one, None).unwrap();
     let svg = read(&path);
     assert!(svg.contains("3/8") && !svg.contains("empty train"));
+    // Layers at the same time are summed in the TPRF plot: 1/4 + 1/8 = 3/8 at t = 3.
+    let layered = LayeredTrain::from_triples([(q("3"), 1, q("1/4")), (q("3"), 2, q("1/8"))]);
+    plot_tprf(dir.join("summed.svg"), "summed", &layered, None).unwrap();
+    let svg = read(&dir.join("summed.svg"));
+    assert!(
+        svg.contains("3/8") && !svg.contains("1/8"),
+        "layers not summed"
+    );
+    // Tiny weights are printed compactly.
+    plot_tprf(
+        dir.join("tiny.svg"),
+        "tiny",
+        &ImpulseTrain::impulse(1.0, 3.1e-5),
+        None,
+    )
+    .unwrap();
+    assert!(read(&dir.join("tiny.svg")).contains("3.1e-5"));
     // A single term at t = 0 and a negative weight.
     let odd = ImpulseTrain::from_pairs([(0.0, -0.5)]);
     plot_tprf(dir.join("neg.svg"), "neg", &odd, None).unwrap();
