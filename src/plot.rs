@@ -10,6 +10,13 @@
 //!
 //! Odd input never panics: an empty train gives a figure that says so, a single term gets a
 //! sensible axis range, and non-finite numbers or a bad path give a [`PlotError`].
+//!
+//! - [`plot_tprf`]: a TPRF as a stem plot, optionally under a measured signal ([`Overlay`]).
+//! - [`plot_bounce_layers`]: the per-bounce (Neumann order) decomposition, linear or log.
+//! - [`plot_world`]: a diagram of a 1D world.
+//! - [`plot_wavefront_tree`]: the wavefront tree as a space–time lattice diagram.
+//! - [`plot_wavefront_tree_abstract`]: the wavefront tree as boxes in generations.
+//! - [`plot_streak`]: a streak image (position × time heat map) of the light in flight.
 
 use crate::scalar::{format_exact, Exact, Scalar};
 use crate::train::{ImpulseTrain, LayeredTrain};
