@@ -32,10 +32,15 @@
 //! [`InverseError`] values naming the offending field and value; nothing here panics on bad
 //! data.
 
+pub mod figures;
 pub mod fisher;
+pub mod layers;
+pub mod matching;
 pub mod peel;
 pub mod range;
+pub mod ranging;
 pub mod rod;
+pub mod sss;
 
 pub use fisher::{cramer_rao, crb_std, fisher_gaussian, fisher_poisson, jacobian};
 pub use peel::{forward_exact, forward_f64, peel, PeelOptions, Stack, StackInterface, StackLayer};
@@ -115,6 +120,25 @@ pub enum InverseError {
     #[error("no pulse found: {why}")]
     NoPulse {
         /// What was looked for.
+        why: String,
+    },
+    /// An input has the wrong number of entries (e.g. measurement bins that disagree with
+    /// the model's bins).
+    #[error("{what} has {got} entries, but the model has {expected}")]
+    LengthMismatch {
+        /// What has the wrong length.
+        what: &'static str,
+        /// Its length.
+        got: usize,
+        /// The length the model needs.
+        expected: usize,
+    },
+    /// The forward model (the transport engine or the sensor) failed.
+    #[error("the forward model failed in the {what}: {why}")]
+    Forward {
+        /// Which stage failed (`"render"`, `"sensor"`, `"world"`).
+        what: &'static str,
+        /// The underlying error.
         why: String,
     },
     /// A computation would need more work than allowed.
