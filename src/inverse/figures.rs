@@ -1,1 +1,275 @@
-//! TODO
+//! Figures of the inverse applications: line/point/stem plots on linear or log axes
+//! (measurement and fit, likelihood slices, recovered world against truth, convergence).
+//!
+//! Uses the bundled font of [`crate::plot`]; `.png` or `.svg` by the file extension.
+
+use crate::plot::{ensure_font, PlotError, FONT};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SeriesKind {
+    /// A polyline.
+    Line,
+    /// Small dots.
+    Points,
+    /// Vertical stems from 0 (or the bottom of a log axis) with a marker.
+    Stems,
+    /// A dashed vertical line at the x of the first point.
+    Vertical,
+    /// A polyline with circle markers.
+    LineMarkers,
+}
+
+/// One labelled series.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// The legend label.
+    pub label: String,
+    /// The (x, y) points.
+    pub points: Vec<(f64, f64)>,
+    /// How to draw it.
+    pub kind: SeriesKind,
+}
+
+impl Series {
+    /// A line.
+    pub fn line(label: &str, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            kind: SeriesKind::Line,
+        }
+    }
+    /// Dots.
+    pub fn points(label: &str, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            kind: SeriesKind::Points,
+        }
+    }
+    /// Stems.
+    pub fn stems(label: &str, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            kind: SeriesKind::Stems,
+        }
+    }
+    /// A line with markers.
+    pub fn markers(label: &str, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            kind: SeriesKind::LineMarkers,
+        }
+    }
+    /// A dashed vertical line at x.
+    pub fn vertical(label: &str, x: f64) -> Self {
+        Self {
+            label: label.into(),
+            points: vec![(x, 0.0)],
+            kind: SeriesKind::Vertical,
+        }
+    }
+}
+
+const COLORS: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(90, 90, 90),
+];
+
+fn draw_err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> PlotError + '_ {
+    move |e| PlotError::Draw {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// Plots the series into `path` (`.png` or `.svg`), with optional log axes (non-positive
+/// values are dropped on a log axis).
+///
+/// # Example
+/// ```
+/// use tprf::inverse::figures::{plot_lines, Series};
+/// let dir = std::env::temp_dir().join("tprf-figures-doc");
+/// std::fs::create_dir_all(&dir).unwrap();
+/// let p = dir.join("line.svg");
+/// plot_lines(&p, "a line", "x", "y", &[Series::line("y = x²", vec![(1.0, 1.0), (2.0, 4.0)])], true, true).unwrap();
+/// assert!(std::fs::read_to_string(&p).unwrap().contains("y = x²"));
+/// ```
+#[allow(clippy::too_many_arguments)]
+pub fn plot_lines(
+    path: impl AsRef<Path>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    log_x: bool,
+    log_y: bool,
+) -> Result<(), PlotError> {
+    let path = path.as_ref();
+    ensure_font()?;
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let size = (1000, 600);
+    match ext.as_str() {
+        "png" => {
+            let root = BitMapBackend::new(path, size).into_drawing_area();
+            draw(&root, title, x_label, y_label, series, log_x, log_y).map_err(draw_err(path))?;
+            root.present().map_err(draw_err(path))
+        }
+        "svg" => {
+            let root = SVGBackend::new(path, size).into_drawing_area();
+            draw(&root, title, x_label, y_label, series, log_x, log_y).map_err(draw_err(path))?;
+            root.present().map_err(draw_err(path))
+        }
+        _ => Err(PlotError::UnsupportedFormat {
+            path: path.to_path_buf(),
+            extension: ext,
+        }),
+    }
+}
+
+fn range(values: impl Iterator<Item = f64>, log: bool, include_zero: bool) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite() && (!log || *v > 0.0)) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if include_zero && !log {
+        lo = lo.min(0.0);
+        hi = hi.max(0.0);
+    }
+    if !lo.is_finite() {
+        return if log { (0.1, 1.0) } else { (0.0, 1.0) };
+    }
+    if log {
+        if hi <= lo {
+            return (lo / 2.0, lo * 2.0);
+        }
+        let f = (hi / lo).powf(0.05);
+        (lo / f, hi * f)
+    } else {
+        if hi <= lo {
+            let h = if lo == 0.0 { 1.0 } else { lo.abs() * 0.5 };
+            return (lo - h, hi + h);
+        }
+        let pad = 0.05 * (hi - lo);
+        (lo - pad, hi + pad)
+    }
+}
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    log_x: bool,
+    log_y: bool,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    root.fill(&WHITE)?;
+    let stems = series.iter().any(|s| s.kind == SeriesKind::Stems);
+    let xs = range(
+        series.iter().flat_map(|s| s.points.iter().map(|p| p.0)),
+        log_x,
+        false,
+    );
+    let ys = range(
+        series
+            .iter()
+            .filter(|s| s.kind != SeriesKind::Vertical)
+            .flat_map(|s| s.points.iter().map(|p| p.1)),
+        log_y,
+        stems,
+    );
+    let mut builder = ChartBuilder::on(root);
+    builder
+        .caption(title, (FONT, 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(80);
+    macro_rules! body {
+        ($chart:expr) => {{
+            let mut chart = $chart;
+            chart
+                .configure_mesh()
+                .x_desc(x_label)
+                .y_desc(y_label)
+                .label_style((FONT, 15))
+                .axis_desc_style((FONT, 17))
+                .draw()?;
+            let bottom = ys.0;
+            for (k, s) in series.iter().enumerate() {
+                let c = COLORS[k % COLORS.len()];
+                let ok = |p: &&(f64, f64)| {
+                    p.0.is_finite()
+                        && p.1.is_finite()
+                        && (!log_x || p.0 > 0.0)
+                        && (!log_y || p.1 > 0.0)
+                };
+                let pts: Vec<(f64, f64)> = s.points.iter().filter(ok).cloned().collect();
+                let style = ShapeStyle::from(&c).stroke_width(2);
+                let anno = match s.kind {
+                    SeriesKind::Line => chart.draw_series(LineSeries::new(pts, style))?,
+                    SeriesKind::LineMarkers => {
+                        chart.draw_series(LineSeries::new(pts.clone(), style))?;
+                        chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled())))?
+                    }
+                    SeriesKind::Points => {
+                        chart.draw_series(pts.iter().map(|p| Circle::new(*p, 2, c.filled())))?
+                    }
+                    SeriesKind::Stems => {
+                        let base = if log_y { bottom } else { 0.0 };
+                        chart.draw_series(
+                            pts.iter()
+                                .map(|p| PathElement::new(vec![(p.0, base), *p], style)),
+                        )?;
+                        chart.draw_series(pts.iter().map(|p| Circle::new(*p, 5, c.filled())))?
+                    }
+                    SeriesKind::Vertical => {
+                        let x = s.points.first().map(|p| p.0).unwrap_or(0.0);
+                        chart.draw_series(std::iter::once(
+                            plotters::element::DashedPathElement::new(
+                                vec![(x, ys.0), (x, ys.1)],
+                                6,
+                                4,
+                                style,
+                            ),
+                        ))?
+                    }
+                };
+                anno.label(s.label.clone()).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
+                });
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font((FONT, 15))
+                .position(SeriesLabelPosition::UpperRight)
+                .draw()?;
+        }};
+    }
+    match (log_x, log_y) {
+        (false, false) => body!(builder.build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)?),
+        (true, false) => body!(builder.build_cartesian_2d((xs.0..xs.1).log_scale(), ys.0..ys.1)?),
+        (false, true) => body!(builder.build_cartesian_2d(xs.0..xs.1, (ys.0..ys.1).log_scale())?),
+        (true, true) => {
+            body!(builder.build_cartesian_2d((xs.0..xs.1).log_scale(), (ys.0..ys.1).log_scale())?)
+        }
+    }
+    Ok(())
+}

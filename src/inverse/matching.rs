@@ -250,7 +250,12 @@ impl ParameterRange {
     ///                  Err(InverseError::InvalidRange { name: "depth", .. })));
     /// ```
     pub fn new(name: &'static str, lo: f64, hi: f64, steps: usize) -> Result<Self, InverseError> {
-        let r = Self { name, lo, hi, steps };
+        let r = Self {
+            name,
+            lo,
+            hi,
+            steps,
+        };
         r.validate()?;
         Ok(r)
     }
@@ -410,7 +415,9 @@ impl<M: ForwardModel> Matcher<M> {
     /// Checks a measurement against the model: non-empty, finite, the model's length.
     pub fn check_measurement(&self, measured: &[f64]) -> Result<(), InverseError> {
         if measured.is_empty() {
-            return Err(InverseError::EmptyMeasurement { what: "measurement" });
+            return Err(InverseError::EmptyMeasurement {
+                what: "measurement",
+            });
         }
         if measured.len() != self.model.samples() {
             return Err(InverseError::LengthMismatch {
@@ -441,7 +448,11 @@ impl<M: ForwardModel> Matcher<M> {
 
     /// The NLL of every candidate θ in `candidates`, in parallel (rayon), with a progress bar
     /// when [`Matcher::progress`] is set.
-    pub fn sweep(&self, measured: &[f64], candidates: &[Vec<f64>]) -> Result<Vec<f64>, InverseError> {
+    pub fn sweep(
+        &self,
+        measured: &[f64],
+        candidates: &[Vec<f64>],
+    ) -> Result<Vec<f64>, InverseError> {
         self.check_measurement(measured)?;
         let bar = self.bar(candidates.len() as u64);
         let out = candidates
@@ -579,7 +590,9 @@ impl<M: ForwardModel> Matcher<M> {
                 .unwrap_or_else(|_| vec![f64::NAN; measured.len()])
         };
         let fisher = match self.likelihood {
-            Likelihood::Gaussian { sigma } => fisher_gaussian(&model, &estimate, sigma, Some(&steps)),
+            Likelihood::Gaussian { sigma } => {
+                fisher_gaussian(&model, &estimate, sigma, Some(&steps))
+            }
             Likelihood::Poisson => fisher_poisson(&model, &estimate, Some(&steps)),
         };
         evaluations += 2 * estimate.len() + 1;
@@ -613,7 +626,10 @@ impl<M: ForwardModel> Matcher<M> {
                     .or(curvature_std.as_ref().map(|c| c[i]))
                     .filter(|s| s.is_finite() && *s > 0.0)
                     .unwrap_or(0.4 * r.spacing());
-                let (lo, hi) = (r.clamp(estimate[i] - 5.0 * s), r.clamp(estimate[i] + 5.0 * s));
+                let (lo, hi) = (
+                    r.clamp(estimate[i] - 5.0 * s),
+                    r.clamp(estimate[i] + 5.0 * s),
+                );
                 let pts: Vec<Vec<f64>> = (0..self.profile_points)
                     .map(|k| {
                         let mut th = estimate.clone();
@@ -791,7 +807,9 @@ mod tests {
         let m = Matcher::new(line(), Likelihood::Gaussian { sigma: 1.0 }, ranges()).unwrap();
         assert_eq!(
             m.solve(&[]),
-            Err(InverseError::EmptyMeasurement { what: "measurement" })
+            Err(InverseError::EmptyMeasurement {
+                what: "measurement"
+            })
         );
         assert_eq!(
             m.solve(&[0.0; 7]),

@@ -1,0 +1,90 @@
+//! Candidate matching through the real engine: range finding by matching is unbiased, and bad
+//! inputs are clear errors.
+
+use rand::{Rng, SeedableRng};
+use tprf::inverse::ranging::{
+    estimate_range, first_surface_world, quantize, range_sensor, RangeSetup,
+};
+use tprf::inverse::InverseError;
+use tprf::scalar::exact_to_f64;
+use tprf::Budget;
+
+fn setup(noise_sigma: f64) -> RangeSetup {
+    RangeSetup {
+        pulse_sigma: 0.05,
+        bins: "0,0.01,200".parse().unwrap(),
+        noise_sigma,
+        depth_range: (0.4, 1.0),
+        reflectance_range: (0.1, 0.6),
+        hidden: None,
+    }
+}
+
+/// Over 30 seeds and random depths, the matching estimate of the depth has a mean error
+/// within 3 standard errors (3·CRB/√30) of zero and an RMSE within 1.5× the CRB: an
+/// efficient unbiased estimator has RMSE ≈ CRB, and the RMSE of 30 draws fluctuates by about
+/// 1/√60 ≈ 13 %, so 1.5 is ~4 standard deviations of that fluctuation.
+#[test]
+fn matching_range_is_unbiased_at_the_crb() {
+    let s = setup(0.0024); // peak ≈ 0.3·0.01/(√(2π)·0.05) ≈ 0.024: SNR ≈ 10
+    let clean = range_sensor(s.pulse_sigma, s.bins.clone(), 0.0).unwrap();
+    let noisy = range_sensor(s.pulse_sigma, s.bins.clone(), s.noise_sigma).unwrap();
+    let mut rng = rand::rngs::StdRng::seed_from_u64(5);
+    let mut errors = Vec::new();
+    let mut crbs = Vec::new();
+    for _ in 0..30 {
+        let depth = rng.random_range(0.6..0.8);
+        let truth = exact_to_f64(&quantize(depth));
+        let w = first_surface_world(depth, 0.3, None).unwrap();
+        let train = tprf::render::<f64>(&w, &Budget::new()).unwrap().tprfs[0]
+            .terms
+            .train();
+        let m = noisy.measure(&train, rng.random()).unwrap();
+        assert_eq!(m.expected, clean.expected(&train).unwrap().values);
+        let est = estimate_range(&m.noisy, &s).unwrap();
+        let report = est.report.unwrap();
+        errors.push(est.matching.unwrap() - truth);
+        crbs.push(report.crb_std.unwrap()[0]);
+    }
+    let n = errors.len() as f64;
+    let crb = crbs.iter().sum::<f64>() / n;
+    let bias = errors.iter().sum::<f64>() / n;
+    let rmse = (errors.iter().map(|e| e * e).sum::<f64>() / n).sqrt();
+    assert!(
+        bias.abs() < 3.0 * crb / n.sqrt(),
+        "bias {bias} vs CRB {crb}"
+    );
+    assert!(
+        rmse < 1.5 * crb && rmse > crb / 1.5,
+        "RMSE {rmse} vs CRB {crb}"
+    );
+}
+
+#[test]
+fn bad_measurements_are_clear_errors() {
+    let s = setup(0.01);
+    assert_eq!(
+        estimate_range(&[], &s).unwrap_err(),
+        InverseError::EmptyMeasurement {
+            what: "measurement"
+        }
+    );
+    let e = estimate_range(&[0.0; 150], &s).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "measurement bins has 150 entries, but the model has 200"
+    );
+    let mut inverted = setup(0.01);
+    inverted.depth_range = (1.0, 0.4);
+    let e = inverted.matcher().err().unwrap();
+    assert!(e.to_string().contains("`depth` = [1, 0.4)"), "{e}");
+    let mut empty = setup(0.01);
+    empty.reflectance_range = (0.3, 0.3);
+    assert!(matches!(
+        empty.matcher().err().unwrap(),
+        InverseError::InvalidRange {
+            name: "reflectance",
+            ..
+        }
+    ));
+}
