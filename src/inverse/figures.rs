@@ -170,6 +170,41 @@ fn range(values: impl Iterator<Item = f64>, log: bool, include_zero: bool) -> (f
     }
 }
 
+/// The upper corner with fewer points in it (upper right on a tie).
+fn legend_position(
+    series: &[Series],
+    xs: (f64, f64),
+    ys: (f64, f64),
+    log_x: bool,
+    log_y: bool,
+) -> SeriesLabelPosition {
+    let unit = |v: f64, r: (f64, f64), log: bool| {
+        if log {
+            (v.ln() - r.0.ln()) / (r.1.ln() - r.0.ln())
+        } else {
+            (v - r.0) / (r.1 - r.0)
+        }
+    };
+    let (mut left, mut right) = (0, 0);
+    for s in series.iter().filter(|s| s.kind != SeriesKind::Vertical) {
+        for &(x, y) in &s.points {
+            let (u, v) = (unit(x, xs, log_x), unit(y, ys, log_y));
+            if v > 0.7 {
+                if u < 0.4 {
+                    left += 1;
+                } else if u > 0.6 {
+                    right += 1;
+                }
+            }
+        }
+    }
+    if left < right {
+        SeriesLabelPosition::UpperLeft
+    } else {
+        SeriesLabelPosition::UpperRight
+    }
+}
+
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
@@ -228,7 +263,7 @@ fn draw<DB: DrawingBackend>(
                         chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled())))?
                     }
                     SeriesKind::Points => {
-                        chart.draw_series(pts.iter().map(|p| Circle::new(*p, 2, c.filled())))?
+                        chart.draw_series(pts.iter().map(|p| Circle::new(*p, 3, c.filled())))?
                     }
                     SeriesKind::Stems => {
                         let base = if log_y { bottom } else { 0.0 };
@@ -259,7 +294,7 @@ fn draw<DB: DrawingBackend>(
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK)
                 .label_font((FONT, 15))
-                .position(SeriesLabelPosition::UpperRight)
+                .position(legend_position(series, xs, ys, log_x, log_y))
                 .draw()?;
         }};
     }
