@@ -1,1 +1,273 @@
-//! TODO
+//! Hidden interfaces: recovering every interface of a stack from one reflection response
+//! (the seed's 3D range finding, in 1D).
+//!
+//! The scene ([`layered_world`]): a boundary at x = −1, an emitter at −1/2 sending a unit
+//! pulse right, an observer at −1/4 reading left-travelling light, then lossless
+//! side-symmetric interfaces (R_j, T_j = 1 − R_j) at positions p_0 < p_1 < … in vacuum. The
+//! first return of interface j arrives at 2p_j + 3/4 ([`LAYER_DELAY`] = 3/4).
+//!
+//! - **Exact** ([`recover_exact`]): the exact train of [`render`](crate::render) in rationals
+//!   is peeled by [`crate::inverse::peel::peel`] (lossless model), which returns the origin,
+//!   every R_j and every round-trip delay exactly; positions follow as p_0 = (origin − 3/4)/2,
+//!   p_{j+1} = p_j + τ_j/2. [`layered_world`] of the result equals the original world.
+//! - **Noisy, band-limited** ([`recover_noisy`]): the measurement through a Gaussian pulse and
+//!   read noise is deconvolved by Gaussian decomposition (each fitted component of area
+//!   A·s·√π/w, w the bin width, is an impulse), the earliest m impulses are taken as the
+//!   primaries and peeled at **first order** (w_j = R_j Π_{k<j}(1 − R_k)², ignoring
+//!   multiples), and the result is refined by candidate matching
+//!   ([`crate::inverse::matching::Matcher::refine`]) over θ = (p_0..p_{m−1}, R_0..R_{m−1})
+//!   with the real engine. Approximate: a multiple arriving before a later primary, or two
+//!   returns closer than the pulse width, defeat the initial guess; the matcher then only
+//!   finds a local optimum.
+
+use crate::inverse::matching::{Likelihood, MatchReport, Matcher, ParameterRange, WorldFamily};
+use crate::inverse::peel::{peel, PeelOptions};
+use crate::inverse::range::{BinGrid, GaussianFitConfig};
+use crate::inverse::ranging::{exact_reflectance, quantize};
+use crate::inverse::InverseError;
+use crate::scalar::{exact_to_f64, Exact};
+use crate::sensor::Sensor;
+use crate::transport::Budget;
+use crate::world::{Emitter, Interface, Observer, World, WorldSpec};
+use num_bigint::BigInt;
+use num_traits::{One, Zero};
+use serde::Serialize;
+
+/// The delay of the first return at x = 0: emitter at −1/2, observer at −1/4 → 3/4.
+pub const LAYER_DELAY: f64 = 0.75;
+
+fn ratio(n: i64, d: i64) -> Exact {
+    Exact::new(BigInt::from(n), BigInt::from(d))
+}
+
+/// The layered world (module docs). Positions must increase and exceed −1/4; reflectances lie
+/// in [0, 1].
+///
+/// # Example
+/// ```
+/// use tprf::inverse::layers::layered_world;
+/// use tprf::scalar::ratio;
+/// let w = layered_world(&[ratio(0, 1), ratio(1, 2)], &[ratio(1, 4), ratio(1, 2)]).unwrap();
+/// let r = tprf::render::<tprf::Exact>(&w.build().unwrap(), &tprf::Budget::new().with_horizon(ratio(2, 1))).unwrap();
+/// let t = r.tprfs[0].terms.train();
+/// // 1/4 at 3/4; then (3/4)²·1/2 = 9/32 at 3/4 + 1.
+/// assert_eq!((t.terms()[0].time.clone(), t.terms()[0].weight.clone()), (ratio(3, 4), ratio(1, 4)));
+/// assert_eq!((t.terms()[1].time.clone(), t.terms()[1].weight.clone()), (ratio(7, 4), ratio(9, 32)));
+/// ```
+pub fn layered_world(positions: &[Exact], reflectances: &[Exact]) -> Result<WorldSpec, InverseError> {
+    if positions.is_empty() {
+        return Err(InverseError::EmptyMeasurement { what: "positions" });
+    }
+    if positions.len() != reflectances.len() {
+        return Err(InverseError::LengthMismatch {
+            what: "reflectances",
+            got: reflectances.len(),
+            expected: positions.len(),
+        });
+    }
+    if positions[0] <= ratio(-1, 4) {
+        return Err(InverseError::InvalidParameter {
+            name: "positions[0]",
+            value: crate::format_exact(&positions[0]),
+            why: "the first interface must lie behind the observer at -1/4",
+        });
+    }
+    let mut spec = WorldSpec::new("layered stack")
+        .interface(Interface::boundary(-Exact::one()))
+        .emitter(Emitter::new(ratio(-1, 2), Exact::zero(), Exact::one()))
+        .observer(Observer::new("front", ratio(-1, 4), Exact::zero(), Exact::one()));
+    for (p, r) in positions.iter().zip(reflectances) {
+        if *r < Exact::zero() || *r > Exact::one() {
+            return Err(InverseError::InvalidParameter {
+                name: "reflectance",
+                value: crate::format_exact(r),
+                why: "a reflectance must lie in [0, 1]",
+            });
+        }
+        spec = spec.interface(Interface::partial(p.clone(), r.clone(), Exact::one() - r.clone()));
+    }
+    Ok(spec)
+}
+
+/// Exact recovery (module docs): renders nothing itself; peels `train` (complete up to
+/// `horizon`) and returns (positions, reflectances).
+///
+/// Errors: those of [`peel`] (empty train, too short a horizon, inconsistent data).
+pub fn recover_exact(
+    train: &crate::ImpulseTrain<Exact>,
+    horizon: &Exact,
+    interfaces: Option<usize>,
+) -> Result<(Vec<Exact>, Vec<Exact>), InverseError> {
+    let stack = peel(
+        train,
+        &PeelOptions {
+            horizon: Some(horizon.clone()),
+            interfaces,
+        },
+    )?;
+    for (j, l) in stack.layers.iter().enumerate() {
+        if !l.transmittance.is_one() {
+            return Err(InverseError::Inconsistent {
+                index: j,
+                why: "peeling returned an absorbing layer".into(),
+            });
+        }
+    }
+    let mut p = (stack.origin.clone() - ratio(3, 4)) / ratio(2, 1);
+    let mut positions = vec![p.clone()];
+    for l in &stack.layers {
+        p = p + l.delay.clone() / ratio(2, 1);
+        positions.push(p.clone());
+    }
+    let reflectances = stack.interfaces.iter().map(|i| i.reflectance.clone()).collect();
+    Ok((positions, reflectances))
+}
+
+/// The noisy recovery's result.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LayersEstimate {
+    /// The deconvolved impulses (time, weight) from the Gaussian decomposition.
+    pub impulses: Vec<(f64, f64)>,
+    /// First-order peeling of the first m impulses: positions.
+    pub initial_positions: Vec<f64>,
+    /// First-order peeling: reflectances.
+    pub initial_reflectances: Vec<f64>,
+    /// After refinement by matching: positions.
+    pub positions: Vec<f64>,
+    /// After refinement: reflectances.
+    pub reflectances: Vec<f64>,
+    /// The matching report.
+    pub report: MatchReport,
+}
+
+/// The world family of the noisy recovery: θ = (p_0..p_{m−1}, R_0..R_{m−1}).
+pub fn layers_family(
+    interfaces: usize,
+    sensor: Sensor,
+    horizon: f64,
+) -> WorldFamily<impl Fn(&[f64]) -> Result<World, InverseError> + Sync> {
+    const NAMES: [&str; 16] = [
+        "p0", "p1", "p2", "p3", "p4", "p5", "p6", "p7", "R0", "R1", "R2", "R3", "R4", "R5", "R6",
+        "R7",
+    ];
+    let m = interfaces.min(8);
+    let names: Vec<&'static str> = NAMES[..m].iter().chain(&NAMES[8..8 + m]).cloned().collect();
+    let build = move |th: &[f64]| -> Result<World, InverseError> {
+        let ps: Vec<Exact> = th[..m].iter().map(|&p| quantize(p)).collect();
+        let rs = th[m..]
+            .iter()
+            .map(|&r| exact_reflectance("reflectance", r))
+            .collect::<Result<Vec<_>, _>>()?;
+        layered_world(&ps, &rs)?
+            .build()
+            .map_err(|e| InverseError::Forward {
+                what: "world",
+                why: e.to_string(),
+            })
+    };
+    WorldFamily::new(
+        names,
+        build,
+        sensor,
+        Budget::new()
+            .with_horizon(Exact::from_float(horizon).unwrap_or_else(Exact::one))
+            .with_max_bounces(16),
+    )
+}
+
+/// Noisy recovery (module docs) of `interfaces` (1 to 8) interfaces from `measured`, taken by
+/// `sensor` (Gaussian pulse of standard deviation `pulse_sigma`) with read noise `noise_sigma`.
+pub fn recover_noisy(
+    measured: &[f64],
+    sensor: &Sensor,
+    pulse_sigma: f64,
+    noise_sigma: f64,
+    interfaces: usize,
+) -> Result<LayersEstimate, InverseError> {
+    if !(1..=8).contains(&interfaces) {
+        return Err(InverseError::InvalidParameter {
+            name: "interfaces",
+            value: interfaces.to_string(),
+            why: "between 1 and 8 interfaces are supported",
+        });
+    }
+    let windows = sensor.sampling().windows_f64();
+    if measured.is_empty() {
+        return Err(InverseError::EmptyMeasurement { what: "measurement" });
+    }
+    if measured.len() != windows.len() {
+        return Err(InverseError::LengthMismatch {
+            what: "measurement bins",
+            got: measured.len(),
+            expected: windows.len(),
+        });
+    }
+    let (start, end) = (windows[0].0, windows[windows.len() - 1].1);
+    let width = windows[0].1 - windows[0].0;
+    let grid = BinGrid::new(start, width)?;
+    let fit = GaussianFitConfig {
+        detect_threshold: 4.0 * noise_sigma,
+        min_separation_bins: ((pulse_sigma / width).round() as usize).max(2),
+        max_components: 2 * interfaces + 2,
+        max_iterations: 300,
+    }
+    .fit(measured, &grid)?;
+    let impulses: Vec<(f64, f64)> = fit
+        .components
+        .iter()
+        .map(|c| (c.center, c.amplitude * c.width * std::f64::consts::PI.sqrt() / width))
+        .collect();
+    if impulses.len() < interfaces {
+        return Err(InverseError::TooShort {
+            resolved: impulses.len(),
+            expected: interfaces,
+            horizon: end.to_string(),
+        });
+    }
+    // First-order peeling of the earliest m impulses.
+    let mut pos = Vec::new();
+    let mut refl = Vec::new();
+    let mut through = 1.0;
+    for &(t, w) in impulses.iter().take(interfaces) {
+        let r = (w / through).clamp(0.01, 0.95);
+        pos.push(0.5 * (t - LAYER_DELAY));
+        refl.push(r);
+        through *= (1.0 - r) * (1.0 - r);
+    }
+    let family = layers_family(interfaces, sensor.clone(), end);
+    let mut ranges = Vec::new();
+    let names = crate::inverse::matching::ForwardModel::parameter_names(&family);
+    for (j, &p) in pos.iter().enumerate() {
+        ranges.push(ParameterRange::new(
+            names[j],
+            p - 2.0 * pulse_sigma,
+            p + 2.0 * pulse_sigma,
+            5,
+        )?);
+    }
+    for j in 0..interfaces {
+        ranges.push(ParameterRange::new(names[interfaces + j], 0.0, 1.0, 11)?);
+    }
+    let mut matcher = Matcher::new(
+        family,
+        Likelihood::Gaussian { sigma: noise_sigma },
+        ranges,
+    )?;
+    matcher.max_iterations = 2000;
+    matcher.profile_points = 21;
+    let start: Vec<f64> = pos.iter().chain(&refl).cloned().collect();
+    let report = matcher.refine(measured, &start)?;
+    Ok(LayersEstimate {
+        impulses,
+        initial_positions: pos,
+        initial_reflectances: refl,
+        positions: report.estimate[..interfaces].to_vec(),
+        reflectances: report.estimate[interfaces..].to_vec(),
+        report,
+    })
+}
+
+/// Positions as `f64` of exact values (for reports).
+pub fn to_f64s(v: &[Exact]) -> Vec<f64> {
+    v.iter().map(exact_to_f64).collect()
+}
