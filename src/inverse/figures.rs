@@ -21,6 +21,8 @@ pub enum SeriesKind {
     Vertical,
     /// A polyline with circle markers.
     LineMarkers,
+    /// Large hollow circles, no line.
+    Marks,
 }
 
 /// One labelled series.
@@ -65,6 +67,14 @@ impl Series {
             label: label.into(),
             points,
             kind: SeriesKind::LineMarkers,
+        }
+    }
+    /// Large hollow circles.
+    pub fn marks(label: &str, points: Vec<(f64, f64)>) -> Self {
+        Self {
+            label: label.into(),
+            points,
+            kind: SeriesKind::Marks,
         }
     }
     /// A dashed vertical line at x.
@@ -262,6 +272,8 @@ fn draw<DB: DrawingBackend>(
                         chart.draw_series(LineSeries::new(pts.clone(), style))?;
                         chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled())))?
                     }
+                    SeriesKind::Marks => chart
+                        .draw_series(pts.iter().map(|p| Circle::new(*p, 8, c.stroke_width(3))))?,
                     SeriesKind::Points => {
                         chart.draw_series(pts.iter().map(|p| Circle::new(*p, 3, c.filled())))?
                     }

@@ -12,13 +12,15 @@
 //!   p_{j+1} = p_j + τ_j/2. [`layered_world`] of the result equals the original world.
 //! - **Noisy, band-limited** ([`recover_noisy`]): the measurement through a Gaussian pulse and
 //!   read noise is deconvolved by Gaussian decomposition (each fitted component of area
-//!   A·s·√π/w, w the bin width, is an impulse), the earliest m impulses are taken as the
-//!   primaries and peeled at **first order** (w_j = R_j Π_{k<j}(1 − R_k)², ignoring
-//!   multiples), and the result is refined by candidate matching
+//!   A·s·√π/w, w the bin width, is an impulse); the impulses are **peeled approximately**
+//!   in time order: an impulse that the interfaces found so far already predict (their
+//!   multiples, from the engine, carry over half its weight within ±2σ) is skipped as a
+//!   multiple, otherwise it is the next primary with R_j = (w − predicted)/Π_{k<j}(1 − R_k)²;
+//!   the result is refined by candidate matching
 //!   ([`crate::inverse::matching::Matcher::refine`]) over θ = (p_0..p_{m−1}, R_0..R_{m−1})
-//!   with the real engine. Approximate: a multiple arriving before a later primary, or two
-//!   returns closer than the pulse width, defeat the initial guess; the matcher then only
-//!   finds a local optimum.
+//!   with the real engine. Approximate: two returns closer than the pulse width merge in the
+//!   decomposition, and a multiple coinciding with a primary distorts R_j; the matcher then
+//!   only finds a local optimum (reported by its stop reason, not detected otherwise).
 
 use crate::inverse::matching::{Likelihood, MatchReport, Matcher, ParameterRange, WorldFamily};
 use crate::inverse::peel::{peel, PeelOptions};
@@ -54,7 +56,10 @@ fn ratio(n: i64, d: i64) -> Exact {
 /// assert_eq!((t.terms()[0].time.clone(), t.terms()[0].weight.clone()), (ratio(3, 4), ratio(1, 4)));
 /// assert_eq!((t.terms()[1].time.clone(), t.terms()[1].weight.clone()), (ratio(7, 4), ratio(9, 32)));
 /// ```
-pub fn layered_world(positions: &[Exact], reflectances: &[Exact]) -> Result<WorldSpec, InverseError> {
+pub fn layered_world(
+    positions: &[Exact],
+    reflectances: &[Exact],
+) -> Result<WorldSpec, InverseError> {
     if positions.is_empty() {
         return Err(InverseError::EmptyMeasurement { what: "positions" });
     }
@@ -75,7 +80,12 @@ pub fn layered_world(positions: &[Exact], reflectances: &[Exact]) -> Result<Worl
     let mut spec = WorldSpec::new("layered stack")
         .interface(Interface::boundary(-Exact::one()))
         .emitter(Emitter::new(ratio(-1, 2), Exact::zero(), Exact::one()))
-        .observer(Observer::new("front", ratio(-1, 4), Exact::zero(), Exact::one()));
+        .observer(Observer::new(
+            "front",
+            ratio(-1, 4),
+            Exact::zero(),
+            Exact::one(),
+        ));
     for (p, r) in positions.iter().zip(reflectances) {
         if *r < Exact::zero() || *r > Exact::one() {
             return Err(InverseError::InvalidParameter {
@@ -84,7 +94,11 @@ pub fn layered_world(positions: &[Exact], reflectances: &[Exact]) -> Result<Worl
                 why: "a reflectance must lie in [0, 1]",
             });
         }
-        spec = spec.interface(Interface::partial(p.clone(), r.clone(), Exact::one() - r.clone()));
+        spec = spec.interface(Interface::partial(
+            p.clone(),
+            r.clone(),
+            Exact::one() - r.clone(),
+        ));
     }
     Ok(spec)
 }
@@ -119,7 +133,11 @@ pub fn recover_exact(
         p = p + l.delay.clone() / ratio(2, 1);
         positions.push(p.clone());
     }
-    let reflectances = stack.interfaces.iter().map(|i| i.reflectance.clone()).collect();
+    let reflectances = stack
+        .interfaces
+        .iter()
+        .map(|i| i.reflectance.clone())
+        .collect();
     Ok((positions, reflectances))
 }
 
@@ -128,9 +146,9 @@ pub fn recover_exact(
 pub struct LayersEstimate {
     /// The deconvolved impulses (time, weight) from the Gaussian decomposition.
     pub impulses: Vec<(f64, f64)>,
-    /// First-order peeling of the first m impulses: positions.
+    /// Approximate peeling of the impulses: positions.
     pub initial_positions: Vec<f64>,
-    /// First-order peeling: reflectances.
+    /// Approximate peeling: reflectances.
     pub initial_reflectances: Vec<f64>,
     /// After refinement by matching: positions.
     pub positions: Vec<f64>,
@@ -193,7 +211,9 @@ pub fn recover_noisy(
     }
     let windows = sensor.sampling().windows_f64();
     if measured.is_empty() {
-        return Err(InverseError::EmptyMeasurement { what: "measurement" });
+        return Err(InverseError::EmptyMeasurement {
+            what: "measurement",
+        });
     }
     if measured.len() != windows.len() {
         return Err(InverseError::LengthMismatch {
@@ -215,7 +235,12 @@ pub fn recover_noisy(
     let impulses: Vec<(f64, f64)> = fit
         .components
         .iter()
-        .map(|c| (c.center, c.amplitude * c.width * std::f64::consts::PI.sqrt() / width))
+        .map(|c| {
+            (
+                c.center,
+                c.amplitude * c.width * std::f64::consts::PI.sqrt() / width,
+            )
+        })
         .collect();
     if impulses.len() < interfaces {
         return Err(InverseError::TooShort {
@@ -224,15 +249,35 @@ pub fn recover_noisy(
             horizon: end.to_string(),
         });
     }
-    // First-order peeling of the earliest m impulses.
-    let mut pos = Vec::new();
-    let mut refl = Vec::new();
+    // Approximate peeling: walk the impulses in time order; an impulse that the interfaces
+    // found so far already predict (multiples within ±2σ carrying over half its weight) is
+    // a multiple; otherwise it is the next primary, with R from its unexplained weight.
+    let mut pos: Vec<f64> = Vec::new();
+    let mut refl: Vec<f64> = Vec::new();
     let mut through = 1.0;
-    for &(t, w) in impulses.iter().take(interfaces) {
-        let r = (w / through).clamp(0.01, 0.95);
+    for &(t, w) in &impulses {
+        if pos.len() == interfaces {
+            break;
+        }
+        let predicted = if pos.is_empty() {
+            0.0
+        } else {
+            predicted_weight(&pos, &refl, t, 2.0 * pulse_sigma)?
+        };
+        if predicted > 0.5 * w {
+            continue;
+        }
+        let r = ((w - predicted) / through).clamp(0.01, 0.95);
         pos.push(0.5 * (t - LAYER_DELAY));
         refl.push(r);
         through *= (1.0 - r) * (1.0 - r);
+    }
+    if pos.len() < interfaces {
+        return Err(InverseError::TooShort {
+            resolved: pos.len(),
+            expected: interfaces,
+            horizon: end.to_string(),
+        });
     }
     let family = layers_family(interfaces, sensor.clone(), end);
     let mut ranges = Vec::new();
@@ -248,11 +293,7 @@ pub fn recover_noisy(
     for j in 0..interfaces {
         ranges.push(ParameterRange::new(names[interfaces + j], 0.0, 1.0, 11)?);
     }
-    let mut matcher = Matcher::new(
-        family,
-        Likelihood::Gaussian { sigma: noise_sigma },
-        ranges,
-    )?;
+    let mut matcher = Matcher::new(family, Likelihood::Gaussian { sigma: noise_sigma }, ranges)?;
     matcher.max_iterations = 2000;
     matcher.profile_points = 21;
     let start: Vec<f64> = pos.iter().chain(&refl).cloned().collect();
@@ -265,6 +306,42 @@ pub fn recover_noisy(
         reflectances: report.estimate[interfaces..].to_vec(),
         report,
     })
+}
+
+/// The weight the stack (positions, reflectances) returns within ±`window` of time `t`, from
+/// the engine in `f64`.
+fn predicted_weight(
+    positions: &[f64],
+    reflectances: &[f64],
+    t: f64,
+    window: f64,
+) -> Result<f64, InverseError> {
+    let ps: Vec<Exact> = positions.iter().map(|&p| quantize(p)).collect();
+    let rs = reflectances
+        .iter()
+        .map(|&r| exact_reflectance("reflectance", r))
+        .collect::<Result<Vec<_>, _>>()?;
+    let world = layered_world(&ps, &rs)?
+        .build()
+        .map_err(|e| InverseError::Forward {
+            what: "world",
+            why: e.to_string(),
+        })?;
+    let budget = Budget::new()
+        .with_horizon(Exact::from_float(t + window).unwrap_or_else(Exact::one))
+        .with_max_bounces(16);
+    let r = crate::render::<f64>(&world, &budget).map_err(|e| InverseError::Forward {
+        what: "render",
+        why: e.to_string(),
+    })?;
+    Ok(r.tprfs[0]
+        .terms
+        .train()
+        .terms()
+        .iter()
+        .filter(|i| (i.time - t).abs() <= window)
+        .map(|i| i.weight)
+        .sum())
 }
 
 /// Positions as `f64` of exact values (for reports).

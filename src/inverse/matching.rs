@@ -567,7 +567,21 @@ impl<M: ForwardModel> Matcher<M> {
         let (estimate, nll, stop) = if self.max_iterations == 0 {
             (start.to_vec(), start_nll, MatchStop::GridOnly)
         } else {
-            self.nelder_mead(measured, start, start_nll, &mut evaluations)
+            // Nelder–Mead can stall on a non-stationary point in several dimensions; restart
+            // from the result (fresh simplex) until a restart no longer improves the NLL.
+            let mut best = self.nelder_mead(measured, start, start_nll, &mut evaluations);
+            for _ in 0..4 {
+                if best.2 != MatchStop::Converged {
+                    break;
+                }
+                let again = self.nelder_mead(measured, &best.0, best.1, &mut evaluations);
+                let improved = again.1 < best.1 - 1e-9 * best.1.abs().max(1.0);
+                best = if again.1 <= best.1 { again } else { best };
+                if !improved {
+                    break;
+                }
+            }
+            best
         };
         let stop = if stop == MatchStop::Converged
             && estimate.iter().zip(&self.ranges).any(|(x, r)| {
