@@ -48,6 +48,7 @@ pub fn demo(out: &Path) -> Result<(), String> {
             return Err(format!("{stem}: the exact ledger does not balance"));
         }
     }
+    crate::solve_cli::demo(out)?;
     println!("wrote results under {}", out.display());
     Ok(())
 }

@@ -1,6 +1,7 @@
 //! The `tprf` command line: render, steady, tree and demo (see `tprf --help`).
 
 mod demo;
+mod solve_cli;
 
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
@@ -67,6 +68,8 @@ enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
+    /// Inverse applications: range finding, hidden interfaces, subsurface scattering.
+    Solve(solve_cli::SolveArgs),
 }
 
 #[derive(Args)]
@@ -174,6 +177,7 @@ fn run(cli: Cli) -> Result<(), String> {
             )
         }
         Command::Demo { out } => demo::demo(&out),
+        Command::Solve(args) => solve_cli::run(&args),
     }
 }
 
