@@ -299,6 +299,7 @@ fn solve_range(
         reflectance_range: pair("reflectance-range", refl_range)?,
         hidden: None,
     };
+    setup.matcher().map_err(|e| e.to_string())?; // the search ranges, checked up front
     let est = estimate_range(&m.noisy, &setup).map_err(|e| e.to_string())?;
     let truth = data.train.as_ref().and_then(|t| {
         t.terms()
