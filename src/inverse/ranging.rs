@@ -61,8 +61,8 @@ pub fn quantize(x: f64) -> Exact {
     Exact::new(BigInt::from(k), BigInt::from(1_048_576))
 }
 
-/// An exact reflectance from an `f64` in [0, 1] (its exact binary value).
-pub(crate) fn exact_reflectance(name: &'static str, r: f64) -> Result<Exact, InverseError> {
+/// An exact reflectance from an `f64` in [0, 1] (its exact binary value); errors name `name`.
+pub fn exact_reflectance(name: &'static str, r: f64) -> Result<Exact, InverseError> {
     if !(0.0..=1.0).contains(&r) {
         return Err(InverseError::InvalidParameter {
             name,
