@@ -130,7 +130,7 @@ pub fn recover_exact(
     let mut p = (stack.origin.clone() - ratio(3, 4)) / ratio(2, 1);
     let mut positions = vec![p.clone()];
     for l in &stack.layers {
-        p = p + l.delay.clone() / ratio(2, 1);
+        p += l.delay.clone() / ratio(2, 1);
         positions.push(p.clone());
     }
     let reflectances = stack

@@ -46,6 +46,12 @@ use serde::Serialize;
 /// The largest number of grid points [`Matcher::solve`] accepts.
 pub const MAX_GRID_POINTS: usize = 10_000_000;
 
+/// A boxed world builder θ ↦ world, for [`WorldFamily`].
+pub type WorldBuilder = Box<dyn Fn(&[f64]) -> Result<World, InverseError> + Send + Sync>;
+
+/// A boxed expected measurement θ ↦ μ(θ), for [`FnModel`].
+pub type ModelFn = Box<dyn Fn(&[f64]) -> Result<Vec<f64>, InverseError> + Send + Sync>;
+
 /// A parametric expected measurement θ ↦ μ(θ).
 pub trait ForwardModel: Sync {
     /// The parameter names, one per dimension.

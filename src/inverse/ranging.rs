@@ -23,7 +23,9 @@
 //! seeds, beside the Cramér–Rao bound on the depth from the Fisher information of the
 //! (depth, R) family.
 
-use crate::inverse::matching::{Likelihood, MatchReport, Matcher, ParameterRange, WorldFamily};
+use crate::inverse::matching::{
+    Likelihood, MatchReport, Matcher, ParameterRange, WorldBuilder, WorldFamily,
+};
 use crate::inverse::range::{BinGrid, CfdConfig, GaussianFitConfig};
 use crate::inverse::{check_positive, InverseError};
 use crate::scalar::{exact_to_f64, Exact};
@@ -195,17 +197,12 @@ impl RangeSetup {
 
     /// The matcher over θ = (depth, reflectance): depth grid spacing σ/4 in depth (σ/2 in
     /// round-trip time), 5 reflectance steps.
-    pub fn matcher(
-        &self,
-    ) -> Result<
-        Matcher<WorldFamily<impl Fn(&[f64]) -> Result<World, InverseError> + Sync>>,
-        InverseError,
-    > {
+    pub fn matcher(&self) -> Result<Matcher<WorldFamily<WorldBuilder>>, InverseError> {
         let hidden = self.hidden;
         let sensor = range_sensor(self.pulse_sigma, self.bins.clone(), 0.0)?;
         let family = WorldFamily::new(
             vec!["depth", "reflectance"],
-            move |th: &[f64]| first_surface_world(th[0], th[1], hidden),
+            Box::new(move |th: &[f64]| first_surface_world(th[0], th[1], hidden)) as WorldBuilder,
             sensor,
             Budget::new().with_max_bounces(8),
         );

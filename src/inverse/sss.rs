@@ -34,7 +34,7 @@
 //! Gaussian read noise σ_n) against [`RodTerm::expected`] on a grid, then Nelder–Mead, with the
 //! CRB from the Fisher information.
 
-use crate::inverse::matching::{FnModel, Likelihood, Matcher, ParameterRange};
+use crate::inverse::matching::{FnModel, Likelihood, Matcher, ModelFn, ParameterRange};
 use crate::inverse::rod::{integrate, RodModel};
 use crate::inverse::{check_finite, check_positive, InverseError};
 use crate::scalar::{exact_to_f64, Exact};
@@ -271,7 +271,7 @@ pub struct SssSetup {
 }
 
 /// The forward model of [`SssSetup::matcher`].
-pub type SssModel = FnModel<Box<dyn Fn(&[f64]) -> Result<Vec<f64>, InverseError> + Send + Sync>>;
+pub type SssModel = FnModel<ModelFn>;
 
 impl SssSetup {
     /// The matcher over θ = (mu_a, mu_b) (module docs).
@@ -293,11 +293,10 @@ impl SssSetup {
         check_positive("energy", self.energy)?;
         let (sensor, energy, delay) = (self.sensor.clone(), self.energy, self.delay);
         let n = sensor.sampling().len();
-        let f: Box<dyn Fn(&[f64]) -> Result<Vec<f64>, InverseError> + Send + Sync> =
-            Box::new(move |th: &[f64]| {
-                let rod = RodModel::new(th[0], th[1])?;
-                Ok(RodTerm { rod, energy, delay }.expected(&sensor)?.values)
-            });
+        let f: ModelFn = Box::new(move |th: &[f64]| {
+            let rod = RodModel::new(th[0], th[1])?;
+            Ok(RodTerm { rod, energy, delay }.expected(&sensor)?.values)
+        });
         Matcher::new(
             FnModel::new(vec!["mu_a", "mu_b"], n, f),
             Likelihood::Gaussian {
