@@ -239,6 +239,12 @@ fn draw<DB: DrawingBackend>(
         log_y,
         stems,
     );
+    // Headroom at the top for the legend.
+    let ys = if log_y {
+        (ys.0, ys.1 * (ys.1 / ys.0).powf(0.15))
+    } else {
+        (ys.0, ys.1 + 0.15 * (ys.1 - ys.0))
+    };
     let mut builder = ChartBuilder::on(root);
     builder
         .caption(title, (FONT, 22))

@@ -13,9 +13,25 @@
 //!   estimates (μa, μb) from a binned measurement (the seed's "estimate subsurface
 //!   scattering").
 //! - [`range`]: first-surface **range estimators** on sampled waveforms (constant-fraction
-//!   timing, Gaussian decomposition by Levenberg–Marquardt) and a hook for candidate matching.
+//!   timing, Gaussian decomposition by Levenberg–Marquardt) and a minimal hook for candidate
+//!   matching (superseded by [`matching`]).
 //! - [`fisher`]: **Fisher information** and the **Cramér–Rao bound** for a parametric mean
 //!   waveform in white Gaussian or Poisson noise.
+//!
+//! and the applications built on them and on the real engine ([`crate::render`] and the
+//! [`crate::sensor`] model):
+//!
+//! - [`matching`]: the general **candidate-matching** engine: a family θ ↦ world ↦ expected
+//!   measurement, a Gaussian or Poisson likelihood, a parallel coarse grid then Nelder–Mead,
+//!   the estimate with its Cramér–Rao and curvature uncertainties, likelihood slices and a
+//!   stop reason.
+//! - [`ranging`]: **range finding** to the first surface by CFD, Gaussian decomposition and
+//!   matching, and the table of error against SNR and pulse width beside the CRB.
+//! - [`layers`]: **hidden interfaces**: exact peeling of the engine's exact train back to the
+//!   world, and a noisy band-limited recovery (deconvolution, approximate peeling, matching).
+//! - [`sss`]: **subsurface scattering**: the rod as a continuous term binned by the sensor
+//!   with an error bound, its microgeometry through the engine, and (μa, μb) by matching.
+//! - [`figures`]: line, point and stem plots for these applications.
 //!
 //! # Conventions
 //!

@@ -16,7 +16,9 @@
 //! - [`GaussianFitConfig`]: full-waveform-lidar Gaussian decomposition, peak detection then
 //!   Levenberg–Marquardt on y(t) ≈ B + Σₖ Aₖ exp(−((t − μₖ)/sₖ)²), the model **point-sampled
 //!   at bin centres** (note sₖ = √2·σₖ). The first return is the earliest component.
-//! - [`CandidateMatcher`]: the hook for matching against simulated candidate worlds.
+//! - [`CandidateMatcher`]: a minimal hook for matching against simulated candidate worlds;
+//!   the general engine (grid + refinement, uncertainty, stop reasons) is
+//!   [`crate::inverse::matching`], used by [`crate::inverse::ranging`].
 //!
 //! Range from a time: for a co-located emitter and sensor the light goes out and back, so
 //! range = (t − t_offset)/2 with c = 1 ([`range_from_time`]), where t_offset is the time the

@@ -87,7 +87,8 @@ pub fn exact_reflectance(name: &'static str, r: f64) -> Result<Exact, InverseErr
 /// use tprf::inverse::ranging::{first_surface_world, OBSERVER_OFFSET};
 /// let w = first_surface_world(1.5, 0.25, None).unwrap();
 /// let r = tprf::render::<f64>(&w, &tprf::Budget::new()).unwrap();
-/// let first = &r.tprfs[0].terms.train().terms()[0];
+/// let train = r.tprfs[0].terms.train();
+/// let first = &train.terms()[0];
 /// assert_eq!(first.time, 3.0 + OBSERVER_OFFSET);
 /// assert_eq!(first.weight, 0.25);
 /// ```
