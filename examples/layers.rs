@@ -44,7 +44,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sigma_pulse = 0.02;
     let bins: tprf::Bins = "0,0.01,400".parse()?;
     let clean = range_sensor(sigma_pulse, bins.clone(), 0.0)?;
-    let ftrain = render::<f64>(&world, &Budget::new().with_horizon(ratio(4, 1)))?.tprfs[0]
+    let ftrain = render::<f64>(&world, &Budget::new().with_horizon(ratio(21, 5)))?.tprfs[0]
         .terms
         .train();
     let expected = clean.expected(&ftrain)?.values;

@@ -17,7 +17,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sweep = RangeSweep {
         pulse_sigmas: vec![0.02, 0.05],
         snrs: vec![5.0, 20.0, 100.0],
-        trials: 40,
+        trials: 100,
         bins: bins.clone(),
         reflectance: 0.3,
         depth: (0.6, 0.9),

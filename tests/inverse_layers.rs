@@ -54,7 +54,7 @@ fn noisy_band_limited_recovery_is_within_the_crb() {
     let world = spec.build().unwrap();
     let bins: tprf::Bins = "0,0.01,400".parse().unwrap();
     let clean = range_sensor(0.02, bins.clone(), 0.0).unwrap();
-    let train = render::<f64>(&world, &Budget::new().with_horizon(ratio(4, 1)))
+    let train = render::<f64>(&world, &Budget::new().with_horizon(ratio(21, 5)))
         .unwrap()
         .tprfs[0]
         .terms

@@ -158,7 +158,8 @@ pub struct LayersEstimate {
     pub report: MatchReport,
 }
 
-/// The world family of the noisy recovery: θ = (p_0..p_{m−1}, R_0..R_{m−1}).
+/// The world family of the noisy recovery: θ = (p_0..p_{m−1}, R_0..R_{m−1}), rendered up to
+/// `horizon` with at most 16 scatterings per path.
 pub fn layers_family(
     interfaces: usize,
     sensor: Sensor,
@@ -279,7 +280,10 @@ pub fn recover_noisy(
             horizon: end.to_string(),
         });
     }
-    let family = layers_family(interfaces, sensor.clone(), end);
+    // Render up to where the kernel of the last bin reaches, so that no term that touches a
+    // bin is cut by the horizon (a cut would make the NLL jump as a term crosses it).
+    let reach = end + sensor.kernel().support().1.max(0.0);
+    let family = layers_family(interfaces, sensor.clone(), reach);
     let mut ranges = Vec::new();
     let names = crate::inverse::matching::ForwardModel::parameter_names(&family);
     for (j, &p) in pos.iter().enumerate() {
