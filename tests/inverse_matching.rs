@@ -88,3 +88,38 @@ fn bad_measurements_are_clear_errors() {
         }
     ));
 }
+
+/// A second, hidden interface 0.3 behind the first surface (R = 0.4) does not pull the three
+/// first-surface estimators: each lands within 5 CRB standard deviations of the first
+/// surface (the CRB from the matcher, whose family knows the hidden interface), at SNR ≈ 20.
+#[test]
+fn a_hidden_second_interface_does_not_pull_the_first_return() {
+    let mut s = setup(0.0012);
+    s.hidden = Some((0.3, 0.4));
+    let depth = 0.6543;
+    let truth = exact_to_f64(&quantize(depth));
+    let w = first_surface_world(depth, 0.3, s.hidden).unwrap();
+    let train = tprf::render::<f64>(&w, &Budget::new()).unwrap().tprfs[0]
+        .terms
+        .train();
+    assert!(train.len() >= 2); // both returns are in the train
+    let m = range_sensor(s.pulse_sigma, s.bins.clone(), s.noise_sigma)
+        .unwrap()
+        .measure(&train, 21)
+        .unwrap();
+    let est = estimate_range(&m.noisy, &s).unwrap();
+    let crb = est.report.as_ref().unwrap().crb_std.clone().unwrap()[0];
+    // The CFD walk correction assumes an isolated Gaussian; the second return starts 0.6
+    // (12σ) later, so it does not reach the crossing.
+    for (name, e) in [
+        ("cfd", &est.cfd),
+        ("gaussian", &est.gaussian),
+        ("matching", &est.matching),
+    ] {
+        let d = *e.as_ref().unwrap();
+        assert!(
+            (d - truth).abs() < 5.0 * crb,
+            "{name}: {d} vs {truth} (CRB {crb})"
+        );
+    }
+}
