@@ -178,3 +178,34 @@ fn bad_inputs_are_clear_errors_with_exit_code_2() {
     assert_eq!(code, 2);
     assert!(err.contains("mu_b"), "{err}");
 }
+
+#[test]
+fn solve_range_from_a_measurement_file() {
+    // The sensor's JSON measurement of a surface at depth 0.6 (no truth in the file).
+    let w = tprf::inverse::ranging::first_surface_world(0.6, 0.5, None).unwrap();
+    let train = tprf::render::<f64>(&w, &tprf::Budget::new()).unwrap().tprfs[0]
+        .terms
+        .train();
+    let sensor =
+        tprf::inverse::ranging::range_sensor(0.05, "0,0.01,200".parse().unwrap(), 0.002).unwrap();
+    let m = sensor.measure(&train, 4).unwrap();
+    let mut text = Vec::new();
+    tprf::sensor::output::write_json_to(&m, &mut text).unwrap();
+    let p = temp(
+        "range-measurement.json",
+        std::str::from_utf8(&text).unwrap(),
+    );
+    let (code, out, err) = tprf(&[
+        "solve",
+        "range",
+        p.to_str().unwrap(),
+        "--depth-range",
+        "0.3,0.9",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(v["truth"].is_null());
+    let d = v["estimate"]["depth"].as_f64().unwrap();
+    let s = v["uncertainty"]["crb_std"]["depth"].as_f64().unwrap();
+    assert!((d - 0.6).abs() < 5.0 * s, "{d} ± {s}");
+}
