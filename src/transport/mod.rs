@@ -20,17 +20,16 @@
 //! every run carries an [`EnergyLedger`] with emitted = absorbed + escaped + in flight.
 
 use crate::scalar::{Exact, Scalar};
-use crate::train::{LayeredImpulse, LayeredTrain};
+use crate::train::LayeredTrain;
 use crate::world::{ScatteringKernel, World};
 use num_bigint::BigInt;
 use num_integer::Integer;
-use num_traits::{One, ToPrimitive, Zero};
-use rustc_hash::FxHashMap;
+use num_traits::{One, Zero};
 use serde::{Deserialize, Serialize};
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 use std::fmt::Debug;
 use std::hash::Hash;
+
+mod engine;
 
 /// The direction a wavefront travels along the line.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
@@ -48,13 +47,6 @@ impl Direction {
         match self {
             Direction::Left => Direction::Right,
             Direction::Right => Direction::Left,
-        }
-    }
-
-    fn index(self) -> usize {
-        match self {
-            Direction::Left => 0,
-            Direction::Right => 1,
         }
     }
 }
@@ -188,16 +180,6 @@ pub struct EnergyLedger<S> {
 }
 
 impl<S: Scalar> EnergyLedger<S> {
-    fn zero(interfaces: usize, media: usize) -> Self {
-        Self {
-            emitted: S::zero(),
-            absorbed_by_interface: vec![S::zero(); interfaces],
-            absorbed_by_medium: vec![S::zero(); media],
-            escaped_by_interface: vec![S::zero(); interfaces],
-            in_flight: S::zero(),
-        }
-    }
-
     /// All energy absorbed, by interfaces and media.
     pub fn absorbed(&self) -> S {
         let mut total = S::zero();
@@ -283,50 +265,8 @@ pub enum TransportError {
     },
 }
 
-// ---------------------------------------------------------------------------------------
-// Exact time: integer ticks of a quantum, in i64 (checked) or BigInt.
-
-/// Integer tick counts: `i64` with checked arithmetic, or `BigInt`.
-trait Tick: Clone + Ord + Hash + Debug + Send + Sync {
-    fn from_big(b: &BigInt) -> Option<Self>;
-    fn to_big(&self) -> BigInt;
-    fn plus(&self, other: &Self) -> Option<Self>;
-    fn to_f64(&self) -> f64;
-}
-
-impl Tick for i64 {
-    fn from_big(b: &BigInt) -> Option<Self> {
-        b.to_i64()
-    }
-    fn to_big(&self) -> BigInt {
-        BigInt::from(*self)
-    }
-    #[inline]
-    fn plus(&self, other: &Self) -> Option<Self> {
-        self.checked_add(*other)
-    }
-    fn to_f64(&self) -> f64 {
-        *self as f64
-    }
-}
-
-impl Tick for BigInt {
-    fn from_big(b: &BigInt) -> Option<Self> {
-        Some(b.clone())
-    }
-    fn to_big(&self) -> BigInt {
-        self.clone()
-    }
-    fn plus(&self, other: &Self) -> Option<Self> {
-        Some(self + other)
-    }
-    fn to_f64(&self) -> f64 {
-        crate::scalar::exact_to_f64(&Exact::from_integer(self.clone()))
-    }
-}
-
 /// The rational gcd of a set of non-negative rationals: the largest q with every x = k·q.
-fn rational_gcd<'a>(values: impl IntoIterator<Item = &'a Exact>) -> Exact {
+pub(crate) fn rational_gcd<'a>(values: impl IntoIterator<Item = &'a Exact>) -> Exact {
     let mut num = BigInt::zero();
     let mut den = BigInt::one();
     for v in values {
@@ -471,7 +411,7 @@ fn exact_hop(world: &World, from: HopStart, dir: Direction) -> ExactHop {
     hop
 }
 
-fn abs(x: &Exact) -> Exact {
+pub(crate) fn abs(x: &Exact) -> Exact {
     if *x < Exact::zero() {
         -x.clone()
     } else {
@@ -483,45 +423,6 @@ fn abs(x: &Exact) -> Exact {
 enum HopStart {
     Interface(usize),
     Point { medium: usize, position: Exact },
-}
-
-/// A hop in the run's scalar and tick types.
-#[derive(Debug, Clone)]
-struct Hop<S, T> {
-    direction: Direction,
-    target: Option<u32>,
-    escape_at: Option<usize>,
-    ticks: T,
-    factor: S,
-    absorbed: Vec<(usize, S)>,
-    observers: Vec<(usize, T, S)>,
-}
-
-/// The coefficients of one real interface for one side, in the run's scalar.
-#[derive(Debug, Clone)]
-struct Side<S> {
-    reflectance: S,
-    transmittance: S,
-    absorptance: S,
-}
-
-#[derive(Debug, Clone)]
-enum Node<S> {
-    Scatter { sides: [Side<S>; 2] },
-    Escape,
-}
-
-/// Everything a run needs, converted to its scalar and tick types.
-struct Prepared<S, T> {
-    quantum: Exact,
-    /// Per interface (only real ones are used).
-    nodes: Vec<Option<Node<S>>>,
-    /// hops[interface][direction]
-    hops: Vec<[Option<Hop<S, T>>; 2]>,
-    /// Emissions: (start ticks, hop, energy).
-    emissions: Vec<(T, Hop<S, T>, S)>,
-    emitted: S,
-    horizon: Option<T>,
 }
 
 /// The exact hops of every real interface (per direction), and of every emission
@@ -567,398 +468,6 @@ pub(crate) fn exact_hops(world: &World) -> (Vec<[Option<ExactHop>; 2]>, Vec<Exac
     (hops, emissions)
 }
 
-fn convert_hop<S: Scalar, T: Tick>(h: &ExactHop, quantum: &Exact) -> Option<Hop<S, T>> {
-    let ticks = |x: &Exact| -> Option<T> {
-        let k = x / quantum;
-        debug_assert!(k.is_integer());
-        T::from_big(&k.to_integer())
-    };
-    Some(Hop {
-        direction: h.direction,
-        target: h.target.map(|t| t as u32),
-        escape_at: h.escape_at,
-        ticks: ticks(&h.length)?,
-        factor: S::from_exact(&h.factor),
-        absorbed: h
-            .absorbed
-            .iter()
-            .map(|(m, f)| (*m, S::from_exact(f)))
-            .collect(),
-        observers: h
-            .observers
-            .iter()
-            .map(|(o, len, f)| Some((*o, ticks(len)?, S::from_exact(f))))
-            .collect::<Option<Vec<_>>>()?,
-    })
-}
-
-/// The time quantum of a world: the rational gcd of every optical length between
-/// consecutive points (interfaces, emitters, observers) and every start time.
-fn time_quantum(world: &World) -> Exact {
-    let (hops, emissions) = exact_hops(world);
-    let mut values: Vec<Exact> = Vec::new();
-    for h in hops.iter().flatten().flatten() {
-        values.push(h.length.clone());
-        values.extend(h.observers.iter().map(|o| o.1.clone()));
-    }
-    for (_, start, h, _) in &emissions {
-        values.push(abs(start));
-        values.push(h.length.clone());
-        values.extend(h.observers.iter().map(|o| o.1.clone()));
-    }
-    rational_gcd(values.iter())
-}
-
-fn prepare<S: Scalar, T: Tick>(world: &World, budget: &Budget) -> Option<Prepared<S, T>> {
-    let quantum = time_quantum(world);
-    let (ehops, eemissions) = exact_hops(world);
-    let mut nodes = Vec::new();
-    for k in world.kernels() {
-        nodes.push(match k {
-            ScatteringKernel::Identity => None,
-            ScatteringKernel::Escape => Some(Node::Escape),
-            ScatteringKernel::Scatter {
-                from_left,
-                from_right,
-            } => {
-                let side = |c: &crate::world::Coefficients| Side {
-                    reflectance: S::from_exact(&c.reflectance),
-                    transmittance: S::from_exact(&c.transmittance),
-                    absorptance: S::from_exact(&c.absorptance()),
-                };
-                // sides[d] is for light travelling in direction d: travelling right means
-                // arriving from the left.
-                Some(Node::Scatter {
-                    sides: [side(from_right), side(from_left)],
-                })
-            }
-        });
-    }
-    let mut hops = Vec::new();
-    for pair in &ehops {
-        let mut out: [Option<Hop<S, T>>; 2] = [None, None];
-        for d in 0..2 {
-            if let Some(h) = &pair[d] {
-                out[d] = Some(convert_hop(h, &quantum)?);
-            }
-        }
-        hops.push(out);
-    }
-    let mut emissions = Vec::new();
-    let mut emitted = S::zero();
-    for (_, start, h, energy) in &eemissions {
-        let k = start / &quantum;
-        emissions.push((
-            T::from_big(&k.to_integer())?,
-            convert_hop(h, &quantum)?,
-            S::from_exact(energy),
-        ));
-    }
-    for e in world.emitters() {
-        emitted += &S::from_exact(&e.to_left);
-        emitted += &S::from_exact(&e.to_right);
-    }
-    let horizon = match &budget.horizon {
-        Some(h) => Some(T::from_big(&(h / &quantum).floor().to_integer())?),
-        None => None,
-    };
-    Some(Prepared {
-        quantum,
-        nodes,
-        hops,
-        emissions,
-        emitted,
-        horizon,
-    })
-}
-
-// ---------------------------------------------------------------------------------------
-// The run.
-
-#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
-struct Key<T> {
-    ticks: T,
-    interface: u32,
-    direction: u8,
-    bounces: u32,
-}
-
-/// The state of a run: the live wavefront front, the ledger and the observers' terms.
-struct Run<'a, S, T> {
-    prep: &'a Prepared<S, T>,
-    budget: &'a Budget,
-    queue: BinaryHeap<Reverse<Key<T>>>,
-    live: FxHashMap<Key<T>, S>,
-    parked: S,
-    any_parked: bool,
-    ledger: EnergyLedger<S>,
-    /// Energy already absorbed or escaped (kept only when an energy threshold is set).
-    settled: S,
-    track_settled: bool,
-    seen: Vec<FxHashMap<(T, u32), S>>,
-    terms: usize,
-    events: u64,
-    peak_live: usize,
-}
-
-struct Overflow;
-
-impl<'a, S: Scalar, T: Tick> Run<'a, S, T> {
-    fn new(prep: &'a Prepared<S, T>, budget: &'a Budget, world: &World) -> Self {
-        let mut ledger = EnergyLedger::zero(world.interfaces().len(), world.media().len());
-        ledger.emitted = prep.emitted.clone();
-        Run {
-            prep,
-            budget,
-            queue: BinaryHeap::new(),
-            live: FxHashMap::default(),
-            parked: S::zero(),
-            any_parked: false,
-            ledger,
-            settled: S::zero(),
-            track_settled: budget.energy_threshold.is_some(),
-            seen: vec![FxHashMap::default(); world.observers().len()],
-            terms: 0,
-            events: 0,
-            peak_live: 0,
-        }
-    }
-
-    fn settle(&mut self, amount: &S) {
-        if self.track_settled {
-            self.settled += amount;
-        }
-    }
-
-    /// `Propagate`: a wavefront of energy `weight` leaves along `hop` in `direction` at
-    /// `ticks`, with `bounces` scatterings behind it. Observers on the way read it; media
-    /// absorb their share; it arrives at the next real interface or leaves the world.
-    fn propagate(
-        &mut self,
-        hop: &Hop<S, T>,
-        ticks: &T,
-        bounces: u32,
-        weight: S,
-    ) -> Result<(), Overflow> {
-        for (o, offset, factor) in &hop.observers {
-            let t = ticks.plus(offset).ok_or(Overflow)?;
-            if self.prep.horizon.as_ref().is_some_and(|h| t > *h) {
-                continue;
-            }
-            let contribution = weight.clone() * factor.clone();
-            let map = &mut self.seen[*o];
-            match map.get_mut(&(t.clone(), bounces)) {
-                Some(w) => *w += &contribution,
-                None => {
-                    map.insert((t, bounces), contribution);
-                    self.terms += 1;
-                }
-            }
-        }
-        for (m, fraction) in &hop.absorbed {
-            let lost = weight.clone() * fraction.clone();
-            self.ledger.absorbed_by_medium[*m] += &lost;
-            self.settle(&lost);
-        }
-        let arriving = if hop.factor.is_one() {
-            weight
-        } else {
-            weight * hop.factor.clone()
-        };
-        if arriving.is_zero() {
-            return Ok(());
-        }
-        match hop.target {
-            Some(k) => {
-                let key = Key {
-                    ticks: ticks.plus(&hop.ticks).ok_or(Overflow)?,
-                    interface: k,
-                    direction: hop.direction.index() as u8,
-                    bounces,
-                };
-                match self.live.get_mut(&key) {
-                    Some(w) => *w += &arriving,
-                    None => {
-                        self.live.insert(key.clone(), arriving);
-                        self.queue.push(Reverse(key));
-                        self.peak_live = self.peak_live.max(self.live.len());
-                    }
-                }
-            }
-            None => {
-                let j = hop
-                    .escape_at
-                    .expect("a hop without a target leaves the world");
-                self.ledger.escaped_by_interface[j] += &arriving;
-                self.settle(&arriving);
-            }
-        }
-        Ok(())
-    }
-
-    /// `Scatter`: a wavefront arriving at a real interface is split into its reflected and
-    /// transmitted children (each one bounce deeper); the rest is absorbed. At a boundary
-    /// interface (S = 0) it leaves the world.
-    fn scatter(&mut self, key: Key<T>, weight: S) -> Result<(), Overflow> {
-        let j = key.interface as usize;
-        let direction = if key.direction == 0 {
-            Direction::Left
-        } else {
-            Direction::Right
-        };
-        let prep = self.prep;
-        match prep.nodes[j]
-            .as_ref()
-            .expect("only real interfaces are targets")
-        {
-            Node::Escape => {
-                self.ledger.escaped_by_interface[j] += &weight;
-                self.settle(&weight);
-            }
-            Node::Scatter { sides } => {
-                if self.budget.max_bounces.is_some_and(|m| key.bounces >= m) {
-                    self.parked += &weight;
-                    self.any_parked = true;
-                    return Ok(());
-                }
-                let side = &sides[direction.index()];
-                if !side.absorptance.is_zero() {
-                    let lost = weight.clone() * side.absorptance.clone();
-                    self.ledger.absorbed_by_interface[j] += &lost;
-                    self.settle(&lost);
-                }
-                let bounces = key.bounces + 1;
-                let hops = &prep.hops[j];
-                if !side.reflectance.is_zero() {
-                    let back = direction.reversed();
-                    let hop = hops[back.index()]
-                        .as_ref()
-                        .expect("real interfaces have hops");
-                    self.propagate(
-                        hop,
-                        &key.ticks,
-                        bounces,
-                        weight.clone() * side.reflectance.clone(),
-                    )?;
-                }
-                if !side.transmittance.is_zero() {
-                    let hop = hops[direction.index()]
-                        .as_ref()
-                        .expect("real interfaces have hops");
-                    self.propagate(
-                        hop,
-                        &key.ticks,
-                        bounces,
-                        weight * side.transmittance.clone(),
-                    )?;
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Runs the series in time order until a budget binds.
-    fn run(&mut self) -> Result<StopReason, Overflow> {
-        let prep = self.prep;
-        for (start, hop, energy) in &prep.emissions {
-            self.propagate(hop, start, 0, energy.clone())?;
-        }
-        let threshold = self.budget.energy_threshold.as_ref().map(S::from_exact);
-        loop {
-            let Some(Reverse(next)) = self.queue.peek() else {
-                return Ok(if self.any_parked {
-                    StopReason::BounceLimit
-                } else {
-                    StopReason::Exhausted
-                });
-            };
-            if prep.horizon.as_ref().is_some_and(|h| next.ticks > *h) {
-                return Ok(StopReason::Horizon);
-            }
-            if let Some(threshold) = &threshold {
-                let in_flight = self.prep.emitted.clone() - self.settled.clone();
-                if in_flight <= *threshold {
-                    return Ok(StopReason::EnergyThreshold);
-                }
-            }
-            if self.events >= self.budget.max_events {
-                return Ok(StopReason::EventLimit);
-            }
-            if self.budget.max_terms.is_some_and(|m| self.terms >= m) {
-                return Ok(StopReason::TermLimit);
-            }
-            let Reverse(key) = self.queue.pop().expect("peeked");
-            let weight = self.live.remove(&key).expect("queued keys are live");
-            self.events += 1;
-            self.scatter(key, weight)?;
-        }
-    }
-}
-
-fn run_with<S: Scalar, T: Tick>(world: &World, budget: &Budget) -> Option<Render<S>> {
-    let prep: Prepared<S, T> = prepare(world, budget)?;
-    let mut run = Run::new(&prep, budget, world);
-    let reason = run.run().ok()?;
-    // In flight: everything still queued, plus what the bounce limit held back.
-    let mut in_flight = run.parked.clone();
-    for w in run.live.values() {
-        in_flight += w;
-    }
-    run.ledger.in_flight = in_flight;
-    let q = &prep.quantum;
-    let q_f64 = crate::scalar::exact_to_f64(q);
-    let time_of = |t: &T| -> S {
-        if S::EXACT {
-            S::from_exact(&(Exact::from_integer(t.to_big()) * q))
-        } else {
-            S::from_f64(t.to_f64() * q_f64)
-        }
-    };
-    let complete_until = match reason {
-        StopReason::Exhausted | StopReason::BounceLimit => None,
-        StopReason::Horizon => budget.horizon.clone(),
-        _ => run
-            .queue
-            .peek()
-            .map(|Reverse(k)| Exact::from_integer(k.ticks.to_big()) * q),
-    };
-    let tprfs = world
-        .observers()
-        .iter()
-        .zip(run.seen.iter())
-        .map(|(o, seen)| {
-            let mut terms: Vec<(T, u32, &S)> =
-                seen.iter().map(|((t, b), w)| (t.clone(), *b, w)).collect();
-            terms.sort_by(|a, b| (&a.0, a.1).cmp(&(&b.0, b.1)));
-            Tprf {
-                observer: o.name.clone(),
-                terms: LayeredTrain::from_terms(
-                    terms
-                        .into_iter()
-                        .map(|(t, b, w)| LayeredImpulse {
-                            time: time_of(&t),
-                            bounces: b,
-                            weight: w.clone(),
-                        })
-                        .collect(),
-                ),
-            }
-        })
-        .collect();
-    Some(Render {
-        mode: S::MODE,
-        tprfs,
-        ledger: run.ledger,
-        stop: Stop {
-            reason,
-            events: run.events,
-            peak_live_wavefronts: run.peak_live,
-            complete_until,
-        },
-        time_quantum: prep.quantum.clone(),
-    })
-}
-
 /// Renders the TPRF of every observer of `world`: the Neumann series summed in time order,
 /// with merging, until a budget binds.
 ///
@@ -987,10 +496,7 @@ fn run_with<S: Scalar, T: Tick>(world: &World, budget: &Budget) -> Option<Render
 /// ```
 pub fn render<S: Scalar>(world: &World, budget: &Budget) -> Result<Render<S>, TransportError> {
     check_budget(budget)?;
-    if let Some(r) = run_with::<S, i64>(world, budget) {
-        return Ok(r);
-    }
-    Ok(run_with::<S, BigInt>(world, budget).expect("arbitrary-precision ticks cannot overflow"))
+    Ok(engine::render(world, budget))
 }
 
 fn check_budget(budget: &Budget) -> Result<(), TransportError> {
