@@ -1121,3 +1121,65 @@ pub(super) fn render<S: Scalar>(world: &World, budget: &Budget) -> Render<S> {
     }
     .expect("arbitrary-precision ticks cannot overflow")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn arith() -> ExactArith {
+        exact_arith(&BigUint::from(1u32), &BigUint::from(1u32))
+    }
+
+    /// A Num of any representation, with its value as a BigUint (computed independently).
+    fn num() -> impl Strategy<Value = (Num, BigUint)> {
+        prop_oneof![
+            any::<u128>().prop_map(|v| (Num::Small(v), BigUint::from(v))),
+            prop::collection::vec(any::<u64>(), 1..=LIMBS).prop_map(|limbs| {
+                let mut w = Wide {
+                    len: limbs.len(),
+                    limbs: [0; LIMBS],
+                };
+                w.limbs[..limbs.len()].copy_from_slice(&limbs);
+                while w.len > 1 && w.limbs[w.len - 1] == 0 {
+                    w.len -= 1;
+                }
+                let value = limbs
+                    .iter()
+                    .rev()
+                    .fold(BigUint::zero(), |acc, l| (acc << 64u32) + BigUint::from(*l));
+                (Num::Wide(w), value)
+            }),
+            prop::collection::vec(any::<u32>(), 1..40)
+                .prop_map(|d| (Num::Big(BigUint::new(d.clone())), BigUint::new(d))),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig {
+            failure_persistence: Some(Box::new(proptest::test_runner::FileFailurePersistence::Direct(
+                "proptest-regressions/engine.txt",
+            ))),
+            ..ProptestConfig::default()
+        })]
+
+        /// Checked arithmetic that promotes: products and sums agree with BigUint in every
+        /// representation, across the u128 → inline → heap boundaries.
+        #[test]
+        fn numerators_agree_with_biguint((a, va) in num(), (b, vb) in num()) {
+            let x = arith();
+            prop_assert_eq!(x.mul(&a, &b).to_biguint(), &va * &vb);
+            let mut s = a.clone();
+            x.add(&mut s, &b);
+            prop_assert_eq!(s.to_biguint(), &va + &vb);
+        }
+    }
+
+    #[test]
+    fn values_divide_by_the_level_denominator() {
+        // D0 = 3, D = 8: a numerator 6 at level 2 is 6 / (3·8²) = 1/32.
+        let x = exact_arith(&BigUint::from(3u32), &BigUint::from(8u32));
+        let v: Exact = x.value(&Num::Small(6), 2);
+        assert_eq!(v, crate::scalar::ratio(1, 32));
+    }
+}
