@@ -51,3 +51,8 @@ pub use world::{
     Coefficients, Emitter, Interface, InterfaceKind, Medium, Observer, ScatteringKernel, World,
     WorldError, WorldSpec,
 };
+
+/// The README's Rust examples, run as doctests so they cannot go stale.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
