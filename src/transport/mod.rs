@@ -1,10 +1,11 @@
 //! Transport: the seed's `Propagate` and `Scatter` operators, and the Neumann series
 //! R* = Σ Gᵏ R0 realised as a merged wavefront tree.
 //!
-//! A wavefront is a Dirac pulse of energy travelling in one direction. [`propagate`] carries
-//! a wavefront that leaves a point across the cells to the next real interface (passing
-//! observers and virtual interfaces, losing energy to absorbing media); [`scatter`] splits a
-//! wavefront arriving at a real interface into its reflected and transmitted children. One
+//! A wavefront is a Dirac pulse of energy travelling in one direction. `Propagate`
+//! (`Run::propagate` in the engine) carries a wavefront that leaves a point across the cells
+//! to the next real interface (passing observers and virtual interfaces, losing energy to
+//! absorbing media); `Scatter` (`Run::scatter`) splits a wavefront arriving at a real
+//! interface into its reflected and transmitted children. One
 //! application of both is one application of `Global = Scatter ∘ Propagate`, and a term that
 //! has been scattered k times belongs to Gᵏ R0: its *bounce count*.
 //!
