@@ -1,6 +1,7 @@
 //! The `tprf` command line: render, steady, tree and demo (see `tprf --help`).
 
 mod demo;
+mod measure_cli;
 
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
@@ -67,6 +68,8 @@ enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
+    /// Measure one observer's TPRF with a simulated sensor (pulse, response, bins, noise).
+    Measure(measure_cli::MeasureArgs),
 }
 
 #[derive(Args)]
@@ -174,6 +177,7 @@ fn run(cli: Cli) -> Result<(), String> {
             )
         }
         Command::Demo { out } => demo::demo(&out),
+        Command::Measure(args) => measure_cli::run(args),
     }
 }
 

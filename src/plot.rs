@@ -95,6 +95,8 @@ pub struct Overlay {
     pub curve: Vec<(f64, f64)>,
     /// A binned measurement, drawn as steps with shaded bars.
     pub bins: Option<Bins>,
+    /// Legend texts (curve, bins) replacing "label: density" and "label: bin values".
+    pub legend: Option<(String, String)>,
 }
 
 /// A binned measurement: bin i covers [start + i·width, start + (i+1)·width).
@@ -115,6 +117,7 @@ impl Overlay {
             label: label.to_string(),
             curve,
             bins: None,
+            legend: None,
         }
     }
 
@@ -128,6 +131,7 @@ impl Overlay {
                 width,
                 values,
             }),
+            legend: None,
         }
     }
 
@@ -138,6 +142,27 @@ impl Overlay {
             width,
             values,
         });
+        self
+    }
+
+    /// Names the curve and the bins in the legend (builder style), instead of the default
+    /// "label: density" and "label: bin values"; "(right axis)" is appended to both.
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::{ImpulseTrain, plot::{plot_tprf, Overlay}};
+    /// let o = Overlay::curve("s", vec![(0.0, 0.5), (1.0, 0.5)])
+    ///     .with_bins(0.0, 1.0, vec![0.4])
+    ///     .with_legend("expected bin values", "noisy bin values");
+    /// let path = std::env::temp_dir().join(format!("tprf-doc-legend-{}.svg", std::process::id()));
+    /// plot_tprf(&path, "t", &ImpulseTrain::from_pairs([(0.5, 1.0)]), Some(&o)).unwrap();
+    /// let svg = std::fs::read_to_string(&path).unwrap();
+    /// assert!(svg.contains("expected bin values (right axis)"));
+    /// assert!(svg.contains("noisy bin values (right axis)") && !svg.contains("s: density"));
+    /// # std::fs::remove_file(&path).unwrap();
+    /// ```
+    pub fn with_legend(mut self, curve: &str, bins: &str) -> Self {
+        self.legend = Some((curve.to_string(), bins.to_string()));
         self
     }
 
@@ -434,6 +459,18 @@ fn padded_range(values: impl IntoIterator<Item = f64>, pad: f64) -> (f64, f64) {
     (lo - span * pad, hi + span * pad)
 }
 
+/// Lowers the bottom of one of two y ranges (each containing 0) so that 0 sits at the same
+/// height on both axes: a stem's foot and a zero bin value then line up.
+fn align_zeros(a: (f64, f64), b: (f64, f64)) -> ((f64, f64), (f64, f64)) {
+    let below = |(lo, hi): (f64, f64)| -lo / (hi - lo);
+    if !(a.1 > 0.0 && b.1 > 0.0) {
+        return (a, b);
+    }
+    let f = below(a).max(below(b));
+    let lower = |(lo, hi): (f64, f64)| (lo.min(-f / (1.0 - f) * hi), hi);
+    (lower(a), lower(b))
+}
+
 /// The y range for stems from 0 to each weight, with headroom for labels.
 fn weight_range(weights: impl IntoIterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (0.0f64, 0.0f64);
@@ -481,8 +518,10 @@ impl Figure for TprfFigure<'_> {
             }
         }
         let (x0, x1) = padded_range(xs, 0.06);
-        let (y0, y1) = weight_range(self.stems.iter().map(|s| s.weight));
-        let (s0, s1) = weight_range(ys);
+        let ((y0, y1), (s0, s1)) = align_zeros(
+            weight_range(self.stems.iter().map(|s| s.weight)),
+            weight_range(ys),
+        );
         let (fx, fy, fs) = (
             axis_label(x1 - x0),
             axis_label(y1 - y0),
@@ -539,7 +578,10 @@ impl Figure for TprfFigure<'_> {
                 steps.push((b.start + b.width * b.values.len() as f64, 0.0));
                 chart
                     .draw_secondary_series(LineSeries::new(steps, fill.stroke_width(2)))?
-                    .label(format!("{name}: bin values (right axis)"))
+                    .label(match &o.legend {
+                        Some((_, bins)) => format!("{bins} (right axis)"),
+                        None => format!("{name}: bin values (right axis)"),
+                    })
                     .legend(move |(x, y)| {
                         Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill.mix(0.4).filled())
                     });
@@ -551,7 +593,10 @@ impl Figure for TprfFigure<'_> {
                         o.curve.iter().copied(),
                         red.stroke_width(2),
                     ))?
-                    .label(format!("{name}: density (right axis)"))
+                    .label(match &o.legend {
+                        Some((curve, _)) => format!("{curve} (right axis)"),
+                        None => format!("{name}: density (right axis)"),
+                    })
                     .legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2))
                     });
@@ -2187,4 +2232,27 @@ pub fn plot_streak(
 ) -> Result<(), PlotError> {
     check_tree(tree)?;
     save(path.as_ref(), &StreakFigure::new(tree, world, resolution))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::align_zeros;
+
+    #[test]
+    fn align_zeros_puts_both_zeros_at_the_same_height() {
+        // a: 0 at the bottom; b: 0 a quarter of the way up ((0 − (−1)) / (3 − (−1)) = 1/4).
+        // a must drop to −1/3 so that 1/3 / (1 + 1/3) = 1/4.
+        let (a, b) = align_zeros((0.0, 1.0), (-1.0, 3.0));
+        assert_eq!(b, (-1.0, 3.0));
+        assert!((a.0 + 1.0 / 3.0).abs() < 1e-15 && a.1 == 1.0, "{a:?}");
+        // Already aligned, or one range all negative: unchanged.
+        assert_eq!(
+            align_zeros((0.0, 1.0), (0.0, 5.0)),
+            ((0.0, 1.0), (0.0, 5.0))
+        );
+        assert_eq!(
+            align_zeros((0.0, 1.0), (-2.0, 0.0)),
+            ((0.0, 1.0), (-2.0, 0.0))
+        );
+    }
 }
