@@ -1,0 +1,297 @@
+//! `tprf measure`: its outputs against hand-derived values and against the library computed
+//! here (`render` + `Sensor`), and its errors.
+//!
+//! The seed world (examples/worlds/seed-two-walls.json) has walls at ∓1 with R = 1/2, a
+//! unit pulse each way from 0 and the observer at 1/2 seeing light from the left: the k-th
+//! impulse arrives at (4k + 1)/2 with weight 2^−k (REFERENCE.md §2, tests/cli.rs).
+
+use std::path::PathBuf;
+use std::process::Command;
+use tprf::sensor::{Bins, Measurement, Noise, Sensor};
+use tprf::{load_world, parse_exact as q, render, Budget, Envelope, Exact, ImpulseTrain};
+
+const SEED: &str = "examples/worlds/seed-two-walls.json";
+
+fn tprf(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_tprf"))
+        .arg("measure")
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the binary runs");
+    let (code, stdout, stderr) = (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).to_string(),
+        String::from_utf8_lossy(&out.stderr).to_string(),
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    (code, stdout, stderr)
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("tprf-cli-measure-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// The seed observer's train, rendered through the library to a generous horizon.
+fn seed_train(horizon: &str) -> ImpulseTrain<Exact> {
+    let world = load_world(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(SEED)).unwrap();
+    let r = render::<Exact>(&world, &Budget::new().with_horizon(q(horizon).unwrap())).unwrap();
+    r.tprfs[0].terms.train()
+}
+
+fn exact_strings(v: &serde_json::Value) -> Vec<String> {
+    v["expected_exact"]
+        .as_array()
+        .expect("expected_exact is a list")
+        .iter()
+        .map(|x| x.as_str().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn box_pulse_gives_exact_expectations_on_stdout() {
+    let (code, out, err) = tprf(&[SEED, "--pulse", "box:1", "--bins", "0,1,6"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(
+        (v["world"].as_str(), v["observer"].as_str()),
+        (Some("seed two walls"), Some("o"))
+    );
+    // By hand: the box [τ, τ + 1) of the impulse at 1/2 (weight 1) covers half of bins 0 and
+    // 1; the one at 5/2 (1/2) halves over bins 2 and 3; the one at 9/2 (1/4) over 4 and 5.
+    assert_eq!(
+        exact_strings(&v),
+        ["1/2", "1/2", "1/4", "1/4", "1/8", "1/8"]
+    );
+    // The document also reads back as a Measurement, equal to the library's.
+    let m: Measurement = serde_json::from_str(&out).unwrap();
+    let sensor = Sensor::new(
+        "box:1".parse().unwrap(),
+        Envelope::Dirac,
+        "0,1,6".parse::<Bins>().unwrap().into(),
+    )
+    .unwrap();
+    let e = sensor.expected(&seed_train("40")).unwrap();
+    assert_eq!(m.expected_exact, e.exact);
+    assert_eq!(m.expected, e.values);
+    assert_eq!(m.noisy, m.expected, "no noise sources");
+}
+
+#[test]
+fn gaussian_pulse_with_ambient_and_noise_matches_the_library() {
+    let args = [
+        SEED,
+        "--pulse",
+        "gaussian:0.05",
+        "--bins",
+        "0,0.01,1000",
+        "--ambient",
+        "1/100",
+        "--noise",
+        "gaussian:0.001",
+        "--noise",
+        "shot:scale=1e5",
+        "--seed",
+        "11",
+    ];
+    let (code, out, err) = tprf(&args);
+    assert_eq!(code, 0, "{err}");
+    let m: Measurement = serde_json::from_str(&out).unwrap();
+    assert_eq!(m.len(), 1000);
+    assert!(
+        m.expected_exact.is_none(),
+        "a Gaussian kernel has no exact expectation"
+    );
+    let sensor = Sensor::new(
+        "gaussian:0.05".parse().unwrap(),
+        Envelope::Dirac,
+        "0,0.01,1000".parse::<Bins>().unwrap().into(),
+    )
+    .unwrap()
+    .with_ambient(q("1/100").unwrap())
+    .unwrap()
+    .with_noise(Noise::Gaussian { sigma: 0.001 })
+    .unwrap()
+    .with_noise(Noise::Shot {
+        photons_per_energy: 1e5,
+    })
+    .unwrap();
+    let lib = sensor.measure(&seed_train("40"), 11).unwrap();
+    for (a, b) in m.expected.iter().zip(&lib.expected) {
+        assert!((a - b).abs() <= 1e-15, "{a} vs {b}");
+    }
+    assert_eq!(m.noisy, lib.noisy, "same seed, same noise");
+    assert_ne!(m.noisy, m.expected, "the noise sources are applied");
+    // Energy by hand: the impulses at 1/2, 5/2, 9/2, 13/2, 17/2 lie ≥ 1.5 = 30σ inside
+    // [0, 10), so the bins hold 1 + 1/2 + 1/4 + 1/8 + 1/16 = 31/16, plus ambient 1/100 × 10.
+    let total: f64 = m.expected.iter().sum();
+    assert!((total - (31.0 / 16.0 + 0.1)).abs() < 1e-9, "{total}");
+}
+
+#[test]
+fn the_default_horizon_reaches_impulses_just_after_the_last_bin() {
+    // Bins [0, 1), [1, 2); the impulse at 5/2 (weight 1/2) lies after the last bin but its
+    // Gaussian (σ = 1/2) reaches back into [1, 2): it must be rendered.
+    let (code, out, err) = tprf(&[SEED, "--pulse", "gaussian:1/2", "--bins", "0,1,2"]);
+    assert_eq!(code, 0, "{err}");
+    let m: Measurement = serde_json::from_str(&out).unwrap();
+    let sensor = Sensor::new(
+        "gaussian:1/2".parse().unwrap(),
+        Envelope::Dirac,
+        "0,1,2".parse::<Bins>().unwrap().into(),
+    )
+    .unwrap();
+    let full = sensor.expected(&seed_train("40")).unwrap().values;
+    let first_only = sensor
+        .expected(&ImpulseTrain::from_pairs([(
+            q("1/2").unwrap(),
+            q("1").unwrap(),
+        )]))
+        .unwrap()
+        .values;
+    for i in 0..2 {
+        assert!(
+            (m.expected[i] - full[i]).abs() < 1e-15,
+            "{:?} vs {full:?}",
+            m.expected
+        );
+    }
+    // The later impulse's share of bin 1 is (1/2)(Φ(−1) − Φ(−3)) ≈ 0.0786: clearly there.
+    assert!(m.expected[1] - first_only[1] > 0.07, "{:?}", m.expected);
+}
+
+#[test]
+fn observer_selection_and_csv_on_stdout() {
+    // single-interface.json: the pulse from −1 meets the interface at 0 at t = 1 and 1/2 of it
+    // goes on to the observer "transmitted" at 1, at t = 2. A box of 1 puts it all in [2, 3).
+    let (code, out, err) = tprf(&[
+        "examples/worlds/single-interface.json",
+        "--observer",
+        "transmitted",
+        "--pulse",
+        "box:1",
+        "--bins",
+        "0,1,4",
+        "--format",
+        "csv",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(
+        lines,
+        [
+            "index,start,end,expected,noisy,expected_exact",
+            "0,0,1,0,0,0",
+            "1,1,2,0,0,0",
+            "2,2,3,0.5,0.5,1/2",
+            "3,3,4,0,0,0",
+        ]
+    );
+}
+
+#[test]
+fn npy_file_and_plot_are_written() {
+    let dir = temp_dir("npy");
+    let npy = dir.join("m.npy");
+    let svg = dir.join("m.svg");
+    let (code, out, err) = tprf(&[
+        SEED,
+        "--pulse",
+        "box:1",
+        "--bins",
+        "0,1,6",
+        "-o",
+        npy.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.is_empty(), "the measurement went to the file: {out}");
+    use ndarray_npy::ReadNpyExt;
+    let a = ndarray::Array2::<f64>::read_npy(std::fs::File::open(&npy).unwrap()).unwrap();
+    assert_eq!(a.shape(), [6, 4]);
+    // Columns start, end, expected, noisy; the values of the first test, by hand.
+    let want = [0.5, 0.5, 0.25, 0.25, 0.125, 0.125];
+    for i in 0..6 {
+        assert_eq!([a[[i, 0]], a[[i, 1]]], [i as f64, i as f64 + 1.0]);
+        assert_eq!([a[[i, 2]], a[[i, 3]]], [want[i], want[i]]);
+    }
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("measured bin values, noisy (right axis)"));
+    assert!(text.contains("expected bin values (right axis)"));
+    assert!(text.contains("1/4"), "the stems carry exact labels");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn the_format_follows_the_output_extension() {
+    let dir = temp_dir("ext");
+    let csv = dir.join("m.csv");
+    let (code, _, err) = tprf(&[SEED, "--bins", "0,1,3", "-o", csv.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    // A Dirac pulse: the impulse at 1/2 (weight 1) falls in bin 0, the one at 5/2 in bin 2.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().nth(1), Some("0,0,1,1,1,1"));
+    assert_eq!(text.lines().nth(3), Some("2,2,3,0.5,0.5,1/2"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_options_exit_2_naming_the_option_and_value() {
+    let cases: &[(&[&str], &[&str])] = &[
+        (
+            &["--bins", "0,1,4", "--pulse", "gaussian:0"],
+            &["--pulse", "gaussian:0"],
+        ),
+        (
+            &["--bins", "0,1,4", "--pulse", "laser"],
+            &["--pulse", "laser"],
+        ),
+        (&["--bins", "0,1,0"], &["--bins", "0,1,0"]),
+        (&["--bins", "0,-1,4"], &["--bins", "0,-1,4"]),
+        (
+            &["--bins", "0,1,4", "--noise", "pink:1"],
+            &["--noise", "pink:1"],
+        ),
+        (
+            &["--bins", "0,1,4", "--ambient", "-1"],
+            &["--ambient", "-1"],
+        ),
+        (
+            &["--bins", "0,1,4", "--observer", "nobody"],
+            &["--observer", "nobody", "o"],
+        ),
+        (&["--bins", "0,1,4", "--format", "npy"], &["npy", "-o"]),
+        (
+            &["--bins", "0,1,4", "--format", "xml"],
+            &["--format", "xml"],
+        ),
+        (&["--bins", "0,1,4", "-o", "m.txt"], &["-o", "m.txt"]),
+        (
+            &["--bins", "0,1,4", "--plot", "m.jpg"],
+            &["--plot", "m.jpg"],
+        ),
+        (
+            &["--bins", "0,1,4", "--horizon", "soon"],
+            &["--horizon", "soon"],
+        ),
+        (&[], &["--bins"]),
+    ];
+    for (args, words) in cases {
+        let mut all = vec![SEED];
+        all.extend_from_slice(args);
+        let (code, out, err) = tprf(&all);
+        assert_eq!(code, 2, "{args:?}: {out}{err}");
+        for w in *words {
+            assert!(
+                err.contains(w),
+                "{args:?}: the message should name {w:?}: {err}"
+            );
+        }
+    }
+    let (code, _, err) = tprf(&["no/such/world.json", "--bins", "0,1,4"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("no/such/world.json"), "{err}");
+}
