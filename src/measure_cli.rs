@@ -140,7 +140,7 @@ fn default_horizon(sensor: &Sensor, bins: &Bins) -> Exact {
 }
 
 /// The figure: the stems of the train, the noisy bins and the expected bin values.
-fn plot<S: Scalar>(
+pub(crate) fn plot_measurement<S: Scalar>(
     path: &Path,
     title: &str,
     train: &LayeredTrain<S>,
@@ -159,7 +159,7 @@ fn plot<S: Scalar>(
     let overlay = Overlay::curve("expected", expected)
         .with_bins(start, width, m.noisy.clone())
         .with_legend("expected bin values", "measured bin values, noisy");
-    plot_tprf(path, title, train, Some(&overlay)).map_err(|e| format!("--plot: {e}"))
+    plot_tprf(path, title, train, Some(&overlay)).map_err(|e| e.to_string())
 }
 
 fn measure<S: Scalar>(args: &MeasureArgs, format: OutputFormat) -> Result<(), String> {
@@ -215,7 +215,8 @@ fn measure<S: Scalar>(args: &MeasureArgs, format: OutputFormat) -> Result<(), St
             sensor.pulse(),
             sensor.response()
         );
-        plot(path, &title, &tprf.terms, &m, &args.bins)?;
+        plot_measurement(path, &title, &tprf.terms, &m, &args.bins)
+            .map_err(|e| format!("--plot: {e}"))?;
     }
     match (format, &args.output) {
         (OutputFormat::Json, output) => {
