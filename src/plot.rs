@@ -528,7 +528,7 @@ impl Figure for TprfFigure<'_> {
             axis_label(s1 - s0),
         );
         let mut chart = ChartBuilder::on(root)
-            .caption(self.title, font(26.0))
+            .caption(self.title, font(caption_size(root, self.title, 26.0, 960)))
             .margin(20)
             .x_label_area_size(55)
             .y_label_area_size(80)
@@ -602,7 +602,8 @@ impl Figure for TprfFigure<'_> {
                     });
             }
         }
-        let stem_color = bounce_color(0);
+        // Under a measurement the stems are translucent, so the peaks behind them show.
+        let stem_color = bounce_color(0).mix(if overlay.is_some() { 0.55 } else { 1.0 });
         if self.stems.is_empty() {
             root.draw(&Text::new(
                 "empty train: no impulses reach this observer",
@@ -1059,6 +1060,68 @@ impl PositionScale {
     }
 }
 
+/// The largest font size up to `size` (and at least 12) at which `title` fits in `max_px`.
+fn caption_size<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    size: f64,
+    max_px: u32,
+) -> f64 {
+    let mut s = size;
+    while s > 12.0
+        && root
+            .estimate_text_size(title, &font(s))
+            .is_ok_and(|(w, _)| w > max_px)
+    {
+        s -= 1.0;
+    }
+    s
+}
+
+/// Splits `text` into lines at most `max_px` wide at font size `size`, keeping at most
+/// `max_lines` (the last one ends in "…" when text is cut).
+fn wrap_text<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    text: &str,
+    size: f64,
+    max_px: i32,
+    max_lines: usize,
+) -> Vec<String> {
+    let style = font(size);
+    let fits = |s: &str| {
+        root.estimate_text_size(s, &style).map_or(
+            s.chars().count() as f64 * size * 0.6 <= max_px as f64,
+            |(w, _)| w as i32 <= max_px,
+        )
+    };
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        let candidate = if line.is_empty() {
+            word.to_string()
+        } else {
+            format!("{line} {word}")
+        };
+        if fits(&candidate) || line.is_empty() {
+            line = candidate;
+        } else {
+            lines.push(std::mem::replace(&mut line, word.to_string()));
+        }
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    if lines.len() > max_lines {
+        lines.truncate(max_lines);
+        let last = &mut lines[max_lines - 1];
+        while !last.is_empty() && !fits(&format!("{last} …")) {
+            last.pop();
+        }
+        last.push_str(" …");
+    }
+    lines
+}
+
 impl Figure for WorldFigure<'_> {
     fn size(&self) -> (u32, u32) {
         (WORLD_W as u32, WORLD_H as u32)
@@ -1071,19 +1134,20 @@ impl Figure for WorldFigure<'_> {
         let (left_px, right_px) = (150, WORLD_W - 150);
         let scale = PositionScale::new(world, left_px, right_px, 105.0);
         let px = |x: &Exact| scale.px(x);
-        let mut title = format!("1D world: {}", world.name());
-        if !spec.description.is_empty() {
-            title.push_str(&format!(" — {}", spec.description));
-        }
+        // The name as the title, the description wrapped below it (at most two lines).
+        let mut lines = wrap_text(root, &spec.description, 14.0, WORLD_W - 80, 2);
         if !scale.to_scale {
+            lines.push("(positions not to scale, spread out for legibility)".to_string());
+        }
+        for (k, line) in lines.into_iter().enumerate() {
             root.draw(&Text::new(
-                "(positions not to scale, spread out for legibility)",
-                (WORLD_W / 2, 50),
+                line,
+                (WORLD_W / 2, 50 + 18 * k as i32),
                 anchored(14.0, HPos::Center, VPos::Top).color(&BLACK.mix(0.6)),
             ))?;
         }
         root.draw(&Text::new(
-            title,
+            format!("1D world: {}", world.name()),
             (WORLD_W / 2, 18),
             anchored(24.0, HPos::Center, VPos::Top),
         ))?;
