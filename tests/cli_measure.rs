@@ -295,3 +295,52 @@ fn bad_options_exit_2_naming_the_option_and_value() {
     assert_eq!(code, 2);
     assert!(err.contains("no/such/world.json"), "{err}");
 }
+
+#[test]
+fn demo_writes_figures_and_measurements() {
+    let dir = temp_dir("demo");
+    let out = Command::new(env!("CARGO_BIN_EXE_tprf"))
+        .args(["demo", "--out", dir.to_str().unwrap()])
+        .output()
+        .expect("the binary runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for world in ["seed-two-walls", "glass-slab", "absorbing-stack"] {
+        for fig in [
+            "world",
+            "spacetime",
+            "tree",
+            "streak",
+            "tprf-",
+            "layers-",
+            "measure-",
+        ] {
+            for ext in ["png", "svg"] {
+                let found = std::fs::read_dir(&dir).unwrap().any(|e| {
+                    let name = e.unwrap().file_name().to_string_lossy().to_string();
+                    name.starts_with(&format!("{world}.{fig}")) && name.ends_with(ext)
+                });
+                assert!(found, "no {world}.{fig}*.{ext}");
+            }
+        }
+    }
+    let png = std::fs::read(dir.join("seed-two-walls.measure-o.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(
+        stdout.contains("seed-two-walls.measure-o.png"),
+        "the demo lists what it wrote"
+    );
+    // The seed measurement: impulses 2^−k at (4k + 1)/2 up to the plot horizon 16 (k ≤ 7),
+    // all ≥ 10σ inside the bins [0, 16): 255/128 in all, plus ambient 1/100 × 16.
+    let m: Measurement = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("seed-two-walls.measure-o.json")).unwrap(),
+    )
+    .unwrap();
+    let total: f64 = m.expected.iter().sum();
+    assert!((total - (255.0 / 128.0 + 0.16)).abs() < 1e-9, "{total}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
