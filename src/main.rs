@@ -69,7 +69,7 @@ enum Command {
         out: PathBuf,
     },
     /// Measure one observer's TPRF with a simulated sensor (pulse, response, bins, noise).
-    Measure(measure_cli::MeasureArgs),
+    Measure(Box<measure_cli::MeasureArgs>),
 }
 
 #[derive(Args)]
@@ -177,7 +177,7 @@ fn run(cli: Cli) -> Result<(), String> {
             )
         }
         Command::Demo { out } => demo::demo(&out),
-        Command::Measure(args) => measure_cli::run(args),
+        Command::Measure(args) => measure_cli::run(*args),
     }
 }
 
