@@ -123,8 +123,17 @@ pub fn demo(out: &Path) -> Result<(), String> {
         figures(out, f, &world, &mut written)?;
     }
     println!("wrote {} files under {}:", written.len(), out.display());
-    for line in written.chunks(4) {
-        println!("  {}", line.join("  "));
+    // Grouped by world: "seed-two-walls: render.json steady.json …".
+    let mut groups: Vec<(&str, Vec<&str>)> = Vec::new();
+    for name in &written {
+        let (world, rest) = name.split_once('.').unwrap_or((name, ""));
+        match groups.iter_mut().find(|(w, _)| *w == world) {
+            Some((_, files)) => files.push(rest),
+            None => groups.push((world, vec![rest])),
+        }
+    }
+    for (world, files) in groups {
+        println!("  {world}.{{{}}}", files.join(", "));
     }
     println!("in {:.1} s", started.elapsed().as_secs_f64());
     Ok(())
