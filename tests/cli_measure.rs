@@ -331,8 +331,8 @@ fn demo_writes_figures_and_measurements() {
     let png = std::fs::read(dir.join("seed-two-walls.measure-o.png")).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
     assert!(
-        stdout.contains("seed-two-walls.measure-o.png"),
-        "the demo lists what it wrote"
+        stdout.contains("seed-two-walls.{") && stdout.contains(" measure-o.png"),
+        "the demo lists what it wrote: {stdout}"
     );
     // The seed measurement: impulses 2^−k at (4k + 1)/2 up to the plot horizon 16 (k ≤ 7),
     // all ≥ 10σ inside the bins [0, 16): 255/128 in all, plus ambient 1/100 × 16.
