@@ -22,6 +22,15 @@ use tprf::{load_world, parse_exact, render, Exact, LayeredTrain, Scalar, Stop};
 
 /// The options of `tprf measure`.
 #[derive(Args)]
+#[command(after_help = "\
+Without --horizon the train is rendered to the end of the last bin plus the kernel's reach \
+before an impulse. Dirac and box pulses and responses give exact expectations \
+(expected_exact); Gaussian and exponential ones are evaluated in f64 closed forms.
+
+Example:
+  tprf measure examples/worlds/seed-two-walls.json --pulse gaussian:0.05 \\
+      --bins 0,0.01,1600 --ambient 1/100 --noise shot:scale=1e5 --noise gaussian:0.0005 \\
+      --seed 7 -o m.csv --plot m.png")]
 pub struct MeasureArgs {
     /// The world file (JSON).
     world: PathBuf,
@@ -183,8 +192,15 @@ fn measure<S: Scalar>(args: &MeasureArgs, format: OutputFormat) -> Result<(), St
     };
     let sensor = sensor(args)?;
     let mut budget = args.budget.budget()?;
-    if budget.horizon.is_none() {
-        budget.horizon = Some(default_horizon(&sensor, &args.bins));
+    let needed = default_horizon(&sensor, &args.bins);
+    match &budget.horizon {
+        None => budget.horizon = Some(needed),
+        Some(h) if *h < args.bins.end() => eprintln!(
+            "note: --horizon {} ends before the last bin ({}): later impulses are left out",
+            tprf::format_exact(h),
+            tprf::format_exact(&args.bins.end())
+        ),
+        Some(_) => {}
     }
     let r = render::<S>(&world, &budget).map_err(|e| e.to_string())?;
     let tprf = &r.tprfs[index];

@@ -344,3 +344,25 @@ fn demo_writes_figures_and_measurements() {
     assert!((total - (255.0 / 128.0 + 0.16)).abs() < 1e-9, "{total}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn f64_mode_has_no_exact_expectations_but_the_same_values() {
+    let (code, out, err) = tprf(&[SEED, "--f64", "--pulse", "box:1", "--bins", "0,1,6"]);
+    assert_eq!(code, 0, "{err}");
+    let m: Measurement = serde_json::from_str(&out).unwrap();
+    assert!(m.expected_exact.is_none());
+    // The same hand values as in exact mode; halves, quarters and eighths are exact in f64.
+    assert_eq!(m.expected, [0.5, 0.5, 0.25, 0.25, 0.125, 0.125]);
+}
+
+#[test]
+fn a_short_horizon_is_noted() {
+    let (code, out, err) = tprf(&[SEED, "--horizon", "3", "--bins", "0,1,6", "--format", "csv"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.contains("--horizon 3 ends before the last bin (6)"),
+        "{err}"
+    );
+    // Only the impulses at 1/2 and 5/2 are rendered: 9/2 (weight 1/4) is missing from bin 4.
+    assert_eq!(out.lines().nth(5), Some("4,4,5,0,0,0"));
+}
