@@ -1,6 +1,7 @@
 //! The `tprf` command line: render, steady, tree and demo (see `tprf --help`).
 
 mod demo;
+mod measure_cli;
 mod solve_cli;
 
 use clap::{Args, Parser, Subcommand};
@@ -68,6 +69,8 @@ enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
+    /// Measure one observer's TPRF with a simulated sensor (pulse, response, bins, noise).
+    Measure(Box<measure_cli::MeasureArgs>),
     /// Inverse applications: range finding, hidden interfaces, subsurface scattering.
     Solve(solve_cli::SolveArgs),
 }
@@ -177,6 +180,7 @@ fn run(cli: Cli) -> Result<(), String> {
             )
         }
         Command::Demo { out } => demo::demo(&out),
+        Command::Measure(args) => measure_cli::run(*args),
         Command::Solve(args) => solve_cli::run(&args),
     }
 }

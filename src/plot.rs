@@ -95,6 +95,8 @@ pub struct Overlay {
     pub curve: Vec<(f64, f64)>,
     /// A binned measurement, drawn as steps with shaded bars.
     pub bins: Option<Bins>,
+    /// Legend texts (curve, bins) replacing "label: density" and "label: bin values".
+    pub legend: Option<(String, String)>,
 }
 
 /// A binned measurement: bin i covers [start + i·width, start + (i+1)·width).
@@ -115,6 +117,7 @@ impl Overlay {
             label: label.to_string(),
             curve,
             bins: None,
+            legend: None,
         }
     }
 
@@ -128,6 +131,7 @@ impl Overlay {
                 width,
                 values,
             }),
+            legend: None,
         }
     }
 
@@ -138,6 +142,27 @@ impl Overlay {
             width,
             values,
         });
+        self
+    }
+
+    /// Names the curve and the bins in the legend (builder style), instead of the default
+    /// "label: density" and "label: bin values"; "(right axis)" is appended to both.
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::{ImpulseTrain, plot::{plot_tprf, Overlay}};
+    /// let o = Overlay::curve("s", vec![(0.0, 0.5), (1.0, 0.5)])
+    ///     .with_bins(0.0, 1.0, vec![0.4])
+    ///     .with_legend("expected bin values", "noisy bin values");
+    /// let path = std::env::temp_dir().join(format!("tprf-doc-legend-{}.svg", std::process::id()));
+    /// plot_tprf(&path, "t", &ImpulseTrain::from_pairs([(0.5, 1.0)]), Some(&o)).unwrap();
+    /// let svg = std::fs::read_to_string(&path).unwrap();
+    /// assert!(svg.contains("expected bin values (right axis)"));
+    /// assert!(svg.contains("noisy bin values (right axis)") && !svg.contains("s: density"));
+    /// # std::fs::remove_file(&path).unwrap();
+    /// ```
+    pub fn with_legend(mut self, curve: &str, bins: &str) -> Self {
+        self.legend = Some((curve.to_string(), bins.to_string()));
         self
     }
 
@@ -434,6 +459,18 @@ fn padded_range(values: impl IntoIterator<Item = f64>, pad: f64) -> (f64, f64) {
     (lo - span * pad, hi + span * pad)
 }
 
+/// Lowers the bottom of one of two y ranges (each containing 0) so that 0 sits at the same
+/// height on both axes: a stem's foot and a zero bin value then line up.
+fn align_zeros(a: (f64, f64), b: (f64, f64)) -> ((f64, f64), (f64, f64)) {
+    let below = |(lo, hi): (f64, f64)| -lo / (hi - lo);
+    if !(a.1 > 0.0 && b.1 > 0.0) {
+        return (a, b);
+    }
+    let f = below(a).max(below(b));
+    let lower = |(lo, hi): (f64, f64)| (lo.min(-f / (1.0 - f) * hi), hi);
+    (lower(a), lower(b))
+}
+
 /// The y range for stems from 0 to each weight, with headroom for labels.
 fn weight_range(weights: impl IntoIterator<Item = f64>) -> (f64, f64) {
     let (mut lo, mut hi) = (0.0f64, 0.0f64);
@@ -481,15 +518,17 @@ impl Figure for TprfFigure<'_> {
             }
         }
         let (x0, x1) = padded_range(xs, 0.06);
-        let (y0, y1) = weight_range(self.stems.iter().map(|s| s.weight));
-        let (s0, s1) = weight_range(ys);
+        let ((y0, y1), (s0, s1)) = align_zeros(
+            weight_range(self.stems.iter().map(|s| s.weight)),
+            weight_range(ys),
+        );
         let (fx, fy, fs) = (
             axis_label(x1 - x0),
             axis_label(y1 - y0),
             axis_label(s1 - s0),
         );
         let mut chart = ChartBuilder::on(root)
-            .caption(self.title, font(26.0))
+            .caption(self.title, font(caption_size(root, self.title, 26.0, 960)))
             .margin(20)
             .x_label_area_size(55)
             .y_label_area_size(80)
@@ -539,7 +578,10 @@ impl Figure for TprfFigure<'_> {
                 steps.push((b.start + b.width * b.values.len() as f64, 0.0));
                 chart
                     .draw_secondary_series(LineSeries::new(steps, fill.stroke_width(2)))?
-                    .label(format!("{name}: bin values (right axis)"))
+                    .label(match &o.legend {
+                        Some((_, bins)) => format!("{bins} (right axis)"),
+                        None => format!("{name}: bin values (right axis)"),
+                    })
                     .legend(move |(x, y)| {
                         Rectangle::new([(x, y - 6), (x + 20, y + 6)], fill.mix(0.4).filled())
                     });
@@ -551,13 +593,17 @@ impl Figure for TprfFigure<'_> {
                         o.curve.iter().copied(),
                         red.stroke_width(2),
                     ))?
-                    .label(format!("{name}: density (right axis)"))
+                    .label(match &o.legend {
+                        Some((curve, _)) => format!("{curve} (right axis)"),
+                        None => format!("{name}: density (right axis)"),
+                    })
                     .legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2))
                     });
             }
         }
-        let stem_color = bounce_color(0);
+        // Under a measurement the stems are translucent, so the peaks behind them show.
+        let stem_color = bounce_color(0).mix(if overlay.is_some() { 0.55 } else { 1.0 });
         if self.stems.is_empty() {
             root.draw(&Text::new(
                 "empty train: no impulses reach this observer",
@@ -1014,6 +1060,68 @@ impl PositionScale {
     }
 }
 
+/// The largest font size up to `size` (and at least 12) at which `title` fits in `max_px`.
+fn caption_size<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    size: f64,
+    max_px: u32,
+) -> f64 {
+    let mut s = size;
+    while s > 12.0
+        && root
+            .estimate_text_size(title, &font(s))
+            .is_ok_and(|(w, _)| w > max_px)
+    {
+        s -= 1.0;
+    }
+    s
+}
+
+/// Splits `text` into lines at most `max_px` wide at font size `size`, keeping at most
+/// `max_lines` (the last one ends in "…" when text is cut).
+fn wrap_text<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    text: &str,
+    size: f64,
+    max_px: i32,
+    max_lines: usize,
+) -> Vec<String> {
+    let style = font(size);
+    let fits = |s: &str| {
+        root.estimate_text_size(s, &style).map_or(
+            s.chars().count() as f64 * size * 0.6 <= max_px as f64,
+            |(w, _)| w as i32 <= max_px,
+        )
+    };
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        let candidate = if line.is_empty() {
+            word.to_string()
+        } else {
+            format!("{line} {word}")
+        };
+        if fits(&candidate) || line.is_empty() {
+            line = candidate;
+        } else {
+            lines.push(std::mem::replace(&mut line, word.to_string()));
+        }
+    }
+    if !line.is_empty() {
+        lines.push(line);
+    }
+    if lines.len() > max_lines {
+        lines.truncate(max_lines);
+        let last = &mut lines[max_lines - 1];
+        while !last.is_empty() && !fits(&format!("{last} …")) {
+            last.pop();
+        }
+        last.push_str(" …");
+    }
+    lines
+}
+
 impl Figure for WorldFigure<'_> {
     fn size(&self) -> (u32, u32) {
         (WORLD_W as u32, WORLD_H as u32)
@@ -1026,19 +1134,20 @@ impl Figure for WorldFigure<'_> {
         let (left_px, right_px) = (150, WORLD_W - 150);
         let scale = PositionScale::new(world, left_px, right_px, 105.0);
         let px = |x: &Exact| scale.px(x);
-        let mut title = format!("1D world: {}", world.name());
-        if !spec.description.is_empty() {
-            title.push_str(&format!(" — {}", spec.description));
-        }
+        // The name as the title, the description wrapped below it (at most two lines).
+        let mut lines = wrap_text(root, &spec.description, 14.0, WORLD_W - 80, 2);
         if !scale.to_scale {
+            lines.push("(positions not to scale, spread out for legibility)".to_string());
+        }
+        for (k, line) in lines.into_iter().enumerate() {
             root.draw(&Text::new(
-                "(positions not to scale, spread out for legibility)",
-                (WORLD_W / 2, 50),
+                line,
+                (WORLD_W / 2, 50 + 18 * k as i32),
                 anchored(14.0, HPos::Center, VPos::Top).color(&BLACK.mix(0.6)),
             ))?;
         }
         root.draw(&Text::new(
-            title,
+            format!("1D world: {}", world.name()),
             (WORLD_W / 2, 18),
             anchored(24.0, HPos::Center, VPos::Top),
         ))?;
@@ -2187,4 +2296,27 @@ pub fn plot_streak(
 ) -> Result<(), PlotError> {
     check_tree(tree)?;
     save(path.as_ref(), &StreakFigure::new(tree, world, resolution))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::align_zeros;
+
+    #[test]
+    fn align_zeros_puts_both_zeros_at_the_same_height() {
+        // a: 0 at the bottom; b: 0 a quarter of the way up ((0 − (−1)) / (3 − (−1)) = 1/4).
+        // a must drop to −1/3 so that 1/3 / (1 + 1/3) = 1/4.
+        let (a, b) = align_zeros((0.0, 1.0), (-1.0, 3.0));
+        assert_eq!(b, (-1.0, 3.0));
+        assert!((a.0 + 1.0 / 3.0).abs() < 1e-15 && a.1 == 1.0, "{a:?}");
+        // Already aligned, or one range all negative: unchanged.
+        assert_eq!(
+            align_zeros((0.0, 1.0), (0.0, 5.0)),
+            ((0.0, 1.0), (0.0, 5.0))
+        );
+        assert_eq!(
+            align_zeros((0.0, 1.0), (-2.0, 0.0)),
+            ((0.0, 1.0), (-2.0, 0.0))
+        );
+    }
 }
