@@ -6,8 +6,9 @@
 
 use std::time::Instant;
 use tprf::inverse::layers::layered_world;
-use tprf::inverse::matching::{Likelihood, Matcher, ParameterRange, WorldFamily};
+use tprf::inverse::matching::{FnModel, Likelihood, Matcher, ModelFn, ParameterRange};
 use tprf::inverse::ranging::{exact_reflectance, quantize, range_sensor};
+
 use tprf::inverse::InverseError;
 use tprf::{Budget, Exact, World};
 
@@ -15,9 +16,10 @@ use tprf::{Budget, Exact, World};
 const GAPS: [f64; 9] = [0.3, 0.2, 0.4, 0.2, 0.4, 0.3, 0.3, 0.2, 0.4];
 const R: [f64; 10] = [0.2, 0.1, 0.15, 0.3, 0.1, 0.25, 0.2, 0.1, 0.3, 0.5];
 
-/// θ = (depth of the first interface, a common factor on the reflectances).
+/// θ = (depth of the first interface, a common factor on the reflectances); the depth is
+/// rounded to 2⁻¹⁰ (see `main` for the sub-quantum shift).
 fn stack(th: &[f64]) -> Result<World, InverseError> {
-    let mut p = th[0];
+    let mut p = (th[0] * 1024.0).round() / 1024.0;
     let mut ps = vec![quantize(p)];
     for g in GAPS {
         p += g;
@@ -46,7 +48,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // over hundreds of late terms, each far below the noise (σ = 1e−3 per bin). Measured on
     // one candidate: the render is ~80 % of its cost, the sensor ~15 %, building the world 2 %.
     let budget = Budget::new().with_horizon(horizon).with_max_bounces(24);
-    let family = WorldFamily::new(vec!["depth", "scale"], stack, sensor, budget);
+    // Each candidate is built and rendered at its depth rounded to 2⁻¹⁰, and the train is
+    // shifted by the remainder 2(d − d0) (moving the whole stack by δ adds 2δ to every path).
+    // The engine's cost grows with the resolution of the world's time quantum: rendering at
+    // 2⁻²⁰ directly costs ~50× more (measured: 48 ms against 0.7 ms per render).
+    let n = sensor.sampling().len();
+    let b = budget.clone();
+    let model: ModelFn = Box::new(move |th: &[f64]| {
+        let world = stack(th)?;
+        let r = tprf::render::<f64>(&world, &b).map_err(|e| InverseError::Forward {
+            what: "render",
+            why: e.to_string(),
+        })?;
+        let d0 = (th[0] * 1024.0).round() / 1024.0;
+        let train = r.tprfs[0].terms.train().shift(&(2.0 * (th[0] - d0)));
+        Ok(sensor
+            .expected(&train)
+            .map_err(|e| InverseError::Forward {
+                what: "sensor",
+                why: e.to_string(),
+            })?
+            .values)
+    });
+    let family = FnModel::new(vec!["depth", "scale"], n, model);
     let mut matcher = Matcher::new(
         family,
         Likelihood::Gaussian { sigma: 1e-3 },
@@ -57,9 +81,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     matcher.progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let truth = stack(&[0.5, 1.0])?;
-    let r = tprf::render::<f64>(&truth, &matcher.model.budget)?;
+    let r = tprf::render::<f64>(&truth, &budget)?;
     let train = r.tprfs[0].terms.train();
-    let full = tprf::render::<f64>(&truth, &matcher.model.budget.clone().with_max_bounces(256))?;
+    let full = tprf::render::<f64>(&truth, &budget.clone().with_max_bounces(256))?;
     println!(
         "one candidate: {} impulses, {} events; energy {:.9} (256 bounces: {:.9})",
         train.len(),

@@ -5,8 +5,10 @@
 //! light, and a partial reflector (R, T = 1 − R) at depth d, optionally followed by a second,
 //! hidden interface. The first return arrives at t = 2d + [`OBSERVER_OFFSET`], so
 //! d = (t − OBSERVER_OFFSET)/2. Depths are rounded to the nearest multiple of 2⁻²⁰ (about
-//! 1e−6) so that the world's positions are short exact rationals; reflectances are taken as
-//! the exact binary value of the `f64`.
+//! 1e−6) and the gap to a hidden interface to 2⁻¹⁰, so that the world's positions are short
+//! exact rationals; reflectances are taken as the exact binary value of the `f64`. The
+//! matcher's family renders at depths on 2⁻¹⁰ and shifts the train (see
+//! [`RangeSetup::matcher`]).
 //!
 //! The measurement is the real engine's train ([`render`](crate::render) in `f64`) through a
 //! [`Sensor`] with a Gaussian pulse of standard deviation σ and white Gaussian read noise σ_n.
@@ -24,7 +26,7 @@
 //! (depth, R) family.
 
 use crate::inverse::matching::{
-    Likelihood, MatchReport, Matcher, ParameterRange, WorldBuilder, WorldFamily,
+    FnModel, Likelihood, MatchReport, Matcher, ModelFn, ParameterRange,
 };
 use crate::inverse::range::{BinGrid, CfdConfig, GaussianFitConfig};
 use crate::inverse::{check_positive, InverseError};
@@ -120,12 +122,15 @@ pub fn first_surface_world(
     if let Some((gap, r2)) = hidden {
         check_positive("hidden.gap", gap)?;
         let r2 = exact_reflectance("hidden.reflectance", r2)?;
-        let g = quantize(gap);
+        let g = Exact::new(
+            BigInt::from((gap * 1024.0).round() as i64),
+            BigInt::from(1024),
+        );
         if g <= Exact::zero() {
             return Err(InverseError::InvalidParameter {
                 name: "hidden.gap",
                 value: gap.to_string(),
-                why: "it must be at least 2^-20",
+                why: "it must be at least 2^-10",
             });
         }
         spec = spec.interface(Interface::partial(d + g, r2.clone(), Exact::one() - r2));
@@ -198,15 +203,28 @@ impl RangeSetup {
 
     /// The matcher over θ = (depth, reflectance): depth grid spacing σ/4 in depth (σ/2 in
     /// round-trip time), 5 reflectance steps.
-    pub fn matcher(&self) -> Result<Matcher<WorldFamily<WorldBuilder>>, InverseError> {
+    pub fn matcher(&self) -> Result<Matcher<FnModel<ModelFn>>, InverseError> {
         let hidden = self.hidden;
         let sensor = range_sensor(self.pulse_sigma, self.bins.clone(), 0.0)?;
-        let family = WorldFamily::new(
-            vec!["depth", "reflectance"],
-            Box::new(move |th: &[f64]| first_surface_world(th[0], th[1], hidden)) as WorldBuilder,
-            sensor,
-            Budget::new().with_max_bounces(8),
-        );
+        let n = sensor.sampling().len();
+        // The world at depth d is rendered at d0 = d rounded to 2⁻¹⁰ and its train shifted by
+        // 2(d − d0): moving the whole scene behind the sensor by δ adds exactly 2δ to every
+        // path. (The engine's cost grows with the resolution of the world's time quantum, so
+        // rendering at 2⁻²⁰ directly is ~50× slower.)
+        let f: ModelFn = Box::new(move |th: &[f64]| {
+            let d0 = (th[0] * 1024.0).round() / 1024.0;
+            let world = first_surface_world(d0, th[1], hidden)?;
+            let r =
+                crate::render::<f64>(&world, &Budget::new().with_max_bounces(8)).map_err(|e| {
+                    InverseError::Forward {
+                        what: "render",
+                        why: e.to_string(),
+                    }
+                })?;
+            let train = r.tprfs[0].terms.train().shift(&(2.0 * (th[0] - d0)));
+            Ok(sensor.expected(&train).map_err(sensor_err)?.values)
+        });
+        let family = FnModel::new(vec!["depth", "reflectance"], n, f);
         let (lo, hi) = self.depth_range;
         let steps = (((hi - lo) / (0.25 * self.pulse_sigma)).ceil() as usize + 1).max(2);
         Matcher::new(
