@@ -7,7 +7,7 @@
 use std::time::Instant;
 use tprf::inverse::layers::layered_world;
 use tprf::inverse::matching::{FnModel, Likelihood, Matcher, ModelFn, ParameterRange};
-use tprf::inverse::ranging::{exact_reflectance, quantize, range_sensor};
+use tprf::inverse::ranging::{exact_reflectance, range_sensor};
 
 use tprf::inverse::InverseError;
 use tprf::{Budget, Exact, World};
@@ -19,11 +19,12 @@ const R: [f64; 10] = [0.2, 0.1, 0.15, 0.3, 0.1, 0.25, 0.2, 0.1, 0.3, 0.5];
 /// θ = (depth of the first interface, a common factor on the reflectances); the depth is
 /// rounded to 2⁻¹⁰ (see `main` for the sub-quantum shift).
 fn stack(th: &[f64]) -> Result<World, InverseError> {
-    let mut p = (th[0] * 1024.0).round() / 1024.0;
-    let mut ps = vec![quantize(p)];
+    // Exact positions: d0 on 2⁻¹⁰ plus gaps of k/10, so the time quantum stays coarse.
+    let mut p = Exact::new(((th[0] * 1024.0).round() as i64).into(), 1024.into());
+    let mut ps = vec![p.clone()];
     for g in GAPS {
-        p += g;
-        ps.push(quantize(p));
+        p += Exact::new(((g * 10.0).round() as i64).into(), 10.into());
+        ps.push(p.clone());
     }
     let rs = R
         .iter()
@@ -48,7 +49,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // over hundreds of late terms, each far below the noise (σ = 1e−3 per bin). Measured on
     // one candidate: the render is ~80 % of its cost, the sensor ~15 %, building the world 2 %.
     let budget = Budget::new().with_horizon(horizon).with_max_bounces(24);
-    // Each candidate is built and rendered at its depth rounded to 2⁻¹⁰, and the train is
+    // Each candidate is built and rendered at its depth rounded to 2⁻¹⁰ (gaps exact k/10), and the train is
     // shifted by the remainder 2(d − d0) (moving the whole stack by δ adds 2δ to every path).
     // The engine's cost grows with the resolution of the world's time quantum: rendering at
     // 2⁻²⁰ directly costs ~50× more (measured: 48 ms against 0.7 ms per render).
