@@ -12,7 +12,8 @@
 //! - **Frontier.** Times are integer ticks. When every hop is short (in ticks) the live
 //!   wavefronts sit in a ring of per-tick buckets (a calendar queue): O(1) insertion, and
 //!   wavefronts that meet are merged when their bucket is processed (sorted by interface,
-//!   side and bounce count). Otherwise a binary heap with a hash map does the same.
+//!   side and bounce count). Otherwise (hops longer than `MAX_RING` ticks, on a fine time
+//!   quantum) a binary heap with a hash map does the same.
 
 use super::{
     abs, exact_hops, rational_gcd, Budget, Direction, EnergyLedger, ExactHop, Render, Stop,
@@ -654,8 +655,10 @@ struct Entry<W> {
     weight: W,
 }
 
-/// The largest ring the calendar queue may use (buckets).
-const MAX_RING: i64 = 1 << 22;
+/// The largest ring the calendar queue may use (buckets). Finding the next live bucket scans
+/// the empty ones, so a ring pays off only when hops span few ticks (a coarse time quantum);
+/// worlds on fine quanta use the heap, whose cost does not depend on the quantum.
+const MAX_RING: i64 = 1 << 16;
 
 enum Frontier<W, T> {
     /// Per-tick buckets covering [base, base + len): every live wavefront is in the window.
