@@ -139,19 +139,20 @@ pub fn wavefront_tree(
         head += 1;
         let weight = nodes[parent].weight.clone();
         let bounces = nodes[parent].bounces;
-        let push = |nodes: &mut Vec<WavefrontNode>, node: WavefrontNode| {
+        // Appends a node, giving it the next id.
+        let push = |nodes: &mut Vec<WavefrontNode>, mut node: WavefrontNode| {
             if nodes.len() >= max_nodes {
                 return Err(too_large.clone());
             }
+            node.id = nodes.len();
             nodes.push(node);
             Ok(nodes.len() - 1)
         };
         for (o, length, factor) in &hop.observers {
-            let id = nodes.len();
             push(
                 &mut nodes,
                 WavefrontNode {
-                    id,
+                    id: 0,
                     parent: Some(parent),
                     event: WavefrontEvent::Observed { observer: *o },
                     time: departed.clone() + length.clone(),
@@ -168,11 +169,10 @@ pub fn wavefront_tree(
             let j = hop
                 .escape_at
                 .expect("a hop without a target leaves the world");
-            let id = nodes.len();
             push(
                 &mut nodes,
                 WavefrontNode {
-                    id,
+                    id: 0,
                     parent: Some(parent),
                     event: WavefrontEvent::Escaped { interface: j },
                     time,
@@ -197,9 +197,7 @@ pub fn wavefront_tree(
         };
         match &world.kernels()[k] {
             ScatteringKernel::Escape => {
-                let mut n = leaf(WavefrontEvent::Escaped { interface: k });
-                n.id = nodes.len();
-                push(&mut nodes, n)?;
+                push(&mut nodes, leaf(WavefrontEvent::Escaped { interface: k }))?;
             }
             ScatteringKernel::Identity => unreachable!("hops end at real interfaces"),
             ScatteringKernel::Scatter {
@@ -207,9 +205,7 @@ pub fn wavefront_tree(
                 from_right,
             } => {
                 if bounces >= max_bounces {
-                    let mut n = leaf(WavefrontEvent::Held { interface: k });
-                    n.id = nodes.len();
-                    push(&mut nodes, n)?;
+                    push(&mut nodes, leaf(WavefrontEvent::Held { interface: k }))?;
                     continue;
                 }
                 let side = match hop.direction {
@@ -232,11 +228,10 @@ pub fn wavefront_tree(
                     if coefficient.is_zero() {
                         continue;
                     }
-                    let id = nodes.len();
-                    push(
+                    let id = push(
                         &mut nodes,
                         WavefrontNode {
-                            id,
+                            id: 0,
                             parent: Some(parent),
                             event,
                             time: time.clone(),

@@ -16,15 +16,15 @@
 //!   quantum) a binary heap with a hash map does the same.
 
 use super::{
-    abs, exact_hops, rational_gcd, Budget, Direction, EnergyLedger, ExactHop, Render, Stop,
-    StopReason, Tprf,
+    exact_hops, rational_gcd, Budget, Direction, EnergyLedger, ExactHop, Render, Stop, StopReason,
+    Tprf,
 };
 use crate::scalar::{exact_to_f64, Exact, Scalar};
 use crate::train::{LayeredImpulse, LayeredTrain};
 use crate::world::{ScatteringKernel, World};
 use num_bigint::{BigInt, BigUint};
 use num_integer::Integer;
-use num_traits::{One, ToPrimitive, Zero};
+use num_traits::{One, Signed, ToPrimitive, Zero};
 use rustc_hash::FxHashMap;
 use std::cell::RefCell;
 use std::cmp::Reverse;
@@ -94,7 +94,7 @@ fn time_quantum(hops: &[[Option<ExactHop>; 2]], emissions: &[super::ExactEmissio
         values.extend(h.observers.iter().map(|o| o.1.clone()));
     }
     for (_, start, h, _) in emissions {
-        values.push(abs(start));
+        values.push(start.abs());
         values.push(h.length.clone());
         values.extend(h.observers.iter().map(|o| o.1.clone()));
     }

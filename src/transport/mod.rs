@@ -25,7 +25,7 @@ use crate::train::LayeredTrain;
 use crate::world::{ScatteringKernel, World};
 use num_bigint::BigInt;
 use num_integer::Integer;
-use num_traits::{One, Zero};
+use num_traits::{One, Signed, Zero};
 use serde::{Deserialize, Serialize};
 use std::fmt::Debug;
 use std::hash::Hash;
@@ -379,7 +379,7 @@ fn exact_hop(world: &World, from: HopStart, dir: Direction) -> ExactHop {
                 Direction::Right => &observer.from_left,
                 Direction::Left => &observer.from_right,
             };
-            let distance = index.clone() * abs(&(x - &position));
+            let distance = index.clone() * (x - &position).abs();
             if !sensitivity.is_zero() {
                 hop.observers.push((
                     i,
@@ -388,7 +388,7 @@ fn exact_hop(world: &World, from: HopStart, dir: Direction) -> ExactHop {
                 ));
             }
         }
-        hop.length += &(index.clone() * abs(&(end.clone() - &position)));
+        hop.length += &(index.clone() * (end.clone() - &position).abs());
         let a = &media[medium].transmittance;
         if !a.is_one() {
             hop.absorbed
@@ -410,14 +410,6 @@ fn exact_hop(world: &World, from: HopStart, dir: Direction) -> ExactHop {
         }
     }
     hop
-}
-
-pub(crate) fn abs(x: &Exact) -> Exact {
-    if *x < Exact::zero() {
-        -x.clone()
-    } else {
-        x.clone()
-    }
 }
 
 #[derive(Debug, Clone)]
