@@ -10,7 +10,8 @@ use tprf::inverse::matching::{FnModel, Likelihood, Matcher, ModelFn, ParameterRa
 use tprf::inverse::ranging::{exact_reflectance, range_sensor};
 
 use tprf::inverse::InverseError;
-use tprf::{Budget, Exact, World};
+use tprf::line::World;
+use tprf::{Budget, Exact};
 
 /// Layer thicknesses of the stack (multiples of 1/10, so round trips share the quantum 1/5).
 const GAPS: [f64; 9] = [0.3, 0.2, 0.4, 0.2, 0.4, 0.3, 0.3, 0.2, 0.4];
@@ -39,7 +40,7 @@ fn stack(th: &[f64]) -> Result<World, InverseError> {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let bins: tprf::Bins = "0,0.004,2048".parse()?;
+    let bins: tprf::sensor::Bins = "0,0.004,2048".parse()?;
     let sensor = range_sensor(0.02, bins.clone(), 0.0)?;
     // The bins end at 8.192; the Gaussian kernel (σ = 0.02, cut at 8σ) reaches 0.16 further.
     let horizon = Exact::from_float(8.192 + 0.2).ok_or("horizon")?;
@@ -57,7 +58,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let b = budget.clone();
     let model: ModelFn = Box::new(move |th: &[f64]| {
         let world = stack(th)?;
-        let r = tprf::render::<f64>(&world, &b).map_err(|e| InverseError::Forward {
+        let r = tprf::line::render::<f64>(&world, &b).map_err(|e| InverseError::Forward {
             what: "render",
             why: e.to_string(),
         })?;
@@ -82,9 +83,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     matcher.progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let truth = stack(&[0.5, 1.0])?;
-    let r = tprf::render::<f64>(&truth, &budget)?;
+    let r = tprf::line::render::<f64>(&truth, &budget)?;
     let train = r.tprfs[0].terms.train();
-    let full = tprf::render::<f64>(&truth, &budget.clone().with_max_bounces(256))?;
+    let full = tprf::line::render::<f64>(&truth, &budget.clone().with_max_bounces(256))?;
     println!(
         "one candidate: {} impulses, {} events; energy {:.9} (256 bounces: {:.9})",
         train.len(),

@@ -11,10 +11,9 @@
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use std::time::{Duration, Instant};
+use tprf::line::{render, unmerged_render, Emitter, Interface, Observer, World, WorldSpec};
 use tprf::scalar::ratio;
-use tprf::{
-    render, unmerged_render, Budget, Emitter, Exact, Interface, Observer, Scalar, World, WorldSpec,
-};
+use tprf::{Budget, Exact, Scalar};
 
 /// A stack of `n` side-symmetric lossless interfaces with dyadic reflectances k/256, gaps
 /// drawn from `gaps`, an emitter and an observer in front of it.

@@ -4,7 +4,9 @@
 //! Run with `cargo run --release --example json_export`.
 
 use tprf::io::write_atomic;
-use tprf::{parse_exact, render, steady_state, Budget, Exact, RenderReport};
+use tprf::io::RenderReport;
+use tprf::line::{render, steady_state};
+use tprf::{parse_exact, Budget, Exact};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let world = tprf::builtin::world("glass-slab").ok_or("no built-in glass-slab world")?;

@@ -3,11 +3,12 @@
 //!
 //! Run with `cargo run --release --example layers`.
 
-use tprf::inverse::figures::{plot_lines, Series};
 use tprf::inverse::layers::{layered_world, recover_exact, recover_noisy, to_f64s};
 use tprf::inverse::ranging::range_sensor;
+use tprf::line::render;
+use tprf::plot::{plot_lines, Series};
 use tprf::scalar::ratio;
-use tprf::{format_exact, render, Budget, Exact};
+use tprf::{format_exact, Budget, Exact};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all("out")?;
@@ -42,7 +43,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // 2. Noisy and band-limited.
     let sigma_pulse = 0.02;
-    let bins: tprf::Bins = "0,0.01,400".parse()?;
+    let bins: tprf::sensor::Bins = "0,0.01,400".parse()?;
     let clean = range_sensor(sigma_pulse, bins.clone(), 0.0)?;
     let ftrain = render::<f64>(&world, &Budget::new().with_horizon(ratio(21, 5)))?.tprfs[0]
         .terms

@@ -4,14 +4,12 @@
 //! Run with `cargo run --example plots`.
 
 use std::error::Error;
-use tprf::plot::{
-    plot_bounce_layers, plot_streak, plot_tprf, plot_wavefront_tree, plot_wavefront_tree_abstract,
-    plot_world, Overlay, YScale,
+use tprf::line::plot::{
+    plot_streak, plot_wavefront_tree, plot_wavefront_tree_abstract, plot_world,
 };
-use tprf::{
-    parse_exact, render, wavefront_tree, Budget, Emitter, Exact, Interface, Medium, Observer,
-    World, WorldSpec,
-};
+use tprf::line::{render, wavefront_tree, Emitter, Interface, Medium, Observer, World, WorldSpec};
+use tprf::plot::{plot_bounce_layers, plot_tprf, Overlay, YScale};
+use tprf::{parse_exact, Budget, Exact};
 
 fn q(s: &str) -> Exact {
     parse_exact(s).expect("a valid rational literal")
@@ -40,8 +38,8 @@ fn glass_stack() -> World {
         .interface(Interface::fresnel(q("2")))
         .interface(Interface::asymmetric(
             q("3"),
-            tprf::Coefficients::new(q("1/2"), q("1/4")),
-            tprf::Coefficients::new(q("1/3"), q("2/3")),
+            tprf::line::Coefficients::new(q("1/2"), q("1/4")),
+            tprf::line::Coefficients::new(q("1/3"), q("2/3")),
         ))
         .medium(Medium::vacuum())
         .medium(Medium {

@@ -4,16 +4,16 @@
 //!
 //! Run with `cargo run --release --example range` (about half a minute on 2 cores).
 
-use tprf::inverse::figures::{plot_lines, Series};
 use tprf::inverse::ranging::{
     estimate_range, first_surface_world, markdown_table, range_sensor, range_table, RangeSetup,
     RangeSweep,
 };
+use tprf::plot::{plot_lines, Series};
 use tprf::Budget;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all("out")?;
-    let bins: tprf::Bins = "0,0.01,300".parse()?;
+    let bins: tprf::sensor::Bins = "0,0.01,300".parse()?;
     let sweep = RangeSweep {
         pulse_sigmas: vec![0.02, 0.05],
         snrs: vec![5.0, 20.0, 100.0],
@@ -36,7 +36,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sigma = 0.05;
     let truth = 0.7713;
     let world = first_surface_world(truth, 0.3, None)?;
-    let r = tprf::render::<f64>(&world, &Budget::new())?;
+    let r = tprf::line::render::<f64>(&world, &Budget::new())?;
     let clean = range_sensor(sigma, bins.clone(), 0.0)?.expected(&r.tprfs[0].terms.train())?;
     let peak = clean.values.iter().cloned().fold(0.0, f64::max);
     let noise = peak / 10.0;

@@ -3,7 +3,8 @@
 //!
 //! Run with `cargo run --release --example render`.
 
-use tprf::{format_exact, parse_exact, render, Budget, Exact};
+use tprf::line::render;
+use tprf::{format_exact, parse_exact, Budget, Exact};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let world = tprf::builtin::world("seed-two-walls").ok_or("no built-in seed world")?;

@@ -3,9 +3,9 @@
 //!
 //! Run with `cargo run --release --example sss`.
 
-use tprf::inverse::figures::{plot_lines, Series};
 use tprf::inverse::rod::RodModel;
 use tprf::inverse::sss::{microgeometry_error, microgeometry_render, RodTerm, SssSetup};
+use tprf::plot::{plot_lines, Series};
 use tprf::sensor::{Envelope, Noise, Sensor};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -30,7 +30,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let c = pts.last().map(|p| p.1 / p.0).unwrap_or(1.0);
     plot_lines(
         "out/sss-convergence.png",
-        "microgeometry (tprf::render) → rod model, μa = 0.3, μb = 2",
+        "microgeometry (tprf::line::render) → rod model, μa = 0.3, μb = 2",
         "spacing dx",
         "L1 error of the binned response",
         &[
@@ -83,7 +83,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sensor = Sensor::new(
         "gaussian:0.05".parse()?,
         Envelope::Dirac,
-        "0,0.05,100".parse::<tprf::Bins>()?.into(),
+        "0,0.05,100".parse::<tprf::sensor::Bins>()?.into(),
     )?;
     let truth = RodTerm {
         rod,

@@ -3,7 +3,8 @@
 //!
 //! Run with `cargo run --release --example steady`.
 
-use tprf::{format_exact, parse_exact, render, steady_state, Budget, Exact};
+use tprf::line::{render, steady_state};
+use tprf::{format_exact, parse_exact, Budget, Exact};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     for horizon in ["5", "20"] {

@@ -3,7 +3,8 @@
 //!
 //! Run with `cargo run --release --example wavefront_tree`.
 
-use tprf::{format_exact, wavefront_tree, WavefrontEvent, WavefrontTree, World};
+use tprf::format_exact;
+use tprf::line::{wavefront_tree, WavefrontEvent, WavefrontTree, World};
 
 fn print(world: &World, tree: &WavefrontTree, id: usize, depth: usize) {
     let n = &tree.nodes[id];

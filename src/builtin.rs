@@ -2,7 +2,7 @@
 //! world files under `examples/worlds/` and compiled in, so `tprf demo` needs no files.
 
 use crate::io::parse_world;
-use crate::world::World;
+use crate::line::world::World;
 
 /// (file stem, JSON text) of every built-in world.
 pub const WORLD_FILES: &[(&str, &str)] = &[

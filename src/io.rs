@@ -9,11 +9,11 @@
 //! (`"3/8"`) beside `f64` approximations, per-term bounce counts, the energy ledger and the
 //! stop reason; [`RenderReport::to_render`] reads one back into an identical [`Render`].
 
+use crate::line::steady::SteadyState;
+use crate::line::world::{World, WorldError, WorldSpec};
+use crate::response::{LayeredImpulse, LayeredTrain};
 use crate::scalar::{format_exact, parse_exact, Scalar};
-use crate::steady::SteadyState;
-use crate::train::{LayeredImpulse, LayeredTrain};
 use crate::transport::{Budget, EnergyLedger, Render, Stop, Tprf};
-use crate::world::{World, WorldError, WorldSpec};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 

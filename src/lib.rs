@@ -8,20 +8,18 @@
 //!
 //! Time is optical path length (c = 1). Weights are energies.
 //!
-//! The modules follow the seed's pipeline:
+//! The modules follow the seed's pipeline, world → transport → response → sensor → inverse:
 //!
 //! | stage | module |
 //! |---|---|
 //! | numbers: exact rationals and `f64` | [`scalar`] |
-//! | impulse trains Σ wᵢ δ(t − τᵢ) and bounce layers | [`train`] |
-//! | worlds: interfaces, cells (media), emitters, observers | [`world`] |
-//! | `Propagate`, `Scatter`, the Neumann series, budgets, the energy ledger | [`transport`] |
-//! | the explicit wavefront tree and unmerged paths | [`wavefront`] |
-//! | the steady state (Id − G) R* = R0 | [`steady`] |
+//! | the response: impulse trains Σ wᵢ δ(t − τᵢ) and bounce layers | [`response`] |
+//! | budgets, stop reasons, the energy ledger, the render result | [`transport`] |
+//! | the 1D model: line worlds, `Propagate`/`Scatter`, the Neumann series, wavefront trees, the steady state, line figures | [`line`] |
 //! | sensors: envelopes, kernels, bins, ambient light, noise | [`sensor`] |
 //! | inverse applications: matching, ranging, peeling, subsurface scattering | [`inverse`] |
 //! | files: world JSON, reports | [`io`] |
-//! | figures | [`plot`] |
+//! | figures shared by every dimension | [`plot`] |
 //! | the built-in worlds | [`builtin`] |
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
@@ -29,28 +27,16 @@
 pub mod builtin;
 pub mod inverse;
 pub mod io;
+pub mod line;
 pub mod plot;
+pub mod response;
 pub mod scalar;
 pub mod sensor;
-pub mod steady;
-pub mod train;
 pub mod transport;
-pub mod wavefront;
-pub mod world;
 
-pub use io::{load_world, parse_world, RenderReport};
+pub use response::{Impulse, ImpulseTrain, LayeredImpulse, LayeredTrain};
 pub use scalar::{format_exact, parse_exact, Exact, Scalar};
-pub use sensor::{Bins, Envelope, Kernel, Measurement, Noise, Sensor, SensorError, Signal};
-pub use steady::{steady_state, SteadyError, SteadyState};
-pub use train::{Impulse, ImpulseTrain, LayeredImpulse, LayeredTrain};
-pub use transport::{render, Budget, Direction, EnergyLedger, Render, Stop, StopReason, Tprf};
-pub use wavefront::{
-    unmerged_render, wavefront_tree, WavefrontEvent, WavefrontNode, WavefrontTree,
-};
-pub use world::{
-    Coefficients, Emitter, Interface, InterfaceKind, Medium, Observer, ScatteringKernel, World,
-    WorldError, WorldSpec,
-};
+pub use transport::{Budget, EnergyLedger, Render, Stop, StopReason, Tprf};
 
 /// The README's Rust examples, run as doctests so they cannot go stale.
 #[cfg(doctest)]

@@ -8,6 +8,7 @@
 //! (`"0.375"`, `"-1.5e-3"`), all parsed exactly by [`parse_exact`].
 
 use num_bigint::BigInt;
+use num_integer::Integer;
 use num_rational::BigRational;
 use num_traits::{One, Signed, ToPrimitive, Zero};
 use std::fmt::Debug;
@@ -237,6 +238,32 @@ pub fn format_exact(x: &Exact) -> String {
 /// ```
 pub fn ratio(numerator: i64, denominator: i64) -> Exact {
     Exact::new(BigInt::from(numerator), BigInt::from(denominator))
+}
+
+/// The rational gcd of a set of rationals: the largest q > 0 with every x an integer multiple
+/// of q (zeros are ignored; the gcd of no non-zero values is 1).
+///
+/// # Example
+/// ```
+/// use tprf::scalar::{rational_gcd, ratio};
+/// assert_eq!(rational_gcd(&[ratio(3, 4), ratio(1, 2)]), ratio(1, 4));
+/// assert_eq!(rational_gcd(&[ratio(0, 1)]), ratio(1, 1));
+/// ```
+pub fn rational_gcd<'a>(values: impl IntoIterator<Item = &'a Exact>) -> Exact {
+    let mut num = BigInt::zero();
+    let mut den = BigInt::one();
+    for v in values {
+        if v.is_zero() {
+            continue;
+        }
+        num = num.gcd(v.numer());
+        den = den.lcm(v.denom());
+    }
+    if num.is_zero() {
+        Exact::one()
+    } else {
+        Exact::new(num, den)
+    }
 }
 
 /// Whether `x` lies in the closed interval [0, 1].

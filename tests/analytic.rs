@@ -3,11 +3,11 @@
 //! propagation, and the steady state), asserted with exact equality.
 
 use num_traits::{One, Zero};
-use tprf::scalar::ratio;
-use tprf::{
-    render, steady_state, unmerged_render, Budget, Emitter, Exact, Interface, LayeredTrain, Medium,
-    Observer, StopReason, World, WorldSpec,
+use tprf::line::{
+    render, steady_state, unmerged_render, Emitter, Interface, Medium, Observer, World, WorldSpec,
 };
+use tprf::scalar::ratio;
+use tprf::{Budget, Exact, LayeredTrain, StopReason};
 
 fn q(n: i64, d: i64) -> Exact {
     ratio(n, d)

@@ -7,8 +7,11 @@
 
 use std::path::PathBuf;
 use std::process::Command;
+use tprf::io::load_world;
+use tprf::line::render;
+use tprf::sensor::Envelope;
 use tprf::sensor::{Bins, Measurement, Noise, Sensor};
-use tprf::{load_world, parse_exact as q, render, Budget, Envelope, Exact, ImpulseTrain};
+use tprf::{parse_exact as q, Budget, Exact, ImpulseTrain};
 
 const SEED: &str = "examples/worlds/seed-two-walls.json";
 

@@ -183,7 +183,9 @@ fn bad_inputs_are_clear_errors_with_exit_code_2() {
 fn solve_range_from_a_measurement_file() {
     // The sensor's JSON measurement of a surface at depth 0.6 (no truth in the file).
     let w = tprf::inverse::ranging::first_surface_world(0.6, 0.5, None).unwrap();
-    let train = tprf::render::<f64>(&w, &tprf::Budget::new()).unwrap().tprfs[0]
+    let train = tprf::line::render::<f64>(&w, &tprf::Budget::new())
+        .unwrap()
+        .tprfs[0]
         .terms
         .train();
     let sensor =

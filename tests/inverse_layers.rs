@@ -1,11 +1,12 @@
-//! Hidden interfaces through the real engine: exact peeling of `tprf::render`'s exact train
+//! Hidden interfaces through the real engine: exact peeling of `tprf::line::render`'s exact train
 //! returns the original world; the noisy recovery is close to the truth.
 
 use proptest::prelude::*;
 use tprf::inverse::layers::{layered_world, recover_exact, recover_noisy};
 use tprf::inverse::ranging::range_sensor;
+use tprf::line::render;
 use tprf::scalar::ratio;
-use tprf::{render, Budget, Exact};
+use tprf::{Budget, Exact};
 
 fn exact_round_trip(positions: Vec<Exact>, reflectances: Vec<Exact>) {
     let spec = layered_world(&positions, &reflectances).unwrap();
@@ -52,7 +53,7 @@ fn noisy_band_limited_recovery_is_within_the_crb() {
     )
     .unwrap();
     let world = spec.build().unwrap();
-    let bins: tprf::Bins = "0,0.01,400".parse().unwrap();
+    let bins: tprf::sensor::Bins = "0,0.01,400".parse().unwrap();
     let clean = range_sensor(0.02, bins.clone(), 0.0).unwrap();
     let train = render::<f64>(&world, &Budget::new().with_horizon(ratio(21, 5)))
         .unwrap()

@@ -36,7 +36,7 @@ fn matching_range_is_unbiased_at_the_crb() {
         let depth = rng.random_range(0.6..0.8);
         let truth = exact_to_f64(&quantize(depth));
         let w = first_surface_world(depth, 0.3, None).unwrap();
-        let train = tprf::render::<f64>(&w, &Budget::new()).unwrap().tprfs[0]
+        let train = tprf::line::render::<f64>(&w, &Budget::new()).unwrap().tprfs[0]
             .terms
             .train();
         let m = noisy.measure(&train, rng.random()).unwrap();
@@ -99,7 +99,7 @@ fn a_hidden_second_interface_does_not_pull_the_first_return() {
     let depth = 0.6543;
     let truth = exact_to_f64(&quantize(depth));
     let w = first_surface_world(depth, 0.3, s.hidden).unwrap();
-    let train = tprf::render::<f64>(&w, &Budget::new()).unwrap().tprfs[0]
+    let train = tprf::line::render::<f64>(&w, &Budget::new()).unwrap().tprfs[0]
         .terms
         .train();
     assert!(train.len() >= 2); // both returns are in the train

@@ -6,7 +6,7 @@ use tprf::inverse::sss::{microgeometry_error, RodTerm, SssSetup};
 use tprf::inverse::InverseError;
 use tprf::sensor::{Envelope, Noise, Sensor};
 
-/// The binned microgeometry response of `tprf::render` converges to the rod at first order:
+/// The binned microgeometry response of `tprf::line::render` converges to the rod at first order:
 /// the leading error is linear in dx (module docs of `inverse::rod`: the single-scatter ratio
 /// 2/(1 + e^{−μb dx}) = 1 + μb dx/2 + O(dx²)), so halving dx halves the L1 error and the
 /// observed order log2(e(dx)/e(dx/2)) tends to 1.
@@ -29,7 +29,7 @@ fn sensor() -> Sensor {
     Sensor::new(
         "gaussian:0.05".parse().unwrap(),
         Envelope::Dirac,
-        "0,0.05,100".parse::<tprf::Bins>().unwrap().into(),
+        "0,0.05,100".parse::<tprf::sensor::Bins>().unwrap().into(),
     )
     .unwrap()
 }

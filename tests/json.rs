@@ -2,7 +2,8 @@
 //! back to identical renders.
 
 use tprf::io::{parse_world, RenderReport};
-use tprf::{render, steady_state, Budget, Exact, WorldError};
+use tprf::line::{render, steady_state, WorldError};
+use tprf::{Budget, Exact};
 
 const TWO_WALLS: &str = include_str!("../examples/worlds/seed-two-walls.json");
 
@@ -83,7 +84,7 @@ fn numbers_are_read_exactly_in_every_form() {
         );
         let w = parse_world(&text).unwrap();
         match &w.kernels()[0] {
-            tprf::ScatteringKernel::Scatter { from_left, .. } => {
+            tprf::line::ScatteringKernel::Scatter { from_left, .. } => {
                 assert_eq!(from_left.reflectance, tprf::scalar::ratio(1, 10))
             }
             other => panic!("unexpected kernel {other:?}"),

@@ -2,14 +2,12 @@
 //! gives a figure or a clear error, never a panic.
 
 use std::path::PathBuf;
-use tprf::plot::{
-    plot_bounce_layers, plot_streak, plot_tprf, plot_wavefront_tree, plot_wavefront_tree_abstract,
-    plot_world, Overlay, PlotError, YScale,
+use tprf::line::plot::{
+    plot_streak, plot_wavefront_tree, plot_wavefront_tree_abstract, plot_world,
 };
-use tprf::{
-    parse_exact, render, wavefront_tree, Budget, Emitter, Exact, ImpulseTrain, Interface,
-    LayeredTrain, Observer, World, WorldSpec,
-};
+use tprf::line::{render, wavefront_tree, Emitter, Interface, Observer, World, WorldSpec};
+use tprf::plot::{plot_bounce_layers, plot_tprf, Overlay, PlotError, YScale};
+use tprf::{parse_exact, Budget, Exact, ImpulseTrain, LayeredTrain};
 
 fn q(s: &str) -> Exact {
     parse_exact(s).unwrap()
@@ -289,15 +287,15 @@ fn one_interface_world_and_empty_tree() {
         .interface(Interface::fresnel(q("2")))
         .interface(Interface::asymmetric(
             q("3"),
-            tprf::Coefficients::new(q("1/2"), q("1/4")),
-            tprf::Coefficients::new(q("1/3"), q("2/3")),
+            tprf::line::Coefficients::new(q("1/2"), q("1/4")),
+            tprf::line::Coefficients::new(q("1/3"), q("2/3")),
         ))
-        .medium(tprf::Medium::vacuum())
-        .medium(tprf::Medium {
+        .medium(tprf::line::Medium::vacuum())
+        .medium(tprf::line::Medium {
             index: q("3/2"),
             transmittance: q("9/10"),
         })
-        .medium(tprf::Medium::vacuum())
+        .medium(tprf::line::Medium::vacuum())
         .emitter(Emitter::new(q("1/2"), q("0"), q("1")))
         .build()
         .unwrap();

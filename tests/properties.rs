@@ -5,11 +5,12 @@
 use num_traits::{One, Zero};
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
-use tprf::scalar::ratio;
-use tprf::{
-    render, steady_state, unmerged_render, Budget, Coefficients, Emitter, Exact, Interface,
-    InterfaceKind, Medium, Observer, Scalar, ScatteringKernel, World, WorldSpec,
+use tprf::line::{
+    render, steady_state, unmerged_render, Coefficients, Emitter, Interface, InterfaceKind, Medium,
+    Observer, ScatteringKernel, World, WorldSpec,
 };
+use tprf::scalar::ratio;
+use tprf::{Budget, Exact, Scalar};
 
 fn q(n: i64, d: i64) -> Exact {
     ratio(n, d)

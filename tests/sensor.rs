@@ -645,7 +645,7 @@ fn bad_input_gets_a_clear_error() {
 // Outputs
 // ---------------------------------------------------------------------------------------
 
-fn small_measurement() -> tprf::Measurement {
+fn small_measurement() -> tprf::sensor::Measurement {
     Sensor::new(env("box:1"), Envelope::Dirac, bins("0,1,3").into())
         .unwrap()
         .with_noise(Noise::Gaussian { sigma: 0.01 })
@@ -659,7 +659,7 @@ fn json_round_trips() {
     let m = small_measurement();
     let mut buf = Vec::new();
     output::write_json_to(&m, &mut buf).unwrap();
-    let back: tprf::Measurement = serde_json::from_slice(&buf).unwrap();
+    let back: tprf::sensor::Measurement = serde_json::from_slice(&buf).unwrap();
     assert_eq!(back, m);
     let text = String::from_utf8(buf).unwrap();
     assert!(

@@ -6,7 +6,7 @@
 //! side-symmetric interfaces (R_j, T_j = 1 − R_j) at positions p_0 < p_1 < … in vacuum. The
 //! first return of interface j arrives at 2p_j + 3/4 ([`LAYER_DELAY`] = 3/4).
 //!
-//! - **Exact** ([`recover_exact`]): the exact train of [`render`](crate::render) in rationals
+//! - **Exact** ([`recover_exact`]): the exact train of [`render`](crate::line::render) in rationals
 //!   is peeled by [`crate::inverse::peel::peel`] (lossless model), which returns the origin,
 //!   every R_j and every round-trip delay exactly; positions follow as p_0 = (origin − 3/4)/2,
 //!   p_{j+1} = p_j + τ_j/2. [`layered_world`] of the result equals the original world.
@@ -27,10 +27,10 @@ use crate::inverse::peel::{peel, PeelOptions};
 use crate::inverse::range::{BinGrid, GaussianFitConfig};
 use crate::inverse::ranging::{exact_reflectance, quantize};
 use crate::inverse::InverseError;
+use crate::line::world::{Emitter, Interface, Observer, World, WorldSpec};
 use crate::scalar::{exact_to_f64, Exact};
 use crate::sensor::Sensor;
 use crate::transport::Budget;
-use crate::world::{Emitter, Interface, Observer, World, WorldSpec};
 use num_bigint::BigInt;
 use num_traits::{One, Zero};
 use serde::Serialize;
@@ -50,7 +50,7 @@ fn ratio(n: i64, d: i64) -> Exact {
 /// use tprf::inverse::layers::layered_world;
 /// use tprf::scalar::ratio;
 /// let w = layered_world(&[ratio(0, 1), ratio(1, 2)], &[ratio(1, 4), ratio(1, 2)]).unwrap();
-/// let r = tprf::render::<tprf::Exact>(&w.build().unwrap(), &tprf::Budget::new().with_horizon(ratio(2, 1))).unwrap();
+/// let r = tprf::line::render::<tprf::Exact>(&w.build().unwrap(), &tprf::Budget::new().with_horizon(ratio(2, 1))).unwrap();
 /// let t = r.tprfs[0].terms.train();
 /// // 1/4 at 3/4; then (3/4)²·1/2 = 9/32 at 3/4 + 1.
 /// assert_eq!((t.terms()[0].time.clone(), t.terms()[0].weight.clone()), (ratio(3, 4), ratio(1, 4)));
@@ -334,7 +334,7 @@ fn predicted_weight(
     let budget = Budget::new()
         .with_horizon(Exact::from_float(t + window).unwrap_or_else(Exact::one))
         .with_max_bounces(16);
-    let r = crate::render::<f64>(&world, &budget).map_err(|e| InverseError::Forward {
+    let r = crate::line::render::<f64>(&world, &budget).map_err(|e| InverseError::Forward {
         what: "render",
         why: e.to_string(),
     })?;

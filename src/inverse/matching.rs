@@ -37,9 +37,10 @@
 
 use crate::inverse::fisher::{crb_std, fisher_gaussian, fisher_poisson};
 use crate::inverse::{check_finite, check_positive, InverseError};
+use crate::line::render;
+use crate::line::world::World;
 use crate::sensor::Sensor;
-use crate::transport::{render, Budget};
-use crate::world::World;
+use crate::transport::Budget;
 use rayon::prelude::*;
 use serde::Serialize;
 

@@ -18,7 +18,7 @@
 //! - [`fisher`]: **Fisher information** and the **Cramér–Rao bound** for a parametric mean
 //!   waveform in white Gaussian or Poisson noise.
 //!
-//! and the applications built on them and on the real engine ([`crate::render`] and the
+//! and the applications built on them and on the real engine ([`crate::line::render`] and the
 //! [`crate::sensor`] model):
 //!
 //! - [`matching`]: the general **candidate-matching** engine: a family θ ↦ world ↦ expected
@@ -48,7 +48,6 @@
 //! [`InverseError`] values naming the offending field and value; nothing here panics on bad
 //! data.
 
-pub mod figures;
 pub mod fisher;
 pub mod layers;
 pub mod matching;

@@ -77,8 +77,8 @@
 //! ```
 
 use crate::inverse::InverseError;
+use crate::response::{Impulse, ImpulseTrain};
 use crate::scalar::{format_exact, Exact, Scalar};
-use crate::train::{Impulse, ImpulseTrain};
 use num_bigint::BigInt;
 use num_integer::Integer;
 use num_traits::{One, Signed, ToPrimitive, Zero};

@@ -10,7 +10,7 @@
 //! matcher's family renders at depths on 2⁻¹⁰ and shifts the train (see
 //! [`RangeSetup::matcher`]).
 //!
-//! The measurement is the real engine's train ([`render`](crate::render) in `f64`) through a
+//! The measurement is the real engine's train ([`render`](crate::line::render) in `f64`) through a
 //! [`Sensor`] with a Gaussian pulse of standard deviation σ and white Gaussian read noise σ_n.
 //! SNR is the peak of the noise-free waveform divided by σ_n.
 //!
@@ -30,10 +30,10 @@ use crate::inverse::matching::{
 };
 use crate::inverse::range::{BinGrid, CfdConfig, GaussianFitConfig};
 use crate::inverse::{check_positive, InverseError};
+use crate::line::world::{Emitter, Interface, Observer, World, WorldSpec};
 use crate::scalar::{exact_to_f64, Exact};
 use crate::sensor::{Bins, Envelope, Noise, Sensor};
 use crate::transport::Budget;
-use crate::world::{Emitter, Interface, Observer, World, WorldSpec};
 use num_bigint::BigInt;
 use num_traits::{One, Zero};
 use rand::{Rng, SeedableRng};
@@ -45,14 +45,14 @@ pub const OBSERVER_OFFSET: f64 = 1.0 / 1024.0;
 /// Depth resolution of the world's exact positions: 2⁻²⁰.
 pub const DEPTH_QUANTUM: f64 = 1.0 / 1_048_576.0;
 
-fn sensor_err(e: crate::SensorError) -> InverseError {
+fn sensor_err(e: crate::sensor::SensorError) -> InverseError {
     InverseError::Forward {
         what: "sensor",
         why: e.to_string(),
     }
 }
 
-fn world_err(e: crate::WorldError) -> InverseError {
+fn world_err(e: crate::line::WorldError) -> InverseError {
     InverseError::Forward {
         what: "world",
         why: e.to_string(),
@@ -88,7 +88,7 @@ pub fn exact_reflectance(name: &'static str, r: f64) -> Result<Exact, InverseErr
 /// ```
 /// use tprf::inverse::ranging::{first_surface_world, OBSERVER_OFFSET};
 /// let w = first_surface_world(1.5, 0.25, None).unwrap();
-/// let r = tprf::render::<f64>(&w, &tprf::Budget::new()).unwrap();
+/// let r = tprf::line::render::<f64>(&w, &tprf::Budget::new()).unwrap();
 /// let train = r.tprfs[0].terms.train();
 /// let first = &train.terms()[0];
 /// assert_eq!(first.time, 3.0 + OBSERVER_OFFSET);
@@ -214,12 +214,10 @@ impl RangeSetup {
         let f: ModelFn = Box::new(move |th: &[f64]| {
             let d0 = (th[0] * 1024.0).round() / 1024.0;
             let world = first_surface_world(d0, th[1], hidden)?;
-            let r =
-                crate::render::<f64>(&world, &Budget::new().with_max_bounces(8)).map_err(|e| {
-                    InverseError::Forward {
-                        what: "render",
-                        why: e.to_string(),
-                    }
+            let r = crate::line::render::<f64>(&world, &Budget::new().with_max_bounces(8))
+                .map_err(|e| InverseError::Forward {
+                    what: "render",
+                    why: e.to_string(),
                 })?;
             let train = r.tprfs[0].terms.train().shift(&(2.0 * (th[0] - d0)));
             Ok(sensor.expected(&train).map_err(sensor_err)?.values)
@@ -357,11 +355,12 @@ pub fn range_table(sweep: &RangeSweep) -> Result<Vec<RangeRow>, InverseError> {
             let mid = 0.5 * (sweep.depth.0 + sweep.depth.1);
             let clean = range_sensor(sigma, sweep.bins.clone(), 0.0)?;
             let w0 = first_surface_world(mid, sweep.reflectance, None)?;
-            let r0 =
-                crate::render::<f64>(&w0, &Budget::new()).map_err(|e| InverseError::Forward {
+            let r0 = crate::line::render::<f64>(&w0, &Budget::new()).map_err(|e| {
+                InverseError::Forward {
                     what: "render",
                     why: e.to_string(),
-                })?;
+                }
+            })?;
             let e0 = clean
                 .expected(&r0.tprfs[0].terms.train())
                 .map_err(sensor_err)?;
@@ -396,7 +395,7 @@ pub fn range_table(sweep: &RangeSweep) -> Result<Vec<RangeRow>, InverseError> {
                 let depth = rng.random_range(sweep.depth.0..sweep.depth.1);
                 let world = first_surface_world(depth, sweep.reflectance, None)?;
                 let truth = exact_to_f64(&quantize(depth));
-                let r = crate::render::<f64>(&world, &Budget::new()).map_err(|e| {
+                let r = crate::line::render::<f64>(&world, &Budget::new()).map_err(|e| {
                     InverseError::Forward {
                         what: "render",
                         why: e.to_string(),

@@ -37,10 +37,10 @@
 use crate::inverse::matching::{FnModel, Likelihood, Matcher, ModelFn, ParameterRange};
 use crate::inverse::rod::{integrate, RodModel};
 use crate::inverse::{check_finite, check_positive, InverseError};
+use crate::line::world::{Emitter, Interface, Medium, Observer, World, WorldSpec};
 use crate::scalar::{exact_to_f64, Exact};
 use crate::sensor::Sensor;
 use crate::transport::Budget;
-use crate::world::{Emitter, Interface, Medium, Observer, World, WorldSpec};
 use num_bigint::BigInt;
 use num_traits::{One, Zero};
 
@@ -76,7 +76,7 @@ impl RodTerm {
     /// use tprf::inverse::{rod::RodModel, sss::RodTerm};
     /// use tprf::sensor::{Envelope, Sensor};
     /// let term = RodTerm { rod: RodModel::new(0.5, 1.0)?, energy: 2.0, delay: 0.0 };
-    /// let sensor = Sensor::new("gaussian:0.1".parse()?, Envelope::Dirac, "-1,0.5,400".parse::<tprf::Bins>()?.into())?;
+    /// let sensor = Sensor::new("gaussian:0.1".parse()?, Envelope::Dirac, "-1,0.5,400".parse::<tprf::sensor::Bins>()?.into())?;
     /// let b = term.expected(&sensor)?;
     /// // The bins cover [−1, 199): the total is E·R∞ up to the tail beyond 199.
     /// let total: f64 = b.values.iter().sum();
@@ -194,7 +194,7 @@ pub fn microgeometry_world(
 
 /// The engine's microgeometry response of spacing dx = 1/m up to time `horizon` after the
 /// delay t0: the weights arriving at t0 + 2i·dx, i = 0, 1, … (index i), from
-/// [`render::<f64>`](crate::render) with enough interfaces that the stack is semi-infinite
+/// [`render::<f64>`](crate::line::render) with enough interfaces that the stack is semi-infinite
 /// before the horizon.
 pub fn microgeometry_render(
     rod: &RodModel,
@@ -206,7 +206,7 @@ pub fn microgeometry_render(
     let n = (horizon / (2.0 * dx)).floor() as usize + 1;
     let world = microgeometry_world(rod, m, n)?;
     let h = Exact::from_float(MICRO_DELAY + horizon).unwrap_or_else(Exact::zero);
-    let r = crate::render::<f64>(
+    let r = crate::line::render::<f64>(
         &world,
         &Budget::new().with_horizon(h).with_max_events(u64::MAX),
     )
@@ -280,7 +280,7 @@ impl SssSetup {
     /// ```
     /// use tprf::inverse::{rod::RodModel, sss::{RodTerm, SssSetup}};
     /// use tprf::sensor::{Envelope, Sensor};
-    /// let sensor = Sensor::new("gaussian:0.05".parse()?, Envelope::Dirac, "0,0.1,60".parse::<tprf::Bins>()?.into())?;
+    /// let sensor = Sensor::new("gaussian:0.05".parse()?, Envelope::Dirac, "0,0.1,60".parse::<tprf::sensor::Bins>()?.into())?;
     /// let truth = RodTerm { rod: RodModel::new(0.3, 2.0)?, energy: 1.0, delay: 0.5 };
     /// let y = truth.expected(&sensor)?.values;
     /// let setup = SssSetup { sensor, energy: 1.0, delay: 0.5, noise_sigma: 1e-4,
@@ -336,7 +336,7 @@ mod tests {
             energy: 3.0,
             delay: 0.25,
         };
-        let bins: crate::Bins = "0,0.5,10".parse().unwrap();
+        let bins: crate::sensor::Bins = "0,0.5,10".parse().unwrap();
         let dirac = Sensor::new(Envelope::Dirac, Envelope::Dirac, bins.clone().into()).unwrap();
         let d = term.expected(&dirac).unwrap();
         // Bin 0 = 3·∫_0^{0.25} R; bin 1 = 3·∫_{0.25}^{0.75} R.

@@ -2,8 +2,8 @@
 //! measurements it produces.
 
 use super::{invalid, noise, Envelope, Kernel, Noise, Result, Sampling, Signal};
+use crate::response::ImpulseTrain;
 use crate::scalar::{exact_to_f64, format_exact, serde_exact, Exact, Scalar};
-use crate::train::ImpulseTrain;
 use num_traits::{Signed, Zero};
 use serde::{Deserialize, Serialize};
 

@@ -1,8 +1,8 @@
 //! A signal: an impulse train convolved with a kernel, kept symbolic.
 
 use super::{Bins, Kernel, Result, Sampling, SensorError, Window};
+use crate::response::ImpulseTrain;
 use crate::scalar::{exact_to_f64, Exact, Scalar};
-use crate::train::ImpulseTrain;
 use num_traits::{Signed, ToPrimitive, Zero};
 
 /// `train ∗ kernel` = Σᵢ wᵢ·kernel(t − τᵢ), a symbolic sum of shifted, scaled kernels.

@@ -1,14 +1,15 @@
 //! The explicit, unmerged wavefront tree: who spawned whom, at what time and weight.
 //!
-//! [`crate::render`] merges wavefronts that meet; this module does not. It follows every path
+//! [`crate::line::render`] merges wavefronts that meet; this module does not. It follows every path
 //! separately, which costs time exponential in the bounce count, so it is meant for small
 //! depths: figures of the seed's "wavefront tree", and an independent check of the merged
-//! propagation ([`unmerged_render`] must give the same exact trains as [`crate::render`]).
+//! propagation ([`unmerged_render`] must give the same exact trains as [`crate::line::render`]).
 
+use crate::line::propagate::{exact_hops, Direction, ExactHop};
+use crate::line::world::{ScatteringKernel, World};
+use crate::response::{LayeredImpulse, LayeredTrain};
 use crate::scalar::{Exact, Scalar};
-use crate::train::{LayeredImpulse, LayeredTrain};
-use crate::transport::{exact_hops, Direction, ExactHop, TransportError};
-use crate::world::{ScatteringKernel, World};
+use crate::transport::TransportError;
 use num_traits::Zero;
 use serde::{Deserialize, Serialize};
 
@@ -76,7 +77,8 @@ pub struct WavefrontNode {
 ///
 /// # Example
 /// ```
-/// use tprf::{wavefront_tree, WavefrontEvent, WorldSpec, Interface, Emitter, Observer, parse_exact as q};
+/// use tprf::{parse_exact as q};
+/// use tprf::line::{wavefront_tree, WavefrontEvent, WorldSpec, Interface, Emitter, Observer};
 /// let world = WorldSpec::new("two walls")
 ///     .interface(Interface::partial(q("-1")?, q("1/2")?, q("0")?))
 ///     .interface(Interface::partial(q("1")?, q("1/2")?, q("0")?))
@@ -276,7 +278,8 @@ pub struct UnmergedRender<S> {
 ///
 /// # Example
 /// ```
-/// use tprf::{render, unmerged_render, Budget, Exact, WorldSpec, Interface, Emitter, Observer, parse_exact as q};
+/// use tprf::{Budget, Exact, parse_exact as q};
+/// use tprf::line::{render, unmerged_render, WorldSpec, Interface, Emitter, Observer};
 /// let world = WorldSpec::new("stack")
 ///     .interface(Interface::virtual_at(q("0")?))
 ///     .interface(Interface::partial(q("1")?, q("1/3")?, q("2/3")?))

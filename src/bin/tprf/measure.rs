@@ -16,9 +16,11 @@ use crate::{emit, BudgetArgs};
 use clap::Args;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
+use tprf::io::load_world;
+use tprf::line::render;
 use tprf::plot::{plot_tprf, Overlay};
 use tprf::sensor::{output, Bins, Envelope, Measurement, Noise, OutputFormat, Sensor};
-use tprf::{load_world, parse_exact, render, Exact, LayeredTrain, Scalar, Stop};
+use tprf::{parse_exact, Exact, LayeredTrain, Scalar, Stop};
 
 /// The options of `tprf measure`.
 #[derive(Args)]

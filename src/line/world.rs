@@ -159,7 +159,8 @@ impl Interface {
     ///
     /// # Example
     /// ```
-    /// use tprf::{Interface, parse_exact as q};
+    /// use tprf::{parse_exact as q};
+    /// use tprf::line::Interface;
     /// let wall = Interface::partial(q("1").unwrap(), q("1/2").unwrap(), q("0").unwrap());
     /// assert_eq!(wall.position, q("1").unwrap());
     /// ```
@@ -317,7 +318,8 @@ impl Observer {
 ///
 /// # Example
 /// ```
-/// use tprf::{WorldSpec, Interface, Emitter, Observer, parse_exact as q};
+/// use tprf::{parse_exact as q};
+/// use tprf::line::{WorldSpec, Interface, Emitter, Observer};
 /// let world = WorldSpec::new("two walls")
 ///     .interface(Interface::partial(q("-1")?, q("1/2")?, q("0")?))
 ///     .interface(Interface::partial(q("1")?, q("1/2")?, q("0")?))
@@ -704,7 +706,8 @@ impl World {
     ///
     /// # Example
     /// ```
-    /// use tprf::{WorldSpec, Interface, Medium, parse_exact as q};
+    /// use tprf::{parse_exact as q};
+    /// use tprf::line::{WorldSpec, Interface, Medium};
     /// let w = WorldSpec::new("glass")
     ///     .interface(Interface::virtual_at(q("0")?))
     ///     .interface(Interface::fresnel(q("1")?))
@@ -829,7 +832,7 @@ fn check_coefficients(field: &str, c: &Coefficients) -> Result<(), WorldError> {
 ///
 /// # Example
 /// ```
-/// use tprf::{world::fresnel_normal, parse_exact as q};
+/// use tprf::{line::world::fresnel_normal, parse_exact as q};
 /// // Air to glass of index 3/2: R = (1/5)² = 1/25.
 /// let c = fresnel_normal(&q("1").unwrap(), &q("3/2").unwrap());
 /// assert_eq!(c.reflectance, q("1/25").unwrap());

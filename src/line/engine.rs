@@ -15,13 +15,12 @@
 //!   side and bounce count). Otherwise (hops longer than `MAX_RING` ticks, on a fine time
 //!   quantum) a binary heap with a hash map does the same.
 
-use super::{
-    exact_hops, rational_gcd, Budget, Direction, EnergyLedger, ExactHop, Render, Stop, StopReason,
-    Tprf,
-};
+use super::propagate::{exact_hops, Direction, ExactEmission, ExactHop};
+use crate::line::world::{ScatteringKernel, World};
+use crate::response::{LayeredImpulse, LayeredTrain};
+use crate::scalar::rational_gcd;
 use crate::scalar::{exact_to_f64, Exact, Scalar};
-use crate::train::{LayeredImpulse, LayeredTrain};
-use crate::world::{ScatteringKernel, World};
+use crate::transport::{Budget, EnergyLedger, Render, Stop, StopReason, Tprf};
 use num_bigint::{BigInt, BigUint};
 use num_integer::Integer;
 use num_traits::{One, Signed, ToPrimitive, Zero};
@@ -87,7 +86,7 @@ struct Overflow;
 
 /// The time quantum of a world: the rational gcd of every optical length between
 /// consecutive points (interfaces, emitters, observers) and every start time.
-fn time_quantum(hops: &[[Option<ExactHop>; 2]], emissions: &[super::ExactEmission]) -> Exact {
+fn time_quantum(hops: &[[Option<ExactHop>; 2]], emissions: &[ExactEmission]) -> Exact {
     let mut values: Vec<Exact> = Vec::new();
     for h in hops.iter().flatten().flatten() {
         values.push(h.length.clone());

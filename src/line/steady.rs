@@ -6,9 +6,10 @@
 //! up. The time integral of every TPRF equals its steady-state total, so this tells how much
 //! of the total a truncated train already holds.
 
+use crate::line::propagate::{exact_hops, Direction, ExactHop};
+use crate::line::world::{ScatteringKernel, World};
 use crate::scalar::Exact;
-use crate::transport::{exact_hops, Direction, EnergyLedger, ExactHop};
-use crate::world::{ScatteringKernel, World};
+use crate::transport::EnergyLedger;
 use num_traits::{One, Zero};
 use serde::Serialize;
 
@@ -37,7 +38,8 @@ pub enum SteadyError {
 /// Two walls with R = 1/2 and a unit pulse to each side: every wall hit absorbs half, so the
 /// observer reading right-travelling light at 1/2 sees 1 + 1/2 + 1/4 + … = 2 in total.
 /// ```
-/// use tprf::{steady_state, WorldSpec, Interface, Emitter, Observer, parse_exact as q};
+/// use tprf::{parse_exact as q};
+/// use tprf::line::{steady_state, WorldSpec, Interface, Emitter, Observer};
 /// let world = WorldSpec::new("two walls")
 ///     .interface(Interface::partial(q("-1")?, q("1/2")?, q("0")?))
 ///     .interface(Interface::partial(q("1")?, q("1/2")?, q("0")?))

@@ -10,16 +10,18 @@ use clap::{Args, Subcommand};
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use tprf::inverse::figures::{plot_lines, Series};
 use tprf::inverse::layers::{layered_world, recover_exact, recover_noisy};
 use tprf::inverse::matching::MatchReport;
 use tprf::inverse::ranging::{estimate_range, first_surface_world, RangeSetup, OBSERVER_OFFSET};
 use tprf::inverse::rod::RodModel;
 use tprf::inverse::sss::{microgeometry_world, RodTerm, SssSetup, MICRO_DELAY};
 use tprf::io::{load_world, write_atomic};
+use tprf::line::{render, InterfaceKind, World};
+use tprf::plot::{plot_lines, Series};
 use tprf::scalar::exact_to_f64;
+use tprf::sensor::Measurement;
 use tprf::sensor::{Bins, Envelope, Noise, Sampling, Sensor};
-use tprf::{render, Budget, Exact, InterfaceKind, Measurement, World};
+use tprf::{Budget, Exact};
 
 /// `tprf solve …`.
 #[derive(Args)]

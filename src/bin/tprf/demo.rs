@@ -9,15 +9,16 @@
 //! and a simulated measurement (Gaussian pulse, box bins, ambient light, noise) of the first
 //! observer, as JSON and CSV and as a figure of the stems under the measured signal.
 
-use crate::measure_cli::plot_measurement;
+use crate::measure::plot_measurement;
 use std::path::Path;
 use tprf::io::{steady_json, write_atomic, RenderReport};
-use tprf::plot::{
-    plot_bounce_layers, plot_streak, plot_tprf, plot_wavefront_tree, plot_wavefront_tree_abstract,
-    plot_world, YScale,
+use tprf::line::plot::{
+    plot_streak, plot_wavefront_tree, plot_wavefront_tree_abstract, plot_world,
 };
+use tprf::line::{render, steady_state, World};
+use tprf::plot::{plot_bounce_layers, plot_tprf, YScale};
 use tprf::sensor::{output, Bins, Envelope, Sensor};
-use tprf::{parse_exact, render, steady_state, Budget, Exact, World};
+use tprf::{parse_exact, Budget, Exact};
 
 /// The figures of one world: how far to plot, and the measurement's sensor.
 struct Figures {
@@ -95,7 +96,7 @@ pub fn demo(out: &Path) -> Result<(), String> {
         if let Some(s) = &steady {
             write(format!("{stem}.steady.json"), &steady_json(&world, s))?;
         }
-        let tree = tprf::wavefront_tree(&world, 3, 10_000).map_err(|e| e.to_string())?;
+        let tree = tprf::line::wavefront_tree(&world, 3, 10_000).map_err(|e| e.to_string())?;
         write(
             format!("{stem}.tree.json"),
             &serde_json::to_string_pretty(&tree).map_err(|e| e.to_string())?,
@@ -122,7 +123,7 @@ pub fn demo(out: &Path) -> Result<(), String> {
             .ok_or_else(|| format!("{}: no such built-in world", f.stem))?;
         figures(out, f, &world, &mut written)?;
     }
-    crate::solve_cli::demo(out)?;
+    crate::solve::demo(out)?;
     println!("wrote {} files under {}:", written.len(), out.display());
     // Grouped by world: "seed-two-walls: render.json steady.json …".
     let mut groups: Vec<(&str, Vec<&str>)> = Vec::new();
@@ -151,8 +152,8 @@ fn figures(
     let err = |e: &dyn std::fmt::Display| format!("{stem}: {e}");
     let r = render::<Exact>(world, &Budget::new().with_horizon(exact(f.horizon)))
         .map_err(|e| err(&e))?;
-    let tree = tprf::wavefront_tree(world, 3, 10_000).map_err(|e| err(&e))?;
-    let deep = tprf::wavefront_tree(world, 8, 200_000).map_err(|e| err(&e))?;
+    let tree = tprf::line::wavefront_tree(world, 3, 10_000).map_err(|e| err(&e))?;
+    let deep = tprf::line::wavefront_tree(world, 8, 200_000).map_err(|e| err(&e))?;
 
     // The measurement of the first observer, in a window that covers the stem plot.
     let bins: Bins = f.bins.parse().map_err(|e| err(&e))?;

@@ -1,15 +1,16 @@
 //! The `tprf` command line: render, steady, tree and demo (see `tprf --help`).
 
 mod demo;
-mod measure_cli;
-mod solve_cli;
+mod measure;
+mod solve;
 
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use tprf::io::{load_world, steady_json, write_atomic, RenderReport};
 
-use tprf::{parse_exact, render, steady_state, Budget, Exact, Scalar, World};
+use tprf::line::{render, steady_state, World};
+use tprf::{parse_exact, Budget, Exact, Scalar};
 
 #[derive(Parser)]
 #[command(
@@ -70,9 +71,9 @@ enum Command {
         out: PathBuf,
     },
     /// Measure one observer's TPRF with a simulated sensor (pulse, response, bins, noise).
-    Measure(Box<measure_cli::MeasureArgs>),
+    Measure(Box<measure::MeasureArgs>),
     /// Inverse applications: range finding, hidden interfaces, subsurface scattering.
-    Solve(solve_cli::SolveArgs),
+    Solve(solve::SolveArgs),
 }
 
 #[derive(Args)]
@@ -172,16 +173,16 @@ fn run(cli: Cli) -> Result<(), String> {
             output,
         } => {
             let world = load_world(&world).map_err(|e| e.to_string())?;
-            let tree =
-                tprf::wavefront_tree(&world, bounces, max_nodes).map_err(|e| e.to_string())?;
+            let tree = tprf::line::wavefront_tree(&world, bounces, max_nodes)
+                .map_err(|e| e.to_string())?;
             emit(
                 &output,
                 &serde_json::to_string_pretty(&tree).map_err(|e| e.to_string())?,
             )
         }
         Command::Demo { out } => demo::demo(&out),
-        Command::Measure(args) => measure_cli::run(*args),
-        Command::Solve(args) => solve_cli::run(&args),
+        Command::Measure(args) => measure::run(*args),
+        Command::Solve(args) => solve::run(&args),
     }
 }
 

@@ -108,7 +108,7 @@ fn draw_err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> PlotError + '_ {
 ///
 /// # Example
 /// ```
-/// use tprf::inverse::figures::{plot_lines, Series};
+/// use tprf::plot::{plot_lines, Series};
 /// let dir = std::env::temp_dir().join("tprf-figures-doc");
 /// std::fs::create_dir_all(&dir).unwrap();
 /// let p = dir.join("line.svg");
