@@ -13,7 +13,7 @@
 //! | stage | module |
 //! |---|---|
 //! | numbers: exact rationals and `f64` | [`scalar`] |
-| times: rational, float, and (for 2D) certified | [`time`] |
+//! | times: rational, float, and (for 2D) certified | [`time`] |
 //! | the response: impulse trains Σ wᵢ δ(t − τᵢ) and bounce layers | [`response`] |
 //! | budgets, stop reasons, the energy ledger, the render result | [`transport`] |
 //! | the 1D model: line worlds, `Propagate`/`Scatter`, the Neumann series, wavefront trees, the steady state, line figures | [`line`] |
