@@ -20,6 +20,7 @@
 //! | sensors: envelopes, kernels, bins, ambient light, noise | [`sensor`] |
 //! | inverse applications: matching, ranging, peeling, subsurface scattering | [`inverse`] |
 //! | files: world JSON, reports | [`io`] |
+//! | numerics: quadrature, optimisation, special functions, interval arithmetic | [`numerics`] |
 //! | figures shared by every dimension | [`plot`] |
 //! | the built-in worlds | [`builtin`] |
 #![deny(missing_docs)]
@@ -29,6 +30,7 @@ pub mod builtin;
 pub mod inverse;
 pub mod io;
 pub mod line;
+pub mod numerics;
 pub mod plot;
 pub mod response;
 pub mod scalar;
