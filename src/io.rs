@@ -17,6 +17,9 @@ use crate::transport::{Budget, EnergyLedger, Render, Stop, Tprf};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+pub mod json;
+pub mod output;
+
 /// The format tag of render reports.
 pub const RENDER_FORMAT: &str = "tprf-render/1";
 
@@ -70,22 +73,11 @@ pub fn load_world(path: &Path) -> Result<World, WorldError> {
     })
 }
 
-/// Writes `contents` to `path` atomically: to a temporary file beside it, then renamed, so
-/// nothing is half-written on failure.
+/// Writes `contents` to `path` under the output policy of [`output`]: atomically for a
+/// regular file or a new path (nothing is half-written on failure), written through for a
+/// device or FIFO, missing folders created.
 pub fn write_atomic(path: &Path, contents: &[u8]) -> std::io::Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
-    if let Some(dir) = dir {
-        std::fs::create_dir_all(dir)?;
-    }
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().to_string())
-        .unwrap_or_else(|| "out".to_string());
-    let tmp = path.with_file_name(format!(".{name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, contents)?;
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
+    output::write(path, contents).map_err(std::io::Error::other)
 }
 
 /// A number in a report: its exact value as a `"p/q"` string (in exact mode) and its `f64`.

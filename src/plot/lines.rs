@@ -3,10 +3,9 @@
 //!
 //! Uses the bundled font of [`crate::plot`]; `.png` or `.svg` by the file extension.
 
-use crate::plot::{ensure_font, PlotError, FONT};
+use crate::plot::{save, DrawErr, Figure, ImageTarget, PlotError, FONT};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use std::path::Path;
 
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -96,28 +95,49 @@ const COLORS: [RGBColor; 6] = [
     RGBColor(90, 90, 90),
 ];
 
-fn draw_err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> PlotError + '_ {
-    move |e| PlotError::Draw {
-        path: path.to_path_buf(),
-        message: e.to_string(),
+/// The figure of [`plot_lines`].
+struct LinesFigure<'a> {
+    title: &'a str,
+    x_label: &'a str,
+    y_label: &'a str,
+    series: &'a [Series],
+    log_x: bool,
+    log_y: bool,
+}
+
+impl Figure for LinesFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1000, 600)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr> {
+        draw(
+            root,
+            self.title,
+            self.x_label,
+            self.y_label,
+            self.series,
+            self.log_x,
+            self.log_y,
+        )?;
+        Ok(())
     }
 }
 
-/// Plots the series into `path` (`.png` or `.svg`), with optional log axes (non-positive
-/// values are dropped on a log axis).
+/// Plots the series into `target` (a `.png` or `.svg` path, or an [`Image`](crate::plot::Image)),
+/// with optional log axes (non-positive values are dropped on a log axis).
 ///
 /// # Example
 /// ```
 /// use tprf::plot::{plot_lines, Series};
 /// let dir = std::env::temp_dir().join("tprf-figures-doc");
-/// std::fs::create_dir_all(&dir).unwrap();
 /// let p = dir.join("line.svg");
 /// plot_lines(&p, "a line", "x", "y", &[Series::line("y = x²", vec![(1.0, 1.0), (2.0, 4.0)])], true, true).unwrap();
 /// assert!(std::fs::read_to_string(&p).unwrap().contains("y = x²"));
 /// ```
 #[allow(clippy::too_many_arguments)]
 pub fn plot_lines(
-    path: impl AsRef<Path>,
+    target: impl ImageTarget,
     title: &str,
     x_label: &str,
     y_label: &str,
@@ -125,30 +145,17 @@ pub fn plot_lines(
     log_x: bool,
     log_y: bool,
 ) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    ensure_font()?;
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    let size = (1000, 600);
-    match ext.as_str() {
-        "png" => {
-            let root = BitMapBackend::new(path, size).into_drawing_area();
-            draw(&root, title, x_label, y_label, series, log_x, log_y).map_err(draw_err(path))?;
-            root.present().map_err(draw_err(path))
-        }
-        "svg" => {
-            let root = SVGBackend::new(path, size).into_drawing_area();
-            draw(&root, title, x_label, y_label, series, log_x, log_y).map_err(draw_err(path))?;
-            root.present().map_err(draw_err(path))
-        }
-        _ => Err(PlotError::UnsupportedFormat {
-            path: path.to_path_buf(),
-            extension: ext,
-        }),
-    }
+    save(
+        target,
+        &LinesFigure {
+            title,
+            x_label,
+            y_label,
+            series,
+            log_x,
+            log_y,
+        },
+    )
 }
 
 fn range(values: impl Iterator<Item = f64>, log: bool, include_zero: bool) -> (f64, f64) {

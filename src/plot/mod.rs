@@ -382,47 +382,165 @@ pub(crate) trait Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr>;
 }
 
-/// Draws `figure` into `path`, choosing the backend by the extension.
-pub(crate) fn save(path: &Path, figure: &impl Figure) -> Result<(), PlotError> {
-    let extension = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    let draw_err = |e: DrawErr| PlotError::Draw {
-        path: path.to_path_buf(),
-        message: e.0,
-    };
-    let io_err = |e: std::io::Error| PlotError::Io {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
-    match extension.as_str() {
-        "svg" => {
-            ensure_font()?;
+/// The image formats figures are drawn in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ImageFormat {
+    /// Scalable vector graphics: text stays text, so labels are searchable.
+    Svg,
+    /// A PNG bitmap.
+    Png,
+}
+
+impl ImageFormat {
+    /// The format named by a path's extension (`.svg` or `.png`, any case).
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::plot::ImageFormat;
+    /// assert_eq!(ImageFormat::from_path("a/b.PNG".as_ref())?, ImageFormat::Png);
+    /// assert!(ImageFormat::from_path("b.jpg".as_ref()).is_err());
+    /// # Ok::<(), tprf::plot::PlotError>(())
+    /// ```
+    pub fn from_path(path: &Path) -> Result<Self, PlotError> {
+        let extension = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
+        match extension.as_str() {
+            "svg" => Ok(ImageFormat::Svg),
+            "png" => Ok(ImageFormat::Png),
+            _ => Err(PlotError::UnsupportedFormat {
+                path: path.to_path_buf(),
+                extension,
+            }),
+        }
+    }
+
+    /// The usual file extension, `svg` or `png`.
+    pub fn extension(self) -> &'static str {
+        match self {
+            ImageFormat::Svg => "svg",
+            ImageFormat::Png => "png",
+        }
+    }
+}
+
+/// A figure drawn into memory: the bytes of an SVG or PNG file, to be written later (the
+/// command line draws every figure first and writes all its outputs together).
+///
+/// # Example
+/// ```
+/// use tprf::{ImpulseTrain, plot::{plot_tprf, Image, ImageFormat}};
+/// let mut image = Image::new(ImageFormat::Svg);
+/// plot_tprf(&mut image, "in memory", &ImpulseTrain::from_pairs([(1.0, 0.5)]), None)?;
+/// assert!(String::from_utf8_lossy(&image.bytes).contains("in memory"));
+/// # Ok::<(), tprf::plot::PlotError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Image {
+    /// The format the figure is drawn in.
+    pub format: ImageFormat,
+    /// The file's bytes (empty until a figure is drawn).
+    pub bytes: Vec<u8>,
+}
+
+impl Image {
+    /// An empty image of the given format.
+    pub fn new(format: ImageFormat) -> Self {
+        Self {
+            format,
+            bytes: Vec::new(),
+        }
+    }
+}
+
+/// Where a figure goes: a path (`.svg` or `.png`), written under the policy of
+/// [`crate::io::output`] (atomically, folders created, devices and FIFOs written through), or
+/// an [`Image`] in memory.
+pub trait ImageTarget {
+    /// The format to draw in.
+    fn format(&self) -> Result<ImageFormat, PlotError>;
+    /// A name for error messages.
+    fn name(&self) -> PathBuf;
+    /// Takes the drawn file.
+    fn accept(self, bytes: Vec<u8>) -> Result<(), PlotError>;
+}
+
+impl<P: AsRef<Path>> ImageTarget for P {
+    fn format(&self) -> Result<ImageFormat, PlotError> {
+        ImageFormat::from_path(self.as_ref())
+    }
+    fn name(&self) -> PathBuf {
+        self.as_ref().to_path_buf()
+    }
+    fn accept(self, bytes: Vec<u8>) -> Result<(), PlotError> {
+        crate::io::output::write(self.as_ref(), &bytes).map_err(|e| PlotError::Io {
+            path: self.name(),
+            message: e.to_string(),
+        })
+    }
+}
+
+impl ImageTarget for &mut Image {
+    fn format(&self) -> Result<ImageFormat, PlotError> {
+        Ok(self.format)
+    }
+    fn name(&self) -> PathBuf {
+        PathBuf::from(format!("<{} image in memory>", self.format.extension()))
+    }
+    fn accept(self, bytes: Vec<u8>) -> Result<(), PlotError> {
+        self.bytes = bytes;
+        Ok(())
+    }
+}
+
+/// Draws `figure` in memory in `format` and returns the file's bytes.
+pub(crate) fn encode(figure: &impl Figure, format: ImageFormat) -> Result<Vec<u8>, DrawErr> {
+    ensure_font().map_err(|e| DrawErr(e.to_string()))?;
+    let (w, h) = figure.size();
+    match format {
+        ImageFormat::Svg => {
             let mut text = String::new();
             {
-                let root = SVGBackend::with_string(&mut text, figure.size()).into_drawing_area();
-                root.fill(&WHITE).map_err(|e| draw_err(e.into()))?;
-                figure.draw(&root).map_err(draw_err)?;
-                root.present().map_err(|e| draw_err(e.into()))?;
+                let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
+                root.fill(&WHITE)?;
+                figure.draw(&root)?;
+                root.present()?;
             }
-            std::fs::write(path, text).map_err(io_err)
+            Ok(text.into_bytes())
         }
-        "png" => {
-            ensure_font()?;
-            // Fail early, with the operating system's reason, if the file cannot be created.
-            std::fs::File::create(path).map_err(io_err)?;
-            let root = BitMapBackend::new(path, figure.size()).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| draw_err(e.into()))?;
-            figure.draw(&root).map_err(draw_err)?;
-            root.present().map_err(|e| draw_err(e.into()))
+        ImageFormat::Png => {
+            let mut pixels = vec![0u8; w as usize * h as usize * 3];
+            {
+                let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
+                root.fill(&WHITE)?;
+                figure.draw(&root)?;
+                root.present()?;
+            }
+            let mut png = Vec::new();
+            image::ImageEncoder::write_image(
+                image::codecs::png::PngEncoder::new(&mut png),
+                &pixels,
+                w,
+                h,
+                image::ColorType::Rgb8,
+            )
+            .map_err(|e| DrawErr(format!("encoding the PNG: {e}")))?;
+            Ok(png)
         }
-        _ => Err(PlotError::UnsupportedFormat {
-            path: path.to_path_buf(),
-            extension,
-        }),
     }
+}
+
+/// Draws `figure` and hands the file to `target`, choosing the format by its extension.
+pub(crate) fn save(target: impl ImageTarget, figure: &impl Figure) -> Result<(), PlotError> {
+    let format = target.format()?;
+    ensure_font()?;
+    let bytes = encode(figure, format).map_err(|e| PlotError::Draw {
+        path: target.name(),
+        message: e.0,
+    })?;
+    target.accept(bytes)
 }
 
 pub(crate) fn check_stems(stems: &[Stem]) -> Result<(), PlotError> {

@@ -193,7 +193,7 @@ impl Figure for TprfFigure<'_> {
 /// # std::fs::remove_file(&path).unwrap();
 /// ```
 pub fn plot_tprf(
-    path: impl AsRef<Path>,
+    target: impl ImageTarget,
     title: &str,
     train: &impl Stems,
     overlay: Option<&Overlay>,
@@ -204,7 +204,7 @@ pub fn plot_tprf(
         o.validate()?;
     }
     save(
-        path.as_ref(),
+        target,
         &TprfFigure {
             title,
             stems,
@@ -379,7 +379,7 @@ impl Figure for LayersFigure<'_> {
 /// # std::fs::remove_file(&path).unwrap();
 /// ```
 pub fn plot_bounce_layers<S: Scalar>(
-    path: impl AsRef<Path>,
+    target: impl ImageTarget,
     title: &str,
     train: &LayeredTrain<S>,
     max_layers: u32,
@@ -396,7 +396,7 @@ pub fn plot_bounce_layers<S: Scalar>(
     }
     let totals = sums.iter().map(|(k, w)| (*k, scalar_label(w))).collect();
     save(
-        path.as_ref(),
+        target,
         &LayersFigure {
             title,
             stems,

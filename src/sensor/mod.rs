@@ -140,6 +140,9 @@ pub enum SensorError {
         #[source]
         source: std::io::Error,
     },
+    /// An output path cannot be written (see [`crate::io::output`]).
+    #[error(transparent)]
+    Output(#[from] crate::io::output::OutputError),
     /// Serialising to JSON failed.
     #[error("serialising the measurement to JSON: {0}")]
     Json(#[from] serde_json::Error),

@@ -1,7 +1,8 @@
 //! Writing measurements: JSON, CSV and NumPy `.npy`, to a `Write` or atomically to a path.
 //!
-//! Path writers write to a temporary file in the destination's directory and rename it into
-//! place, so a failure never leaves a half-written file behind.
+//! Path writers follow the output policy of [`crate::io::output`]: a temporary file in the
+//! destination's folder renamed into place, so a failure never leaves a half-written file
+//! behind; a device or FIFO is written through, never replaced.
 //!
 //! * JSON: the whole [`Measurement`] (serde), exact values as `"p/q"` strings.
 //! * CSV: a header and one row per sample: `index,start,end,expected,noisy`, plus
@@ -11,7 +12,6 @@
 
 use super::{invalid, Measurement, Result, SensorError};
 use crate::scalar::format_exact;
-use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 use std::str::FromStr;
@@ -134,38 +134,12 @@ pub fn write_npy_to<W: Write>(m: &Measurement, writer: W) -> Result<()> {
         .map_err(|e| SensorError::Npy(e.to_string()))
 }
 
-/// Writes atomically: to a temporary file beside `path`, then renamed over it.
-fn atomic(path: &Path, write: impl FnOnce(&mut BufWriter<File>) -> Result<()>) -> Result<()> {
-    let io = |source| SensorError::Io {
-        path: path.display().to_string(),
-        source,
-    };
-    let name = path.file_name().ok_or_else(|| {
-        io(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "the path has no file name",
-        ))
-    })?;
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => std::path::PathBuf::from("."),
-    };
-    let tmp = dir.join(format!(
-        ".{}.tmp-{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut w = BufWriter::new(File::create(&tmp).map_err(io)?);
-        write(&mut w)?;
-        let file = w.into_inner().map_err(|e| io(e.into_error()))?;
-        file.sync_all().map_err(io)?;
-        std::fs::rename(&tmp, path).map_err(io)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+/// Writes to `path` under the output policy of [`crate::io::output`]: the file is formed in
+/// memory, then written atomically (or through, for a device or FIFO).
+fn atomic(path: &Path, write: impl FnOnce(&mut Vec<u8>) -> Result<()>) -> Result<()> {
+    let mut bytes = Vec::new();
+    write(&mut bytes)?;
+    crate::io::output::write(path, &bytes).map_err(SensorError::from)
 }
 
 /// Writes `m` as JSON to `path` (atomically).

@@ -10,13 +10,17 @@
 //! observer, as JSON and CSV and as a figure of the stems under the measured signal.
 
 use crate::measure::plot_measurement;
-use std::path::Path;
-use tprf::io::{steady_json, write_atomic, RenderReport};
+use crate::{json_text, ui};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use tprf::io::output::Outputs;
+use tprf::io::steady_json;
+use tprf::io::RenderReport;
 use tprf::line::plot::{
     plot_streak, plot_wavefront_tree, plot_wavefront_tree_abstract, plot_world,
 };
 use tprf::line::{render, steady_state, World};
-use tprf::plot::{plot_bounce_layers, plot_tprf, YScale};
+use tprf::plot::{plot_bounce_layers, plot_tprf, Image, ImageFormat, PlotError, YScale};
 use tprf::sensor::{output, Bins, Envelope, Sensor};
 use tprf::{parse_exact, Budget, Exact};
 
@@ -68,41 +72,93 @@ const FIGURES: &[Figures] = &[
 /// The seed for the demo's noise, so that `tprf demo` always writes the same files.
 const NOISE_SEED: u64 = 7;
 
-fn exact(s: &str) -> Exact {
-    parse_exact(s).expect("a valid literal")
+fn exact(s: &str) -> Result<Exact, String> {
+    parse_exact(s).map_err(|e| e.to_string())
+}
+
+/// The demo's outputs, staged: every file is checked (and its temporary made) when it is
+/// added, and all are written together at the end, with the summary on standard output.
+pub(crate) struct Stage {
+    outputs: Outputs,
+    root: PathBuf,
+    /// The files written, relative to the root, in order.
+    pub(crate) written: Vec<String>,
+    /// What goes to standard output.
+    pub(crate) summary: String,
+}
+
+impl Stage {
+    fn new(root: &Path) -> Self {
+        Self {
+            outputs: Outputs::new(),
+            root: root.to_path_buf(),
+            written: Vec::new(),
+            summary: String::new(),
+        }
+    }
+
+    /// Stages a file `name` (relative to the root, folders allowed) with its contents.
+    pub(crate) fn data(&mut self, name: &str, bytes: impl Into<Vec<u8>>) -> Result<(), String> {
+        let path = self.root.join(name);
+        let id = self.outputs.add(&path).map_err(|e| e.to_string())?;
+        self.outputs.set(id, bytes);
+        self.written.push(name.to_string());
+        Ok(())
+    }
+
+    /// Stages a figure `name` (`.svg` or `.png`), drawn in memory by `draw`.
+    pub(crate) fn figure(
+        &mut self,
+        name: &str,
+        draw: impl FnOnce(&mut Image) -> Result<(), PlotError>,
+    ) -> Result<(), String> {
+        let path = self.root.join(name);
+        let format = ImageFormat::from_path(&path).map_err(|e| e.to_string())?;
+        let mut image = Image::new(format);
+        draw(&mut image).map_err(|e| format!("{}: {e}", path.display()))?;
+        self.data(name, image.bytes)
+    }
+
+    /// Writes everything: the files, then the summary to standard output.
+    fn commit(mut self) -> Result<(), String> {
+        let out = self.outputs.stdout().map_err(|e| e.to_string())?;
+        self.outputs.set(out, self.summary);
+        self.outputs.commit().map_err(|e| e.to_string())
+    }
 }
 
 /// Runs every built-in world and writes renders, steady states, wavefront trees and figures.
 pub fn demo(out: &Path) -> Result<(), String> {
     let started = std::time::Instant::now();
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let mut written: Vec<String> = Vec::new();
-    let mut write = |name: String, text: &str| -> Result<(), String> {
-        let path = out.join(&name);
-        write_atomic(&path, text.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))?;
-        written.push(name);
-        Ok(())
-    };
-    println!(
+    if out.exists() && !out.is_dir() {
+        return Err(format!("--out {}: is not a folder", out.display()));
+    }
+    let mut stage = Stage::new(out);
+    let _ = writeln!(
+        stage.summary,
         "{:<30} {:>8} {:>8} {:>14} {:>12} {:>12}",
         "world", "terms", "events", "stop", "total", "of steady"
     );
     for (stem, world) in tprf::builtin::worlds() {
-        let budget = Budget::new().with_horizon(exact("40")).with_max_bounces(64);
+        ui::note(&format!("demo: {stem}"));
+        let budget = Budget::new()
+            .with_horizon(exact("40")?)
+            .with_max_bounces(64);
         let r = render::<Exact>(&world, &budget).map_err(|e| e.to_string())?;
         let steady = steady_state(&world).ok();
         let report = RenderReport::new(&world, &budget, &r, steady.as_ref());
-        write(format!("{stem}.render.json"), &report.to_json())?;
+        stage.data(&format!("{stem}.render.json"), json_text(&report)?)?;
         if let Some(s) = &steady {
-            write(format!("{stem}.steady.json"), &steady_json(&world, s))?;
+            stage.data(
+                &format!("{stem}.steady.json"),
+                steady_json(&world, s) + "\n",
+            )?;
         }
         let tree = tprf::line::wavefront_tree(&world, 3, 10_000).map_err(|e| e.to_string())?;
-        write(
-            format!("{stem}.tree.json"),
-            &serde_json::to_string_pretty(&tree).map_err(|e| e.to_string())?,
-        )?;
+        stage.data(&format!("{stem}.tree.json"), json_text(&tree)?)?;
         for o in &report.observers {
-            println!(
+            let _ = writeln!(
+                stage.summary,
                 "{:<30} {:>8} {:>8} {:>14} {:>12.6} {:>12}",
                 format!("{stem}:{}", o.name),
                 o.terms.len(),
@@ -119,38 +175,40 @@ pub fn demo(out: &Path) -> Result<(), String> {
         }
     }
     for f in FIGURES {
+        ui::note(&format!("demo: figures of {}", f.stem));
         let world = tprf::builtin::world(f.stem)
             .ok_or_else(|| format!("{}: no such built-in world", f.stem))?;
-        figures(out, f, &world, &mut written)?;
+        figures(&mut stage, f, &world)?;
     }
-    crate::solve::demo(out)?;
-    println!("wrote {} files under {}:", written.len(), out.display());
+    ui::note("demo: solve");
+    crate::solve::demo(&mut stage)?;
+    let _ = writeln!(
+        stage.summary,
+        "wrote {} files under {}:",
+        stage.written.len(),
+        out.display()
+    );
     // Grouped by world: "seed-two-walls: render.json steady.json …".
-    let mut groups: Vec<(&str, Vec<&str>)> = Vec::new();
-    for name in &written {
+    let mut groups: Vec<(String, Vec<String>)> = Vec::new();
+    for name in &stage.written {
         let (world, rest) = name.split_once('.').unwrap_or((name, ""));
-        match groups.iter_mut().find(|(w, _)| *w == world) {
-            Some((_, files)) => files.push(rest),
-            None => groups.push((world, vec![rest])),
+        match groups.iter_mut().find(|(w, _)| w == world) {
+            Some((_, files)) => files.push(rest.to_string()),
+            None => groups.push((world.to_string(), vec![rest.to_string()])),
         }
     }
     for (world, files) in groups {
-        println!("  {world}.{{{}}}", files.join(", "));
+        let _ = writeln!(stage.summary, "  {world}.{{{}}}", files.join(", "));
     }
-    println!("in {:.1} s", started.elapsed().as_secs_f64());
-    Ok(())
+    let _ = writeln!(stage.summary, "in {:.1} s", started.elapsed().as_secs_f64());
+    stage.commit()
 }
 
-/// Draws one world's figures (PNG and SVG) and writes its measurement.
-fn figures(
-    out: &Path,
-    f: &Figures,
-    world: &World,
-    written: &mut Vec<String>,
-) -> Result<(), String> {
+/// Draws one world's figures (PNG and SVG) and stages its measurement.
+fn figures(stage: &mut Stage, f: &Figures, world: &World) -> Result<(), String> {
     let stem = f.stem;
     let err = |e: &dyn std::fmt::Display| format!("{stem}: {e}");
-    let r = render::<Exact>(world, &Budget::new().with_horizon(exact(f.horizon)))
+    let r = render::<Exact>(world, &Budget::new().with_horizon(exact(f.horizon)?))
         .map_err(|e| err(&e))?;
     let tree = tprf::line::wavefront_tree(world, 3, 10_000).map_err(|e| err(&e))?;
     let deep = tprf::line::wavefront_tree(world, 8, 200_000).map_err(|e| err(&e))?;
@@ -163,7 +221,7 @@ fn figures(
         bins.clone().into(),
     )
     .map_err(|e| err(&e))?
-    .with_ambient(exact(f.ambient))
+    .with_ambient(exact(f.ambient)?)
     .map_err(|e| err(&e))?;
     for n in f.noise {
         sensor = sensor
@@ -182,9 +240,9 @@ fn figures(
         tprf::sensor::OutputFormat::Json,
         tprf::sensor::OutputFormat::Csv,
     ] {
-        let file = format!("{name}.{}", format.extension());
-        output::write(&m, format, out.join(&file)).map_err(|e| err(&e))?;
-        written.push(file);
+        let mut bytes = Vec::new();
+        output::write_to(&m, format, &mut bytes).map_err(|e| err(&e))?;
+        stage.data(&format!("{name}.{}", format.extension()), bytes)?;
     }
     let noise: Vec<String> = f.noise.iter().map(|n| n.to_string()).collect();
     let measure_title = format!(
@@ -197,43 +255,42 @@ fn figures(
     );
 
     for ext in ["png", "svg"] {
-        let mut file = |suffix: &str| {
-            let name = format!("{stem}.{suffix}.{ext}");
-            written.push(name.clone());
-            out.join(name)
-        };
-        plot_world(file("world"), world).map_err(|e| err(&e))?;
-        plot_wavefront_tree(file("spacetime"), &tree, world).map_err(|e| err(&e))?;
-        plot_wavefront_tree_abstract(file("tree"), &tree, world, 4).map_err(|e| err(&e))?;
-        plot_streak(file("streak"), &deep, world, (300, 300)).map_err(|e| err(&e))?;
+        let file = |suffix: &str| format!("{stem}.{suffix}.{ext}");
+        stage.figure(&file("world"), |t| plot_world(t, world))?;
+        stage.figure(&file("spacetime"), |t| plot_wavefront_tree(t, &tree, world))?;
+        stage.figure(&file("tree"), |t| {
+            plot_wavefront_tree_abstract(t, &tree, world, 4)
+        })?;
+        stage.figure(&file("streak"), |t| {
+            plot_streak(t, &deep, world, (300, 300))
+        })?;
         for t in &r.tprfs {
             let o = &t.observer;
-            plot_tprf(
-                file(&format!("tprf-{o}")),
-                &format!("{}: TPRF of observer {o}", world.name()),
-                &t.terms,
-                None,
-            )
-            .map_err(|e| err(&e))?;
-            for (scale, suffix) in [(YScale::Linear, ""), (YScale::Log, "-log")] {
-                plot_bounce_layers(
-                    file(&format!("layers-{o}{suffix}")),
-                    &format!("{}: TPRF of observer {o} by bounce count", world.name()),
+            stage.figure(&file(&format!("tprf-{o}")), |target| {
+                plot_tprf(
+                    target,
+                    &format!("{}: TPRF of observer {o}", world.name()),
                     &t.terms,
-                    6,
-                    scale,
+                    None,
                 )
-                .map_err(|e| err(&e))?;
+            })?;
+            for (scale, suffix) in [(YScale::Linear, ""), (YScale::Log, "-log")] {
+                stage.figure(&file(&format!("layers-{o}{suffix}")), |target| {
+                    plot_bounce_layers(
+                        target,
+                        &format!("{}: TPRF of observer {o} by bounce count", world.name()),
+                        &t.terms,
+                        6,
+                        scale,
+                    )
+                })?;
             }
         }
-        plot_measurement(
-            &file(&format!("measure-{}", first.observer)),
-            &measure_title,
-            &first.terms,
-            &m,
-            &bins,
-        )
-        .map_err(|e| err(&e))?;
+        let mut image =
+            Image::new(ImageFormat::from_path(Path::new(&file("x"))).map_err(|e| err(&e))?);
+        plot_measurement(&mut image, &measure_title, &first.terms, &m, &bins)
+            .map_err(|e| err(&e))?;
+        stage.data(&file(&format!("measure-{}", first.observer)), image.bytes)?;
     }
     Ok(())
 }

@@ -3,11 +3,13 @@
 mod demo;
 mod measure;
 mod solve;
+mod ui;
 
 use clap::{Args, Parser, Subcommand};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use tprf::io::{load_world, steady_json, write_atomic, RenderReport};
+use tprf::io::output::Outputs;
+use tprf::io::{load_world, steady_json, RenderReport};
 
 use tprf::line::{render, steady_state, World};
 use tprf::{parse_exact, Budget, Exact, Scalar};
@@ -37,7 +39,8 @@ enum Command {
         /// Skip the exact steady state (the fraction of the total the train holds).
         #[arg(long)]
         no_steady: bool,
-        /// Write to this file instead of standard output.
+        /// Write to this file instead of standard output (`-` is standard output; see the
+        /// README for what happens at devices, FIFOs and links).
         #[arg(long, short)]
         output: Option<PathBuf>,
     },
@@ -45,7 +48,8 @@ enum Command {
     Steady {
         /// The world file.
         world: PathBuf,
-        /// Write to this file instead of standard output.
+        /// Write to this file instead of standard output (`-` is standard output; see the
+        /// README for what happens at devices, FIFOs and links).
         #[arg(long, short)]
         output: Option<PathBuf>,
     },
@@ -59,7 +63,8 @@ enum Command {
         /// Refuse to grow more nodes than this.
         #[arg(long, default_value_t = 100_000)]
         max_nodes: usize,
-        /// Write to this file instead of standard output.
+        /// Write to this file instead of standard output (`-` is standard output; see the
+        /// README for what happens at devices, FIFOs and links).
         #[arg(long, short)]
         output: Option<PathBuf>,
     },
@@ -112,21 +117,45 @@ impl BudgetArgs {
     }
 }
 
-fn emit(output: &Option<PathBuf>, text: &str) -> Result<(), String> {
-    match output {
-        Some(path) => write_atomic(path, text.as_bytes())
-            .map_err(|e| format!("{}: cannot write: {e}", path.display())),
-        None => {
-            use std::io::Write;
-            let mut stdout = std::io::stdout().lock();
-            match writeln!(stdout, "{text}").and_then(|_| stdout.flush()) {
-                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-                    Err(format!("standard output: {e}"))
-                }
-                _ => Ok(()),
-            }
-        }
+/// The path of an `-o` option: standard output when absent.
+pub(crate) fn output_path(output: &Option<PathBuf>) -> &Path {
+    output.as_deref().unwrap_or(Path::new("-"))
+}
+
+/// JSON text of a report, refusing non-finite numbers (see [`tprf::io::json::to_json`]).
+pub(crate) fn json_text(value: &impl serde::Serialize) -> Result<String, String> {
+    tprf::io::json::to_json(value)
+        .map(|mut text| {
+            text.push('\n');
+            text
+        })
+        .map_err(|e| format!("the report cannot be written: {e}"))
+}
+
+/// The outputs of a command that reads `inputs` and writes one document to `output`:
+/// checked (and, for files, a temporary made) before any work starts.
+fn single_output(
+    inputs: &[&Path],
+    output: &Option<PathBuf>,
+) -> Result<(Outputs, tprf::io::output::OutputId), String> {
+    let mut outputs = Outputs::new();
+    for i in inputs {
+        outputs.input(i);
     }
+    let id = outputs
+        .add(output_path(output))
+        .map_err(|e| format!("-o {e}"))?;
+    Ok((outputs, id))
+}
+
+/// Fills the single output and writes it.
+fn finish(
+    mut outputs: Outputs,
+    id: tprf::io::output::OutputId,
+    text: String,
+) -> Result<(), String> {
+    outputs.set(id, text);
+    outputs.commit().map_err(|e| e.to_string())
 }
 
 fn render_report<S: Scalar>(
@@ -140,7 +169,7 @@ fn render_report<S: Scalar>(
     } else {
         None
     };
-    Ok(RenderReport::new(world, budget, &r, s.as_ref()).to_json())
+    json_text(&RenderReport::new(world, budget, &r, s.as_ref()))
 }
 
 fn run(cli: Cli) -> Result<(), String> {
@@ -152,6 +181,7 @@ fn run(cli: Cli) -> Result<(), String> {
             no_steady,
             output,
         } => {
+            let (outputs, id) = single_output(&[&world], &output)?;
             let world = load_world(&world).map_err(|e| e.to_string())?;
             let budget = budget.budget()?;
             let text = if f64 {
@@ -159,12 +189,13 @@ fn run(cli: Cli) -> Result<(), String> {
             } else {
                 render_report::<Exact>(&world, &budget, !no_steady)?
             };
-            emit(&output, &text)
+            finish(outputs, id, text)
         }
         Command::Steady { world, output } => {
+            let (outputs, id) = single_output(&[&world], &output)?;
             let world = load_world(&world).map_err(|e| e.to_string())?;
             let s = steady_state(&world).map_err(|e| e.to_string())?;
-            emit(&output, &steady_json(&world, &s))
+            finish(outputs, id, steady_json(&world, &s) + "\n")
         }
         Command::Tree {
             world,
@@ -172,13 +203,11 @@ fn run(cli: Cli) -> Result<(), String> {
             max_nodes,
             output,
         } => {
+            let (outputs, id) = single_output(&[&world], &output)?;
             let world = load_world(&world).map_err(|e| e.to_string())?;
             let tree = tprf::line::wavefront_tree(&world, bounces, max_nodes)
                 .map_err(|e| e.to_string())?;
-            emit(
-                &output,
-                &serde_json::to_string_pretty(&tree).map_err(|e| e.to_string())?,
-            )
+            finish(outputs, id, json_text(&tree)?)
         }
         Command::Demo { out } => demo::demo(&out),
         Command::Measure(args) => measure::run(*args),
@@ -187,10 +216,11 @@ fn run(cli: Cli) -> Result<(), String> {
 }
 
 fn main() -> ExitCode {
+    ui::install_signal_cleanup();
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            ui::note(&format!("error: {e}"));
             ExitCode::from(2)
         }
     }

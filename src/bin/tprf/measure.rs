@@ -12,13 +12,14 @@
 //! box bins give exact rational expectations (`expected_exact` in the JSON, the
 //! `expected_exact` column of the CSV).
 
-use crate::{emit, BudgetArgs};
+use crate::{json_text, output_path, ui, BudgetArgs};
 use clap::Args;
 use serde::Serialize;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use tprf::io::load_world;
+use tprf::io::output::Outputs;
 use tprf::line::render;
-use tprf::plot::{plot_tprf, Overlay};
+use tprf::plot::{plot_tprf, Image, ImageFormat, ImageTarget, Overlay};
 use tprf::sensor::{output, Bins, Envelope, Measurement, Noise, OutputFormat, Sensor};
 use tprf::{parse_exact, Exact, LayeredTrain, Scalar, Stop};
 
@@ -111,7 +112,10 @@ fn output_format(args: &MeasureArgs) -> Result<OutputFormat, String> {
         (None, None) => OutputFormat::Json,
     };
     if format == OutputFormat::Npy && args.output.is_none() {
-        return Err("--format npy writes a binary file: give -o FILE.npy".into());
+        return Err(
+            "--format npy writes a binary file: give -o FILE.npy (or -o - for standard output)"
+                .into(),
+        );
     }
     Ok(format)
 }
@@ -152,7 +156,7 @@ fn default_horizon(sensor: &Sensor, bins: &Bins) -> Exact {
 
 /// The figure: the stems of the train, the noisy bins and the expected bin values.
 pub(crate) fn plot_measurement<S: Scalar>(
-    path: &Path,
+    target: impl ImageTarget,
     title: &str,
     train: &LayeredTrain<S>,
     m: &Measurement,
@@ -170,10 +174,24 @@ pub(crate) fn plot_measurement<S: Scalar>(
     let overlay = Overlay::curve("expected", expected)
         .with_bins(start, width, m.noisy.clone())
         .with_legend("expected bin values", "measured bin values, noisy");
-    plot_tprf(path, title, train, Some(&overlay)).map_err(|e| e.to_string())
+    plot_tprf(target, title, train, Some(&overlay)).map_err(|e| e.to_string())
 }
 
-fn measure<S: Scalar>(args: &MeasureArgs, format: OutputFormat) -> Result<(), String> {
+fn measure<S: Scalar>(
+    args: &MeasureArgs,
+    format: OutputFormat,
+    mut outputs: Outputs,
+) -> Result<(), String> {
+    let data = outputs
+        .add(output_path(&args.output))
+        .map_err(|e| format!("-o {e}"))?;
+    let figure = match &args.plot {
+        Some(path) => Some((
+            outputs.add(path).map_err(|e| format!("--plot {e}"))?,
+            ImageFormat::from_path(path).map_err(|e| format!("--plot {e}"))?,
+        )),
+        None => None,
+    };
     let world = load_world(&args.world).map_err(|e| e.to_string())?;
     let names: Vec<&str> = world.observers().iter().map(|o| o.name.as_str()).collect();
     let index = match &args.observer {
@@ -197,11 +215,11 @@ fn measure<S: Scalar>(args: &MeasureArgs, format: OutputFormat) -> Result<(), St
     let needed = default_horizon(&sensor, &args.bins);
     match &budget.horizon {
         None => budget.horizon = Some(needed),
-        Some(h) if *h < args.bins.end() => eprintln!(
+        Some(h) if *h < args.bins.end() => ui::note(&format!(
             "note: --horizon {} ends before the last bin ({}): later impulses are left out",
             tprf::format_exact(h),
             tprf::format_exact(&args.bins.end())
-        ),
+        )),
         Some(_) => {}
     }
     let r = render::<S>(&world, &budget).map_err(|e| e.to_string())?;
@@ -210,7 +228,40 @@ fn measure<S: Scalar>(args: &MeasureArgs, format: OutputFormat) -> Result<(), St
     let m = sensor
         .measure(&train, args.seed)
         .map_err(|e| format!("measuring observer {}: {e}", tprf.observer))?;
-    eprintln!(
+    if let Some((id, format)) = figure {
+        let title = format!(
+            "{}: observer {}, pulse {}, response {}",
+            world.name(),
+            tprf.observer,
+            sensor.pulse(),
+            sensor.response()
+        );
+        let mut image = Image::new(format);
+        plot_measurement(&mut image, &title, &tprf.terms, &m, &args.bins)
+            .map_err(|e| format!("--plot: {e}"))?;
+        outputs.set(id, image.bytes);
+    }
+    let bytes = match format {
+        OutputFormat::Json => {
+            let report = MeasureReport {
+                world: world.name(),
+                observer: &tprf.observer,
+                mode: r.mode,
+                stop: &r.stop,
+                train_terms: train.terms().len(),
+                measurement: &m,
+            };
+            json_text(&report)?.into_bytes()
+        }
+        format => {
+            let mut bytes = Vec::new();
+            output::write_to(&m, format, &mut bytes).map_err(|e| e.to_string())?;
+            bytes
+        }
+    };
+    outputs.set(data, bytes);
+    outputs.commit().map_err(|e| e.to_string())?;
+    ui::note(&format!(
         "{}: observer {}: {} impulses (stop: {:?}), {} bins, kernel {} ∗ {}{}",
         world.name(),
         tprf.observer,
@@ -224,39 +275,8 @@ fn measure<S: Scalar>(args: &MeasureArgs, format: OutputFormat) -> Result<(), St
         } else {
             ""
         }
-    );
-    if let Some(path) = &args.plot {
-        let title = format!(
-            "{}: observer {}, pulse {}, response {}",
-            world.name(),
-            tprf.observer,
-            sensor.pulse(),
-            sensor.response()
-        );
-        plot_measurement(path, &title, &tprf.terms, &m, &args.bins)
-            .map_err(|e| format!("--plot: {e}"))?;
-    }
-    match (format, &args.output) {
-        (OutputFormat::Json, output) => {
-            let report = MeasureReport {
-                world: world.name(),
-                observer: &tprf.observer,
-                mode: r.mode,
-                stop: &r.stop,
-                train_terms: train.terms().len(),
-                measurement: &m,
-            };
-            let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-            emit(output, &text)
-        }
-        (format, Some(path)) => output::write(&m, format, path).map_err(|e| e.to_string()),
-        (format, None) => {
-            let mut bytes = Vec::new();
-            output::write_to(&m, format, &mut bytes).map_err(|e| e.to_string())?;
-            let text = String::from_utf8(bytes).map_err(|e| e.to_string())?;
-            emit(&None, text.trim_end())
-        }
-    }
+    ));
+    Ok(())
 }
 
 /// Runs `tprf measure`.
@@ -273,9 +293,11 @@ pub fn run(args: MeasureArgs) -> Result<(), String> {
             }
         }
     }
+    let mut outputs = Outputs::new();
+    outputs.input(&args.world);
     if args.f64 {
-        measure::<f64>(&args, format)
+        measure::<f64>(&args, format, outputs)
     } else {
-        measure::<Exact>(&args, format)
+        measure::<Exact>(&args, format, outputs)
     }
 }

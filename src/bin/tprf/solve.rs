@@ -6,18 +6,22 @@
 //! sensor options, and writes a JSON report: estimate, uncertainty (Cramér–Rao standard
 //! deviations and likelihood curvature), truth when known, and the stop reason.
 
+use crate::demo::Stage;
+use crate::{json_text, output_path};
 use clap::{Args, Subcommand};
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::fmt::Write as _;
+use std::path::PathBuf;
 use tprf::inverse::layers::{layered_world, recover_exact, recover_noisy};
 use tprf::inverse::matching::MatchReport;
 use tprf::inverse::ranging::{estimate_range, first_surface_world, RangeSetup, OBSERVER_OFFSET};
 use tprf::inverse::rod::RodModel;
 use tprf::inverse::sss::{microgeometry_world, RodTerm, SssSetup, MICRO_DELAY};
-use tprf::io::{load_world, write_atomic};
+use tprf::io::load_world;
+use tprf::io::output::Outputs;
 use tprf::line::{render, InterfaceKind, World};
-use tprf::plot::{plot_lines, Series};
+use tprf::plot::{plot_lines, ImageTarget, Series};
 use tprf::scalar::exact_to_f64;
 use tprf::sensor::Measurement;
 use tprf::sensor::{Bins, Envelope, Noise, Sampling, Sensor};
@@ -101,9 +105,12 @@ struct Input {
     /// The read-noise σ of the likelihood (default: the measurement's Gaussian noise).
     #[arg(long)]
     sigma: Option<f64>,
-    /// Write the report here instead of standard output.
+    /// Write the report here instead of standard output (`-` is standard output).
     #[arg(long, short)]
     output: Option<PathBuf>,
+    /// A world given directly (by `tprf demo`) instead of a `--simulate` file.
+    #[arg(skip)]
+    preloaded: Option<World>,
 }
 
 /// A loaded or simulated measurement.
@@ -142,12 +149,13 @@ impl Input {
     }
 
     fn load(&self) -> Result<Data, String> {
-        match (&self.measurement, &self.simulate) {
-            (Some(_), Some(_)) => {
+        let simulate = self.simulate.is_some() || self.preloaded.is_some();
+        match (&self.measurement, simulate) {
+            (Some(_), true) => {
                 Err("give a measurement file or --simulate WORLD.json, not both".into())
             }
-            (None, None) => Err("give a measurement file or --simulate WORLD.json".into()),
-            (Some(path), None) => {
+            (None, false) => Err("give a measurement file or --simulate WORLD.json".into()),
+            (Some(path), false) => {
                 let text = std::fs::read_to_string(path)
                     .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
                 let m: Measurement = serde_json::from_str(&text)
@@ -158,8 +166,8 @@ impl Input {
                     train: None,
                 })
             }
-            (None, Some(path)) => {
-                let world = load_world(path).map_err(|e| e.to_string())?;
+            (None, true) => {
+                let world = self.world()?;
                 let sensor = self.sensor()?;
                 let train = simulate_train(&world, &sensor)?;
                 let measurement = sensor
@@ -171,6 +179,15 @@ impl Input {
                     train: Some(train),
                 })
             }
+        }
+    }
+
+    /// The `--simulate` world (or the one given directly by the demo).
+    fn world(&self) -> Result<World, String> {
+        match (&self.preloaded, &self.simulate) {
+            (Some(w), _) => Ok(w.clone()),
+            (None, Some(path)) => load_world(path).map_err(|e| e.to_string()),
+            (None, None) => Err("give --simulate WORLD.json".into()),
         }
     }
 
@@ -333,11 +350,12 @@ fn solve_layers(
     exact: bool,
 ) -> Result<(Value, Option<MatchReport>, Data), String> {
     if exact {
-        let path = input
-            .simulate
-            .as_ref()
-            .ok_or("--exact needs --simulate WORLD.json (the exact train of the world)")?;
-        let world = load_world(path).map_err(|e| e.to_string())?;
+        if input.simulate.is_none() && input.preloaded.is_none() {
+            return Err(
+                "--exact needs --simulate WORLD.json (the exact train of the world)".into(),
+            );
+        }
+        let world = input.world()?;
         let truth = partials(&world);
         let last = world
             .interfaces()
@@ -480,34 +498,30 @@ fn solve_sss(
     Ok((v, Some(r), data))
 }
 
-fn emit(output: &Option<PathBuf>, v: &Value) -> Result<(), String> {
-    let text = serde_json::to_string_pretty(v).map_err(|e| e.to_string())?;
-    match output {
-        Some(p) => write_atomic(p, text.as_bytes())
-            .map_err(|e| format!("{}: cannot write: {e}", p.display())),
-        None => {
-            println!("{text}");
-            Ok(())
-        }
-    }
-}
-
 /// Runs `tprf solve …`.
 pub fn run(args: &SolveArgs) -> Result<(), String> {
-    let (v, output) = match &args.app {
+    let input = match &args.app {
+        App::Range { input, .. } | App::Layers { input, .. } | App::Sss { input, .. } => input,
+    };
+    // Every output path is checked before the work starts.
+    let mut outputs = Outputs::new();
+    for path in [&input.measurement, &input.simulate].into_iter().flatten() {
+        outputs.input(path);
+    }
+    let id = outputs
+        .add(output_path(&input.output))
+        .map_err(|e| format!("-o {e}"))?;
+    let v = match &args.app {
         App::Range {
             input,
             depth_range,
             reflectance_range,
-        } => (
-            solve_range(input, depth_range, reflectance_range)?.0,
-            &input.output,
-        ),
+        } => solve_range(input, depth_range, reflectance_range)?.0,
         App::Layers {
             input,
             interfaces,
             exact,
-        } => (solve_layers(input, *interfaces, *exact)?.0, &input.output),
+        } => solve_layers(input, *interfaces, *exact)?.0,
         App::Sss {
             input,
             rod,
@@ -515,18 +529,17 @@ pub fn run(args: &SolveArgs) -> Result<(), String> {
             mu_b,
             energy,
             delay,
-        } => (
-            solve_sss(input, rod, mu_a, mu_b, *energy, *delay)?.0,
-            &input.output,
-        ),
+        } => solve_sss(input, rod, mu_a, mu_b, *energy, *delay)?.0,
     };
-    emit(output, &v)
+    outputs.set(id, json_text(&v)?);
+    outputs.commit().map_err(|e| e.to_string())
 }
 
-fn input(simulate: PathBuf, pulse: &str, bins: &str, noise: &str) -> Input {
+fn input(world: &World, pulse: &str, bins: &str, noise: &str) -> Input {
     Input {
         measurement: None,
-        simulate: Some(simulate),
+        simulate: None,
+        preloaded: Some(world.clone()),
         pulse: pulse.into(),
         bins: bins.into(),
         noise: vec![noise.into()],
@@ -536,11 +549,16 @@ fn input(simulate: PathBuf, pulse: &str, bins: &str, noise: &str) -> Input {
     }
 }
 
-fn plot_fit(path: &Path, title: &str, m: &Measurement, fit: &[f64]) -> Result<(), String> {
+fn plot_fit(
+    target: impl ImageTarget,
+    title: &str,
+    m: &Measurement,
+    fit: &[f64],
+) -> Result<(), tprf::plot::PlotError> {
     let w = m.sampling.windows_f64();
     let c = |i: usize| 0.5 * (w[i].0 + w[i].1);
     plot_lines(
-        path,
+        target,
         title,
         "time (optical path length)",
         "bin value",
@@ -559,11 +577,10 @@ fn plot_fit(path: &Path, title: &str, m: &Measurement, fit: &[f64]) -> Result<()
         false,
         false,
     )
-    .map_err(|e| e.to_string())
 }
 
 fn plot_profiles(
-    dir: &Path,
+    stage: &mut Stage,
     stem: &str,
     r: &MatchReport,
     truth: &BTreeMap<&str, f64>,
@@ -577,85 +594,81 @@ fn plot_profiles(
         if let Some(t) = truth.get(p.parameter) {
             s.push(Series::vertical("truth", *t));
         }
-        plot_lines(
-            dir.join(format!("{stem}-profile-{}.png", p.parameter)),
-            &format!(
-                "{stem}: likelihood slice of {} (estimate {:.5})",
-                p.parameter, r.estimate[k]
-            ),
-            p.parameter,
-            "NLL − min",
-            &s,
-            false,
-            false,
-        )
-        .map_err(|e| e.to_string())?;
+        let title = format!(
+            "{stem}: likelihood slice of {} (estimate {:.5})",
+            p.parameter, r.estimate[k]
+        );
+        stage.figure(&format!("solve/{stem}-profile-{}.png", p.parameter), |t| {
+            plot_lines(t, &title, p.parameter, "NLL − min", &s, false, false)
+        })?;
     }
     Ok(())
 }
 
 /// The solve part of `tprf demo`: a small run of each application, with JSON reports and
-/// plots under `out/solve/`.
-pub fn demo(out: &Path) -> Result<(), String> {
-    let dir = out.join("solve");
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let save_world = |name: &str, w: &World| -> Result<PathBuf, String> {
-        let p = dir.join(name);
-        let text = serde_json::to_string_pretty(w.spec()).map_err(|e| e.to_string())?;
-        write_atomic(&p, text.as_bytes()).map_err(|e| format!("{}: {e}", p.display()))?;
-        Ok(p)
+/// plots under `out/solve/`, staged in the demo's outputs.
+pub fn demo(stage: &mut Stage) -> Result<(), String> {
+    let save_world = |stage: &mut Stage, name: &str, w: &World| -> Result<(), String> {
+        stage.data(&format!("solve/{name}"), json_text(w.spec())?)
     };
-    let write = |name: &str, v: &Value| emit(&Some(dir.join(name)), v);
+    let write = |stage: &mut Stage, name: &str, v: &Value| -> Result<(), String> {
+        stage.data(&format!("solve/{name}"), json_text(v)?)
+    };
 
     // Range.
     let w = first_surface_world(0.7713, 0.3, None).map_err(|e| e.to_string())?;
-    let p = save_world("range-world.json", &w)?;
+    save_world(stage, "range-world.json", &w)?;
     let (v, r, data) = solve_range(
-        &input(p, "gaussian:0.05", "0,0.01,300", "gaussian:0.002"),
+        &input(&w, "gaussian:0.05", "0,0.01,300", "gaussian:0.002"),
         "0.4,1.1",
         "0.05,0.8",
     )?;
-    write("range.json", &v)?;
+    write(stage, "range.json", &v)?;
     if let Some(r) = r {
-        plot_fit(
-            &dir.join("range-fit.png"),
-            "range: measurement and matched fit",
-            &data.measurement,
-            &r.fitted,
-        )?;
-        plot_profiles(&dir, "range", &r, &BTreeMap::from([("depth", 0.7713)]))?;
+        stage.figure("solve/range-fit.png", |t| {
+            plot_fit(
+                t,
+                "range: measurement and matched fit",
+                &data.measurement,
+                &r.fitted,
+            )
+        })?;
+        plot_profiles(stage, "range", &r, &BTreeMap::from([("depth", 0.7713)]))?;
     }
-    println!("solve range: {}", v["estimators"]);
+    let _ = writeln!(stage.summary, "solve range: {}", v["estimators"]);
 
     // Layers, exact and noisy.
     let q = |n: i64, d: i64| Exact::new(n.into(), d.into());
     let spec = layered_world(&[q(1, 4), q(1, 2), q(7, 8)], &[q(3, 10), q(1, 5), q(2, 5)])
         .map_err(|e| e.to_string())?;
     let w = spec.build().map_err(|e| e.to_string())?;
-    let p = save_world("layers-world.json", &w)?;
+    save_world(stage, "layers-world.json", &w)?;
     let (v, _, _) = solve_layers(
-        &input(p.clone(), "gaussian:0.02", "0,0.01,400", "gaussian:0.001"),
+        &input(&w, "gaussian:0.02", "0,0.01,400", "gaussian:0.001"),
         3,
         true,
     )?;
-    write("layers-exact.json", &v)?;
-    println!(
+    write(stage, "layers-exact.json", &v)?;
+    let _ = writeln!(
+        stage.summary,
         "solve layers --exact: {} (equal: {})",
         v["estimate"], v["recovered_world_equals_original"]
     );
     let (v, r, data) = solve_layers(
-        &input(p, "gaussian:0.02", "0,0.01,400", "gaussian:0.001"),
+        &input(&w, "gaussian:0.02", "0,0.01,400", "gaussian:0.001"),
         3,
         false,
     )?;
-    write("layers-noisy.json", &v)?;
+    write(stage, "layers-noisy.json", &v)?;
     if let Some(r) = &r {
-        plot_fit(
-            &dir.join("layers-fit.png"),
-            "layers: measurement and matched stack",
-            &data.measurement,
-            &r.fitted,
-        )?;
+        stage.figure("solve/layers-fit.png", |t| {
+            plot_fit(
+                t,
+                "layers: measurement and matched stack",
+                &data.measurement,
+                &r.fitted,
+            )
+        })?;
         let truth = partials(&w);
         let est = v["estimate"].clone();
         let get = |k: &str| -> Vec<f64> {
@@ -664,34 +677,40 @@ pub fn demo(out: &Path) -> Result<(), String> {
                 .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
                 .unwrap_or_default()
         };
-        plot_lines(
-            dir.join("layers-world.png"),
-            "layers: recovered interfaces against the truth",
-            "position x",
-            "reflectance R",
-            &[
-                Series::stems("truth", truth.clone()),
-                Series::marks(
-                    "recovered",
-                    get("positions")
-                        .into_iter()
-                        .zip(get("reflectances"))
-                        .collect(),
-                ),
-            ],
-            false,
-            false,
-        )
-        .map_err(|e| e.to_string())?;
+        let series = [
+            Series::stems("truth", truth.clone()),
+            Series::marks(
+                "recovered",
+                get("positions")
+                    .into_iter()
+                    .zip(get("reflectances"))
+                    .collect(),
+            ),
+        ];
+        stage.figure("solve/layers-world.png", |t| {
+            plot_lines(
+                t,
+                "layers: recovered interfaces against the truth",
+                "position x",
+                "reflectance R",
+                &series,
+                false,
+                false,
+            )
+        })?;
     }
-    println!("solve layers: {} (errors {})", v["estimate"], v["errors"]);
+    let _ = writeln!(
+        stage.summary,
+        "solve layers: {} (errors {})",
+        v["estimate"], v["errors"]
+    );
 
     // SSS from the engine's microgeometry world (dx = 1/80).
     let rod = RodModel::new(0.3, 2.0).map_err(|e| e.to_string())?;
     let w = microgeometry_world(&rod, 80, 161).map_err(|e| e.to_string())?;
-    let p = save_world("sss-microgeometry-world.json", &w)?;
+    save_world(stage, "sss-microgeometry-world.json", &w)?;
     let (mut v, r, data) = solve_sss(
-        &input(p, "gaussian:0.05", "0,0.05,80", "gaussian:0.0002"),
+        &input(&w, "gaussian:0.05", "0,0.05,80", "gaussian:0.0002"),
         &None,
         "0,1.5",
         "0.2,5",
@@ -699,21 +718,23 @@ pub fn demo(out: &Path) -> Result<(), String> {
         MICRO_DELAY,
     )?;
     v["truth"] = json!({"mu_a": 0.3, "mu_b": 2.0, "note": "the world is the rod's microgeometry at dx = 1/80, which differs from the rod at first order in dx"});
-    write("sss.json", &v)?;
+    write(stage, "sss.json", &v)?;
     if let Some(r) = r {
-        plot_fit(
-            &dir.join("sss-fit.png"),
-            "sss: microgeometry measurement and matched rod",
-            &data.measurement,
-            &r.fitted,
-        )?;
+        stage.figure("solve/sss-fit.png", |t| {
+            plot_fit(
+                t,
+                "sss: microgeometry measurement and matched rod",
+                &data.measurement,
+                &r.fitted,
+            )
+        })?;
         plot_profiles(
-            &dir,
+            stage,
             "sss",
             &r,
             &BTreeMap::from([("mu_a", 0.3), ("mu_b", 2.0)]),
         )?;
     }
-    println!("solve sss: {}", v["estimate"]);
+    let _ = writeln!(stage.summary, "solve sss: {}", v["estimate"]);
     Ok(())
 }

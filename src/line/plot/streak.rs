@@ -8,7 +8,6 @@ use crate::scalar::Scalar;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
-use std::path::Path;
 
 // ---------------------------------------------------------------------------------------
 // 5. Streak image
@@ -281,11 +280,11 @@ impl Figure for StreakFigure<'_> {
 /// # Ok::<(), tprf::scalar::ParseRationalError>(())
 /// ```
 pub fn plot_streak(
-    path: impl AsRef<Path>,
+    target: impl ImageTarget,
     tree: &WavefrontTree,
     world: &World,
     resolution: (usize, usize),
 ) -> Result<(), PlotError> {
     check_tree(tree)?;
-    save(path.as_ref(), &StreakFigure::new(tree, world, resolution))
+    save(target, &StreakFigure::new(tree, world, resolution))
 }

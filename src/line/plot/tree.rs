@@ -10,7 +10,6 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
-use std::path::Path;
 
 // ---------------------------------------------------------------------------------------
 // 4. Wavefront trees
@@ -356,12 +355,12 @@ impl Figure for SpaceTimeFigure<'_> {
 /// # Ok::<(), tprf::scalar::ParseRationalError>(())
 /// ```
 pub fn plot_wavefront_tree(
-    path: impl AsRef<Path>,
+    target: impl ImageTarget,
     tree: &WavefrontTree,
     world: &World,
 ) -> Result<(), PlotError> {
     check_tree(tree)?;
-    save(path.as_ref(), &SpaceTimeFigure { tree, world })
+    save(target, &SpaceTimeFigure { tree, world })
 }
 
 pub(crate) struct AbstractTreeFigure<'a> {
@@ -571,14 +570,14 @@ impl Figure for AbstractTreeFigure<'_> {
 /// # Ok::<(), tprf::scalar::ParseRationalError>(())
 /// ```
 pub fn plot_wavefront_tree_abstract(
-    path: impl AsRef<Path>,
+    target: impl ImageTarget,
     tree: &WavefrontTree,
     world: &World,
     max_generations: usize,
 ) -> Result<(), PlotError> {
     check_tree(tree)?;
     save(
-        path.as_ref(),
+        target,
         &AbstractTreeFigure::new(tree, world, max_generations),
     )
 }

@@ -7,7 +7,6 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
-use std::path::Path;
 
 // ---------------------------------------------------------------------------------------
 // 3. World diagram
@@ -403,6 +402,6 @@ impl Figure for WorldFigure<'_> {
 /// # std::fs::remove_file(&path).unwrap();
 /// # Ok::<(), tprf::scalar::ParseRationalError>(())
 /// ```
-pub fn plot_world(path: impl AsRef<Path>, world: &World) -> Result<(), PlotError> {
-    save(path.as_ref(), &WorldFigure { world })
+pub fn plot_world(target: impl ImageTarget, world: &World) -> Result<(), PlotError> {
+    save(target, &WorldFigure { world })
 }
