@@ -234,12 +234,23 @@ fn overlays_are_drawn_on_a_second_axis() {
 fn bad_input_and_bad_paths_are_errors() {
     let dir = temp_dir("bad");
     let train = ImpulseTrain::from_pairs([(1.0, 1.0)]);
+    // The output policy (tprf::io::output) creates missing folders, for figures as for data.
     let missing = dir.join("no such dir").join("x.svg");
-    let e = plot_tprf(&missing, "t", &train, None).unwrap_err();
-    assert!(matches!(e, PlotError::Io { .. }), "{e:?}");
-    assert!(e.to_string().contains("no such dir"), "{e}");
-    let e = plot_tprf(dir.join("no such dir").join("x.png"), "t", &train, None).unwrap_err();
-    assert!(matches!(e, PlotError::Io { .. }), "{e:?}");
+    plot_tprf(&missing, "t", &train, None).unwrap();
+    assert!(read(&missing).contains("<svg"));
+    // A path under a regular file cannot be a folder: an error naming it, nothing written.
+    std::fs::write(dir.join("a file"), "x").unwrap();
+    for ext in ["svg", "png"] {
+        let under_file = dir.join("a file").join(format!("x.{ext}"));
+        let e = plot_tprf(&under_file, "t", &train, None).unwrap_err();
+        assert!(matches!(e, PlotError::Io { .. }), "{e:?}");
+        assert!(e.to_string().contains("is not a folder"), "{e}");
+    }
+    assert_eq!(std::fs::read_to_string(dir.join("a file")).unwrap(), "x");
+    // A directory is never replaced by a figure.
+    std::fs::create_dir_all(dir.join("d.svg")).unwrap();
+    let e = plot_tprf(dir.join("d.svg"), "t", &train, None).unwrap_err();
+    assert!(e.to_string().contains("is a directory"), "{e}");
 
     let e = plot_tprf(dir.join("x.jpg"), "t", &train, None).unwrap_err();
     assert!(
