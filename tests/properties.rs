@@ -9,6 +9,7 @@ use tprf::line::{
     render, steady_state, unmerged_render, Coefficients, Emitter, Interface, InterfaceKind, Medium,
     Observer, ScatteringKernel, World, WorldSpec,
 };
+use tprf::line::steady::steady_state_dense;
 use tprf::scalar::ratio;
 use tprf::{Budget, Exact, Scalar};
 
@@ -339,6 +340,21 @@ proptest! {
                 }
                 previous[i] = total;
             }
+        }
+    }
+
+    /// The banded steady-state solve equals the dense elimination of the whole system
+    /// (an independent reference), and its ledger balances exactly.
+    #[test]
+    fn banded_steady_state_equals_the_dense_reference(g in world(false)) {
+        let w = build(&g);
+        match (steady_state(&w), steady_state_dense(&w)) {
+            (Ok(a), Ok(b)) => {
+                prop_assert_eq!(&a, &b);
+                prop_assert_eq!(a.ledger.emitted.clone(), a.ledger.absorbed() + a.ledger.escaped());
+            }
+            (Err(_), Err(_)) => prop_assert!(rho(&w).is_one()),
+            (a, b) => prop_assert!(false, "banded {:?} but dense {:?}", a.is_ok(), b.is_ok()),
         }
     }
 

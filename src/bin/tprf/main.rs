@@ -11,7 +11,8 @@ use std::process::ExitCode;
 use tprf::io::output::Outputs;
 use tprf::io::{load_world, steady_json, RenderReport};
 
-use tprf::line::{render, steady_state, World};
+use tprf::line::steady::steady_state_within;
+use tprf::line::{render, World};
 use tprf::{parse_exact, Budget, Exact, Scalar};
 
 #[derive(Parser)]
@@ -48,6 +49,11 @@ enum Command {
     Steady {
         /// The world file.
         world: PathBuf,
+        /// Stop if a numerator or denominator of the exact solve outgrows this many decimal
+        /// digits (exact values in a lossy stack grow by a few digits per interface, and so
+        /// does the time of each operation).
+        #[arg(long, default_value_t = STEADY_DIGITS)]
+        max_digits: u64,
         /// Write to this file instead of standard output (`-` is standard output; see the
         /// README for what happens at devices, FIFOs and links).
         #[arg(long, short)]
@@ -158,6 +164,12 @@ fn finish(
     outputs.commit().map_err(|e| e.to_string())
 }
 
+/// The default digit budget of `tprf steady`.
+const STEADY_DIGITS: u64 = 2000;
+
+/// The digit budget of the steady state that `render` computes for `fraction_of_steady`.
+const RENDER_STEADY_DIGITS: u64 = 300;
+
 fn render_report<S: Scalar>(
     world: &World,
     budget: &Budget,
@@ -165,7 +177,15 @@ fn render_report<S: Scalar>(
 ) -> Result<String, String> {
     let r = render::<S>(world, budget).map_err(|e| e.to_string())?;
     let s = if steady {
-        steady_state(world).ok()
+        match steady_state_within(world, RENDER_STEADY_DIGITS) {
+            Ok(s) => Some(s),
+            Err(e) => {
+                ui::note(&format!(
+                    "note: fraction_of_steady is left out: {e}"
+                ));
+                None
+            }
+        }
     } else {
         None
     };
@@ -191,10 +211,14 @@ fn run(cli: Cli) -> Result<(), String> {
             };
             finish(outputs, id, text)
         }
-        Command::Steady { world, output } => {
+        Command::Steady {
+            world,
+            max_digits,
+            output,
+        } => {
             let (outputs, id) = single_output(&[&world], &output)?;
             let world = load_world(&world).map_err(|e| e.to_string())?;
-            let s = steady_state(&world).map_err(|e| e.to_string())?;
+            let s = steady_state_within(&world, max_digits).map_err(|e| e.to_string())?;
             finish(outputs, id, steady_json(&world, &s) + "\n")
         }
         Command::Tree {
