@@ -42,34 +42,32 @@ pub const RENDER_FORMAT: &str = "tprf-render/1";
 /// assert!(err.to_string().contains("unknown field `colour`"));
 /// ```
 pub fn parse_world(text: &str) -> Result<World, WorldError> {
-    let mut de = serde_json::Deserializer::from_str(text);
-    let spec: WorldSpec = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-        let path = e.path().to_string();
-        let inner = e.into_inner();
-        WorldError::Parse {
-            path: if path == "." {
-                format!("line {} column {}", inner.line(), inner.column())
-            } else {
-                format!("{path} (line {} column {})", inner.line(), inner.column())
-            },
-            message: inner.to_string(),
-        }
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let spec: WorldSpec = json::from_str(text).map_err(|e| WorldError::Parse {
+        path: e.location(),
+        message: e.message,
     })?;
     World::new(spec)
 }
 
-/// Reads, parses and validates a world file.
+/// Reads, parses and validates a world file (at most [`json::MAX_INPUT_BYTES`]); every error
+/// names the file.
 pub fn load_world(path: &Path) -> Result<World, WorldError> {
-    let text = std::fs::read_to_string(path).map_err(|e| WorldError::Parse {
-        path: path.display().to_string(),
-        message: format!("cannot read the file: {e}"),
-    })?;
-    parse_world(&text).map_err(|e| match e {
-        WorldError::Parse { path: p, message } => WorldError::Parse {
-            path: format!("{}: {p}", path.display()),
-            message,
+    let file = path.display().to_string();
+    let text = json::read_input(path).map_err(|e| WorldError::Parse {
+        path: file.clone(),
+        message: match e {
+            json::InputError::Read { message, .. } => format!("cannot read the file: {message}"),
+            other => other
+                .to_string()
+                .strip_prefix(&format!("{file}: "))
+                .map(str::to_string)
+                .unwrap_or_else(|| other.to_string()),
         },
-        other => other,
+    })?;
+    parse_world(&text).map_err(|e| WorldError::InFile {
+        file,
+        error: Box::new(e),
     })
 }
 

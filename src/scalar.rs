@@ -138,12 +138,34 @@ pub fn exact_to_f64(x: &Exact) -> f64 {
 
 /// Why a piece of text is not a rational number.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("\"{text}\" is not a rational number ({why}); write an integer, \"p/q\" or a decimal such as \"0.25\"")]
+#[error("\"{}\" is not a rational number ({why}); write an integer, \"p/q\" or a decimal such as \"0.25\"", shorten(text))]
 pub struct ParseRationalError {
     /// The text that was given.
     pub text: String,
     /// What is wrong with it.
     pub why: &'static str,
+}
+
+/// Text for a message: as it is when short, else its start and end around the number of
+/// characters left out, so a 10,000-digit number is not echoed whole.
+///
+/// # Example
+/// ```
+/// let long = "7".repeat(10_000);
+/// let s = tprf::scalar::shorten(&long);
+/// assert!(s.len() < 80 && s.contains("9968 more characters"), "{s}");
+/// assert_eq!(tprf::scalar::shorten("3/8"), "3/8");
+/// ```
+pub fn shorten(text: &str) -> String {
+    const HEAD: usize = 20;
+    const TAIL: usize = 12;
+    let n = text.chars().count();
+    if n <= HEAD + TAIL + 16 {
+        return text.to_string();
+    }
+    let head: String = text.chars().take(HEAD).collect();
+    let tail: String = text.chars().skip(n - TAIL).collect();
+    format!("{head}…({} more characters)…{tail}", n - HEAD - TAIL)
 }
 
 /// Parses an exact rational from an integer (`"-3"`), a fraction (`"3/8"`) or a decimal
@@ -274,9 +296,25 @@ pub(crate) fn in_unit_interval(x: &Exact) -> bool {
 /// Serde support for [`Exact`] fields: written as `"p/q"` strings, read from JSON integers,
 /// `"p/q"` strings, decimal strings or JSON numbers.
 ///
-/// A JSON number such as `0.1` is read as the decimal it is written as (1/10), through the
-/// shortest decimal that round-trips its `f64`; numbers with more than 15 significant digits
-/// should be written as strings.
+/// A JSON number is read from its text, exactly as written: `0.1` is 1/10,
+/// `0.12345678901234567` keeps all its digits, `18446744073709551616` (2⁶⁴) and `1e-400`
+/// are exact (serde_json's `arbitrary_precision` keeps the text). Through a deserializer
+/// that only offers an `f64`, the shortest decimal that round-trips it is used instead.
+///
+/// # Example
+/// ```
+/// #[derive(serde::Deserialize)]
+/// struct W { #[serde(with = "tprf::scalar::serde_exact")] x: tprf::Exact }
+/// for (json, exact) in [("2e-400", "1/5"), ("18446744073709551616", "18446744073709551616"),
+///                       ("0.12345678901234567", "12345678901234567/100000000000000000")] {
+///     let w: W = serde_json::from_str(&format!("{{\"x\": {json}}}")).unwrap();
+///     if json == "2e-400" {
+///         assert_eq!(w.x, tprf::parse_exact("2e-400").unwrap());
+///     } else {
+///         assert_eq!(tprf::format_exact(&w.x), exact);
+///     }
+/// }
+/// ```
 pub mod serde_exact {
     use super::{format_exact, parse_exact, Exact};
     use serde::de::{self, Visitor};
@@ -310,7 +348,21 @@ pub mod serde_exact {
         fn visit_str<E: de::Error>(self, v: &str) -> Result<Exact, E> {
             parse_exact(v).map_err(E::custom)
         }
+        fn visit_map<A: de::MapAccess<'de>>(self, mut map: A) -> Result<Exact, A::Error> {
+            // serde_json (with `arbitrary_precision`) hands a JSON number over as a one-entry
+            // map from this token to the number's text: read the text itself, exactly.
+            match map.next_key::<String>()?.as_deref() {
+                Some(NUMBER_TOKEN) => {
+                    let text: String = map.next_value()?;
+                    parse_exact(&text).map_err(de::Error::custom)
+                }
+                _ => Err(de::Error::invalid_type(de::Unexpected::Map, &self)),
+            }
+        }
     }
+
+    /// The key under which serde_json's `arbitrary_precision` passes a number's text.
+    const NUMBER_TOKEN: &str = "$serde_json::private::Number";
 
     /// Reads an exact rational from an integer, a string or a JSON number.
     pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Exact, D::Error> {

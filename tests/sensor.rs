@@ -568,18 +568,18 @@ fn bad_input_gets_a_clear_error() {
     // Negative width, σ, decay: the field and the value are named.
     let e = message("box:-0.1".parse::<Envelope>());
     assert!(
-        e.contains("Envelope::Box.width = -1/10") && e.contains("negative"),
+        e.contains("box width = -1/10") && e.contains("negative"),
         "{e}"
     );
     let e = message("gaussian:-2".parse::<Envelope>());
-    assert!(e.contains("Envelope::Gaussian.sigma = -2"), "{e}");
+    assert!(e.contains("gaussian sigma = -2"), "{e}");
     let e = message(Sensor::new(
         Envelope::Exponential { decay: ratio(0, 1) },
         Envelope::Dirac,
         bins("0,1,1").into(),
     ));
     assert!(
-        e.contains("Envelope::Exponential.decay = 0") && e.contains("positive"),
+        e.contains("exp decay = 0") && e.contains("positive"),
         "{e}"
     );
     let e = message(Bins::new(ratio(0, 1), ratio(-1, 2), 10));

@@ -487,6 +487,24 @@ pub enum WorldError {
         /// What it coincides with.
         other: String,
     },
+    /// Two observers share a name, so reports and `--observer` could not tell them apart.
+    #[error("{field}: the name {name:?} is also the name of {other}; give every observer its own name")]
+    DuplicateName {
+        /// The field, e.g. `observers[2].name`.
+        field: String,
+        /// The name.
+        name: String,
+        /// The observer that has it already.
+        other: String,
+    },
+    /// A number too large in magnitude for the `f64` side of reports and the sensor.
+    #[error("{field}: {value} is too large; numbers in a world must lie within ±10^100, so that times, weights and their f64 values stay finite")]
+    TooLarge {
+        /// The field.
+        field: String,
+        /// Its value (shortened).
+        value: String,
+    },
     /// An emitter or observer inside an absorbing medium: the partial crossing would have an
     /// irrational transmittance a^f.
     #[error("{field}: position {value} lies inside medium {medium}, whose transmittance {transmittance} is not 1; a partial crossing would transmit a^f, which is not rational. Split the medium with a virtual interface and give each part its own transmittance")]
@@ -499,6 +517,14 @@ pub enum WorldError {
         medium: usize,
         /// Its transmittance.
         transmittance: String,
+    },
+    /// An error in a world file: the file, then the error.
+    #[error("{file}: {error}")]
+    InFile {
+        /// The file.
+        file: String,
+        /// What is wrong in it.
+        error: Box<WorldError>,
     },
     /// A world file could not be read or parsed.
     #[error("{path}: {message}")]
@@ -548,8 +574,8 @@ impl World {
             if pair[1].position <= pair[0].position {
                 return Err(WorldError::NotIncreasing {
                     field: format!("interfaces[{}].position", i + 1),
-                    value: format_exact(&pair[1].position),
-                    previous: format_exact(&pair[0].position),
+                    value: short(&pair[1].position),
+                    previous: short(&pair[0].position),
                 });
             }
         }
@@ -606,9 +632,22 @@ impl World {
             };
             kernels.push(kernel);
         }
+        check_magnitudes(&spec, &media)?;
         let left = &spec.interfaces[0].position;
         let right = &spec.interfaces[n - 1].position;
-        let mut points: Vec<(Exact, String)> = Vec::new();
+        // Every emitter and observer position, to find coincident points in O(n log n).
+        let mut points: std::collections::BTreeMap<Exact, String> = Default::default();
+        let mut claim = |field: &str, x: &Exact, name: String| -> Result<(), WorldError> {
+            if let Some(other) = points.get(x) {
+                return Err(WorldError::Coincident {
+                    field: field.to_string(),
+                    value: short(x),
+                    other: other.clone(),
+                });
+            }
+            points.insert(x.clone(), name);
+            Ok(())
+        };
         for (e, emitter) in spec.emitters.iter().enumerate() {
             let field = format!("emitters[{e}]");
             check_point(
@@ -621,8 +660,9 @@ impl World {
             )?;
             check_nonnegative(&format!("{field}.to_left"), &emitter.to_left)?;
             check_nonnegative(&format!("{field}.to_right"), &emitter.to_right)?;
-            points.push((emitter.position.clone(), format!("emitters[{e}]")));
+            claim(&format!("{field}.position"), &emitter.position, field)?;
         }
+        let mut names: std::collections::HashMap<&str, usize> = Default::default();
         for (o, observer) in spec.observers.iter().enumerate() {
             let field = format!("observers[{o}]");
             check_point(
@@ -635,11 +675,12 @@ impl World {
             )?;
             check_nonnegative(&format!("{field}.from_left"), &observer.from_left)?;
             check_nonnegative(&format!("{field}.from_right"), &observer.from_right)?;
-            if let Some((_, other)) = points.iter().find(|(p, _)| *p == observer.position) {
-                return Err(WorldError::Coincident {
-                    field: format!("{field}.position"),
-                    value: format_exact(&observer.position),
-                    other: other.clone(),
+            claim(&format!("{field}.position"), &observer.position, field.clone())?;
+            if let Some(first) = names.insert(observer.name.as_str(), o) {
+                return Err(WorldError::DuplicateName {
+                    field: format!("{field}.name"),
+                    name: observer.name.clone(),
+                    other: format!("observers[{first}]"),
                 });
             }
         }
@@ -736,9 +777,11 @@ impl World {
 }
 
 fn medium_index(spec: &WorldSpec, x: &Exact) -> Option<usize> {
-    spec.interfaces
-        .windows(2)
-        .position(|pair| pair[0].position < *x && *x < pair[1].position)
+    // Positions strictly increase in a validated world: binary search.
+    match spec.interfaces.binary_search_by(|f| f.position.cmp(x)) {
+        Err(k) if k >= 1 && k < spec.interfaces.len() => Some(k - 1),
+        _ => None,
+    }
 }
 
 fn check_point(
@@ -749,45 +792,95 @@ fn check_point(
     left: &Exact,
     right: &Exact,
 ) -> Result<(), WorldError> {
-    if x <= left || x >= right {
-        if let Some(i) = spec.interfaces.iter().position(|f| f.position == *x) {
-            return Err(WorldError::Coincident {
-                field: field.to_string(),
-                value: format_exact(x),
-                other: format!("interfaces[{i}]"),
-            });
-        }
-        return Err(WorldError::OutsideWorld {
-            field: field.to_string(),
-            value: format_exact(x),
-            left: format_exact(left),
-            right: format_exact(right),
-        });
-    }
-    if let Some(i) = spec.interfaces.iter().position(|f| f.position == *x) {
+    // Interface positions are strictly increasing (checked first): binary search.
+    let found = spec
+        .interfaces
+        .binary_search_by(|f| f.position.cmp(x));
+    if let Ok(i) = found {
         return Err(WorldError::Coincident {
             field: field.to_string(),
-            value: format_exact(x),
+            value: short(x),
             other: format!("interfaces[{i}]"),
         });
     }
-    let j = medium_index(spec, x).expect("inside the world and not on an interface");
+    if x <= left || x >= right {
+        return Err(WorldError::OutsideWorld {
+            field: field.to_string(),
+            value: short(x),
+            left: short(left),
+            right: short(right),
+        });
+    }
+    // Strictly between interfaces j and j + 1.
+    let j = match found {
+        Err(k) if k >= 1 && k - 1 < media.len() => k - 1,
+        _ => {
+            return Err(WorldError::OutsideWorld {
+                field: field.to_string(),
+                value: short(x),
+                left: short(left),
+                right: short(right),
+            })
+        }
+    };
     if !media[j].transmittance.is_one() {
         return Err(WorldError::InsideAbsorbingMedium {
             field: field.to_string(),
-            value: format_exact(x),
+            value: short(x),
             medium: j,
-            transmittance: format_exact(&media[j].transmittance),
+            transmittance: short(&media[j].transmittance),
         });
     }
     Ok(())
+}
+
+/// The largest magnitude of a number in a world: 10¹⁰⁰.
+fn max_magnitude() -> Exact {
+    Exact::from_integer(num_traits::pow(num_bigint::BigInt::from(10), 100))
+}
+
+fn check_magnitudes(spec: &WorldSpec, media: &[Medium]) -> Result<(), WorldError> {
+    let limit = max_magnitude();
+    let check = |field: String, x: &Exact| -> Result<(), WorldError> {
+        if x.abs() > limit {
+            return Err(WorldError::TooLarge {
+                field,
+                value: crate::scalar::shorten(&format_exact(x)),
+            });
+        }
+        Ok(())
+    };
+    check("exterior_index".into(), &spec.exterior_index)?;
+    for (i, f) in spec.interfaces.iter().enumerate() {
+        check(format!("interfaces[{i}].position"), &f.position)?;
+    }
+    for (j, m) in media.iter().enumerate() {
+        check(format!("media[{j}].index"), &m.index)?;
+    }
+    for (e, x) in spec.emitters.iter().enumerate() {
+        check(format!("emitters[{e}].position"), &x.position)?;
+        check(format!("emitters[{e}].to_left"), &x.to_left)?;
+        check(format!("emitters[{e}].to_right"), &x.to_right)?;
+        check(format!("emitters[{e}].start_time"), &x.start_time)?;
+    }
+    for (o, x) in spec.observers.iter().enumerate() {
+        check(format!("observers[{o}].position"), &x.position)?;
+        check(format!("observers[{o}].from_left"), &x.from_left)?;
+        check(format!("observers[{o}].from_right"), &x.from_right)?;
+    }
+    Ok(())
+}
+
+/// A number for a message: exact, shortened when long.
+fn short(x: &Exact) -> String {
+    crate::scalar::shorten(&format_exact(x))
 }
 
 fn check_nonnegative(field: &str, x: &Exact) -> Result<(), WorldError> {
     if x.is_negative() {
         return Err(WorldError::Negative {
             field: field.to_string(),
-            value: format_exact(x),
+            value: short(x),
         });
     }
     Ok(())
@@ -798,7 +891,7 @@ fn check_fraction(field: &str, x: &Exact) -> Result<(), WorldError> {
     if !in_unit_interval(x) {
         return Err(WorldError::AboveOne {
             field: field.to_string(),
-            value: format_exact(x),
+            value: short(x),
         });
     }
     Ok(())
@@ -808,7 +901,7 @@ fn check_index(field: &str, x: &Exact) -> Result<(), WorldError> {
     if !x.is_positive() {
         return Err(WorldError::NonPositiveIndex {
             field: field.to_string(),
-            value: format_exact(x),
+            value: short(x),
         });
     }
     Ok(())
@@ -821,7 +914,7 @@ fn check_coefficients(field: &str, c: &Coefficients) -> Result<(), WorldError> {
     if sum > Exact::one() {
         return Err(WorldError::CoefficientSum {
             field: field.to_string(),
-            sum: format_exact(&sum),
+            sum: short(&sum),
         });
     }
     Ok(())

@@ -30,47 +30,155 @@ use std::str::FromStr;
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[serde(try_from = "EnvelopeFields", into = "EnvelopeFields")]
 pub enum Envelope {
     /// δ(t).
     Dirac,
     /// 1/width on `[0, width)`.
     Box {
         /// The width (> 0).
-        #[serde(with = "serde_exact")]
         width: Exact,
     },
     /// Normal density of standard deviation `sigma` (> 0), centred at 0.
     Gaussian {
         /// The standard deviation σ (> 0).
-        #[serde(with = "serde_exact")]
         sigma: Exact,
     },
     /// (1/decay)·e^(−t/decay) for t ≥ 0.
     Exponential {
         /// The 1/e time constant (> 0).
-        #[serde(with = "serde_exact")]
         decay: Exact,
     },
 }
 
+/// The smallest envelope parameter (width, σ, decay): 10⁻³⁰. The Gaussian and
+/// exponential closed forms are evaluated in `f64`, and products of up to eight box widths
+/// or squares of σ must stay inside its range.
+pub const MIN_ENVELOPE_PARAMETER: f64 = 1e-30;
+/// The largest envelope parameter: 10³⁰.
+pub const MAX_ENVELOPE_PARAMETER: f64 = 1e30;
+
+/// The JSON kind of an envelope.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum EnvelopeKind {
+    Dirac,
+    Box,
+    Gaussian,
+    Exponential,
+}
+
+/// The JSON form of an envelope: `{"kind": "gaussian", "sigma": "1/20"}`, read strictly
+/// (unknown fields, and parameters of another kind, are errors) and validated.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EnvelopeFields {
+    kind: EnvelopeKind,
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "serde_exact::option"
+    )]
+    width: Option<Exact>,
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "serde_exact::option"
+    )]
+    sigma: Option<Exact>,
+    #[serde(
+        default,
+        skip_serializing_if = "Option::is_none",
+        with = "serde_exact::option"
+    )]
+    decay: Option<Exact>,
+}
+
+impl TryFrom<EnvelopeFields> for Envelope {
+    type Error = String;
+    fn try_from(f: EnvelopeFields) -> std::result::Result<Self, String> {
+        let given: Vec<&str> = [("width", &f.width), ("sigma", &f.sigma), ("decay", &f.decay)]
+            .iter()
+            .filter(|(_, v)| v.is_some())
+            .map(|(k, _)| *k)
+            .collect();
+        let (needed, e) = match f.kind {
+            EnvelopeKind::Dirac => (None, Some(Envelope::Dirac)),
+            EnvelopeKind::Box => (Some("width"), f.width.map(|width| Envelope::Box { width })),
+            EnvelopeKind::Gaussian => (
+                Some("sigma"),
+                f.sigma.map(|sigma| Envelope::Gaussian { sigma }),
+            ),
+            EnvelopeKind::Exponential => (
+                Some("decay"),
+                f.decay.map(|decay| Envelope::Exponential { decay }),
+            ),
+        };
+        let kind = format!("{:?}", f.kind).to_lowercase();
+        if let Some(extra) = given.iter().find(|k| Some(**k) != needed) {
+            return Err(match needed {
+                Some(n) => format!("an envelope of kind \"{kind}\" takes \"{n}\" only, not \"{extra}\""),
+                None => format!("an envelope of kind \"{kind}\" takes no parameter, not \"{extra}\""),
+            });
+        }
+        let e = e.ok_or_else(|| {
+            format!(
+                "an envelope of kind \"{kind}\" needs \"{}\"",
+                needed.unwrap_or_default()
+            )
+        })?;
+        e.validate().map_err(|err| err.to_string())?;
+        Ok(e)
+    }
+}
+
+impl From<Envelope> for EnvelopeFields {
+    fn from(e: Envelope) -> Self {
+        let mut f = EnvelopeFields {
+            kind: EnvelopeKind::Dirac,
+            width: None,
+            sigma: None,
+            decay: None,
+        };
+        match e {
+            Envelope::Dirac => {}
+            Envelope::Box { width } => {
+                f.kind = EnvelopeKind::Box;
+                f.width = Some(width);
+            }
+            Envelope::Gaussian { sigma } => {
+                f.kind = EnvelopeKind::Gaussian;
+                f.sigma = Some(sigma);
+            }
+            Envelope::Exponential { decay } => {
+                f.kind = EnvelopeKind::Exponential;
+                f.decay = Some(decay);
+            }
+        }
+        f
+    }
+}
+
 impl Envelope {
-    /// Checks the parameter: widths, σ and decays must be strictly positive.
+    /// Checks the parameter: widths, σ and decays must be strictly positive, and within
+    /// [`MIN_ENVELOPE_PARAMETER`]…[`MAX_ENVELOPE_PARAMETER`].
     ///
     /// # Example
     /// ```
     /// use tprf::sensor::Envelope;
     /// let bad = Envelope::Box { width: tprf::parse_exact("0")? };
     /// let err = bad.validate().unwrap_err().to_string();
-    /// assert!(err.contains("Envelope::Box.width = 0"), "{err}");
+    /// assert!(err.contains("box width = 0"), "{err}");
+    /// let huge = Envelope::Gaussian { sigma: tprf::parse_exact("1e300")? };
+    /// assert!(huge.validate().unwrap_err().to_string().contains("gaussian sigma"));
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn validate(&self) -> Result<()> {
         let (field, x) = match self {
             Envelope::Dirac => return Ok(()),
-            Envelope::Box { width } => ("Envelope::Box.width", width),
-            Envelope::Gaussian { sigma } => ("Envelope::Gaussian.sigma", sigma),
-            Envelope::Exponential { decay } => ("Envelope::Exponential.decay", decay),
+            Envelope::Box { width } => ("box width", width),
+            Envelope::Gaussian { sigma } => ("gaussian sigma", sigma),
+            Envelope::Exponential { decay } => ("exp decay", decay),
         };
         if x.is_negative() {
             return Err(invalid(field, format_exact(x), "it must not be negative"));
@@ -80,6 +188,14 @@ impl Envelope {
                 field,
                 format_exact(x),
                 "it must be strictly positive (use `dirac` for an instantaneous envelope)",
+            ));
+        }
+        let v = crate::scalar::exact_to_f64(x);
+        if !(MIN_ENVELOPE_PARAMETER..=MAX_ENVELOPE_PARAMETER).contains(&v) {
+            return Err(invalid(
+                field,
+                crate::scalar::shorten(&format_exact(x)),
+                "it must lie between 1e-30 and 1e30 optical path length (the closed forms are evaluated in f64)",
             ));
         }
         Ok(())

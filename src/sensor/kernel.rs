@@ -171,7 +171,7 @@ impl Kernel {
     fn with_envelopes_and_area(envelopes: Vec<Envelope>, area: Exact) -> Result<Self> {
         if area.is_negative() {
             return Err(invalid(
-                "Kernel.area",
+                "kernel area",
                 format_exact(&area),
                 "it must not be negative",
             ));
@@ -512,9 +512,7 @@ impl FloatForm {
         let sigma = self.sigma;
         if sigma > 0.0 {
             // Exponentially modified Gaussian (l = 1 only; others rejected at construction).
-            let z = x / sigma - lambda * sigma;
-            return lambda
-                * (0.5 * lambda * lambda * sigma * sigma - lambda * x + ln_normal_cdf(z)).exp();
+            return emg_density(x, sigma, lambda);
         }
         if x < 0.0 {
             return 0.0;
@@ -528,6 +526,25 @@ impl FloatForm {
         let ln_factorial: f64 = (1..l).map(|j| (j as f64).ln()).sum();
         (l as f64 * lambda.ln() + (l - 1) as f64 * x.ln() - lambda * x - ln_factorial).exp()
     }
+}
+
+/// The exponentially modified Gaussian λ e^(λ²σ²/2 − λx) Φ(z), z = x/σ − λσ, in a form that
+/// is stable in every regime.
+///
+/// Where z < −30 (far left of the Gaussian, or σ ≫ τ = 1/λ) the Mills-ratio series
+/// Φ(z) = φ(z)/|z| · (1 − 1/z² + 3/z⁴ − …) is used with the exponents combined by hand:
+/// λ²σ²/2 − λx − z²/2 = −x²/(2σ²) exactly, so the density is
+/// λ/(|z|√(2π)) · e^(−x²/(2σ²)) · series, with no huge terms cancelling. Elsewhere
+/// ln Φ(z) is moderate and the direct form is accurate.
+fn emg_density(x: f64, sigma: f64, lambda: f64) -> f64 {
+    let z = x / sigma - lambda * sigma;
+    if z < -30.0 {
+        let r = 1.0 / (z * z);
+        let series = 1.0 - r * (1.0 - 3.0 * r * (1.0 - 5.0 * r * (1.0 - 7.0 * r)));
+        let u = x / sigma;
+        return lambda / (-z * (2.0 * PI).sqrt()) * (-0.5 * u * u).exp() * series;
+    }
+    lambda * (0.5 * lambda * lambda * sigma * sigma - lambda * x + ln_normal_cdf(z)).exp()
 }
 
 /// The normal density of standard deviation σ at x.
@@ -647,6 +664,29 @@ mod tests {
     }
 
     #[test]
+    fn emg_is_finite_and_tends_to_the_gaussian_when_sigma_dwarfs_the_decay() {
+        // σ = 1, τ = 10⁻¹² (λσ = 10¹²): the naive exponent λ²σ²/2 = 5·10²³ overflows, and
+        // its cancellation against ln Φ loses everything. The limit is the Gaussian shifted
+        // by τ, so φ(t) itself to ~1e-12.
+        for t in [-5.0, -1.0, 0.0, 0.5, 3.0] {
+            let d = emg_density(t, 1.0, 1e12);
+            let g = gaussian_density(t, 1.0);
+            assert!(d.is_finite() && (d - g).abs() <= 1e-9 * g, "t={t}: {d} vs {g}");
+        }
+        // Both branches agree where they meet (z = −30): continuity of the stable form.
+        let (sigma, lambda) = (1.0, 20.0);
+        let x = (-30.0 + lambda * sigma) * sigma;
+        let below = emg_density(x - 1e-9, sigma, lambda);
+        let above = emg_density(x + 1e-9, sigma, lambda);
+        assert!((below - above).abs() <= 1e-6 * above, "{below} {above}");
+        // And a kernel with σ = 10¹⁰ τ integrates to 1 over its support.
+        let k = Kernel::new(&[env("gaussian:1"), env("exp:1/10000000000")]).unwrap();
+        let (lo, hi) = k.support();
+        assert!((k.integral(lo, hi) - 1.0).abs() < 1e-12);
+        assert!(k.density(0.3).unwrap().is_finite());
+    }
+
+    #[test]
     fn box_gaussian_and_box_exp_match_quadrature() {
         for spec in [
             [env("box:0.5"), env("gaussian:0.2")],
@@ -682,7 +722,7 @@ mod tests {
             .unwrap()
             .with_area(ratio(-1, 2))
             .unwrap_err();
-        assert!(e.to_string().contains("Kernel.area = -1/2"), "{e}");
+        assert!(e.to_string().contains("kernel area = -1/2"), "{e}");
     }
 
     #[test]

@@ -63,13 +63,20 @@ impl Sensor {
         })
     }
 
-    /// Sets the ambient flux (≥ 0, energy per unit optical path length).
+    /// Sets the ambient flux (≥ 0 and at most 10¹⁰⁰, energy per unit optical path length).
     pub fn with_ambient(mut self, flux: Exact) -> Result<Self> {
         if flux.is_negative() {
             return Err(invalid(
                 "ambient",
-                format_exact(&flux),
+                crate::scalar::shorten(&format_exact(&flux)),
                 "the ambient flux must not be negative",
+            ));
+        }
+        if exact_to_f64(&flux) > 1e100 {
+            return Err(invalid(
+                "ambient",
+                crate::scalar::shorten(&format_exact(&flux)),
+                "the ambient flux must be at most 1e100, so that bin values stay finite",
             ));
         }
         self.ambient = flux;
@@ -143,8 +150,22 @@ impl Sensor {
     /// A noisy measurement with the noise-free expectation beside it.
     pub fn measure<S: Scalar>(&self, train: &ImpulseTrain<S>, seed: u64) -> Result<Measurement> {
         let e = self.expected(train)?;
+        if let Some(i) = e.values.iter().position(|v| !v.is_finite()) {
+            return Err(invalid(
+                "expected",
+                format!("{} in sample {i}", e.values[i]),
+                "the expected bin value is beyond the f64 range; the train's weights, the ambient flux or the bins are too large",
+            ));
+        }
         let lengths = self.sampling.lengths_f64();
         let noisy = noise::apply(&self.noise, &e.values, &lengths, seed)?;
+        if let Some(i) = noisy.iter().position(|v| !v.is_finite()) {
+            return Err(invalid(
+                "noise",
+                format!("{} in sample {i}", noisy[i]),
+                "a noisy sample is beyond the f64 range; the noise parameters are too large for these bin values",
+            ));
+        }
         Ok(Measurement {
             pulse: self.pulse.clone(),
             response: self.response.clone(),

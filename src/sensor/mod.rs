@@ -73,7 +73,7 @@ pub mod output;
 mod sampling;
 mod signal;
 
-pub use envelope::Envelope;
+pub use envelope::{Envelope, MAX_ENVELOPE_PARAMETER, MIN_ENVELOPE_PARAMETER};
 pub use kernel::{Kernel, EXPONENTIAL_CUTOFF_DECAYS, GAUSSIAN_CUTOFF_SIGMAS, MAX_BOXES};
 pub use measure::{Measurement, Sensor};
 pub use noise::{Noise, PLANCK, SPEED_OF_LIGHT};
@@ -88,9 +88,9 @@ use crate::scalar::{parse_exact, Exact};
 #[derive(Debug, thiserror::Error)]
 pub enum SensorError {
     /// A numeric parameter is out of its domain (negative width, NaN σ, …).
-    #[error("{field} = {value} is invalid: {why}")]
+    #[error("{field} = {} is invalid: {why}", crate::scalar::shorten(value))]
     InvalidParameter {
-        /// The parameter, e.g. `"Envelope::Gaussian.sigma"`.
+        /// The parameter, e.g. `"gaussian sigma"`.
         field: &'static str,
         /// The value that was given, as text.
         value: String,
@@ -98,10 +98,10 @@ pub enum SensorError {
         why: &'static str,
     },
     /// A histogram with zero bins.
-    #[error("bins.count = 0 is invalid: a measurement needs at least one bin")]
+    #[error("bins count = 0 is invalid: a measurement needs at least one bin")]
     ZeroBins,
     /// A histogram or window list larger than [`MAX_BINS`].
-    #[error("bins.count = {count} is invalid: it exceeds the cap of {cap} samples (each sample costs several f64s of memory)")]
+    #[error("bins count = {count} is invalid: it exceeds the cap of {cap} samples (each sample costs several f64s of memory and its output text)")]
     TooManyBins {
         /// The requested number of samples.
         count: u128,
@@ -122,7 +122,7 @@ pub enum SensorError {
     #[error("unsupported kernel: {0}")]
     UnsupportedKernel(String),
     /// A specification string (`"gaussian:0.05"`, `"0,0.01,1000"`, …) could not be parsed.
-    #[error("cannot parse {what} \"{text}\": {why}")]
+    #[error("cannot parse {what} \"{}\": {why}", crate::scalar::shorten(text))]
     Parse {
         /// What was being parsed, e.g. `"envelope"`.
         what: &'static str,
@@ -203,10 +203,32 @@ pub(crate) fn parse_time(what: &'static str, text: &str) -> Result<Exact> {
         .iter()
         .find_map(|(suffix, factor)| t.strip_suffix(suffix).map(|n| (n, *factor)))
         .unwrap_or((t, "1"));
-    let value = parse_exact(number).map_err(|e| SensorError::Parse {
+    let value = match parse_exact(number) {
+        Ok(v) => v,
+        // A unit typo such as `10xs`: name the whole token and the units, not `10x`.
+        Err(_) if number != t || t.ends_with(|c: char| c.is_ascii_alphabetic()) => {
+            return Err(SensorError::Parse {
+                what,
+                text: crate::scalar::shorten(text),
+                why: format!(
+                    "\"{}\" is not a time: write a rational number (optical path length), \
+                     optionally followed by a unit m, s, ms, us, ns, ps or fs, e.g. `0.01` or `33ps`",
+                    crate::scalar::shorten(t)
+                ),
+            })
+        }
+        Err(e) => {
+            return Err(SensorError::Parse {
+                what,
+                text: crate::scalar::shorten(text),
+                why: e.to_string(),
+            })
+        }
+    };
+    let unit = parse_exact(factor).map_err(|e| SensorError::Parse {
         what,
-        text: text.to_string(),
+        text: factor.to_string(),
         why: e.to_string(),
     })?;
-    Ok(value * parse_exact(factor).expect("unit factors are valid rationals"))
+    Ok(value * unit)
 }

@@ -43,7 +43,7 @@ pub const SPEED_OF_LIGHT: f64 = 299_792_458.0;
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[serde(try_from = "NoiseFields", into = "NoiseFields")]
 pub enum Noise {
     /// Poisson shot noise on photon counts.
     Shot {
@@ -71,6 +71,127 @@ pub enum Noise {
     },
 }
 
+/// The largest noise parameter (σ, rate, scale, full scale): 10¹⁰⁰, so that samples stay
+/// finite `f64`s; photons per energy must also be at least 10⁻¹⁰⁰.
+pub const MAX_NOISE_PARAMETER: f64 = 1e100;
+
+/// The JSON kind of a noise source.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum NoiseKind {
+    Shot,
+    DarkCounts,
+    Gaussian,
+    Quantisation,
+}
+
+/// The JSON form of a noise source, `{"kind": "shot", "photons_per_energy": 1e5}`, read
+/// strictly (unknown fields and parameters of another kind are errors) and validated.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NoiseFields {
+    kind: NoiseKind,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    rate: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    photons_per_energy: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    sigma: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    bits: Option<u32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    full_scale: Option<f64>,
+}
+
+impl TryFrom<NoiseFields> for Noise {
+    type Error = String;
+    fn try_from(f: NoiseFields) -> std::result::Result<Self, String> {
+        let kind = format!("{:?}", f.kind);
+        let need = |name: &str, v: Option<f64>| -> std::result::Result<f64, String> {
+            v.ok_or_else(|| format!("a noise source of kind {kind:?} needs {name:?}"))
+        };
+        let (noise, allowed): (Noise, &[&str]) = match f.kind {
+            NoiseKind::Shot => (
+                Noise::Shot {
+                    photons_per_energy: need("photons_per_energy", f.photons_per_energy)?,
+                },
+                &["photons_per_energy"],
+            ),
+            NoiseKind::DarkCounts => (
+                Noise::DarkCounts {
+                    rate: need("rate", f.rate)?,
+                    photons_per_energy: need("photons_per_energy", f.photons_per_energy)?,
+                },
+                &["rate", "photons_per_energy"],
+            ),
+            NoiseKind::Gaussian => (
+                Noise::Gaussian {
+                    sigma: need("sigma", f.sigma)?,
+                },
+                &["sigma"],
+            ),
+            NoiseKind::Quantisation => (
+                Noise::Quantisation {
+                    bits: f.bits.ok_or_else(|| {
+                        "a noise source of kind \"quantisation\" needs \"bits\"".to_string()
+                    })?,
+                    full_scale: need("full_scale", f.full_scale)?,
+                },
+                &["bits", "full_scale"],
+            ),
+        };
+        let given = [
+            ("rate", f.rate.is_some()),
+            ("photons_per_energy", f.photons_per_energy.is_some()),
+            ("sigma", f.sigma.is_some()),
+            ("bits", f.bits.is_some()),
+            ("full_scale", f.full_scale.is_some()),
+        ];
+        if let Some((extra, _)) = given.iter().find(|(k, g)| *g && !allowed.contains(k)) {
+            return Err(format!(
+                "a noise source of kind {:?} does not take {extra:?}",
+                format!("{:?}", f.kind).to_lowercase()
+            ));
+        }
+        noise.validate().map_err(|e| e.to_string())?;
+        Ok(noise)
+    }
+}
+
+impl From<Noise> for NoiseFields {
+    fn from(n: Noise) -> Self {
+        let mut f = NoiseFields {
+            kind: NoiseKind::Gaussian,
+            rate: None,
+            photons_per_energy: None,
+            sigma: None,
+            bits: None,
+            full_scale: None,
+        };
+        match n {
+            Noise::Shot { photons_per_energy } => {
+                f.kind = NoiseKind::Shot;
+                f.photons_per_energy = Some(photons_per_energy);
+            }
+            Noise::DarkCounts {
+                rate,
+                photons_per_energy,
+            } => {
+                f.kind = NoiseKind::DarkCounts;
+                f.rate = Some(rate);
+                f.photons_per_energy = Some(photons_per_energy);
+            }
+            Noise::Gaussian { sigma } => f.sigma = Some(sigma),
+            Noise::Quantisation { bits, full_scale } => {
+                f.kind = NoiseKind::Quantisation;
+                f.bits = Some(bits);
+                f.full_scale = Some(full_scale);
+            }
+        }
+        f
+    }
+}
+
 /// Photons per joule at wavelength λ (metres): λ/(h·c).
 ///
 /// # Example
@@ -92,29 +213,35 @@ impl Noise {
         })
     }
 
-    /// Checks the parameters.
+    /// Checks the parameters: finite, in range (at most [`MAX_NOISE_PARAMETER`]), and
+    /// positive where a zero makes no sense.
     pub fn validate(&self) -> Result<()> {
         match *self {
             Noise::Shot { photons_per_energy } => {
-                check_positive("Noise::Shot.photons_per_energy", photons_per_energy)
+                check_scale("shot scale (photons per energy)", photons_per_energy)
             }
             Noise::DarkCounts {
                 rate,
                 photons_per_energy,
             } => {
-                check_nonnegative("Noise::DarkCounts.rate", rate)?;
-                check_positive("Noise::DarkCounts.photons_per_energy", photons_per_energy)
+                check_nonnegative("dark rate", rate)?;
+                check_at_most("dark rate", rate)?;
+                check_scale("dark scale (photons per energy)", photons_per_energy)
             }
-            Noise::Gaussian { sigma } => check_nonnegative("Noise::Gaussian.sigma", sigma),
+            Noise::Gaussian { sigma } => {
+                check_nonnegative("gaussian noise sigma", sigma)?;
+                check_at_most("gaussian noise sigma", sigma)
+            }
             Noise::Quantisation { bits, full_scale } => {
                 if !(1..=52).contains(&bits) {
                     return Err(invalid(
-                        "Noise::Quantisation.bits",
+                        "quantise bits",
                         bits,
                         "the bit depth must be between 1 and 52",
                     ));
                 }
-                check_positive("Noise::Quantisation.full_scale", full_scale)
+                check_positive("quantise full_scale", full_scale)?;
+                check_at_most("quantise full_scale", full_scale)
             }
         }
     }
@@ -128,6 +255,29 @@ impl Noise {
             Noise::Quantisation { .. } => 3,
         }
     }
+}
+
+fn check_at_most(field: &'static str, x: f64) -> Result<()> {
+    if x > MAX_NOISE_PARAMETER {
+        return Err(invalid(
+            field,
+            x,
+            "it must be at most 1e100, so that noisy samples stay finite",
+        ));
+    }
+    Ok(())
+}
+
+fn check_scale(field: &'static str, k: f64) -> Result<()> {
+    check_positive(field, k)?;
+    if !(1.0 / MAX_NOISE_PARAMETER..=MAX_NOISE_PARAMETER).contains(&k) {
+        return Err(invalid(
+            field,
+            k,
+            "it must lie between 1e-100 and 1e100, so that counts and energies stay finite",
+        ));
+    }
+    Ok(())
 }
 
 /// A Poisson sample of mean `mean` (≥ 0).
@@ -212,20 +362,32 @@ pub fn apply(noise: &[Noise], expected: &[f64], lengths: &[f64], seed: u64) -> R
     Ok(x)
 }
 
-/// Parses `key=value` pairs after the colon.
+/// Parses `key=value` pairs after the colon; a repeated key is an error.
 fn pairs(text: &str, args: &str) -> Result<Vec<(String, f64)>> {
-    args.split(',')
-        .map(|kv| {
-            let (k, v) = kv
-                .split_once('=')
-                .ok_or_else(|| parse_error(text, "expected key=value"))?;
-            let v: f64 = v
-                .trim()
-                .parse()
-                .map_err(|_| parse_error(text, "the value is not a number"))?;
-            Ok((k.trim().to_ascii_lowercase(), v))
-        })
-        .collect()
+    let mut out: Vec<(String, f64)> = Vec::new();
+    for kv in args.split(',') {
+        let (k, v) = kv
+            .split_once('=')
+            .ok_or_else(|| parse_error(text, &format!("`{}` is not key=value", kv.trim())))?;
+        let key = k.trim().to_ascii_lowercase();
+        let v: f64 = v.trim().parse().map_err(|_| {
+            parse_error(
+                text,
+                &format!(
+                    "the value of `{key}`, `{}`, is not a number",
+                    crate::scalar::shorten(v.trim())
+                ),
+            )
+        })?;
+        if out.iter().any(|(k, _)| *k == key) {
+            return Err(parse_error(
+                text,
+                &format!("the key `{key}` is given twice; give each key once"),
+            ));
+        }
+        out.push((key, v));
+    }
+    Ok(out)
 }
 
 fn parse_error(text: &str, why: &str) -> SensorError {
@@ -284,7 +446,7 @@ impl FromStr for Noise {
                     let bits = get("bits").ok_or_else(|| parse_error(s, "missing bits="))?;
                     if bits.fract() != 0.0 || !(1.0..=52.0).contains(&bits) {
                         return Err(invalid(
-                            "Noise::Quantisation.bits",
+                            "quantise bits",
                             bits,
                             "the bit depth must be an integer between 1 and 52",
                         ));
@@ -336,7 +498,11 @@ mod tests {
     #[test]
     fn bad_parameters_are_named() {
         let e = Noise::Gaussian { sigma: f64::NAN }.validate().unwrap_err();
-        assert!(e.to_string().contains("Noise::Gaussian.sigma = NaN"), "{e}");
+        assert!(e.to_string().contains("gaussian noise sigma = NaN"), "{e}");
+        let e = "shot:scale=1e5,scale=2".parse::<Noise>().unwrap_err();
+        assert!(e.to_string().contains("`scale` is given twice"), "{e}");
+        let e = "gaussian:1e308".parse::<Noise>().unwrap_err();
+        assert!(e.to_string().contains("at most 1e100"), "{e}");
         let e = "quantise:bits=0,full_scale=1".parse::<Noise>().unwrap_err();
         assert!(e.to_string().contains("bits"), "{e}");
         let e = "shot:wavelength=-5e-7".parse::<Noise>().unwrap_err();

@@ -6,10 +6,11 @@ use num_traits::Signed;
 use serde::{Deserialize, Serialize};
 use std::str::FromStr;
 
-/// The most samples (bins or windows) one measurement may have: 10⁸. A measurement keeps
-/// three `f64` vectors (expected, noisy, window edges on output), so this caps memory at a
-/// few GB; larger requests are an error, not an allocation failure.
-pub const MAX_BINS: u64 = 100_000_000;
+/// The most samples (bins or windows) one measurement may have: 10⁷. A measurement keeps
+/// several `f64` per sample (expected, noisy, window edges and lengths), optionally an exact
+/// rational, and its output text (JSON or CSV, tens of bytes per sample), about 1 GB at
+/// peak at this cap; larger requests are refused before anything is allocated.
+pub const MAX_BINS: u64 = 10_000_000;
 
 fn check_count(count: u128) -> Result<()> {
     if count == 0 {
@@ -50,6 +51,7 @@ pub struct Bins {
 
 /// The serialised form of [`Bins`], validated on reading.
 #[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct BinsFields {
     #[serde(with = "serde_exact")]
     start_opl: Exact,
@@ -79,16 +81,27 @@ impl From<Bins> for BinsFields {
 impl Bins {
     /// `count` bins of width `width` from `start`, in optical path length (metres).
     ///
-    /// Errors: `width ≤ 0`, `count = 0`, or `count >` [`MAX_BINS`].
+    /// Errors: `width ≤ 0`, `count = 0`, `count >` [`MAX_BINS`], or a start or end beyond
+    /// ±10¹⁰⁰ (where the `f64` bin edges would not be finite).
     pub fn new(start: Exact, width: Exact, count: usize) -> Result<Self> {
         if !width.is_positive() {
             return Err(invalid(
-                "bins.width",
-                format_exact(&width),
+                "bins width",
+                crate::scalar::shorten(&format_exact(&width)),
                 "the bin width must be strictly positive",
             ));
         }
         check_count(count as u128)?;
+        let end = start.clone() + width.clone() * Exact::from_integer(count.into());
+        for (field, x) in [("bins start", &start), ("bins end", &end)] {
+            if exact_to_f64(x).abs() > 1e100 {
+                return Err(invalid(
+                    field,
+                    crate::scalar::shorten(&format_exact(x)),
+                    "the bins must lie within ±1e100 optical path length, so that f64 bin edges stay finite",
+                ));
+            }
+        }
         Ok(Bins {
             start,
             width,
@@ -181,6 +194,7 @@ pub struct Window {
 }
 
 #[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct WindowFields {
     #[serde(with = "serde_exact")]
     start: Exact,
@@ -209,8 +223,12 @@ impl Window {
     pub fn new(start: Exact, end: Exact) -> Result<Self> {
         if end <= start {
             return Err(invalid(
-                "window.end",
-                format!("{} (start {})", format_exact(&end), format_exact(&start)),
+                "window end",
+                format!(
+                    "{} (start {})",
+                    crate::scalar::shorten(&format_exact(&end)),
+                    crate::scalar::shorten(&format_exact(&start))
+                ),
                 "a window must end strictly after it starts",
             ));
         }

@@ -203,7 +203,7 @@ impl Signal {
                     .map(|w| {
                         let (a, b) = w.to_f64();
                         let (v, n) = self.window_f64(a, b);
-                        evaluations += n;
+                        evaluations = u64::saturating_add(evaluations, n);
                         v
                     })
                     .collect();
@@ -222,7 +222,7 @@ impl Signal {
         let mut out = Vec::with_capacity(windows.len());
         for w in windows {
             let (v, n) = self.window_exact(w.start(), w.end())?;
-            evaluations += n;
+            evaluations = u64::saturating_add(evaluations, n);
             out.push(v);
         }
         Some((out, evaluations))
@@ -245,15 +245,27 @@ impl Signal {
                 continue;
             }
             // One bin of margin on each side absorbs rounding in the index arithmetic.
-            let i0 = (((t + lo - start) * inverse).floor() as i64 - 1).clamp(0, last) as usize;
-            let i1 = (((t + hi - start) * inverse).floor() as i64 + 1).clamp(0, last) as usize;
+            // In f64 first, clamped, then cast: no wrap for supports far wider than the bins.
+            let bin = |x: f64, margin: f64| -> usize {
+                let i = (x * inverse).floor() + margin;
+                if i.is_nan() {
+                    0
+                } else {
+                    i.clamp(0.0, last as f64) as usize
+                }
+            };
+            let i0 = bin(t + lo - start, -1.0);
+            let i1 = bin(t + hi - start, 1.0);
+            if i1 < i0 {
+                continue;
+            }
             let mut previous = self.kernel.cdf(start + i0 as f64 * width - t);
             for (i, slot) in out.iter_mut().enumerate().take(i1 + 1).skip(i0) {
                 let next = self.kernel.cdf(start + (i + 1) as f64 * width - t);
                 *slot += w * (next - previous);
                 previous = next;
             }
-            evaluations += (i1 - i0 + 1) as u64;
+            evaluations = evaluations.saturating_add((i1 - i0 + 1) as u64);
         }
         (out, evaluations)
     }
@@ -287,7 +299,7 @@ impl Signal {
                 *slot += &((next.clone() - previous) * w.clone());
                 previous = next;
             }
-            evaluations += (i1 - i0 + 1) as u64;
+            evaluations = evaluations.saturating_add(i1.saturating_sub(i0) as u64 + 1);
         }
         Some((out, evaluations))
     }
