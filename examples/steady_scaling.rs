@@ -48,7 +48,10 @@ fn main() {
     ] {
         for &n in &sizes {
             if n > max {
-                println!("{name:<22} {n:>9} {:>10} {:>10} {:>14}", "-", "skipped", "-");
+                println!(
+                    "{name:<22} {n:>9} {:>10} {:>10} {:>14}",
+                    "-", "skipped", "-"
+                );
                 continue;
             }
             let t0 = Instant::now();

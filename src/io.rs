@@ -416,3 +416,140 @@ pub fn steady_json(world: &World, steady: &SteadyState) -> String {
     })
     .expect("reports always serialise")
 }
+
+/// Why a measurement file cannot be used.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{location}: {message}")]
+pub struct MeasurementError {
+    /// Where: the file, then the JSON path and line and column when known.
+    pub location: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// The measurement file format, read strictly: the fields of a
+/// [`Measurement`](crate::sensor::Measurement), plus the provenance fields that
+/// `tprf measure` writes before them. Any other field is an error.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MeasurementFile {
+    #[serde(default)]
+    #[allow(dead_code)]
+    world: Option<String>,
+    #[serde(default)]
+    #[allow(dead_code)]
+    observer: Option<String>,
+    #[serde(default)]
+    #[allow(dead_code)]
+    mode: Option<String>,
+    #[serde(default)]
+    #[allow(dead_code)]
+    stop: Option<serde::de::IgnoredAny>,
+    #[serde(default)]
+    #[allow(dead_code)]
+    train_terms: Option<u64>,
+    pulse: crate::sensor::Envelope,
+    response: crate::sensor::Envelope,
+    sampling: crate::sensor::Sampling,
+    #[serde(with = "crate::scalar::serde_exact")]
+    ambient: crate::scalar::Exact,
+    noise: Vec<crate::sensor::Noise>,
+    seed: u64,
+    expected: Vec<f64>,
+    #[serde(default)]
+    expected_exact: Option<Vec<ExactText>>,
+    noisy: Vec<f64>,
+    evaluations: u64,
+}
+
+/// One exact value of a list.
+#[derive(Deserialize)]
+#[serde(transparent)]
+struct ExactText(#[serde(with = "crate::scalar::serde_exact")] crate::scalar::Exact);
+
+/// Parses and checks a measurement document (what `tprf measure` writes as JSON): unknown
+/// fields, trailing data, mismatched lengths, non-finite values and invalid envelopes,
+/// sampling or noise are errors that name the field.
+///
+/// # Example
+/// ```
+/// let e = tprf::io::parse_measurement("{\"pulse\": {\"kind\": \"dirac\"}, \"colour\": 1}").unwrap_err();
+/// assert!(e.to_string().contains("unknown field `colour`"), "{e}");
+/// ```
+pub fn parse_measurement(text: &str) -> Result<crate::sensor::Measurement, MeasurementError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let f: MeasurementFile = json::from_str(text).map_err(|e| MeasurementError {
+        location: e.location(),
+        message: e.message,
+    })?;
+    let err = |location: &str, message: String| MeasurementError {
+        location: location.to_string(),
+        message,
+    };
+    f.sampling
+        .validate()
+        .map_err(|e| err("sampling", e.to_string()))?;
+    let n = f.sampling.len();
+    for (name, len) in [("expected", f.expected.len()), ("noisy", f.noisy.len())] {
+        if len != n {
+            return Err(err(
+                name,
+                format!("{len} values for {n} samples; there must be one per sample"),
+            ));
+        }
+    }
+    if let Some(x) = &f.expected_exact {
+        if x.len() != n {
+            return Err(err(
+                "expected_exact",
+                format!(
+                    "{} values for {n} samples; there must be one per sample",
+                    x.len()
+                ),
+            ));
+        }
+    }
+    for (name, values) in [("expected", &f.expected), ("noisy", &f.noisy)] {
+        if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+            return Err(err(
+                &format!("{name}[{i}]"),
+                format!("{} is not a finite number", values[i]),
+            ));
+        }
+    }
+    crate::sensor::Sensor::new(f.pulse.clone(), f.response.clone(), f.sampling.clone())
+        .and_then(|s| s.with_ambient(f.ambient.clone()))
+        .map_err(|e| err("pulse, response, ambient", e.to_string()))?;
+    Ok(crate::sensor::Measurement {
+        pulse: f.pulse,
+        response: f.response,
+        sampling: f.sampling,
+        ambient: f.ambient,
+        noise: f.noise,
+        seed: f.seed,
+        expected: f.expected,
+        expected_exact: f
+            .expected_exact
+            .map(|v| v.into_iter().map(|q| q.0).collect()),
+        noisy: f.noisy,
+        evaluations: f.evaluations,
+    })
+}
+
+/// Reads and checks a measurement file (at most [`json::MAX_INPUT_BYTES`]); errors name the
+/// file.
+pub fn load_measurement(path: &Path) -> Result<crate::sensor::Measurement, MeasurementError> {
+    let file = path.display().to_string();
+    let text = json::read_input(path).map_err(|e| MeasurementError {
+        location: file.clone(),
+        message: e
+            .to_string()
+            .strip_prefix(&format!("{file}: "))
+            .map(str::to_string)
+            .unwrap_or_else(|| e.to_string()),
+    })?;
+    parse_measurement(&text).map_err(|e| MeasurementError {
+        location: format!("{file}: {}", e.location),
+        message: e.message,
+    })
+}

@@ -154,13 +154,16 @@ pub struct ParseRationalError {
 /// let long = "7".repeat(10_000);
 /// let s = tprf::scalar::shorten(&long);
 /// assert!(s.len() < 80 && s.contains("9968 more characters"), "{s}");
+/// assert_eq!(tprf::scalar::shorten(&s), s);
 /// assert_eq!(tprf::scalar::shorten("3/8"), "3/8");
 /// ```
 pub fn shorten(text: &str) -> String {
     const HEAD: usize = 20;
     const TAIL: usize = 12;
     let n = text.chars().count();
-    if n <= HEAD + TAIL + 16 {
+    // Up to 64 characters as they are; a shortened text is shorter than that, so shortening
+    // twice changes nothing.
+    if n <= 64 {
         return text.to_string();
     }
     let head: String = text.chars().take(HEAD).collect();

@@ -5,11 +5,11 @@
 use num_traits::{One, Zero};
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
+use tprf::line::steady::steady_state_dense;
 use tprf::line::{
     render, steady_state, unmerged_render, Coefficients, Emitter, Interface, InterfaceKind, Medium,
     Observer, ScatteringKernel, World, WorldSpec,
 };
-use tprf::line::steady::steady_state_dense;
 use tprf::scalar::ratio;
 use tprf::{Budget, Exact, Scalar};
 

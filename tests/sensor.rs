@@ -578,12 +578,9 @@ fn bad_input_gets_a_clear_error() {
         Envelope::Dirac,
         bins("0,1,1").into(),
     ));
-    assert!(
-        e.contains("exp decay = 0") && e.contains("positive"),
-        "{e}"
-    );
+    assert!(e.contains("exp decay = 0") && e.contains("positive"), "{e}");
     let e = message(Bins::new(ratio(0, 1), ratio(-1, 2), 10));
-    assert!(e.contains("bins.width = -1/2"), "{e}");
+    assert!(e.contains("bins width = -1/2"), "{e}");
     // Zero bins.
     assert!(matches!(
         "0,1,0".parse::<Bins>(),
@@ -594,18 +591,18 @@ fn bad_input_gets_a_clear_error() {
         Err(SensorError::ZeroBins)
     ));
     // Too many bins (memory cap), including counts beyond u64.
-    let e = "0,1,100000001".parse::<Bins>().unwrap_err();
+    let e = "0,1,10000001".parse::<Bins>().unwrap_err();
     assert!(
         matches!(
             e,
             SensorError::TooManyBins {
-                count: 100_000_001,
+                count: 10_000_001,
                 cap: MAX_BINS
             }
         ),
         "{e}"
     );
-    assert!(e.to_string().contains("bins.count = 100000001"));
+    assert!(e.to_string().contains("bins count = 10000001"));
     assert!(matches!(
         "0,1,1000000000000000000000000".parse::<Bins>(),
         Err(SensorError::TooManyBins { .. })
@@ -617,7 +614,7 @@ fn bad_input_gets_a_clear_error() {
             .unwrap()
             .with_noise(Noise::Gaussian { sigma: f64::NAN }),
     );
-    assert!(e.contains("Noise::Gaussian.sigma = NaN"), "{e}");
+    assert!(e.contains("gaussian noise sigma = NaN"), "{e}");
     assert!(matches!(
         "gaussian:nan".parse::<Envelope>(),
         Err(SensorError::Parse { .. })
@@ -711,11 +708,17 @@ fn files_are_written_atomically() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     assert_eq!(names.len(), 3, "{names:?}");
-    let missing = dir.join("no-such-dir").join("m.json");
+    // A path under a regular file cannot be written (the output policy creates missing
+    // folders, but never replaces a file with one): an error, nothing left behind.
+    let blocked = dir.join("m.json").join("m.json");
     assert!(matches!(
-        output::write_json(&m, &missing),
-        Err(SensorError::Io { .. })
+        output::write_json(&m, &blocked),
+        Err(SensorError::Output(_))
     ));
-    assert!(!missing.exists());
+    let names_after: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names_after.len(), 3, "{names_after:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -165,7 +165,8 @@ pub fn from_str<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, JsonErr
         let inner = e.into_inner();
         JsonError {
             path: if path == "." { String::new() } else { path },
-            line_column: (inner.line() > 0).then(|| (inner.line(), inner.column())),
+            line_column: (inner.line() > 0 && inner.column() > 0)
+                .then(|| (inner.line(), inner.column())),
             message: strip_location(&inner.to_string()),
         }
     })?;
@@ -457,12 +458,33 @@ macro_rules! forward_strict {
 
 impl<'de, D: serde::Deserializer<'de>> serde::Deserializer<'de> for Strict<D> {
     type Error = D::Error;
-    forward_strict!(deserialize_any, deserialize_bool, deserialize_i8, deserialize_i16,
-        deserialize_i32, deserialize_i64, deserialize_i128, deserialize_u8, deserialize_u16,
-        deserialize_u32, deserialize_u64, deserialize_u128, deserialize_f32, deserialize_f64,
-        deserialize_char, deserialize_str, deserialize_string, deserialize_bytes,
-        deserialize_byte_buf, deserialize_option, deserialize_unit, deserialize_seq,
-        deserialize_map, deserialize_identifier, deserialize_ignored_any);
+    forward_strict!(
+        deserialize_any,
+        deserialize_bool,
+        deserialize_i8,
+        deserialize_i16,
+        deserialize_i32,
+        deserialize_i64,
+        deserialize_i128,
+        deserialize_u8,
+        deserialize_u16,
+        deserialize_u32,
+        deserialize_u64,
+        deserialize_u128,
+        deserialize_f32,
+        deserialize_f64,
+        deserialize_char,
+        deserialize_str,
+        deserialize_string,
+        deserialize_bytes,
+        deserialize_byte_buf,
+        deserialize_option,
+        deserialize_unit,
+        deserialize_seq,
+        deserialize_map,
+        deserialize_identifier,
+        deserialize_ignored_any
+    );
 
     fn deserialize_unit_struct<V: serde::de::Visitor<'de>>(
         self,
@@ -546,10 +568,7 @@ impl<'de, V: serde::de::Visitor<'de>> serde::de::Visitor<'de> for StrictVisitor<
     fn visit_some<D: serde::Deserializer<'de>>(self, d: D) -> Result<V::Value, D::Error> {
         self.0.visit_some(Strict(d))
     }
-    fn visit_newtype_struct<D: serde::Deserializer<'de>>(
-        self,
-        d: D,
-    ) -> Result<V::Value, D::Error> {
+    fn visit_newtype_struct<D: serde::Deserializer<'de>>(self, d: D) -> Result<V::Value, D::Error> {
         self.0.visit_newtype_struct(Strict(d))
     }
     fn visit_seq<A: serde::de::SeqAccess<'de>>(self, seq: A) -> Result<V::Value, A::Error> {

@@ -142,8 +142,14 @@ pub fn steady_state_within(world: &World, max_digits: u64) -> Result<SteadyState
                 from_left,
                 from_right,
             } => [
-                (from_left.reflectance.clone(), from_left.transmittance.clone()),
-                (from_right.reflectance.clone(), from_right.transmittance.clone()),
+                (
+                    from_left.reflectance.clone(),
+                    from_left.transmittance.clone(),
+                ),
+                (
+                    from_right.reflectance.clone(),
+                    from_right.transmittance.clone(),
+                ),
             ],
             _ => [
                 (Exact::zero(), Exact::zero()),
@@ -477,7 +483,8 @@ pub fn steady_state_dense(world: &World) -> Result<SteadyState, SteadyError> {
     for (k, &i) in keep.iter().enumerate() {
         x[i] = solved[k].clone();
     }
-    let arrivals = |j: usize| -> [Exact; 2] { [x[slot[j][LEFT]].clone(), x[slot[j][RIGHT]].clone()] };
+    let arrivals =
+        |j: usize| -> [Exact; 2] { [x[slot[j][LEFT]].clone(), x[slot[j][RIGHT]].clone()] };
     Ok(read_off(world, &hops, &emissions, &arrivals))
 }
 

@@ -488,7 +488,9 @@ pub enum WorldError {
         other: String,
     },
     /// Two observers share a name, so reports and `--observer` could not tell them apart.
-    #[error("{field}: the name {name:?} is also the name of {other}; give every observer its own name")]
+    #[error(
+        "{field}: the name {name:?} is also the name of {other}; give every observer its own name"
+    )]
     DuplicateName {
         /// The field, e.g. `observers[2].name`.
         field: String,
@@ -675,7 +677,11 @@ impl World {
             )?;
             check_nonnegative(&format!("{field}.from_left"), &observer.from_left)?;
             check_nonnegative(&format!("{field}.from_right"), &observer.from_right)?;
-            claim(&format!("{field}.position"), &observer.position, field.clone())?;
+            claim(
+                &format!("{field}.position"),
+                &observer.position,
+                field.clone(),
+            )?;
             if let Some(first) = names.insert(observer.name.as_str(), o) {
                 return Err(WorldError::DuplicateName {
                     field: format!("{field}.name"),
@@ -793,9 +799,7 @@ fn check_point(
     right: &Exact,
 ) -> Result<(), WorldError> {
     // Interface positions are strictly increasing (checked first): binary search.
-    let found = spec
-        .interfaces
-        .binary_search_by(|f| f.position.cmp(x));
+    let found = spec.interfaces.binary_search_by(|f| f.position.cmp(x));
     if let Ok(i) = found {
         return Err(WorldError::Coincident {
             field: field.to_string(),

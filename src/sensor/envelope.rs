@@ -97,11 +97,15 @@ struct EnvelopeFields {
 impl TryFrom<EnvelopeFields> for Envelope {
     type Error = String;
     fn try_from(f: EnvelopeFields) -> std::result::Result<Self, String> {
-        let given: Vec<&str> = [("width", &f.width), ("sigma", &f.sigma), ("decay", &f.decay)]
-            .iter()
-            .filter(|(_, v)| v.is_some())
-            .map(|(k, _)| *k)
-            .collect();
+        let given: Vec<&str> = [
+            ("width", &f.width),
+            ("sigma", &f.sigma),
+            ("decay", &f.decay),
+        ]
+        .iter()
+        .filter(|(_, v)| v.is_some())
+        .map(|(k, _)| *k)
+        .collect();
         let (needed, e) = match f.kind {
             EnvelopeKind::Dirac => (None, Some(Envelope::Dirac)),
             EnvelopeKind::Box => (Some("width"), f.width.map(|width| Envelope::Box { width })),
@@ -117,8 +121,12 @@ impl TryFrom<EnvelopeFields> for Envelope {
         let kind = format!("{:?}", f.kind).to_lowercase();
         if let Some(extra) = given.iter().find(|k| Some(**k) != needed) {
             return Err(match needed {
-                Some(n) => format!("an envelope of kind \"{kind}\" takes \"{n}\" only, not \"{extra}\""),
-                None => format!("an envelope of kind \"{kind}\" takes no parameter, not \"{extra}\""),
+                Some(n) => {
+                    format!("an envelope of kind \"{kind}\" takes \"{n}\" only, not \"{extra}\"")
+                }
+                None => {
+                    format!("an envelope of kind \"{kind}\" takes no parameter, not \"{extra}\"")
+                }
             });
         }
         let e = e.ok_or_else(|| {

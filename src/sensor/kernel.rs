@@ -671,7 +671,10 @@ mod tests {
         for t in [-5.0, -1.0, 0.0, 0.5, 3.0] {
             let d = emg_density(t, 1.0, 1e12);
             let g = gaussian_density(t, 1.0);
-            assert!(d.is_finite() && (d - g).abs() <= 1e-9 * g, "t={t}: {d} vs {g}");
+            assert!(
+                d.is_finite() && (d - g).abs() <= 1e-9 * g,
+                "t={t}: {d} vs {g}"
+            );
         }
         // Both branches agree where they meet (z = −30): continuity of the stable form.
         let (sigma, lambda) = (1.0, 20.0);

@@ -154,6 +154,16 @@ pub enum SensorError {
 /// Shorthand for results in this module.
 pub type Result<T, E = SensorError> = std::result::Result<T, E>;
 
+/// An `f64` for a message: plainly when moderate, in exponent form when huge or tiny
+/// (`1e308`, not 309 digits).
+pub(crate) fn float_text(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-6..1e16).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        x.to_string()
+    }
+}
+
 pub(crate) fn invalid(field: &'static str, value: impl ToString, why: &'static str) -> SensorError {
     SensorError::InvalidParameter {
         field,
@@ -165,10 +175,10 @@ pub(crate) fn invalid(field: &'static str, value: impl ToString, why: &'static s
 /// Rejects a non-finite or negative `f64` parameter.
 pub(crate) fn check_nonnegative(field: &'static str, x: f64) -> Result<()> {
     if !x.is_finite() {
-        return Err(invalid(field, x, "it must be a finite number"));
+        return Err(invalid(field, float_text(x), "it must be a finite number"));
     }
     if x < 0.0 {
-        return Err(invalid(field, x, "it must not be negative"));
+        return Err(invalid(field, float_text(x), "it must not be negative"));
     }
     Ok(())
 }
@@ -177,7 +187,11 @@ pub(crate) fn check_nonnegative(field: &'static str, x: f64) -> Result<()> {
 pub(crate) fn check_positive(field: &'static str, x: f64) -> Result<()> {
     check_nonnegative(field, x)?;
     if x == 0.0 {
-        return Err(invalid(field, x, "it must be strictly positive"));
+        return Err(invalid(
+            field,
+            float_text(x),
+            "it must be strictly positive",
+        ));
     }
     Ok(())
 }

@@ -18,7 +18,7 @@
 //! Poisson means above `rand_distr`'s limit (1.8·10¹⁹) use the normal approximation
 //! N(μ, μ), whose relative error there is far below `f64` resolution of the count.
 
-use super::{check_nonnegative, check_positive, invalid, Result, SensorError};
+use super::{check_nonnegative, check_positive, float_text, invalid, Result, SensorError};
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Poisson, StandardNormal};
@@ -261,7 +261,7 @@ fn check_at_most(field: &'static str, x: f64) -> Result<()> {
     if x > MAX_NOISE_PARAMETER {
         return Err(invalid(
             field,
-            x,
+            float_text(x),
             "it must be at most 1e100, so that noisy samples stay finite",
         ));
     }
@@ -273,7 +273,7 @@ fn check_scale(field: &'static str, k: f64) -> Result<()> {
     if !(1.0 / MAX_NOISE_PARAMETER..=MAX_NOISE_PARAMETER).contains(&k) {
         return Err(invalid(
             field,
-            k,
+            float_text(k),
             "it must lie between 1e-100 and 1e100, so that counts and energies stay finite",
         ));
     }
@@ -506,7 +506,7 @@ mod tests {
         let e = "quantise:bits=0,full_scale=1".parse::<Noise>().unwrap_err();
         assert!(e.to_string().contains("bits"), "{e}");
         let e = "shot:wavelength=-5e-7".parse::<Noise>().unwrap_err();
-        assert!(e.to_string().contains("wavelength = -0.0000005"), "{e}");
+        assert!(e.to_string().contains("wavelength = -5e-7"), "{e}");
         assert!("shot:wavelength=5e-7,scale=3".parse::<Noise>().is_err());
         assert!("laser:1".parse::<Noise>().is_err());
         let e = apply(

@@ -52,7 +52,7 @@ enum Command {
         /// Stop if a numerator or denominator of the exact solve outgrows this many decimal
         /// digits (exact values in a lossy stack grow by a few digits per interface, and so
         /// does the time of each operation).
-        #[arg(long, default_value_t = STEADY_DIGITS)]
+        #[arg(long, default_value_t = STEADY_DIGITS, allow_hyphen_values = true)]
         max_digits: u64,
         /// Write to this file instead of standard output (`-` is standard output; see the
         /// README for what happens at devices, FIFOs and links).
@@ -64,10 +64,10 @@ enum Command {
         /// The world file.
         world: PathBuf,
         /// Grow the tree to this many scatterings.
-        #[arg(long, default_value_t = 3)]
+        #[arg(long, default_value_t = 3, allow_hyphen_values = true)]
         bounces: u32,
         /// Refuse to grow more nodes than this.
-        #[arg(long, default_value_t = 100_000)]
+        #[arg(long, default_value_t = 100_000, allow_hyphen_values = true)]
         max_nodes: usize,
         /// Write to this file instead of standard output (`-` is standard output; see the
         /// README for what happens at devices, FIFOs and links).
@@ -90,19 +90,19 @@ enum Command {
 #[derive(Args)]
 struct BudgetArgs {
     /// Time horizon in optical path length (e.g. 20, 41/2, 0.5).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     horizon: Option<String>,
     /// Bounce limit: scatter no wavefront more than this many times.
-    #[arg(long, default_value_t = 64)]
+    #[arg(long, default_value_t = 64, allow_hyphen_values = true)]
     bounces: u32,
     /// Stop once the energy in flight is at most this (e.g. 1e-9, 1/1000).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     energy_threshold: Option<String>,
     /// Stop after this many propagation events.
-    #[arg(long, default_value_t = 10_000_000)]
+    #[arg(long, default_value_t = 10_000_000, allow_hyphen_values = true)]
     max_events: u64,
     /// Stop once the trains hold this many terms in all.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     max_terms: Option<usize>,
 }
 
@@ -180,9 +180,7 @@ fn render_report<S: Scalar>(
         match steady_state_within(world, RENDER_STEADY_DIGITS) {
             Ok(s) => Some(s),
             Err(e) => {
-                ui::note(&format!(
-                    "note: fraction_of_steady is left out: {e}"
-                ));
+                ui::note(&format!("note: fraction_of_steady is left out: {e}"));
                 None
             }
         }

@@ -47,10 +47,20 @@ pub struct MeasureArgs {
     f64: bool,
     /// The light pulse envelope: dirac, box:WIDTH, gaussian:SIGMA or exp:DECAY (optical path
     /// length, or with a time unit such as gaussian:50ps).
-    #[arg(long, default_value = "dirac", value_name = "SPEC")]
+    #[arg(
+        long,
+        default_value = "dirac",
+        value_name = "SPEC",
+        allow_hyphen_values = true
+    )]
     pulse: Envelope,
     /// The detector response (impulse response / timing jitter), same syntax as --pulse.
-    #[arg(long, default_value = "dirac", value_name = "SPEC")]
+    #[arg(
+        long,
+        default_value = "dirac",
+        value_name = "SPEC",
+        allow_hyphen_values = true
+    )]
     response: Envelope,
     /// The bins: START,WIDTH,COUNT in optical path length, or with a time unit
     /// (e.g. 0,0.01,1000 or 0,10ps,2000).
@@ -62,10 +72,10 @@ pub struct MeasureArgs {
     /// A noise source, applied in order shot/dark, Gaussian, quantisation (repeatable):
     /// gaussian:SIGMA, shot:scale=K or shot:wavelength=M, dark:rate=R,scale=K,
     /// quantise:bits=B,full_scale=F.
-    #[arg(long, value_name = "SPEC")]
+    #[arg(long, value_name = "SPEC", allow_hyphen_values = true)]
     noise: Vec<Noise>,
     /// The seed of the noise.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
     seed: u64,
     /// The output format (default: from the extension of -o, else json).
     #[arg(long, value_name = "json|csv|npy")]
@@ -129,9 +139,10 @@ fn sensor(args: &MeasureArgs) -> Result<Sensor, String> {
     )
     .map_err(|e| format!("--pulse {} --response {}: {e}", args.pulse, args.response))?;
     if let Some(flux) = &args.ambient {
-        s = s
-            .with_ambient(flux.clone())
-            .map_err(|e| format!("--ambient {}: {e}", tprf::format_exact(flux)))?;
+        s = s.with_ambient(flux.clone()).map_err(|e| {
+            let flux = tprf::scalar::shorten(&tprf::format_exact(flux));
+            format!("--ambient {flux}: {e}")
+        })?;
     }
     for n in &args.noise {
         s = s
@@ -151,7 +162,15 @@ fn default_horizon(sensor: &Sensor, bins: &Bins) -> Exact {
     } else {
         0.0
     };
-    bins.end() + Exact::from_integer((reach as i64).into())
+    // An exact upper bound of the reach (never truncated to an integer type), and never a
+    // negative horizon when the bins end before t = 0 (then nothing can be seen anyway).
+    let reach = Exact::from_float(reach).unwrap_or_else(|| Exact::from_integer(0.into()));
+    let horizon = bins.end() + reach;
+    if horizon < Exact::from_integer(0.into()) {
+        Exact::from_integer(0.into())
+    } else {
+        horizon
+    }
 }
 
 /// The figure: the stems of the train, the noisy bins and the expected bin values.

@@ -43,10 +43,10 @@ enum App {
         #[command(flatten)]
         input: Input,
         /// The matcher's depth search range "lo,hi".
-        #[arg(long, default_value = "0.1,1.9")]
+        #[arg(long, default_value = "0.1,1.9", allow_hyphen_values = true)]
         depth_range: String,
         /// The matcher's reflectance search range "lo,hi".
-        #[arg(long, default_value = "0.02,1")]
+        #[arg(long, default_value = "0.02,1", allow_hyphen_values = true)]
         reflectance_range: String,
     },
     /// Hidden interfaces: every position and reflectance of a lossless stack (emitter at −1/2,
@@ -66,19 +66,19 @@ enum App {
         #[command(flatten)]
         input: Input,
         /// Simulate the rod model itself, "mu_a,mu_b" (instead of a measurement or world).
-        #[arg(long)]
+        #[arg(long, allow_hyphen_values = true)]
         rod: Option<String>,
         /// The μa search range "lo,hi".
-        #[arg(long, default_value = "0,1.5")]
+        #[arg(long, default_value = "0,1.5", allow_hyphen_values = true)]
         mu_a: String,
         /// The μb search range "lo,hi".
-        #[arg(long, default_value = "0.2,5")]
+        #[arg(long, default_value = "0.2,5", allow_hyphen_values = true)]
         mu_b: String,
         /// The known pulse energy.
-        #[arg(long, default_value_t = 1.0)]
+        #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
         energy: f64,
         /// The known delay of the pulse's entry (3/4 for the microgeometry worlds).
-        #[arg(long, default_value_t = MICRO_DELAY)]
+        #[arg(long, default_value_t = MICRO_DELAY, allow_hyphen_values = true)]
         delay: f64,
     },
 }
@@ -91,19 +91,19 @@ struct Input {
     #[arg(long)]
     simulate: Option<PathBuf>,
     /// The light pulse of a simulation (a Gaussian: `gaussian:SIGMA`).
-    #[arg(long, default_value = "gaussian:0.02")]
+    #[arg(long, default_value = "gaussian:0.02", allow_hyphen_values = true)]
     pulse: String,
     /// The bins of a simulation, "start,width,count".
-    #[arg(long, default_value = "0,0.01,400")]
+    #[arg(long, default_value = "0,0.01,400", allow_hyphen_values = true)]
     bins: String,
     /// Noise sources of a simulation (e.g. gaussian:0.001); repeatable.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     noise: Vec<String>,
     /// The noise seed of a simulation.
     #[arg(long, default_value_t = 7)]
     seed: u64,
     /// The read-noise σ of the likelihood (default: the measurement's Gaussian noise).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     sigma: Option<f64>,
     /// Write the report here instead of standard output (`-` is standard output).
     #[arg(long, short)]
@@ -156,10 +156,7 @@ impl Input {
             }
             (None, false) => Err("give a measurement file or --simulate WORLD.json".into()),
             (Some(path), false) => {
-                let text = std::fs::read_to_string(path)
-                    .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-                let m: Measurement = serde_json::from_str(&text)
-                    .map_err(|e| format!("{}: not a measurement: {e}", path.display()))?;
+                let m = tprf::io::load_measurement(path).map_err(|e| e.to_string())?;
                 Ok(Data {
                     measurement: m,
                     world: None,
@@ -198,12 +195,20 @@ impl Input {
                 _ => None,
             })
         });
-        match s {
-            Some(s) if s.is_finite() && s > 0.0 => Ok(s),
-            Some(s) => Err(format!(
+        match (s, self.sigma.is_some()) {
+            (Some(s), _) if s.is_finite() && s > 0.0 => Ok(s),
+            (Some(s), true) => Err(format!(
                 "--sigma = {s} is invalid: it must be finite and > 0"
             )),
-            None => Err("the measurement has no Gaussian read noise: give --sigma".into()),
+            (Some(s), false) => Err(format!(
+                "the measurement's Gaussian read noise has sigma = {s}, which cannot be the \
+                 likelihood's σ (it must be finite and > 0): give --sigma"
+            )),
+            (None, _) => Err(
+                "the measurement has no Gaussian read noise to take the likelihood's σ from: \
+                 give --sigma"
+                    .into(),
+            ),
         }
     }
 }
@@ -372,7 +377,17 @@ fn solve_layers(
             .ok_or("the world has no observer")?
             .terms
             .train();
-        let (p, rs) = recover_exact(&train, &horizon, Some(n)).map_err(|e| e.to_string())?;
+        let (p, rs) = recover_exact(&train, &horizon, Some(n)).map_err(|e| match e {
+            tprf::inverse::InverseError::TooShort {
+                resolved, expected, ..
+            } => format!(
+                "--interfaces {expected}: the world's exact train resolves only {resolved} \
+                 interfaces up to t = {} (past its last interface); the world has fewer \
+                 interfaces of this kind than asked for",
+                tprf::format_exact(&horizon)
+            ),
+            other => other.to_string(),
+        })?;
         let recovered = layered_world(&p, &rs).map_err(|e| e.to_string())?;
         let equal = recovered.interfaces == world.spec().interfaces;
         let v = json!({
