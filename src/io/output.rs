@@ -389,8 +389,9 @@ impl Temporary {
         };
         let path = file.path().to_path_buf();
         let Some(i) = live.temporaries.iter().position(|p| *p == path) else {
-            // Removed by remove_temporaries (the process is being interrupted).
-            std::mem::forget(file.into_temp_path().keep());
+            // Removed by remove_temporaries (the process is being interrupted): the file is
+            // gone already, so drop the handle and do not rename anything.
+            drop(file);
             return Err(std::io::Error::new(
                 ErrorKind::Interrupted,
                 "interrupted: the temporary file was removed",
