@@ -7,7 +7,8 @@
 use std::time::Instant;
 use tprf::inverse::layers::layered_world;
 use tprf::inverse::matching::{FnModel, Likelihood, Matcher, ModelFn, ParameterRange};
-use tprf::inverse::ranging::{exact_reflectance, range_sensor};
+use tprf::inverse::probe::exact_fraction;
+use tprf::inverse::ranging::range_sensor;
 
 use tprf::inverse::InverseError;
 use tprf::line::World;
@@ -29,7 +30,7 @@ fn stack(th: &[f64]) -> Result<World, InverseError> {
     }
     let rs = R
         .iter()
-        .map(|r| exact_reflectance("reflectance", (r * th[1]).min(1.0)))
+        .map(|r| exact_fraction("reflectance", (r * th[1]).min(1.0)))
         .collect::<Result<Vec<_>, _>>()?;
     layered_world(&ps, &rs)?
         .build()

@@ -9,6 +9,7 @@ use tprf::line::plot::{
 };
 use tprf::line::{render, wavefront_tree, Emitter, Interface, Medium, Observer, World, WorldSpec};
 use tprf::plot::{plot_bounce_layers, plot_tprf, Overlay, YScale};
+use tprf::sensor::Bins;
 use tprf::{parse_exact, Budget, Exact};
 
 fn q(s: &str) -> Exact {
@@ -55,7 +56,11 @@ fn glass_stack() -> World {
 }
 
 /// A toy sensor: each impulse blurred by a Gaussian of width σ, and binned.
-fn blurred(train: &tprf::ImpulseTrain<f64>, sigma: f64, t1: f64) -> Overlay {
+fn blurred(
+    train: &tprf::ImpulseTrain<f64>,
+    sigma: f64,
+    t1: f64,
+) -> Result<Overlay, tprf::sensor::SensorError> {
     let density = |t: f64| {
         train
             .terms()
@@ -71,7 +76,8 @@ fn blurred(train: &tprf::ImpulseTrain<f64>, sigma: f64, t1: f64) -> Overlay {
         .map(|t| (t, density(t)))
         .collect();
     let width = 1.0;
-    let bins: Vec<f64> = (0..(t1 / width) as usize)
+    let count = (t1 / width) as usize;
+    let values: Vec<f64> = (0..count)
         .map(|b| {
             train
                 .window(&(b as f64 * width), &((b + 1) as f64 * width))
@@ -79,7 +85,8 @@ fn blurred(train: &tprf::ImpulseTrain<f64>, sigma: f64, t1: f64) -> Overlay {
                 / width
         })
         .collect();
-    Overlay::curve(&format!("Gaussian sensor σ = {sigma}"), curve).with_bins(0.0, width, bins)
+    let bins = Bins::from_f64(0.0, width, count)?;
+    Ok(Overlay::curve(&format!("Gaussian sensor σ = {sigma}"), curve).with_bins(bins, values))
 }
 
 fn main() -> Result<(), Box<dyn Error>> {
@@ -106,7 +113,7 @@ fn main() -> Result<(), Box<dyn Error>> {
                     format!("out/{stem}_tprf_{name}_sensor.{ext}"),
                     &format!("{title}, with a sensor"),
                     &tprf.terms,
-                    Some(&blurred(&f, 0.15, h)),
+                    Some(&blurred(&f, 0.15, h)?),
                 )?;
                 let title = format!("{}: bounce layers at observer {name}", world.name());
                 plot_bounce_layers(

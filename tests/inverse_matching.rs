@@ -3,8 +3,9 @@
 
 use rand::{Rng, SeedableRng};
 use tprf::inverse::ranging::{
-    estimate_range, first_surface_world, quantize, range_sensor, RangeSetup,
+    estimate_range, first_surface_world, range_sensor, RangeSetup,
 };
+use tprf::inverse::probe::quantize;
 use tprf::inverse::InverseError;
 use tprf::scalar::exact_to_f64;
 use tprf::Budget;

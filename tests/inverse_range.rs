@@ -6,8 +6,9 @@ use rand::rngs::StdRng;
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use tprf::inverse::fisher::{cramer_rao, fisher_gaussian};
-use tprf::inverse::range::{BinGrid, CfdConfig, GaussianFitConfig};
+use tprf::inverse::range::{CfdConfig, GaussianFitConfig};
 use tprf::inverse::InverseError;
+use tprf::sensor::{Bins, SensorError};
 
 fn mean_std(xs: &[f64]) -> (f64, f64) {
     let n = xs.len() as f64;
@@ -26,12 +27,12 @@ fn noisy(clean: &[f64], sigma_n: f64, seed: u64) -> Vec<f64> {
 fn constant_fraction_timing_is_unbiased() {
     // Pulse A·exp(−(t − t0)²/(2σ²)), A = 1, σ = 2, t0 = 40.3, on bins of width Δ = 0.5.
     let (a, sigma, t0, dt, sigma_n) = (1.0f64, 2.0f64, 40.3f64, 0.5f64, 0.005f64);
-    let grid = BinGrid::new(0.0, dt).unwrap();
+    let grid = Bins::from_f64(0.0, dt, 200).unwrap();
     let y = |t: f64| a * (-(t - t0).powi(2) / (2.0 * sigma * sigma)).exp();
     let dy = |t: f64| {
         -a * (t - t0) / (sigma * sigma) * (-(t - t0).powi(2) / (2.0 * sigma * sigma)).exp()
     };
-    let clean: Vec<f64> = (0..200).map(|i| y(grid.center(i))).collect();
+    let clean: Vec<f64> = (0..200).map(|i| y(grid.center_f64(i))).collect();
     let cfd = CfdConfig {
         fraction: 0.5,
         delay_bins: 4,
@@ -59,7 +60,7 @@ fn constant_fraction_timing_is_unbiased() {
     // interpolation is biased by σ_d²(2u − 1)/(Δ d'²), u the crossing's fractional position
     // between the two samples (Taylor expansion of Δ·d0/(d0 − d1) in independent d0, d1):
     // ~2e−4 here, against a 4-standard-error tolerance of ~4e−3.
-    let u = ((t1 - grid.start) / dt - 0.5).fract();
+    let u = ((t1 - grid.start_f64()) / dt - 0.5).fract();
     let sigma_d2 = sigma_n * sigma_n * (1.0 + f * f);
     let bias2 = sigma_d2 * (2.0 * u - 1.0) / (dt * slope * slope);
     let k = 400;
@@ -79,7 +80,7 @@ fn constant_fraction_timing_is_unbiased() {
     // No unbiased estimator beats the Cramér–Rao bound for t0 (t0 the only unknown).
     let model = |th: &[f64]| -> Vec<f64> {
         (0..200)
-            .map(|i| a * (-(grid.center(i) - th[0]).powi(2) / (2.0 * sigma * sigma)).exp())
+            .map(|i| a * (-(grid.center_f64(i) - th[0]).powi(2) / (2.0 * sigma * sigma)).exp())
             .collect()
     };
     let crb = cramer_rao(&fisher_gaussian(&model, &[t0], sigma_n, None).unwrap()).unwrap()[(0, 0)];
@@ -90,10 +91,10 @@ fn constant_fraction_timing_is_unbiased() {
 fn gaussian_decomposition_is_unbiased_and_efficient() {
     // y = B + A exp(−((t − μ)/s)²) + white noise, B = 0.05, A = 1, μ = 30.3, s = 2.
     let (b, a, mu, s, dt, sigma_n) = (0.05, 1.0, 30.3, 2.0, 0.5, 0.05);
-    let grid = BinGrid::new(0.0, dt).unwrap();
+    let grid = Bins::from_f64(0.0, dt, 120).unwrap();
     let model = |th: &[f64]| -> Vec<f64> {
         (0..120)
-            .map(|i| th[0] + th[1] * (-((grid.center(i) - th[2]) / th[3]).powi(2)).exp())
+            .map(|i| th[0] + th[1] * (-((grid.center_f64(i) - th[2]) / th[3]).powi(2)).exp())
             .collect()
     };
     let truth = [b, a, mu, s];
@@ -140,10 +141,10 @@ fn gaussian_decomposition_is_unbiased_and_efficient() {
 fn earliest_of_two_returns_is_reported() {
     // A weak first surface before a strong second one: the first return is the earliest,
     // not the largest.
-    let grid = BinGrid::new(0.0, 0.5).unwrap();
+    let grid = Bins::from_f64(0.0, 0.5, 160).unwrap();
     let clean: Vec<f64> = (0..160)
         .map(|i| {
-            let t = grid.center(i);
+            let t = grid.center_f64(i);
             0.4 * (-((t - 25.0) / 1.5f64).powi(2)).exp() + (-((t - 40.0) / 1.5f64).powi(2)).exp()
         })
         .collect();
@@ -168,7 +169,8 @@ fn earliest_of_two_returns_is_reported() {
 
 #[test]
 fn bad_waveforms_are_reported() {
-    let grid = BinGrid::new(0.0, 1.0).unwrap();
+    // The bins of a waveform of n samples (the waveform must match its bins).
+    let grid = |n: usize| Bins::from_f64(0.0, 1.0, n).unwrap();
     let cfd = CfdConfig {
         fraction: 0.5,
         delay_bins: 2,
@@ -176,41 +178,55 @@ fn bad_waveforms_are_reported() {
         baseline: 0.0,
     };
     assert_eq!(
-        cfd.timing(&[], &grid),
+        cfd.timing(&[], &grid(1)),
         Err(InverseError::EmptyMeasurement { what: "waveform" })
     );
     assert!(matches!(
-        cfd.timing(&[0.0, f64::NAN], &grid),
+        cfd.timing(&[0.0, f64::NAN], &grid(2)),
         Err(InverseError::InvalidParameter {
             name: "waveform",
             ..
         })
     ));
     assert!(matches!(
-        cfd.timing(&[0.0; 10], &grid),
+        cfd.timing(&[0.0; 10], &grid(10)),
         Err(InverseError::NoPulse { .. })
     ));
+    assert_eq!(
+        cfd.timing(&[0.0; 10], &grid(12)),
+        Err(InverseError::LengthMismatch {
+            what: "waveform",
+            got: 10,
+            expected: 12
+        })
+    );
     let bad = CfdConfig {
         fraction: 1.5,
         ..cfd
     };
     assert!(matches!(
-        bad.timing(&[1.0; 4], &grid),
+        bad.timing(&[1.0; 4], &grid(4)),
         Err(InverseError::InvalidParameter {
             name: "fraction",
             ..
         })
     ));
     assert!(matches!(
-        BinGrid::new(0.0, 0.0),
-        Err(InverseError::InvalidParameter { name: "width", .. })
+        Bins::from_f64(0.0, 0.0, 4),
+        Err(SensorError::InvalidParameter {
+            field: "bins.width",
+            ..
+        })
     ));
     assert!(matches!(
-        BinGrid::new(f64::NAN, 1.0),
-        Err(InverseError::InvalidParameter { name: "start", .. })
+        Bins::from_f64(f64::NAN, 1.0, 4),
+        Err(SensorError::InvalidParameter {
+            field: "bins.start",
+            ..
+        })
     ));
     assert!(matches!(
-        GaussianFitConfig::default().fit(&[0.0; 20], &grid),
+        GaussianFitConfig::default().fit(&[0.0; 20], &grid(20)),
         Err(InverseError::NoPulse { .. })
     ));
 }

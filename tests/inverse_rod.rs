@@ -2,7 +2,8 @@
 //! and first-order convergence of the microgeometry stack.
 
 use num_traits::{One, Zero};
-use tprf::inverse::rod::{bessel_i1, bessel_i1_scaled, RodModel};
+use tprf::inverse::rod::RodModel;
+use tprf::numerics::special::{bessel_i1, bessel_i1_scaled};
 use tprf::inverse::InverseError;
 use tprf::scalar::exact_to_f64;
 use tprf::Exact;
@@ -256,22 +257,27 @@ fn microgeometry_steady_state_converges_to_r_infinity_at_first_order() {
 
 #[test]
 fn rod_fit_is_unbiased_against_the_cramer_rao_bound() {
+    // The subsurface estimate by candidate matching (the one estimator of (μa, μb), here with
+    // the pulse energy E unknown too), started where the former least-squares fit started.
     use rand::rngs::StdRng;
     use rand::SeedableRng;
     use rand_distr::{Distribution, Normal};
     use tprf::inverse::fisher::{cramer_rao, fisher_gaussian};
-    use tprf::inverse::range::BinGrid;
-    use tprf::inverse::rod::fit_rod;
+    use tprf::inverse::matching::MatchStop;
+    use tprf::inverse::sss::SssSetup;
+    use tprf::sensor::{Bins, Envelope, Sensor};
     // E·∫_bin R with μa = 0.3, μb = 2, E = 5 on 60 bins of 0.2; white noise σ_n = 0.01
     // (the largest bin is ≈ E·0.2·μb/2·… ≈ 0.8).
-    let grid = BinGrid::new(0.0, 0.2).unwrap();
+    let bins = Bins::from_f64(0.0, 0.2, 60).unwrap();
     let truth = [0.3, 2.0, 5.0];
+    // The mean through RodModel::binned: an independent path to the matcher's model (which
+    // bins RodTerm through the sensor).
     let model = |th: &[f64]| -> Vec<f64> {
         RodModel {
             mu_a: th[0],
             mu_b: th[1],
         }
-        .binned(&grid, 60)
+        .binned(&bins)
         .unwrap()
         .iter()
         .map(|v| v * th[2])
@@ -280,16 +286,29 @@ fn rod_fit_is_unbiased_against_the_cramer_rao_bound() {
     let clean = model(&truth);
     let sigma_n = 0.01;
     let crb = cramer_rao(&fisher_gaussian(&model, &truth, sigma_n, None).unwrap()).unwrap();
+    let sensor = Sensor::new(Envelope::Dirac, Envelope::Dirac, bins.clone().into()).unwrap();
+    let setup = SssSetup {
+        sensor,
+        energy: 1.0,
+        delay: 0.0,
+        noise_sigma: sigma_n,
+        mu_a: (0.0, 1.0, 5),
+        mu_b: (0.5, 4.0, 5),
+    };
+    let mut matcher = setup.matcher_with_energy((1.0, 10.0, 5)).unwrap();
+    matcher.max_iterations = 2000;
+    matcher.profile_points = 0;
     let k = 40;
     let noise = Normal::new(0.0, sigma_n).unwrap();
     let mut est = vec![Vec::new(); 3];
     for seed in 0..k {
         let mut rng = StdRng::seed_from_u64(seed);
         let y: Vec<f64> = clean.iter().map(|v| v + noise.sample(&mut rng)).collect();
-        let fit = fit_rod(&y, &grid, RodModel::new(0.1, 1.0).unwrap(), 1.0).unwrap();
-        est[0].push(fit.model.mu_a);
-        est[1].push(fit.model.mu_b);
-        est[2].push(fit.energy);
+        let fit = matcher.refine(&y, &[0.1, 1.0, 1.0]).unwrap();
+        assert_eq!(fit.stop, MatchStop::Converged, "seed {seed}: {:?}", fit.estimate);
+        for p in 0..3 {
+            est[p].push(fit.estimate[p]);
+        }
     }
     for p in 0..3 {
         let n = k as f64;

@@ -197,8 +197,7 @@ fn overlays_are_drawn_on_a_second_axis() {
         .map(|i| (i as f64 * 0.06, (i as f64 * 0.3).sin().abs()))
         .collect();
     let both = Overlay::curve("my sensor", curve.clone()).with_bins(
-        0.0,
-        0.5,
+        "0,0.5,5".parse().unwrap(),
         vec![0.0, 2.0, 0.2, 1.0, 0.0],
     );
     let path = dir.join("both.svg");
@@ -207,7 +206,7 @@ fn overlays_are_drawn_on_a_second_axis() {
     assert!(svg.contains("my sensor: density (right axis)"));
     assert!(svg.contains("my sensor: bin values (right axis)"));
     assert!(svg.contains("density / bin value"));
-    let bins_only = Overlay::bins("histogram", 0.0, 1.0, vec![1.0]);
+    let bins_only = Overlay::bins("histogram", "0,1,1".parse().unwrap(), vec![1.0]);
     plot_tprf(dir.join("bins.svg"), "bins", &train, Some(&bins_only)).unwrap();
     assert!(!read(&dir.join("bins.svg")).contains("density (right axis)"));
     // An empty overlay is no overlay; an overlay over an empty train still works.
@@ -254,9 +253,15 @@ fn bad_input_and_bad_paths_are_errors() {
     let nan = ImpulseTrain::from_pairs([(f64::NAN, 1.0)]);
     let e = plot_tprf(dir.join("nan.svg"), "t", &nan, None).unwrap_err();
     assert!(matches!(e, PlotError::InvalidInput { .. }), "{e:?}");
-    let bad_bins = Overlay::bins("b", 0.0, 0.0, vec![1.0]);
+    // Bins of zero width cannot be made (the sensor's Bins reject them); values that do not
+    // match the bins, or are not finite, are errors naming the field.
+    assert!("0,0,1".parse::<tprf::sensor::Bins>().is_err());
+    let bad_bins = Overlay::bins("b", "0,1,2".parse().unwrap(), vec![1.0]);
     let e = plot_tprf(dir.join("bins.svg"), "t", &train, Some(&bad_bins)).unwrap_err();
-    assert!(e.to_string().contains("overlay.bins.width"), "{e}");
+    assert!(e.to_string().contains("overlay.bin_values"), "{e}");
+    let nan_bins = Overlay::bins("b", "0,1,1".parse().unwrap(), vec![f64::NAN]);
+    let e = plot_tprf(dir.join("bins.svg"), "t", &train, Some(&nan_bins)).unwrap_err();
+    assert!(e.to_string().contains("overlay.bin_values[0]"), "{e}");
     let bad_curve = Overlay::curve("c", vec![(0.0, f64::INFINITY)]);
     assert!(plot_tprf(dir.join("c.svg"), "t", &train, Some(&bad_curve)).is_err());
     std::fs::remove_dir_all(&dir).unwrap();

@@ -6,8 +6,9 @@
 //! - Poisson counts (var yᵢ = μᵢ): F = Σᵢ ∇μᵢ ∇μᵢᵀ / μᵢ.
 //!
 //! Any unbiased estimator has covariance ≥ F⁻¹ ([`cramer_rao`]). The Jacobian is taken by
-//! central differences with step hⱼ = ε^{1/3}·max(|θⱼ|, 1) unless steps are given
-//! (truncation error O(h²), rounding O(ε/h)).
+//! central differences ([`crate::numerics::optimise::central_jacobian`]) with step
+//! hⱼ = ε^{1/3}·max(|θⱼ|, 1) unless steps are given (truncation error O(h²), rounding
+//! O(ε/h)).
 //!
 //! # Hand-derived check (tested)
 //!
@@ -28,75 +29,12 @@
 //! assert!((crb[(0, 0)] - 0.04).abs() < 1e-9);
 //! ```
 
-use crate::inverse::{check_finite, check_positive, InverseError};
+use crate::inverse::{check_positive, InverseError};
+use crate::numerics::optimise::central_jacobian;
 use nalgebra::DMatrix;
 
 /// A parametric mean waveform: θ ↦ μ(θ).
 pub type MeanModel<'a> = &'a dyn Fn(&[f64]) -> Vec<f64>;
-
-/// The Jacobian ∂μᵢ/∂θⱼ by central differences (n × p), with optional steps per parameter.
-///
-/// Errors: empty θ or μ, non-finite θ or step, a non-positive step, a model whose output
-/// length changes or is not finite.
-pub fn jacobian(
-    model: MeanModel<'_>,
-    theta: &[f64],
-    steps: Option<&[f64]>,
-) -> Result<DMatrix<f64>, InverseError> {
-    if theta.is_empty() {
-        return Err(InverseError::EmptyMeasurement { what: "theta" });
-    }
-    for &t in theta {
-        check_finite("theta", t)?;
-    }
-    if let Some(s) = steps {
-        if s.len() != theta.len() {
-            return Err(InverseError::InvalidParameter {
-                name: "steps",
-                value: format!("{} steps", s.len()),
-                why: "give one step per parameter",
-            });
-        }
-        for &h in s {
-            check_positive("steps", h)?;
-        }
-    }
-    let base = model(theta);
-    if base.is_empty() {
-        return Err(InverseError::EmptyMeasurement {
-            what: "model output",
-        });
-    }
-    let n = base.len();
-    let mut j = DMatrix::zeros(n, theta.len());
-    let mut th = theta.to_vec();
-    for k in 0..theta.len() {
-        let h = match steps {
-            Some(s) => s[k],
-            None => f64::EPSILON.cbrt() * theta[k].abs().max(1.0),
-        };
-        th[k] = theta[k] + h;
-        let up = model(&th);
-        th[k] = theta[k] - h;
-        let down = model(&th);
-        th[k] = theta[k];
-        if up.len() != n || down.len() != n {
-            return Err(InverseError::InvalidParameter {
-                name: "model output",
-                value: format!("{} / {} / {} samples", n, up.len(), down.len()),
-                why: "the model must return the same number of samples for every θ",
-            });
-        }
-        // The actual step taken (θ ± h rounds).
-        let span = (theta[k] + h) - (theta[k] - h);
-        for i in 0..n {
-            let d = (up[i] - down[i]) / span;
-            check_finite("model output", d)?;
-            j[(i, k)] = d;
-        }
-    }
-    Ok(j)
-}
 
 /// The Fisher information JᵀJ/σ_n² of a mean waveform in white Gaussian noise of standard
 /// deviation `sigma_n` (> 0).
@@ -107,7 +45,7 @@ pub fn fisher_gaussian(
     steps: Option<&[f64]>,
 ) -> Result<DMatrix<f64>, InverseError> {
     check_positive("sigma_n", sigma_n)?;
-    let j = jacobian(model, theta, steps)?;
+    let j = central_jacobian(model, theta, steps)?;
     Ok(j.transpose() * &j / (sigma_n * sigma_n))
 }
 
@@ -128,7 +66,7 @@ pub fn fisher_poisson(
     theta: &[f64],
     steps: Option<&[f64]>,
 ) -> Result<DMatrix<f64>, InverseError> {
-    let j = jacobian(model, theta, steps)?;
+    let j = central_jacobian(model, theta, steps)?;
     let mu = model(theta);
     let p = theta.len();
     let mut f = DMatrix::zeros(p, p);

@@ -1,10 +1,11 @@
 //! Hidden interfaces: recovering every interface of a stack from one reflection response
 //! (the seed's 3D range finding, in 1D).
 //!
-//! The scene ([`layered_world`]): a boundary at x = −1, an emitter at −1/2 sending a unit
-//! pulse right, an observer at −1/4 reading left-travelling light, then lossless
-//! side-symmetric interfaces (R_j, T_j = 1 − R_j) at positions p_0 < p_1 < … in vacuum. The
-//! first return of interface j arrives at 2p_j + 3/4 ([`LAYER_DELAY`] = 3/4).
+//! The scene ([`layered_world`]): the shared [`probe_world`] (a boundary at x = −1, an
+//! emitter at −1/2 sending a unit pulse right, an observer at −1/4 reading left-travelling
+//! light) in front of lossless side-symmetric interfaces (R_j, T_j = 1 − R_j) at positions
+//! p_0 < p_1 < … in vacuum. The first return of interface j arrives at 2p_j + 3/4
+//! ([`LAYER_DELAY`] = [`PROBE_DELAY`] = 3/4).
 //!
 //! - **Exact** ([`recover_exact`]): the exact train of [`render`](crate::line::render) in rationals
 //!   is peeled by [`crate::inverse::peel::peel`] (lossless model), which returns the origin,
@@ -24,23 +25,18 @@
 
 use crate::inverse::matching::{Likelihood, MatchReport, Matcher, ParameterRange, WorldFamily};
 use crate::inverse::peel::{peel, PeelOptions};
-use crate::inverse::range::{BinGrid, GaussianFitConfig};
-use crate::inverse::ranging::{exact_reflectance, quantize};
+use crate::inverse::probe::{exact_fraction, probe_world, quantize, PROBE_DELAY};
+use crate::inverse::range::GaussianFitConfig;
 use crate::inverse::InverseError;
-use crate::line::world::{Emitter, Interface, Observer, World, WorldSpec};
-use crate::scalar::{exact_to_f64, Exact};
-use crate::sensor::Sensor;
+use crate::line::world::{Interface, World, WorldSpec};
+use crate::scalar::{exact_to_f64, ratio, Exact};
+use crate::sensor::{Sampling, Sensor};
 use crate::transport::Budget;
-use num_bigint::BigInt;
 use num_traits::{One, Zero};
 use serde::Serialize;
 
 /// The delay of the first return at x = 0: emitter at −1/2, observer at −1/4 → 3/4.
-pub const LAYER_DELAY: f64 = 0.75;
-
-fn ratio(n: i64, d: i64) -> Exact {
-    Exact::new(BigInt::from(n), BigInt::from(d))
-}
+pub const LAYER_DELAY: f64 = PROBE_DELAY;
 
 /// The layered world (module docs). Positions must increase and exceed −1/4; reflectances lie
 /// in [0, 1].
@@ -70,22 +66,7 @@ pub fn layered_world(
             expected: positions.len(),
         });
     }
-    if positions[0] <= ratio(-1, 4) {
-        return Err(InverseError::InvalidParameter {
-            name: "positions[0]",
-            value: crate::format_exact(&positions[0]),
-            why: "the first interface must lie behind the observer at -1/4",
-        });
-    }
-    let mut spec = WorldSpec::new("layered stack")
-        .interface(Interface::boundary(-Exact::one()))
-        .emitter(Emitter::new(ratio(-1, 2), Exact::zero(), Exact::one()))
-        .observer(Observer::new(
-            "front",
-            ratio(-1, 4),
-            Exact::zero(),
-            Exact::one(),
-        ));
+    let mut interfaces = Vec::with_capacity(positions.len());
     for (p, r) in positions.iter().zip(reflectances) {
         if *r < Exact::zero() || *r > Exact::one() {
             return Err(InverseError::InvalidParameter {
@@ -94,13 +75,13 @@ pub fn layered_world(
                 why: "a reflectance must lie in [0, 1]",
             });
         }
-        spec = spec.interface(Interface::partial(
+        interfaces.push(Interface::partial(
             p.clone(),
             r.clone(),
             Exact::one() - r.clone(),
         ));
     }
-    Ok(spec)
+    probe_world("layered stack", "front", interfaces, Vec::new())
 }
 
 /// Exact recovery (module docs): renders nothing itself; peels `train` (complete up to
@@ -175,7 +156,7 @@ pub fn layers_family(
         let ps: Vec<Exact> = th[..m].iter().map(|&p| quantize(p)).collect();
         let rs = th[m..]
             .iter()
-            .map(|&r| exact_reflectance("reflectance", r))
+            .map(|&r| exact_fraction("reflectance", r))
             .collect::<Result<Vec<_>, _>>()?;
         layered_world(&ps, &rs)?
             .build()
@@ -210,29 +191,34 @@ pub fn recover_noisy(
             why: "between 1 and 8 interfaces are supported",
         });
     }
-    let windows = sensor.sampling().windows_f64();
+    let Sampling::Bins(bins) = sensor.sampling() else {
+        return Err(InverseError::InvalidParameter {
+            name: "sensor.sampling",
+            value: "windows".into(),
+            why: "the noisy recovery needs uniform bins",
+        });
+    };
     if measured.is_empty() {
         return Err(InverseError::EmptyMeasurement {
             what: "measurement",
         });
     }
-    if measured.len() != windows.len() {
+    if measured.len() != bins.count() {
         return Err(InverseError::LengthMismatch {
             what: "measurement bins",
             got: measured.len(),
-            expected: windows.len(),
+            expected: bins.count(),
         });
     }
-    let (start, end) = (windows[0].0, windows[windows.len() - 1].1);
-    let width = windows[0].1 - windows[0].0;
-    let grid = BinGrid::new(start, width)?;
+    let width = bins.width_f64();
+    let end = bins.start_f64() + bins.count() as f64 * width;
     let fit = GaussianFitConfig {
         detect_threshold: 4.0 * noise_sigma,
         min_separation_bins: ((pulse_sigma / width).round() as usize).max(2),
         max_components: 2 * interfaces + 2,
         max_iterations: 300,
     }
-    .fit(measured, &grid)?;
+    .fit(measured, bins)?;
     let impulses: Vec<(f64, f64)> = fit
         .components
         .iter()
@@ -280,9 +266,10 @@ pub fn recover_noisy(
             horizon: end.to_string(),
         });
     }
-    // Render up to where the kernel of the last bin reaches, so that no term that touches a
-    // bin is cut by the horizon (a cut would make the NLL jump as a term crosses it).
-    let reach = end + sensor.kernel().support().1.max(0.0);
+    // Render to the sensor's horizon (the last bin's end plus the kernel's reach), so that no
+    // term that touches a bin is cut by it (a cut would make the NLL jump as a term crosses
+    // it).
+    let reach = exact_to_f64(&sensor.horizon());
     let family = layers_family(interfaces, sensor.clone(), reach);
     let mut ranges = Vec::new();
     let names = crate::inverse::matching::ForwardModel::parameter_names(&family);
@@ -323,7 +310,7 @@ fn predicted_weight(
     let ps: Vec<Exact> = positions.iter().map(|&p| quantize(p)).collect();
     let rs = reflectances
         .iter()
-        .map(|&r| exact_reflectance("reflectance", r))
+        .map(|&r| exact_fraction("reflectance", r))
         .collect::<Result<Vec<_>, _>>()?;
     let world = layered_world(&ps, &rs)?
         .build()

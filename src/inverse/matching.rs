@@ -10,7 +10,7 @@
 //!
 //! [`Matcher::solve`] searches a coarse grid over the [`ParameterRange`]s in parallel (rayon;
 //! an indicatif progress bar when [`Matcher::progress`] is set), then refines the best grid
-//! point by Nelder–Mead inside the box, and reports ([`MatchReport`]) the estimate, the
+//! point by Nelder–Mead inside the box ([`crate::numerics::optimise::NelderMead`]), and reports ([`MatchReport`]) the estimate, the
 //! Cramér–Rao standard deviations at the estimate (from [`crate::inverse::fisher`]), the
 //! curvature standard deviations 1/√(∂²NLL/∂θᵢ²) (conditional on the other parameters), a
 //! likelihood slice per parameter (the NLL along θᵢ through the estimate, the others held at
@@ -39,6 +39,7 @@ use crate::inverse::fisher::{crb_std, fisher_gaussian, fisher_poisson};
 use crate::inverse::{check_finite, check_positive, InverseError};
 use crate::line::render;
 use crate::line::world::World;
+use crate::numerics::optimise::{NelderMead, SimplexStop};
 use crate::sensor::Sensor;
 use crate::transport::Budget;
 use rayon::prelude::*;
@@ -576,12 +577,12 @@ impl<M: ForwardModel> Matcher<M> {
         } else {
             // Nelder–Mead can stall on a non-stationary point in several dimensions; restart
             // from the result (fresh simplex) until a restart no longer improves the NLL.
-            let mut best = self.nelder_mead(measured, start, start_nll, &mut evaluations);
+            let mut best = self.nelder_mead(measured, start, start_nll, &mut evaluations)?;
             for _ in 0..4 {
                 if best.2 != MatchStop::Converged {
                     break;
                 }
-                let again = self.nelder_mead(measured, &best.0, best.1, &mut evaluations);
+                let again = self.nelder_mead(measured, &best.0, best.1, &mut evaluations)?;
                 let improved = again.1 < best.1 - 1e-9 * best.1.abs().max(1.0);
                 best = if again.1 <= best.1 { again } else { best };
                 if !improved {
@@ -683,94 +684,32 @@ impl<M: ForwardModel> Matcher<M> {
         })
     }
 
-    /// Nelder–Mead (reflection 1, expansion 2, contraction ½, shrink ½) on the NLL with every
-    /// vertex clamped into the ranges; converged when every vertex is within `x_tolerance` ×
-    /// spacing of the best one in every coordinate.
+    /// Nelder–Mead ([`crate::numerics::optimise::NelderMead`]) on the NLL inside the ranges:
+    /// initial steps of half a grid spacing, converged when every vertex is within
+    /// `x_tolerance` × spacing of the best one in every coordinate.
     fn nelder_mead(
         &self,
         measured: &[f64],
         start: &[f64],
         start_nll: f64,
         evaluations: &mut usize,
-    ) -> (Vec<f64>, f64, MatchStop) {
-        let n = start.len();
-        let clamp = |x: Vec<f64>| -> Vec<f64> {
-            x.into_iter()
-                .zip(&self.ranges)
-                .map(|(v, r)| r.clamp(v))
-                .collect()
+    ) -> Result<(Vec<f64>, f64, MatchStop), InverseError> {
+        let nm = NelderMead::new(
+            self.ranges.iter().map(|r| (r.lo, r.hi)).collect(),
+            self.ranges.iter().map(|r| 0.5 * r.spacing()).collect(),
+            self.ranges
+                .iter()
+                .map(|r| self.x_tolerance * r.spacing())
+                .collect(),
+        )?
+        .with_max_iterations(self.max_iterations);
+        let m = nm.minimize(|x| self.nll(measured, x), start, Some(start_nll))?;
+        *evaluations += m.evaluations;
+        let stop = match m.stop {
+            SimplexStop::Converged => MatchStop::Converged,
+            SimplexStop::MaxIterations => MatchStop::MaxIterations,
         };
-        let mut f = |x: &[f64]| {
-            *evaluations += 1;
-            self.nll(measured, x)
-        };
-        let mut simplex: Vec<(Vec<f64>, f64)> = vec![(start.to_vec(), start_nll)];
-        for i in 0..n {
-            let mut x = start.to_vec();
-            let r = &self.ranges[i];
-            let h = 0.5 * r.spacing();
-            x[i] = if x[i] + h <= r.hi { x[i] + h } else { x[i] - h };
-            let x = clamp(x);
-            let v = f(&x);
-            simplex.push((x, v));
-        }
-        let combine = |a: &[f64], b: &[f64], t: f64| -> Vec<f64> {
-            a.iter().zip(b).map(|(p, q)| p + t * (q - p)).collect()
-        };
-        for _ in 0..self.max_iterations {
-            simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
-            let best = simplex[0].0.clone();
-            let small = simplex.iter().all(|(x, _)| {
-                x.iter()
-                    .zip(&best)
-                    .zip(&self.ranges)
-                    .all(|((a, b), r)| (a - b).abs() <= self.x_tolerance * r.spacing())
-            });
-            if small {
-                let (x, v) = simplex.swap_remove(0);
-                return (x, v, MatchStop::Converged);
-            }
-            let mut centroid = vec![0.0; n];
-            for (x, _) in &simplex[..n] {
-                for (c, v) in centroid.iter_mut().zip(x) {
-                    *c += v / n as f64;
-                }
-            }
-            let worst = simplex[n].clone();
-            let reflected = clamp(combine(&centroid, &worst.0, -1.0));
-            let fr = f(&reflected);
-            if fr < simplex[0].1 {
-                let expanded = clamp(combine(&centroid, &worst.0, -2.0));
-                let fe = f(&expanded);
-                simplex[n] = if fe < fr {
-                    (expanded, fe)
-                } else {
-                    (reflected, fr)
-                };
-            } else if fr < simplex[n - 1].1 {
-                simplex[n] = (reflected, fr);
-            } else {
-                let contracted = if fr < worst.1 {
-                    clamp(combine(&centroid, &reflected, 0.5))
-                } else {
-                    clamp(combine(&centroid, &worst.0, 0.5))
-                };
-                let fc = f(&contracted);
-                if fc < worst.1.min(fr) {
-                    simplex[n] = (contracted, fc);
-                } else {
-                    let b = simplex[0].0.clone();
-                    for vertex in simplex.iter_mut().skip(1) {
-                        let x = clamp(combine(&b, &vertex.0, 0.5));
-                        let v = f(&x);
-                        *vertex = (x, v);
-                    }
-                }
-            }
-        }
-        simplex.sort_by(|a, b| a.1.total_cmp(&b.1));
-        let (x, v) = simplex.swap_remove(0);
-        (x, v, MatchStop::MaxIterations)
+        Ok((m.x, m.value, stop))
     }
 }
 

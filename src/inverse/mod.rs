@@ -7,16 +7,15 @@
 //! - [`peel`](mod@peel): an exact forward model of 1D interface stacks (power series in the delay
 //!   variable, exact rationals) and exact **layer peeling**, which recovers every interface
 //!   reflectance and position from one reflection response.
-//! - [`rod`]: the 1D subsurface-scattering **rod model** R(t) = e^{−(μa+μb)t} I1(μb t)/t, with
-//!   its own Bessel function, adaptive Gauss–Kronrod quadrature with an error estimate, the
-//!   Kubelka–Munk total R∞, the equivalent microgeometry stack, and [`rod::fit_rod`], which
-//!   estimates (μa, μb) from a binned measurement (the seed's "estimate subsurface
-//!   scattering").
+//! - [`rod`]: the 1D subsurface-scattering **rod model** R(t) = e^{−(μa+μb)t} I1(μb t)/t
+//!   (I1 and the adaptive quadrature from [`crate::numerics`]), its integrals with an error
+//!   estimate, the Kubelka–Munk total R∞ and the equivalent microgeometry stack.
 //! - [`range`]: first-surface **range estimators** on sampled waveforms (constant-fraction
-//!   timing, Gaussian decomposition by Levenberg–Marquardt) and a minimal hook for candidate
-//!   matching (superseded by [`matching`]).
+//!   timing, Gaussian decomposition by Levenberg–Marquardt).
 //! - [`fisher`]: **Fisher information** and the **Cramér–Rao bound** for a parametric mean
 //!   waveform in white Gaussian or Poisson noise.
+//! - [`probe`]: the scene the stack applications share (a boundary, an emitter and an
+//!   observer in front of a stack) and exact world values from `f64` parameters.
 //!
 //! and the applications built on them and on the real engine ([`crate::line::render`] and the
 //! [`crate::sensor`] model):
@@ -30,8 +29,11 @@
 //! - [`layers`]: **hidden interfaces**: exact peeling of the engine's exact train back to the
 //!   world, and a noisy band-limited recovery (deconvolution, approximate peeling, matching).
 //! - [`sss`]: **subsurface scattering**: the rod as a continuous term binned by the sensor
-//!   with an error bound, its microgeometry through the engine, and (μa, μb) by matching.
-//! - [`figures`]: line, point and stem plots for these applications.
+//!   with an error bound, its microgeometry through the engine, and (μa, μb) (and optionally
+//!   the pulse energy) by matching.
+//!
+//! The applications depend on the pieces, the matching engine and the engine below them,
+//! never on each other. Their figures are drawn with [`crate::plot::plot_lines`].
 //!
 //! # Conventions
 //!
@@ -40,8 +42,8 @@
 //! - Stacks ([`peel::Stack`]): side-symmetric interfaces (R, T), layers with a round-trip
 //!   delay and a one-way transmittance a; `origin` is the arrival time of the first return.
 //!   Exact series live on the common quantum q = gcd of the delays.
-//! - Waveforms ([`range::BinGrid`]): bin i covers [start + i·w, start + (i + 1)·w) and its
-//!   sample is attributed to the bin centre.
+//! - Waveforms are sampled on the sensor's [`crate::sensor::Bins`]: bin i covers
+//!   [start + i·w, start + (i + 1)·w) and its sample is attributed to the bin centre.
 //! - Range for a co-located emitter and sensor: (t − t_offset)/2.
 //!
 //! Units follow the crate: time is optical path length (c = 1). Bad inputs are reported as
@@ -52,18 +54,18 @@ pub mod fisher;
 pub mod layers;
 pub mod matching;
 pub mod peel;
+pub mod probe;
 pub mod range;
 pub mod ranging;
 pub mod rod;
 pub mod sss;
 
-pub use fisher::{cramer_rao, crb_std, fisher_gaussian, fisher_poisson, jacobian};
+pub use fisher::{cramer_rao, crb_std, fisher_gaussian, fisher_poisson};
 pub use peel::{forward_exact, forward_f64, peel, PeelOptions, Stack, StackInterface, StackLayer};
 pub use range::{
-    best_candidate, range_from_time, BinGrid, CandidateMatcher, CfdConfig, GaussianComponent,
-    GaussianFit, GaussianFitConfig, RangeEstimate,
+    range_from_time, CfdConfig, GaussianComponent, GaussianFit, GaussianFitConfig, RangeEstimate,
 };
-pub use rod::{bessel_i1, bessel_i1_scaled, fit_rod, Integral, RodFit, RodModel};
+pub use rod::RodModel;
 
 /// Why an inverse computation could not be done.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -166,6 +168,34 @@ pub enum InverseError {
         /// The limit.
         limit: usize,
     },
+    /// A numerical method ([`crate::numerics`]) failed in a way that has no variant above: a
+    /// non-finite integrand or model, or a tolerance not met.
+    #[error(transparent)]
+    Numerics(crate::numerics::NumericsError),
+}
+
+impl From<crate::numerics::NumericsError> for InverseError {
+    /// Keeps the shape of the error: an empty input, a bad parameter and a length mismatch
+    /// become the same variants here; the rest are wrapped.
+    fn from(e: crate::numerics::NumericsError) -> Self {
+        use crate::numerics::NumericsError as N;
+        match e {
+            N::Empty { what } => InverseError::EmptyMeasurement { what },
+            N::InvalidParameter { name, value, why } => {
+                InverseError::InvalidParameter { name, value, why }
+            }
+            N::LengthMismatch {
+                what,
+                got,
+                expected,
+            } => InverseError::LengthMismatch {
+                what,
+                got,
+                expected,
+            },
+            other => InverseError::Numerics(other),
+        }
+    }
 }
 
 /// Checks that `value` is finite, naming it in the error otherwise.

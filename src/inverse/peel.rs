@@ -78,9 +78,8 @@
 
 use crate::inverse::InverseError;
 use crate::response::{Impulse, ImpulseTrain};
-use crate::scalar::{format_exact, Exact, Scalar};
+use crate::scalar::{format_exact, rational_gcd, Exact, Scalar};
 use num_bigint::BigInt;
-use num_integer::Integer;
 use num_traits::{One, Signed, ToPrimitive, Zero};
 
 /// The largest number of series coefficients a forward or peeling computation may use.
@@ -315,13 +314,6 @@ fn response_series<S: Scalar>(stack: &Stack<S>, steps: &[usize], n: usize) -> Ve
     y
 }
 
-/// The greatest common divisor of two positive rationals: the largest rational g with both
-/// a/g and b/g integers.
-fn rational_gcd(a: &Exact, b: &Exact) -> Exact {
-    let num = (a.numer() * b.denom()).gcd(&(b.numer() * a.denom()));
-    Exact::new(num, a.denom() * b.denom())
-}
-
 fn to_count(x: &Exact, what: &'static str) -> Result<usize, InverseError> {
     let n = x.floor().to_integer();
     match n.to_usize() {
@@ -359,14 +351,8 @@ pub fn forward_exact(
     if *horizon < stack.origin {
         return Ok(ImpulseTrain::empty());
     }
-    let mut q: Option<Exact> = None;
-    for l in &stack.layers {
-        q = Some(match q {
-            None => l.delay.clone(),
-            Some(g) => rational_gcd(&g, &l.delay),
-        });
-    }
-    let q = q.unwrap_or_else(Exact::one);
+    // The common quantum (1 when there are no layers).
+    let q = rational_gcd(stack.layers.iter().map(|l| &l.delay));
     let mut steps = Vec::with_capacity(stack.layers.len());
     for l in &stack.layers {
         // An exact integer, as q divides every delay.
@@ -502,15 +488,9 @@ pub fn peel(
     if !(first.weight > zero && first.weight <= one) {
         return Err(bad_reflectance(0, &t0, &first.weight));
     }
-    let mut q: Option<Exact> = None;
-    for t in &terms[1..] {
-        let off = t.time.clone() - t0.clone();
-        q = Some(match q {
-            None => off,
-            Some(g) => rational_gcd(&g, &off),
-        });
-    }
-    let q = q.unwrap_or_else(Exact::one);
+    let offsets: Vec<Exact> = terms[1..].iter().map(|t| t.time.clone() - t0.clone()).collect();
+    // The common quantum of the offsets (1 for a single term).
+    let q = rational_gcd(&offsets);
     let n = to_count(&((horizon.clone() - t0.clone()) / q.clone()), "the horizon")? + 1;
     let mut y = vec![Exact::zero(); n];
     for t in terms {
@@ -621,10 +601,11 @@ mod tests {
     #[test]
     fn rational_gcd_is_the_largest_common_quantum() {
         // 1/2 = 3·(1/6), 1/3 = 2·(1/6), and 3, 2 are coprime.
-        assert_eq!(rational_gcd(&ratio(1, 2), &ratio(1, 3)), ratio(1, 6));
+        // (The one gcd of the crate, crate::scalar::rational_gcd, as peeling uses it.)
+        assert_eq!(rational_gcd(&[ratio(1, 2), ratio(1, 3)]), ratio(1, 6));
         // 3/4 = 3·(1/4)… and 1/2 = 2·(1/4): gcd 1/4.
-        assert_eq!(rational_gcd(&ratio(3, 4), &ratio(1, 2)), ratio(1, 4));
-        assert_eq!(rational_gcd(&ratio(6, 1), &ratio(4, 1)), ratio(2, 1));
+        assert_eq!(rational_gcd(&[ratio(3, 4), ratio(1, 2)]), ratio(1, 4));
+        assert_eq!(rational_gcd(&[ratio(6, 1), ratio(4, 1)]), ratio(2, 1));
     }
 
     #[test]

@@ -1,8 +1,9 @@
 //! First-surface range estimators on a sampled waveform (REFERENCE §7).
 //!
-//! A waveform is a slice of samples `y[i]` on a [`BinGrid`]: bin i covers
+//! A waveform is a slice of samples `y[i]` on the sensor's [`Bins`]: bin i covers
 //! [start + i·width, start + (i + 1)·width), and its sample is attributed to the bin
-//! **centre** start + (i + ½)·width. Time is optical path length (c = 1).
+//! **centre** start + (i + ½)·width ([`Bins::center_f64`]); the estimators work on the
+//! bins' `f64` view. Time is optical path length (c = 1).
 //!
 //! - [`CfdConfig`]: constant-fraction timing of the first pulse. The classic
 //!   delay-and-subtract discriminator d(t) = y(t − D) − f·y(t) is armed when y first exceeds
@@ -14,11 +15,12 @@
 //!   A·exp(−(t − t0)²/(2σ²)) the crossing is at t0 + D/2 + σ² ln f / D
 //!   ([`CfdConfig::gaussian_walk`]; from exp(−(s − D)²/2σ²) = f·exp(−s²/2σ²)).
 //! - [`GaussianFitConfig`]: full-waveform-lidar Gaussian decomposition, peak detection then
-//!   Levenberg–Marquardt on y(t) ≈ B + Σₖ Aₖ exp(−((t − μₖ)/sₖ)²), the model **point-sampled
-//!   at bin centres** (note sₖ = √2·σₖ). The first return is the earliest component.
-//! - [`CandidateMatcher`]: a minimal hook for matching against simulated candidate worlds;
-//!   the general engine (grid + refinement, uncertainty, stop reasons) is
-//!   [`crate::inverse::matching`], used by [`crate::inverse::ranging`].
+//!   Levenberg–Marquardt ([`crate::numerics::optimise::LevenbergMarquardt`]) on
+//!   y(t) ≈ B + Σₖ Aₖ exp(−((t − μₖ)/sₖ)²), the model **point-sampled at bin centres** (note
+//!   sₖ = √2·σₖ). The first return is the earliest component.
+//!
+//! Matching against simulated candidate worlds is [`crate::inverse::matching`], used by
+//! [`crate::inverse::ranging`].
 //!
 //! Range from a time: for a co-located emitter and sensor the light goes out and back, so
 //! range = (t − t_offset)/2 with c = 1 ([`range_from_time`]), where t_offset is the time the
@@ -26,30 +28,9 @@
 //! …; zero when times are counted from the emission at the sensor).
 
 use crate::inverse::{check_finite, check_positive, InverseError};
-use nalgebra::{DMatrix, DVector};
-
-/// Histogram bins: bin i covers [start + i·width, start + (i + 1)·width).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BinGrid {
-    /// The start of bin 0 (optical path length).
-    pub start: f64,
-    /// The bin width (> 0).
-    pub width: f64,
-}
-
-impl BinGrid {
-    /// A grid; `start` must be finite, `width` finite and > 0.
-    pub fn new(start: f64, width: f64) -> Result<Self, InverseError> {
-        check_finite("start", start)?;
-        check_positive("width", width)?;
-        Ok(Self { start, width })
-    }
-
-    /// The centre of bin i, the time a sample is attributed to.
-    pub fn center(&self, i: usize) -> f64 {
-        self.start + (i as f64 + 0.5) * self.width
-    }
-}
+use crate::numerics::optimise::{Jacobian, LevenbergMarquardt, LmStop};
+use crate::sensor::Bins;
+use nalgebra::DMatrix;
 
 /// Range from a round-trip time for a co-located emitter and sensor: (t − t_offset)/2.
 ///
@@ -70,9 +51,16 @@ pub struct RangeEstimate {
     pub range: f64,
 }
 
-fn check_waveform(waveform: &[f64]) -> Result<(), InverseError> {
+fn check_waveform(waveform: &[f64], bins: &Bins) -> Result<(), InverseError> {
     if waveform.is_empty() {
         return Err(InverseError::EmptyMeasurement { what: "waveform" });
+    }
+    if waveform.len() != bins.count() {
+        return Err(InverseError::LengthMismatch {
+            what: "waveform",
+            got: waveform.len(),
+            expected: bins.count(),
+        });
     }
     if let Some((i, v)) = waveform.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(InverseError::InvalidParameter {
@@ -111,19 +99,20 @@ impl CfdConfig {
     ///
     /// # Example
     /// ```
-    /// use tprf::inverse::range::{BinGrid, CfdConfig};
-    /// let grid = BinGrid::new(0.0, 0.1).unwrap();
+    /// use tprf::inverse::range::CfdConfig;
+    /// use tprf::sensor::Bins;
+    /// let bins = Bins::from_f64(0.0, 0.1, 400).unwrap();
     /// let pulse = |a: f64| -> Vec<f64> {
-    ///     (0..400).map(|i| a * (-(grid.center(i) - 20.0f64).powi(2) / 2.0).exp()).collect()
+    ///     (0..400).map(|i| a * (-(bins.center_f64(i) - 20.0f64).powi(2) / 2.0).exp()).collect()
     /// };
     /// let cfd = CfdConfig { fraction: 0.5, delay_bins: 20, arm_threshold: 0.05, baseline: 0.0 };
-    /// let t = cfd.timing(&pulse(1.0), &grid).unwrap();
+    /// let t = cfd.timing(&pulse(1.0), &bins).unwrap();
     /// // Amplitude independent, and at t0 + walk up to the interpolation error.
-    /// assert!((cfd.timing(&pulse(7.0), &grid).unwrap() - t).abs() < 1e-12);
+    /// assert!((cfd.timing(&pulse(7.0), &bins).unwrap() - t).abs() < 1e-12);
     /// assert!((t - (20.0 + cfd.gaussian_walk(1.0, 0.1))).abs() < 1e-3);
     /// ```
-    pub fn timing(&self, waveform: &[f64], grid: &BinGrid) -> Result<f64, InverseError> {
-        check_waveform(waveform)?;
+    pub fn timing(&self, waveform: &[f64], bins: &Bins) -> Result<f64, InverseError> {
+        check_waveform(waveform, bins)?;
         if !(self.fraction > 0.0 && self.fraction < 1.0) {
             return Err(InverseError::InvalidParameter {
                 name: "fraction",
@@ -178,17 +167,17 @@ impl CfdConfig {
             }
         }
         let (d0, d1) = (d(i - 1), d(i));
-        Ok(grid.center(i - 1) + grid.width * d0 / (d0 - d1))
+        Ok(bins.center_f64(i - 1) + bins.width_f64() * d0 / (d0 - d1))
     }
 
     /// The first-return time and range (see [`range_from_time`]).
     pub fn estimate(
         &self,
         waveform: &[f64],
-        grid: &BinGrid,
+        bins: &Bins,
         t_offset: f64,
     ) -> Result<RangeEstimate, InverseError> {
-        let time = self.timing(waveform, grid)?;
+        let time = self.timing(waveform, bins)?;
         Ok(RangeEstimate {
             time,
             range: range_from_time(time, t_offset),
@@ -264,10 +253,29 @@ impl Default for GaussianFitConfig {
     }
 }
 
-/// Model values and Jacobian rows for p = [B, A₁, μ₁, s₁, …] at times `t`.
-fn model_and_jacobian(p: &[f64], t: &[f64]) -> (DVector<f64>, DMatrix<f64>) {
+/// The model B + Σ Aₖ exp(−((t − μₖ)/sₖ)²) for p = [B, A₁, μ₁, s₁, …] at times `t`; NaN
+/// where a width sₖ ≤ 0 (outside the model's domain, so the fit rejects such a step).
+fn gaussian_model(p: &[f64], t: &[f64]) -> Vec<f64> {
+    let components = (p.len() - 1) / 3;
+    if (0..components).any(|k| !(p[3 + 3 * k] > 0.0)) {
+        return vec![f64::NAN; t.len()];
+    }
+    t.iter()
+        .map(|&ti| {
+            let mut m = p[0];
+            for k in 0..components {
+                let (a, mu, s) = (p[1 + 3 * k], p[2 + 3 * k], p[3 + 3 * k]);
+                let u = (ti - mu) / s;
+                m += a * (-u * u).exp();
+            }
+            m
+        })
+        .collect()
+}
+
+/// The Jacobian of [`gaussian_model`] (rows: times; columns: B, A₁, μ₁, s₁, …).
+fn gaussian_jacobian(p: &[f64], t: &[f64]) -> DMatrix<f64> {
     let n = t.len();
-    let mut m = DVector::from_element(n, p[0]);
     let mut j = DMatrix::zeros(n, p.len());
     for i in 0..n {
         j[(i, 0)] = 1.0;
@@ -275,13 +283,12 @@ fn model_and_jacobian(p: &[f64], t: &[f64]) -> (DVector<f64>, DMatrix<f64>) {
             let (a, mu, s) = (p[1 + 3 * k], p[2 + 3 * k], p[3 + 3 * k]);
             let u = (t[i] - mu) / s;
             let e = (-u * u).exp();
-            m[i] += a * e;
             j[(i, 1 + 3 * k)] = e;
             j[(i, 2 + 3 * k)] = a * e * 2.0 * u / s;
             j[(i, 3 + 3 * k)] = a * e * 2.0 * u * u / s;
         }
     }
-    (m, j)
+    j
 }
 
 impl GaussianFitConfig {
@@ -289,20 +296,21 @@ impl GaussianFitConfig {
     ///
     /// # Example
     /// ```
-    /// use tprf::inverse::range::{BinGrid, GaussianFitConfig};
-    /// let grid = BinGrid::new(0.0, 0.5).unwrap();
+    /// use tprf::inverse::range::GaussianFitConfig;
+    /// use tprf::sensor::Bins;
+    /// let bins = Bins::from_f64(0.0, 0.5, 120).unwrap();
     /// let y: Vec<f64> = (0..120).map(|i| {
-    ///     let t = grid.center(i);
+    ///     let t = bins.center_f64(i);
     ///     0.1 + (-((t - 20.0) / 1.5f64).powi(2)).exp() + 0.5 * (-((t - 35.0) / 2.0f64).powi(2)).exp()
     /// }).collect();
-    /// let fit = GaussianFitConfig::default().fit(&y, &grid).unwrap();
+    /// let fit = GaussianFitConfig::default().fit(&y, &bins).unwrap();
     /// assert_eq!(fit.components.len(), 2);
     /// let first = fit.first().unwrap();
     /// assert!((first.center - 20.0).abs() < 1e-8 && (first.width - 1.5).abs() < 1e-8);
     /// assert!((fit.baseline - 0.1).abs() < 1e-8);
     /// ```
-    pub fn fit(&self, waveform: &[f64], grid: &BinGrid) -> Result<GaussianFit, InverseError> {
-        check_waveform(waveform)?;
+    pub fn fit(&self, waveform: &[f64], bins: &Bins) -> Result<GaussianFit, InverseError> {
+        check_waveform(waveform, bins)?;
         check_positive("detect_threshold", self.detect_threshold)?;
         if self.max_components == 0 {
             return Err(InverseError::InvalidParameter {
@@ -338,7 +346,8 @@ impl GaussianFitConfig {
         peaks.sort_by(|&a, &b| waveform[b].total_cmp(&waveform[a]));
         peaks.truncate(self.max_components);
         peaks.sort_unstable();
-        let t: Vec<f64> = (0..n).map(|i| grid.center(i)).collect();
+        let t = bins.centers_f64();
+        let width = bins.width_f64();
         let mut p = vec![base];
         for &i in &peaks {
             let height = waveform[i] - base;
@@ -352,62 +361,21 @@ impl GaussianFitConfig {
             while r + 1 < n && waveform[r] > half {
                 r += 1;
             }
-            let hwhm = 0.5 * (r - l) as f64 * grid.width;
+            let hwhm = 0.5 * (r - l) as f64 * width;
             // exp(−(h/s)²) = 1/2 at h = s·√ln 2.
-            let s = (hwhm / std::f64::consts::LN_2.sqrt()).max(grid.width);
+            let s = (hwhm / std::f64::consts::LN_2.sqrt()).max(width);
             p.extend([height, t[i], s]);
         }
-        let y = DVector::from_column_slice(waveform);
-        let cost = |p: &[f64]| -> f64 { (&y - model_and_jacobian(p, &t).0).norm_squared() };
-        let mut c = cost(&p);
-        let mut lambda = 1e-3;
-        let mut converged = false;
-        let mut iterations = 0;
-        while iterations < self.max_iterations {
-            iterations += 1;
-            let (m, j) = model_and_jacobian(&p, &t);
-            let r = &y - m;
-            let jtj = j.transpose() * &j;
-            let g = j.transpose() * r;
-            let mut improved = false;
-            for _ in 0..30 {
-                let mut a = jtj.clone();
-                for d in 0..a.nrows() {
-                    a[(d, d)] += lambda * jtj[(d, d)].max(1e-300);
-                }
-                let step = match a.cholesky() {
-                    Some(ch) => ch.solve(&g),
-                    None => {
-                        lambda *= 10.0;
-                        continue;
-                    }
-                };
-                let trial: Vec<f64> = p.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
-                let widths_ok = (0..peaks.len()).all(|k| trial[3 + 3 * k] > 0.0);
-                let ct = if widths_ok {
-                    cost(&trial)
-                } else {
-                    f64::INFINITY
-                };
-                if ct <= c {
-                    let rel = (c - ct) / c.max(f64::MIN_POSITIVE);
-                    p = trial;
-                    c = ct;
-                    lambda = (lambda / 10.0).max(1e-12);
-                    improved = true;
-                    if rel < 1e-14 {
-                        converged = true;
-                    }
-                    break;
-                }
-                lambda *= 10.0;
-            }
-            if !improved || converged {
-                // No step lowers the cost: at a minimum to rounding.
-                converged = true;
-                break;
-            }
-        }
+        let lm = LevenbergMarquardt::new()
+            .with_max_iterations(self.max_iterations)
+            .with_tolerance(1e-14)
+            .fit(
+                waveform,
+                &|p: &[f64]| gaussian_model(p, &t),
+                Jacobian::Analytic(&|p: &[f64]| gaussian_jacobian(p, &t)),
+                &p,
+            )?;
+        let p = lm.parameters;
         let mut components: Vec<GaussianComponent> = (0..peaks.len())
             .map(|k| GaussianComponent {
                 amplitude: p[1 + 3 * k],
@@ -419,9 +387,9 @@ impl GaussianFitConfig {
         Ok(GaussianFit {
             baseline: p[0],
             components,
-            residual_rms: (c / n as f64).sqrt(),
-            iterations,
-            converged,
+            residual_rms: (lm.cost / n as f64).sqrt(),
+            iterations: lm.iterations,
+            converged: lm.stop != LmStop::MaxIterations,
         })
     }
 
@@ -429,10 +397,10 @@ impl GaussianFitConfig {
     pub fn estimate(
         &self,
         waveform: &[f64],
-        grid: &BinGrid,
+        bins: &Bins,
         t_offset: f64,
     ) -> Result<RangeEstimate, InverseError> {
-        let fit = self.fit(waveform, grid)?;
+        let fit = self.fit(waveform, bins)?;
         let time = fit
             .first()
             .map(|c| c.center)
@@ -444,66 +412,4 @@ impl GaussianFitConfig {
             range: range_from_time(time, t_offset),
         })
     }
-}
-
-/// The hook for range estimation by matching against simulated candidate worlds (REFERENCE
-/// §7): simulate each candidate's mean waveform and score it by the noise model's
-/// log-likelihood. The lead implements the simulation; [`best_candidate`] does the search.
-pub trait CandidateMatcher {
-    /// A candidate scene (e.g. a world with a surface at a given range).
-    type Candidate;
-    /// The candidate's expected waveform on `grid`, `bins` samples long.
-    fn simulate(
-        &self,
-        candidate: &Self::Candidate,
-        grid: &BinGrid,
-        bins: usize,
-    ) -> Result<Vec<f64>, InverseError>;
-    /// The log-likelihood of `measured` given the mean `simulated`, up to a constant. The
-    /// default is white Gaussian noise of unit variance: −½ Σ (yᵢ − μᵢ)².
-    fn log_likelihood(&self, measured: &[f64], simulated: &[f64]) -> f64 {
-        -0.5 * measured
-            .iter()
-            .zip(simulated)
-            .map(|(y, m)| (y - m) * (y - m))
-            .sum::<f64>()
-    }
-}
-
-/// The index and log-likelihood of the best-scoring candidate.
-///
-/// # Example
-/// ```
-/// use tprf::inverse::range::{best_candidate, BinGrid, CandidateMatcher};
-/// use tprf::inverse::InverseError;
-/// struct Box1;
-/// impl CandidateMatcher for Box1 {
-///     type Candidate = usize; // a return in this bin
-///     fn simulate(&self, c: &usize, _: &BinGrid, bins: usize) -> Result<Vec<f64>, InverseError> {
-///         Ok((0..bins).map(|i| if i == *c { 1.0 } else { 0.0 }).collect())
-///     }
-/// }
-/// let grid = BinGrid::new(0.0, 1.0).unwrap();
-/// let y = [0.0, 0.1, 0.9, 0.0];
-/// assert_eq!(best_candidate(&Box1, &[0, 1, 2, 3], &y, &grid).unwrap().0, 2);
-/// ```
-pub fn best_candidate<M: CandidateMatcher>(
-    matcher: &M,
-    candidates: &[M::Candidate],
-    measured: &[f64],
-    grid: &BinGrid,
-) -> Result<(usize, f64), InverseError> {
-    check_waveform(measured)?;
-    if candidates.is_empty() {
-        return Err(InverseError::EmptyMeasurement { what: "candidates" });
-    }
-    let mut best = (0, f64::NEG_INFINITY);
-    for (i, c) in candidates.iter().enumerate() {
-        let sim = matcher.simulate(c, grid, measured.len())?;
-        let ll = matcher.log_likelihood(measured, &sim);
-        if ll > best.1 {
-            best = (i, ll);
-        }
-    }
-    Ok(best)
 }

@@ -5,8 +5,9 @@
 //! light, and a partial reflector (R, T = 1 − R) at depth d, optionally followed by a second,
 //! hidden interface. The first return arrives at t = 2d + [`OBSERVER_OFFSET`], so
 //! d = (t − OBSERVER_OFFSET)/2. Depths are rounded to the nearest multiple of 2⁻²⁰ (about
-//! 1e−6) and the gap to a hidden interface to 2⁻¹⁰, so that the world's positions are short
-//! exact rationals; reflectances are taken as the exact binary value of the `f64`. The
+//! 1e−6; [`crate::inverse::probe::quantize`]) and the gap to a hidden interface to 2⁻¹⁰, so
+//! that the world's positions are short exact rationals; reflectances are taken as the exact
+//! binary value of the `f64` ([`crate::inverse::probe::exact_fraction`]). The
 //! matcher's family renders at depths on 2⁻¹⁰ and shifts the train (see
 //! [`RangeSetup::matcher`]).
 //!
@@ -28,7 +29,8 @@
 use crate::inverse::matching::{
     FnModel, Likelihood, MatchReport, Matcher, ModelFn, ParameterRange,
 };
-use crate::inverse::range::{BinGrid, CfdConfig, GaussianFitConfig};
+use crate::inverse::probe::{exact_fraction, quantize};
+use crate::inverse::range::{CfdConfig, GaussianFitConfig};
 use crate::inverse::{check_positive, InverseError};
 use crate::line::world::{Emitter, Interface, Observer, World, WorldSpec};
 use crate::scalar::{exact_to_f64, Exact};
@@ -42,9 +44,6 @@ use serde::Serialize;
 /// The observer sits this far (2⁻¹⁰) in front of the emitter.
 pub const OBSERVER_OFFSET: f64 = 1.0 / 1024.0;
 
-/// Depth resolution of the world's exact positions: 2⁻²⁰.
-pub const DEPTH_QUANTUM: f64 = 1.0 / 1_048_576.0;
-
 fn sensor_err(e: crate::sensor::SensorError) -> InverseError {
     InverseError::Forward {
         what: "sensor",
@@ -57,28 +56,6 @@ fn world_err(e: crate::line::WorldError) -> InverseError {
         what: "world",
         why: e.to_string(),
     }
-}
-
-/// The exact rational nearest to `x` on the grid of 2⁻²⁰.
-pub fn quantize(x: f64) -> Exact {
-    let k = (x / DEPTH_QUANTUM).round() as i64;
-    Exact::new(BigInt::from(k), BigInt::from(1_048_576))
-}
-
-/// An exact reflectance from an `f64` in [0, 1] (its exact binary value); errors name `name`.
-pub fn exact_reflectance(name: &'static str, r: f64) -> Result<Exact, InverseError> {
-    if !(0.0..=1.0).contains(&r) {
-        return Err(InverseError::InvalidParameter {
-            name,
-            value: r.to_string(),
-            why: "a reflectance must lie in [0, 1]",
-        });
-    }
-    Exact::from_float(r).ok_or(InverseError::InvalidParameter {
-        name,
-        value: r.to_string(),
-        why: "it must be finite",
-    })
 }
 
 /// The range-finding world (module docs): a surface of reflectance `reflectance` at depth
@@ -100,7 +77,7 @@ pub fn first_surface_world(
     hidden: Option<(f64, f64)>,
 ) -> Result<World, InverseError> {
     check_positive("depth", depth)?;
-    let r = exact_reflectance("reflectance", reflectance)?;
+    let r = exact_fraction("reflectance", reflectance)?;
     let d = quantize(depth);
     if d <= Exact::zero() {
         return Err(InverseError::InvalidParameter {
@@ -121,7 +98,7 @@ pub fn first_surface_world(
         ));
     if let Some((gap, r2)) = hidden {
         check_positive("hidden.gap", gap)?;
-        let r2 = exact_reflectance("hidden.reflectance", r2)?;
+        let r2 = exact_fraction("hidden.reflectance", r2)?;
         let g = Exact::new(
             BigInt::from((gap * 1024.0).round() as i64),
             BigInt::from(1024),
@@ -194,13 +171,6 @@ pub struct RangeSetup {
 }
 
 impl RangeSetup {
-    fn grid(&self) -> BinGrid {
-        BinGrid {
-            start: exact_to_f64(self.bins.start()),
-            width: exact_to_f64(self.bins.width()),
-        }
-    }
-
     /// The matcher over θ = (depth, reflectance): depth grid spacing σ/4 in depth (σ/2 in
     /// round-trip time), 5 reflectance steps.
     pub fn matcher(&self) -> Result<Matcher<FnModel<ModelFn>>, InverseError> {
@@ -260,8 +230,8 @@ pub fn estimate_range(
             expected: setup.bins.count(),
         });
     }
-    let grid = setup.grid();
-    let w = grid.width;
+    let bins = &setup.bins;
+    let w = bins.width_f64();
     let sigma = setup.pulse_sigma;
     let peak = measured.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     let cfd = CfdConfig {
@@ -273,7 +243,7 @@ pub fn estimate_range(
     let walk = cfd.gaussian_walk((sigma * sigma + w * w / 12.0).sqrt(), w);
     let to_depth = |t: f64| 0.5 * (t - OBSERVER_OFFSET);
     let cfd = cfd
-        .timing(measured, &grid)
+        .timing(measured, bins)
         .map(|t| to_depth(t - walk))
         .map_err(|e| e.to_string());
     let gfit = GaussianFitConfig {
@@ -283,7 +253,7 @@ pub fn estimate_range(
         max_iterations: 200,
     };
     let gaussian = gfit
-        .estimate(measured, &grid, OBSERVER_OFFSET)
+        .estimate(measured, bins, OBSERVER_OFFSET)
         .map(|r| r.range)
         .map_err(|e| e.to_string());
     let (matching, report) = match setup.matcher().and_then(|m| m.solve(measured)) {

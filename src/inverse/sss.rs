@@ -13,18 +13,20 @@
 //! otherwise the integrand is supported on s ∈ [a − t0 − hi, b − t0 − lo] (K's support
 //! [lo, hi], with the sensor's own Gaussian/exponential cut-offs, so the result is the same
 //! truncated kernel the sensor applies to impulses), is split at the kinks a − t0 − {lo, hi},
-//! b − t0 − {lo, hi} and s = 0, and integrated by the adaptive Gauss–Kronrod rule of
-//! [`crate::inverse::rod::integrate`] to a relative 1e−10 (absolute 1e−14·E). The stated
-//! error bound [`Binned::abs_error`] is the sum of the quadrature error estimates (GK15 vs
-//! G7, an estimate, not a proof).
+//! b − t0 − {lo, hi} and s = 0 (breakpoints of one adaptive Gauss–Kronrod integration,
+//! [`crate::numerics::quadrature::Quadrature`]) to a relative 1e−10 (absolute 1e−14·E). The
+//! stated error bound [`Binned::abs_error`] is the sum of the quadrature error estimates
+//! (GK15 vs G7, an estimate, not a proof); a window whose quadrature does not meet the
+//! tolerance within its panel budget is an error.
 //!
 //! # Microgeometry through the engine
 //!
-//! [`microgeometry_world`] is the rod's equivalent stack (see [`crate::inverse::rod`]) as a
-//! real [`World`]: N partial reflectors at x = k·dx with R = 1 − e^{−μb dx}, T = 1 − R, and
-//! cells of transmittance a = e^{−μa dx}; dx = 1/m is an exact rational, and R and a are the
-//! exact rationals equal to the binary values of the `f64`s (`Exact::from_float`). An
-//! emitter at −1/2 and an observer at −1/4 give the delay t0 = 3/4. The engine's train,
+//! [`microgeometry_world`] is the rod's equivalent stack (see [`crate::inverse::rod`];
+//! coefficients from [`RodModel::slab`]) as a real [`World`]: N partial reflectors at
+//! x = k·dx with R = 1 − e^{−μb dx}, T = 1 − R, and cells of transmittance a = e^{−μa dx};
+//! dx = 1/m is an exact rational, and R and a are the exact rationals equal to the binary
+//! values of the `f64`s ([`exact_fraction`]). The shared [`probe_world`] (emitter at −1/2,
+//! observer at −1/4) gives the delay t0 = 3/4. The engine's train,
 //! binned by a Dirac sensor, converges to the binned rod at first order in dx
 //! ([`microgeometry_error`]).
 //!
@@ -35,9 +37,11 @@
 //! CRB from the Fisher information.
 
 use crate::inverse::matching::{FnModel, Likelihood, Matcher, ModelFn, ParameterRange};
-use crate::inverse::rod::{integrate, RodModel};
+use crate::inverse::probe::{exact_fraction, probe_world, PROBE_DELAY};
+use crate::inverse::rod::RodModel;
 use crate::inverse::{check_finite, check_positive, InverseError};
-use crate::line::world::{Emitter, Interface, Medium, Observer, World, WorldSpec};
+use crate::line::world::{Interface, Medium, World};
+use crate::numerics::quadrature::Quadrature;
 use crate::scalar::{exact_to_f64, Exact};
 use crate::sensor::Sensor;
 use crate::transport::Budget;
@@ -46,7 +50,7 @@ use num_traits::{One, Zero};
 
 /// The delay t0 = 3/4 of the microgeometry world (emitter at −1/2, observer at −1/4, rod
 /// surface at 0).
-pub const MICRO_DELAY: f64 = 0.75;
+pub const MICRO_DELAY: f64 = PROBE_DELAY;
 
 /// Binned values with an error bound.
 #[derive(Debug, Clone, PartialEq)]
@@ -115,22 +119,11 @@ impl RodTerm {
                     (0.0, 0.0)
                 } else {
                     let f = |s: f64| self.rod.value(s) * (kernel.cdf(b0 - s) - kernel.cdf(a0 - s));
-                    let mut cuts = vec![s_lo, s_hi];
-                    for c in [a0 - lo, a0 - hi, b0 - hi] {
-                        if c > s_lo && c < s_hi {
-                            cuts.push(c);
-                        }
-                    }
-                    cuts.sort_by(f64::total_cmp);
-                    cuts.dedup();
-                    let mut v = 0.0;
-                    let mut e = 0.0;
-                    for w in cuts.windows(2) {
-                        let i = integrate(&f, w[0], w[1], abs_tol, 1e-10);
-                        v += i.value;
-                        e += i.abs_error;
-                    }
-                    (v, e)
+                    let i = Quadrature::new(abs_tol, 1e-10)?
+                        .with_breakpoints([a0 - lo, a0 - hi, b0 - hi])
+                        .integrate(f, s_lo, s_hi)?
+                        .require_converged()?;
+                    (i.value, i.abs_error)
                 }
             };
             values.push(self.energy * v + ambient * (b - a));
@@ -154,42 +147,28 @@ pub fn microgeometry_world(
             why: "dx = 1/m needs m ≥ 1, and a stack at least one interface",
         });
     }
-    let dx = 1.0 / m as f64;
-    let exact = |name: &'static str, x: f64| {
-        Exact::from_float(x).ok_or(InverseError::InvalidParameter {
-            name,
-            value: x.to_string(),
-            why: "it must be finite",
+    let (r, a) = rod.slab(1.0 / m as f64)?;
+    let r = exact_fraction("reflectance", r)?;
+    let a = exact_fraction("transmittance", a)?;
+    let stack = (0..interfaces)
+        .map(|k| {
+            let x = Exact::new(BigInt::from(k), BigInt::from(m));
+            Interface::partial(x, r.clone(), Exact::one() - r.clone())
         })
-    };
-    let r = exact("reflectance", -(-rod.mu_b * dx).exp_m1())?;
-    let a = exact("transmittance", (-rod.mu_a * dx).exp())?;
-    let half = Exact::new(BigInt::from(1), BigInt::from(2));
-    let quarter = Exact::new(BigInt::from(1), BigInt::from(4));
-    let mut spec = WorldSpec::new("rod microgeometry")
-        .interface(Interface::boundary(-Exact::one()))
-        .medium(Medium::vacuum())
-        .emitter(Emitter::new(-half, Exact::zero(), Exact::one()))
-        .observer(Observer::new(
-            "surface",
-            -quarter,
-            Exact::zero(),
-            Exact::one(),
-        ));
-    for k in 0..interfaces {
-        let x = Exact::new(BigInt::from(k), BigInt::from(m));
-        spec = spec.interface(Interface::partial(x, r.clone(), Exact::one() - r.clone()));
-        if k + 1 < interfaces {
-            spec = spec.medium(Medium {
-                index: Exact::one(),
-                transmittance: a.clone(),
-            });
-        }
-    }
-    spec.build().map_err(|e| InverseError::Forward {
-        what: "world",
-        why: e.to_string(),
-    })
+        .collect();
+    let media = vec![
+        Medium {
+            index: Exact::one(),
+            transmittance: a,
+        };
+        interfaces - 1
+    ];
+    probe_world("rod microgeometry", "surface", stack, media)?
+        .build()
+        .map_err(|e| InverseError::Forward {
+            what: "world",
+            why: e.to_string(),
+        })
 }
 
 /// The engine's microgeometry response of spacing dx = 1/m up to time `horizon` after the
@@ -305,6 +284,53 @@ impl SssSetup {
             vec![
                 ParameterRange::new("mu_a", self.mu_a.0, self.mu_a.1, self.mu_a.2)?,
                 ParameterRange::new("mu_b", self.mu_b.0, self.mu_b.1, self.mu_b.2)?,
+            ],
+        )
+    }
+
+    /// The matcher over θ = (mu_a, mu_b, energy) when the pulse energy is not known: the
+    /// model is E·[`RodTerm::expected`] (ambient excluded from the factor E), with E searched
+    /// over `energy` = (lo, hi, steps); [`SssSetup::energy`] is not used.
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::inverse::{rod::RodModel, sss::{RodTerm, SssSetup}};
+    /// use tprf::sensor::{Envelope, Sensor};
+    /// let sensor = Sensor::new(Envelope::Dirac, Envelope::Dirac, "0,0.2,60".parse::<tprf::sensor::Bins>()?.into())?;
+    /// let truth = RodTerm { rod: RodModel::new(0.3, 2.0)?, energy: 5.0, delay: 0.0 };
+    /// let y = truth.expected(&sensor)?.values;
+    /// let setup = SssSetup { sensor, energy: 1.0, delay: 0.0, noise_sigma: 1e-3,
+    ///                        mu_a: (0.0, 1.0, 5), mu_b: (0.5, 4.0, 5) };
+    /// let r = setup.matcher_with_energy((1.0, 10.0, 5))?.solve(&y)?;
+    /// assert!((r.estimate[0] - 0.3).abs() < 1e-4 && (r.estimate[1] - 2.0).abs() < 1e-4);
+    /// assert!((r.estimate[2] - 5.0).abs() < 1e-3);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn matcher_with_energy(
+        &self,
+        energy: (f64, f64, usize),
+    ) -> Result<Matcher<SssModel>, InverseError> {
+        let (sensor, delay) = (self.sensor.clone(), self.delay);
+        let n = sensor.sampling().len();
+        let f: ModelFn = Box::new(move |th: &[f64]| {
+            let rod = RodModel::new(th[0], th[1])?;
+            Ok(RodTerm {
+                rod,
+                energy: th[2],
+                delay,
+            }
+            .expected(&sensor)?
+            .values)
+        });
+        Matcher::new(
+            FnModel::new(vec!["mu_a", "mu_b", "energy"], n, f),
+            Likelihood::Gaussian {
+                sigma: self.noise_sigma,
+            },
+            vec![
+                ParameterRange::new("mu_a", self.mu_a.0, self.mu_a.1, self.mu_a.2)?,
+                ParameterRange::new("mu_b", self.mu_b.0, self.mu_b.1, self.mu_b.2)?,
+                ParameterRange::new("energy", energy.0, energy.1, energy.2)?,
             ],
         )
     }

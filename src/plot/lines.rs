@@ -3,7 +3,7 @@
 //!
 //! Uses the bundled font of [`crate::plot`]; `.png` or `.svg` by the file extension.
 
-use crate::plot::{ensure_font, PlotError, FONT};
+use crate::plot::{bounce_color, padded_range, save, DrawErr, Figure, PlotError, FONT};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -87,20 +87,11 @@ impl Series {
     }
 }
 
-const COLORS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(214, 39, 40),
-    RGBColor(44, 160, 44),
-    RGBColor(255, 127, 14),
-    RGBColor(148, 103, 189),
-    RGBColor(90, 90, 90),
-];
-
-fn draw_err<E: std::fmt::Display>(path: &Path) -> impl Fn(E) -> PlotError + '_ {
-    move |e| PlotError::Draw {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
+/// The colour of series k: the Tableau palette of [`bounce_color`], reordered so that the
+/// first series (often measurement and fit) are blue, red and green.
+fn series_color(k: usize) -> RGBColor {
+    const ORDER: [u32; 6] = [0, 3, 2, 1, 4, 7];
+    bounce_color(ORDER[k % ORDER.len()])
 }
 
 /// Plots the series into `path` (`.png` or `.svg`), with optional log axes (non-positive
@@ -125,59 +116,40 @@ pub fn plot_lines(
     log_x: bool,
     log_y: bool,
 ) -> Result<(), PlotError> {
-    let path = path.as_ref();
-    ensure_font()?;
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    let size = (1000, 600);
-    match ext.as_str() {
-        "png" => {
-            let root = BitMapBackend::new(path, size).into_drawing_area();
-            draw(&root, title, x_label, y_label, series, log_x, log_y).map_err(draw_err(path))?;
-            root.present().map_err(draw_err(path))
-        }
-        "svg" => {
-            let root = SVGBackend::new(path, size).into_drawing_area();
-            draw(&root, title, x_label, y_label, series, log_x, log_y).map_err(draw_err(path))?;
-            root.present().map_err(draw_err(path))
-        }
-        _ => Err(PlotError::UnsupportedFormat {
-            path: path.to_path_buf(),
-            extension: ext,
-        }),
-    }
+    save(
+        path.as_ref(),
+        &LinesFigure {
+            title,
+            x_label,
+            y_label,
+            series,
+            log_x,
+            log_y,
+        },
+    )
 }
 
+/// An axis range over the finite values (positive ones on a log axis), padded by 5% (a
+/// factor on a log axis), optionally including 0 on a linear axis.
 fn range(values: impl Iterator<Item = f64>, log: bool, include_zero: bool) -> (f64, f64) {
+    let finite = values.filter(|v| v.is_finite() && (!log || *v > 0.0));
+    if !log {
+        let zero = include_zero.then_some(0.0);
+        return padded_range(finite.chain(zero), 0.05);
+    }
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for v in values.filter(|v| v.is_finite() && (!log || *v > 0.0)) {
+    for v in finite {
         lo = lo.min(v);
         hi = hi.max(v);
     }
-    if include_zero && !log {
-        lo = lo.min(0.0);
-        hi = hi.max(0.0);
-    }
     if !lo.is_finite() {
-        return if log { (0.1, 1.0) } else { (0.0, 1.0) };
+        return (0.1, 1.0);
     }
-    if log {
-        if hi <= lo {
-            return (lo / 2.0, lo * 2.0);
-        }
-        let f = (hi / lo).powf(0.05);
-        (lo / f, hi * f)
-    } else {
-        if hi <= lo {
-            let h = if lo == 0.0 { 1.0 } else { lo.abs() * 0.5 };
-            return (lo - h, hi + h);
-        }
-        let pad = 0.05 * (hi - lo);
-        (lo - pad, hi + pad)
+    if hi <= lo {
+        return (lo / 2.0, lo * 2.0);
     }
+    let f = (hi / lo).powf(0.05);
+    (lo / f, hi * f)
 }
 
 /// The upper corner with fewer points in it (upper right on a tie).
@@ -215,6 +187,34 @@ fn legend_position(
     }
 }
 
+/// The figure of [`plot_lines`].
+struct LinesFigure<'a> {
+    title: &'a str,
+    x_label: &'a str,
+    y_label: &'a str,
+    series: &'a [Series],
+    log_x: bool,
+    log_y: bool,
+}
+
+impl Figure for LinesFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        (1000, 600)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr> {
+        let LinesFigure {
+            title,
+            x_label,
+            y_label,
+            series,
+            log_x,
+            log_y,
+        } = *self;
+        draw(root, title, x_label, y_label, series, log_x, log_y)
+    }
+}
+
 fn draw<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
@@ -223,8 +223,7 @@ fn draw<DB: DrawingBackend>(
     series: &[Series],
     log_x: bool,
     log_y: bool,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    root.fill(&WHITE)?;
+) -> Result<(), DrawErr> {
     let stems = series.iter().any(|s| s.kind == SeriesKind::Stems);
     let xs = range(
         series.iter().flat_map(|s| s.points.iter().map(|p| p.0)),
@@ -263,7 +262,7 @@ fn draw<DB: DrawingBackend>(
                 .draw()?;
             let bottom = ys.0;
             for (k, s) in series.iter().enumerate() {
-                let c = COLORS[k % COLORS.len()];
+                let c = series_color(k);
                 let ok = |p: &&(f64, f64)| {
                     p.0.is_finite()
                         && p.1.is_finite()

@@ -21,6 +21,7 @@
 
 use crate::response::{ImpulseTrain, LayeredTrain};
 use crate::scalar::{format_exact, Exact, Scalar};
+use crate::sensor::Bins;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -64,7 +65,7 @@ pub enum PlotError {
     /// The data to plot is not plottable (a non-finite number, a non-positive bin width…).
     #[error("{field}: {message}")]
     InvalidInput {
-        /// What is wrong, e.g. `overlay.bins.width`.
+        /// What is wrong, e.g. `overlay.bin_values[3]`.
         field: String,
         /// Why.
         message: String,
@@ -75,13 +76,15 @@ pub enum PlotError {
 ///
 /// Stems are energies (integrals of Dirac terms); a curve is a density (energy per unit time)
 /// and bins hold per-bin values, so overlays are drawn against a second y axis on the right.
+/// The bins are the sensor's [`Bins`], one value per bin.
 ///
 /// # Example
 /// ```
 /// use tprf::plot::Overlay;
 /// let o = Overlay::curve("gaussian sensor", vec![(0.0, 0.0), (1.0, 0.5), (2.0, 0.0)])
-///     .with_bins(0.0, 0.5, vec![0.1, 0.4, 0.4, 0.1]);
-/// assert_eq!(o.bins.as_ref().unwrap().values.len(), 4);
+///     .with_bins("0,0.5,4".parse()?, vec![0.1, 0.4, 0.4, 0.1]);
+/// assert_eq!(o.bin_values.len(), o.bins.as_ref().unwrap().count());
+/// # Ok::<(), tprf::sensor::SensorError>(())
 /// ```
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Overlay {
@@ -89,21 +92,12 @@ pub struct Overlay {
     pub label: String,
     /// A sampled curve (time, value), drawn as a line; may be empty.
     pub curve: Vec<(f64, f64)>,
-    /// A binned measurement, drawn as steps with shaded bars.
+    /// The bins of a binned measurement, drawn as steps with shaded bars.
     pub bins: Option<Bins>,
+    /// The value of each bin (as many as the bins have).
+    pub bin_values: Vec<f64>,
     /// Legend texts (curve, bins) replacing "label: density" and "label: bin values".
     pub legend: Option<(String, String)>,
-}
-
-/// A binned measurement: bin i covers [start + i·width, start + (i+1)·width).
-#[derive(Debug, Clone, PartialEq)]
-pub struct Bins {
-    /// The start of the first bin.
-    pub start: f64,
-    /// The width of every bin (> 0).
-    pub width: f64,
-    /// The value of each bin.
-    pub values: Vec<f64>,
 }
 
 impl Overlay {
@@ -112,32 +106,23 @@ impl Overlay {
         Self {
             label: label.to_string(),
             curve,
-            bins: None,
-            legend: None,
+            ..Self::default()
         }
     }
 
-    /// An overlay holding a binned measurement.
-    pub fn bins(label: &str, start: f64, width: f64, values: Vec<f64>) -> Self {
+    /// An overlay holding a binned measurement: one value per bin of `bins`.
+    pub fn bins(label: &str, bins: Bins, values: Vec<f64>) -> Self {
         Self {
             label: label.to_string(),
-            curve: Vec::new(),
-            bins: Some(Bins {
-                start,
-                width,
-                values,
-            }),
-            legend: None,
+            ..Self::default()
         }
+        .with_bins(bins, values)
     }
 
-    /// Adds a binned measurement (builder style).
-    pub fn with_bins(mut self, start: f64, width: f64, values: Vec<f64>) -> Self {
-        self.bins = Some(Bins {
-            start,
-            width,
-            values,
-        });
+    /// Adds a binned measurement (builder style): one value per bin of `bins`.
+    pub fn with_bins(mut self, bins: Bins, values: Vec<f64>) -> Self {
+        self.bins = Some(bins);
+        self.bin_values = values;
         self
     }
 
@@ -148,7 +133,7 @@ impl Overlay {
     /// ```
     /// use tprf::{ImpulseTrain, plot::{plot_tprf, Overlay}};
     /// let o = Overlay::curve("s", vec![(0.0, 0.5), (1.0, 0.5)])
-    ///     .with_bins(0.0, 1.0, vec![0.4])
+    ///     .with_bins("0,1,1".parse().unwrap(), vec![0.4])
     ///     .with_legend("expected bin values", "noisy bin values");
     /// let path = std::env::temp_dir().join(format!("tprf-doc-legend-{}.svg", std::process::id()));
     /// plot_tprf(&path, "t", &ImpulseTrain::from_pairs([(0.5, 1.0)]), Some(&o)).unwrap();
@@ -172,27 +157,35 @@ impl Overlay {
             }
         }
         if let Some(b) = &self.bins {
-            if !b.start.is_finite() {
-                return Err(invalid("overlay.bins.start", "is not finite"));
-            }
-            if !(b.width.is_finite() && b.width > 0.0) {
+            if self.bin_values.len() != b.count() {
                 return Err(invalid(
-                    "overlay.bins.width",
-                    &format!("{} is not a positive finite number", b.width),
+                    "overlay.bin_values",
+                    &format!(
+                        "has {} values for {} bins",
+                        self.bin_values.len(),
+                        b.count()
+                    ),
                 ));
             }
-            if let Some(i) = b.values.iter().position(|v| !v.is_finite()) {
+            let (start, width) = (b.start_f64(), b.width_f64());
+            if !start.is_finite() || !(width.is_finite() && width > 0.0) {
                 return Err(invalid(
-                    &format!("overlay.bins.values[{i}]"),
-                    &format!("{} is not finite", b.values[i]),
+                    "overlay.bins",
+                    &format!("start {start} / width {width} are not finite in f64"),
                 ));
             }
+        }
+        if let Some(i) = self.bin_values.iter().position(|v| !v.is_finite()) {
+            return Err(invalid(
+                &format!("overlay.bin_values[{i}]"),
+                &format!("{} is not finite", self.bin_values[i]),
+            ));
         }
         Ok(())
     }
 
     fn is_empty(&self) -> bool {
-        self.curve.is_empty() && self.bins.as_ref().is_none_or(|b| b.values.is_empty())
+        self.curve.is_empty() && (self.bins.is_none() || self.bin_values.is_empty())
     }
 }
 

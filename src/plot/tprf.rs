@@ -24,10 +24,11 @@ impl Figure for TprfFigure<'_> {
             xs.extend(o.curve.iter().map(|p| p.0));
             ys.extend(o.curve.iter().map(|p| p.1));
             if let Some(b) = &o.bins {
-                if !b.values.is_empty() {
-                    xs.push(b.start);
-                    xs.push(b.start + b.width * b.values.len() as f64);
-                    ys.extend(b.values.iter().copied());
+                if !o.bin_values.is_empty() {
+                    let (start, width) = (b.start_f64(), b.width_f64());
+                    xs.push(start);
+                    xs.push(start + width * o.bin_values.len() as f64);
+                    ys.extend(o.bin_values.iter().copied());
                 }
             }
         }
@@ -76,20 +77,21 @@ impl Figure for TprfFigure<'_> {
                 .axis_desc_style(font(18.0))
                 .y_label_formatter(&fs)
                 .draw()?;
-            if let Some(b) = o.bins.as_ref().filter(|b| !b.values.is_empty()) {
+            if let Some(b) = o.bins.as_ref().filter(|_| !o.bin_values.is_empty()) {
                 let fill = RGBColor(44, 160, 44);
-                chart.draw_secondary_series(b.values.iter().enumerate().map(|(i, v)| {
-                    let a = b.start + b.width * i as f64;
-                    Rectangle::new([(a, 0.0), (a + b.width, *v)], fill.mix(0.18).filled())
+                let (start, width, values) = (b.start_f64(), b.width_f64(), &o.bin_values);
+                chart.draw_secondary_series(values.iter().enumerate().map(|(i, v)| {
+                    let a = start + width * i as f64;
+                    Rectangle::new([(a, 0.0), (a + width, *v)], fill.mix(0.18).filled())
                 }))?;
-                let mut steps = Vec::with_capacity(2 * b.values.len() + 2);
-                steps.push((b.start, 0.0));
-                for (i, v) in b.values.iter().enumerate() {
-                    let a = b.start + b.width * i as f64;
+                let mut steps = Vec::with_capacity(2 * values.len() + 2);
+                steps.push((start, 0.0));
+                for (i, v) in values.iter().enumerate() {
+                    let a = start + width * i as f64;
                     steps.push((a, *v));
-                    steps.push((a + b.width, *v));
+                    steps.push((a + width, *v));
                 }
-                steps.push((b.start + b.width * b.values.len() as f64, 0.0));
+                steps.push((start + width * values.len() as f64, 0.0));
                 chart
                     .draw_secondary_series(LineSeries::new(steps, fill.stroke_width(2)))?
                     .label(match &o.legend {

@@ -23,8 +23,8 @@
 //! * Repeated antiderivatives of the Dirac core are `t₊^(k−1)/(k−1)!` (exact); of the
 //!   Gaussian core `I₀ = φ`, `I₁ = Φ`, `k·I_{k+1} = t·I_k + σ²·I_{k−1}`.
 //!
-//! erf/erfc come from `libm` (musl's, < 1 ulp); `statrs` 0.18's `erf` was measured off by
-//! ~3·10⁻¹¹ near x = 0.7 and is not used.
+//! erf/erfc come from `libm` (musl's, < 1 ulp; `statrs` 0.18's `erf` was measured off by
+//! ~3·10⁻¹¹ near x = 0.7), and ln Φ from [`crate::numerics::special::ln_normal_cdf`].
 //!
 //! The cumulative integral F(t) = ∫_{−∞}^{t} kernel (the mass of (−∞, t), left-continuous,
 //! so a Dirac at a bin edge belongs to the bin that starts there) gives every window integral
@@ -46,7 +46,7 @@
 
 use super::{invalid, Envelope, Result, SensorError};
 use crate::scalar::{exact_to_f64, format_exact, Exact};
-use libm::erfc;
+use crate::numerics::special::{erfc, ln_normal_cdf};
 use num_traits::{One, Signed, Zero};
 use std::f64::consts::{PI, SQRT_2};
 
@@ -537,20 +537,6 @@ fn gaussian_density(x: f64, sigma: f64) -> f64 {
     (-0.5 * u * u).exp() / (sigma * (2.0 * PI).sqrt())
 }
 
-/// ln Φ(z) for the standard normal CDF, accurate in both tails.
-fn ln_normal_cdf(z: f64) -> f64 {
-    if z > 0.0 {
-        (-0.5 * erfc(z / SQRT_2)).ln_1p()
-    } else if z > -30.0 {
-        (0.5 * erfc(-z / SQRT_2)).ln()
-    } else {
-        // Asymptotic series Φ(z) = φ(z)/|z| · (1 − 1/z² + 3/z⁴ − 15/z⁶ + 105/z⁸ − …).
-        let r = 1.0 / (z * z);
-        let series = 1.0 - r * (1.0 - 3.0 * r * (1.0 - 5.0 * r * (1.0 - 7.0 * r)));
-        -0.5 * z * z - (-z).ln() - 0.5 * (2.0 * PI).ln() + series.ln()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -568,23 +554,6 @@ mod tests {
             s += f(a + i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
         }
         s * h / 3.0
-    }
-
-    #[test]
-    fn ln_normal_cdf_matches_direct_and_asymptotic_regimes() {
-        // Where erfc is accurate, ln Φ(z) = ln(erfc(−z/√2)/2) directly.
-        for z in [-29.0, -10.0, -1.0, -0.1] {
-            let direct = (0.5 * erfc(-z / SQRT_2)).ln();
-            assert!((ln_normal_cdf(z) - direct).abs() < 1e-12 * direct.abs());
-        }
-        // Upper tail: ln(1 − p) = −p − p²/2 − p³/3 − … with p = Φ(−5) = 2.87e-7.
-        let p = 0.5 * erfc(5.0 / SQRT_2);
-        let series = -p - p * p / 2.0 - p * p * p / 3.0;
-        assert!((ln_normal_cdf(5.0) - series).abs() < 1e-12 * p);
-        // Continuity across the switch to the asymptotic series at z = −30.
-        let below = ln_normal_cdf(-30.000001);
-        let above = ln_normal_cdf(-29.999999);
-        assert!((below - above).abs() < 1e-4, "{below} {above}");
     }
 
     #[test]

@@ -66,6 +66,7 @@
 //! ```
 
 mod envelope;
+mod horizon;
 mod kernel;
 mod measure;
 pub mod noise;

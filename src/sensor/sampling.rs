@@ -134,6 +134,62 @@ impl Bins {
             end: self.edge(i + 1),
         }
     }
+
+    /// `count` bins from `start` with width `width` given as `f64` (their exact binary
+    /// values), for fits and estimators that work on sampled waveforms.
+    ///
+    /// Errors: a non-finite start or width, and those of [`Bins::new`].
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::sensor::Bins;
+    /// let b = Bins::from_f64(0.0, 0.1, 5)?;
+    /// assert_eq!((b.start_f64(), b.width_f64()), (0.0, 0.1)); // the same f64s back
+    /// assert_eq!(b.center_f64(2), 0.0 + 2.5 * 0.1);
+    /// assert!(Bins::from_f64(f64::NAN, 0.1, 5).is_err() && Bins::from_f64(0.0, 0.0, 5).is_err());
+    /// # Ok::<(), tprf::sensor::SensorError>(())
+    /// ```
+    pub fn from_f64(start: f64, width: f64, count: usize) -> Result<Self> {
+        let exact = |field: &'static str, x: f64| {
+            Exact::from_float(x).ok_or_else(|| invalid(field, x, "it must be a finite number"))
+        };
+        Self::new(
+            exact("bins.start", start)?,
+            exact("bins.width", width)?,
+            count,
+        )
+    }
+
+    /// The start of bin 0 as the nearest `f64`.
+    pub fn start_f64(&self) -> f64 {
+        exact_to_f64(&self.start)
+    }
+
+    /// The bin width as the nearest `f64`.
+    pub fn width_f64(&self) -> f64 {
+        exact_to_f64(&self.width)
+    }
+
+    /// The centre of bin i in `f64`, `start + (i + ½)·width`: the time a sampled waveform's
+    /// sample i is attributed to.
+    pub fn center_f64(&self, i: usize) -> f64 {
+        self.start_f64() + (i as f64 + 0.5) * self.width_f64()
+    }
+
+    /// Every bin's centre in `f64` (one conversion of start and width).
+    pub fn centers_f64(&self) -> Vec<f64> {
+        let (s, w) = (self.start_f64(), self.width_f64());
+        (0..self.count).map(|i| s + (i as f64 + 0.5) * w).collect()
+    }
+
+    /// Every bin's `(start, end)` in `f64`: `(s + i·w, s + (i + 1)·w)` with s and w the
+    /// `f64` start and width.
+    pub fn windows_f64(&self) -> Vec<(f64, f64)> {
+        let (s, w) = (self.start_f64(), self.width_f64());
+        (0..self.count)
+            .map(|i| (s + i as f64 * w, s + (i + 1) as f64 * w))
+            .collect()
+    }
 }
 
 impl FromStr for Bins {
@@ -290,12 +346,7 @@ impl Sampling {
     /// Every window's `(start, end)` in `f64`.
     pub fn windows_f64(&self) -> Vec<(f64, f64)> {
         match self {
-            Sampling::Bins(b) => {
-                let (s, w) = (exact_to_f64(&b.start), exact_to_f64(&b.width));
-                (0..b.count)
-                    .map(|i| (s + i as f64 * w, s + (i + 1) as f64 * w))
-                    .collect()
-            }
+            Sampling::Bins(b) => b.windows_f64(),
             Sampling::Windows(ws) => ws.iter().map(Window::to_f64).collect(),
         }
     }

@@ -137,19 +137,6 @@ fn sensor(args: &MeasureArgs) -> Result<Sensor, String> {
     Ok(s)
 }
 
-/// The default horizon: the end of the last bin plus the kernel's reach before an impulse
-/// (a Gaussian's cutoff), rounded up to a whole unit, so every impulse that can reach a bin
-/// is rendered.
-fn default_horizon(sensor: &Sensor, bins: &Bins) -> Exact {
-    let (lo, _) = sensor.kernel().support();
-    let reach = if lo.is_finite() && lo < 0.0 {
-        (-lo).ceil()
-    } else {
-        0.0
-    };
-    bins.end() + Exact::from_integer((reach as i64).into())
-}
-
 /// The figure: the stems of the train, the noisy bins and the expected bin values.
 pub(crate) fn plot_measurement<S: Scalar>(
     path: &Path,
@@ -158,8 +145,6 @@ pub(crate) fn plot_measurement<S: Scalar>(
     m: &Measurement,
     bins: &Bins,
 ) -> Result<(), String> {
-    let start = tprf::scalar::exact_to_f64(bins.start());
-    let width = tprf::scalar::exact_to_f64(bins.width());
     let expected = m
         .sampling
         .windows_f64()
@@ -168,7 +153,7 @@ pub(crate) fn plot_measurement<S: Scalar>(
         .map(|((a, b), e)| (0.5 * (a + b), *e))
         .collect();
     let overlay = Overlay::curve("expected", expected)
-        .with_bins(start, width, m.noisy.clone())
+        .with_bins(bins.clone(), m.noisy.clone())
         .with_legend("expected bin values", "measured bin values, noisy");
     plot_tprf(path, title, train, Some(&overlay)).map_err(|e| e.to_string())
 }
@@ -194,7 +179,7 @@ fn measure<S: Scalar>(args: &MeasureArgs, format: OutputFormat) -> Result<(), St
     };
     let sensor = sensor(args)?;
     let mut budget = args.budget.budget()?;
-    let needed = default_horizon(&sensor, &args.bins);
+    let needed = sensor.horizon();
     match &budget.horizon {
         None => budget.horizon = Some(needed),
         Some(h) if *h < args.bins.end() => eprintln!(

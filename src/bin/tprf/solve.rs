@@ -227,18 +227,11 @@ fn check_samples(m: &Measurement) -> Result<(), String> {
 }
 
 fn simulate_train(world: &World, sensor: &Sensor) -> Result<tprf::ImpulseTrain<f64>, String> {
-    let end = sensor
-        .sampling()
-        .windows_f64()
-        .iter()
-        .map(|w| w.1)
-        .fold(0.0, f64::max);
-    let (_, hi) = sensor.kernel().support();
-    let horizon =
-        Exact::from_float(end + hi.max(0.0)).unwrap_or_else(|| Exact::from_integer(0.into()));
     let r = render::<f64>(
         world,
-        &Budget::new().with_horizon(horizon).with_max_bounces(256),
+        &Budget::new()
+            .with_horizon(sensor.horizon())
+            .with_max_bounces(256),
     )
     .map_err(|e| e.to_string())?;
     r.tprfs
