@@ -2,10 +2,8 @@
 //! inputs are clear errors.
 
 use rand::{Rng, SeedableRng};
-use tprf::inverse::ranging::{
-    estimate_range, first_surface_world, range_sensor, RangeSetup,
-};
 use tprf::inverse::probe::quantize;
+use tprf::inverse::ranging::{estimate_range, first_surface_world, range_sensor, RangeSetup};
 use tprf::inverse::InverseError;
 use tprf::scalar::exact_to_f64;
 use tprf::Budget;

@@ -3,8 +3,8 @@
 
 use num_traits::{One, Zero};
 use tprf::inverse::rod::RodModel;
-use tprf::numerics::special::{bessel_i1, bessel_i1_scaled};
 use tprf::inverse::InverseError;
+use tprf::numerics::special::{bessel_i1, bessel_i1_scaled};
 use tprf::scalar::exact_to_f64;
 use tprf::Exact;
 
@@ -305,9 +305,14 @@ fn rod_fit_is_unbiased_against_the_cramer_rao_bound() {
         let mut rng = StdRng::seed_from_u64(seed);
         let y: Vec<f64> = clean.iter().map(|v| v + noise.sample(&mut rng)).collect();
         let fit = matcher.refine(&y, &[0.1, 1.0, 1.0]).unwrap();
-        assert_eq!(fit.stop, MatchStop::Converged, "seed {seed}: {:?}", fit.estimate);
-        for p in 0..3 {
-            est[p].push(fit.estimate[p]);
+        assert_eq!(
+            fit.stop,
+            MatchStop::Converged,
+            "seed {seed}: {:?}",
+            fit.estimate
+        );
+        for (e, x) in est.iter_mut().zip(&fit.estimate) {
+            e.push(*x);
         }
     }
     for p in 0..3 {

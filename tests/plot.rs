@@ -196,10 +196,8 @@ fn overlays_are_drawn_on_a_second_axis() {
     let curve: Vec<(f64, f64)> = (0..50)
         .map(|i| (i as f64 * 0.06, (i as f64 * 0.3).sin().abs()))
         .collect();
-    let both = Overlay::curve("my sensor", curve.clone()).with_bins(
-        "0,0.5,5".parse().unwrap(),
-        vec![0.0, 2.0, 0.2, 1.0, 0.0],
-    );
+    let both = Overlay::curve("my sensor", curve.clone())
+        .with_bins("0,0.5,5".parse().unwrap(), vec![0.0, 2.0, 0.2, 1.0, 0.0]);
     let path = dir.join("both.svg");
     plot_tprf(&path, "overlay", &train, Some(&both)).unwrap();
     let svg = read(&path);

@@ -27,7 +27,7 @@ use crate::inverse::matching::{Likelihood, MatchReport, Matcher, ParameterRange,
 use crate::inverse::peel::{peel, PeelOptions};
 use crate::inverse::probe::{exact_fraction, probe_world, quantize, PROBE_DELAY};
 use crate::inverse::range::GaussianFitConfig;
-use crate::inverse::InverseError;
+use crate::inverse::{check_samples, InverseError};
 use crate::line::world::{Interface, World, WorldSpec};
 use crate::scalar::{exact_to_f64, ratio, Exact};
 use crate::sensor::{Sampling, Sensor};
@@ -198,18 +198,7 @@ pub fn recover_noisy(
             why: "the noisy recovery needs uniform bins",
         });
     };
-    if measured.is_empty() {
-        return Err(InverseError::EmptyMeasurement {
-            what: "measurement",
-        });
-    }
-    if measured.len() != bins.count() {
-        return Err(InverseError::LengthMismatch {
-            what: "measurement bins",
-            got: measured.len(),
-            expected: bins.count(),
-        });
-    }
+    check_samples(measured, bins.count(), "measurement", "measurement bins")?;
     let width = bins.width_f64();
     let end = bins.start_f64() + bins.count() as f64 * width;
     let fit = GaussianFitConfig {

@@ -36,7 +36,7 @@
 //! ```
 
 use crate::inverse::fisher::{crb_std, fisher_gaussian, fisher_poisson};
-use crate::inverse::{check_finite, check_positive, InverseError};
+use crate::inverse::{check_finite, check_positive, check_samples, InverseError};
 use crate::line::render;
 use crate::line::world::World;
 use crate::numerics::optimise::{NelderMead, SimplexStop};
@@ -422,28 +422,12 @@ impl<M: ForwardModel> Matcher<M> {
 
     /// Checks a measurement against the model: non-empty, finite, the model's length.
     pub fn check_measurement(&self, measured: &[f64]) -> Result<(), InverseError> {
-        if measured.is_empty() {
-            return Err(InverseError::EmptyMeasurement {
-                what: "measurement",
-            });
-        }
-        if measured.len() != self.model.samples() {
-            return Err(InverseError::LengthMismatch {
-                what: "measurement bins",
-                got: measured.len(),
-                expected: self.model.samples(),
-            });
-        }
-        for (i, &v) in measured.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(InverseError::InvalidParameter {
-                    name: "measurement",
-                    value: format!("sample {i} = {v}"),
-                    why: "every sample must be finite",
-                });
-            }
-        }
-        Ok(())
+        check_samples(
+            measured,
+            self.model.samples(),
+            "measurement",
+            "measurement bins",
+        )
     }
 
     /// The NLL at θ (+∞ where the model fails or returns the wrong length).

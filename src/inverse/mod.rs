@@ -198,41 +198,47 @@ impl From<crate::numerics::NumericsError> for InverseError {
     }
 }
 
-/// Checks that `value` is finite, naming it in the error otherwise.
+/// Checks that `value` is finite, naming it in the error otherwise (the numerics layer's
+/// check, as an [`InverseError::InvalidParameter`]).
 pub(crate) fn check_finite(name: &'static str, value: f64) -> Result<f64, InverseError> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(InverseError::InvalidParameter {
-            name,
-            value: value.to_string(),
-            why: "it must be a finite number",
-        })
-    }
+    Ok(crate::numerics::check_finite(name, value)?)
 }
 
 /// Checks that `value` is finite and > 0.
 pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<f64, InverseError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(InverseError::InvalidParameter {
-            name,
-            value: value.to_string(),
-            why: "it must be finite and > 0",
-        })
-    }
+    Ok(crate::numerics::check_positive(name, value)?)
 }
 
 /// Checks that `value` is finite and ≥ 0.
 pub(crate) fn check_nonnegative(name: &'static str, value: f64) -> Result<f64, InverseError> {
-    if value.is_finite() && value >= 0.0 {
-        Ok(value)
-    } else {
-        Err(InverseError::InvalidParameter {
-            name,
-            value: value.to_string(),
-            why: "it must be finite and ≥ 0",
-        })
+    Ok(crate::numerics::check_nonnegative(name, value)?)
+}
+
+/// Checks a sampled measurement: non-empty ([`InverseError::EmptyMeasurement`] naming
+/// `what`), `expected` samples long ([`InverseError::LengthMismatch`] naming `bins_what`), and
+/// every sample finite ([`InverseError::InvalidParameter`] naming `what` and the sample).
+pub(crate) fn check_samples(
+    samples: &[f64],
+    expected: usize,
+    what: &'static str,
+    bins_what: &'static str,
+) -> Result<(), InverseError> {
+    if samples.is_empty() {
+        return Err(InverseError::EmptyMeasurement { what });
     }
+    if samples.len() != expected {
+        return Err(InverseError::LengthMismatch {
+            what: bins_what,
+            got: samples.len(),
+            expected,
+        });
+    }
+    if let Some((i, v)) = samples.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(InverseError::InvalidParameter {
+            name: what,
+            value: format!("sample {i} = {v}"),
+            why: "every sample must be finite",
+        });
+    }
+    Ok(())
 }

@@ -488,7 +488,10 @@ pub fn peel(
     if !(first.weight > zero && first.weight <= one) {
         return Err(bad_reflectance(0, &t0, &first.weight));
     }
-    let offsets: Vec<Exact> = terms[1..].iter().map(|t| t.time.clone() - t0.clone()).collect();
+    let offsets: Vec<Exact> = terms[1..]
+        .iter()
+        .map(|t| t.time.clone() - t0.clone())
+        .collect();
     // The common quantum of the offsets (1 for a single term).
     let q = rational_gcd(&offsets);
     let n = to_count(&((horizon.clone() - t0.clone()) / q.clone()), "the horizon")? + 1;

@@ -27,7 +27,7 @@
 //! light spends outside the two-way path being measured (cables, the emitter-to-origin leg,
 //! …; zero when times are counted from the emission at the sensor).
 
-use crate::inverse::{check_finite, check_positive, InverseError};
+use crate::inverse::{check_finite, check_positive, check_samples, InverseError};
 use crate::numerics::optimise::{Jacobian, LevenbergMarquardt, LmStop};
 use crate::sensor::Bins;
 use nalgebra::DMatrix;
@@ -52,24 +52,7 @@ pub struct RangeEstimate {
 }
 
 fn check_waveform(waveform: &[f64], bins: &Bins) -> Result<(), InverseError> {
-    if waveform.is_empty() {
-        return Err(InverseError::EmptyMeasurement { what: "waveform" });
-    }
-    if waveform.len() != bins.count() {
-        return Err(InverseError::LengthMismatch {
-            what: "waveform",
-            got: waveform.len(),
-            expected: bins.count(),
-        });
-    }
-    if let Some((i, v)) = waveform.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(InverseError::InvalidParameter {
-            name: "waveform",
-            value: format!("sample {i} = {v}"),
-            why: "every sample must be finite",
-        });
-    }
-    Ok(())
+    check_samples(waveform, bins.count(), "waveform", "waveform")
 }
 
 /// Constant-fraction timing of the first pulse (module docs).
@@ -257,7 +240,7 @@ impl Default for GaussianFitConfig {
 /// where a width sₖ ≤ 0 (outside the model's domain, so the fit rejects such a step).
 fn gaussian_model(p: &[f64], t: &[f64]) -> Vec<f64> {
     let components = (p.len() - 1) / 3;
-    if (0..components).any(|k| !(p[3 + 3 * k] > 0.0)) {
+    if (0..components).any(|k| p[3 + 3 * k].is_nan() || p[3 + 3 * k] <= 0.0) {
         return vec![f64::NAN; t.len()];
     }
     t.iter()

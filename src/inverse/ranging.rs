@@ -31,7 +31,7 @@ use crate::inverse::matching::{
 };
 use crate::inverse::probe::{exact_fraction, quantize};
 use crate::inverse::range::{CfdConfig, GaussianFitConfig};
-use crate::inverse::{check_positive, InverseError};
+use crate::inverse::{check_positive, check_samples, InverseError};
 use crate::line::world::{Emitter, Interface, Observer, World, WorldSpec};
 use crate::scalar::{exact_to_f64, Exact};
 use crate::sensor::{Bins, Envelope, Noise, Sensor};
@@ -218,18 +218,12 @@ pub fn estimate_range(
     measured: &[f64],
     setup: &RangeSetup,
 ) -> Result<RangeEstimates, InverseError> {
-    if measured.is_empty() {
-        return Err(InverseError::EmptyMeasurement {
-            what: "measurement",
-        });
-    }
-    if measured.len() != setup.bins.count() {
-        return Err(InverseError::LengthMismatch {
-            what: "measurement bins",
-            got: measured.len(),
-            expected: setup.bins.count(),
-        });
-    }
+    check_samples(
+        measured,
+        setup.bins.count(),
+        "measurement",
+        "measurement bins",
+    )?;
     let bins = &setup.bins;
     let w = bins.width_f64();
     let sigma = setup.pulse_sigma;

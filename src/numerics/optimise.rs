@@ -267,7 +267,8 @@ impl LevenbergMarquardt {
         let p = start.len();
         if let Some(b) = &self.bounds {
             check_bounds(b, p)?;
-            if let Some((x, (lo, hi))) = start.iter().zip(b).find(|(x, (lo, hi))| x < &lo || x > &hi)
+            if let Some((x, (lo, hi))) =
+                start.iter().zip(b).find(|(x, (lo, hi))| x < &lo || x > &hi)
             {
                 return Err(NumericsError::InvalidParameter {
                     name: "start",
@@ -353,7 +354,8 @@ impl LevenbergMarquardt {
             let mut improved = false;
             let mut rel = 1.0;
             if !free.is_empty() {
-                let jtj_free = DMatrix::from_fn(free.len(), free.len(), |a, b| jtj[(free[a], free[b])]);
+                let jtj_free =
+                    DMatrix::from_fn(free.len(), free.len(), |a, b| jtj[(free[a], free[b])]);
                 let g_free = DVector::from_fn(free.len(), |a, _| g[free[a]]);
                 for _ in 0..30 {
                     let mut a = jtj_free.clone();
@@ -689,7 +691,12 @@ mod tests {
         };
         let fd = LevenbergMarquardt::new()
             .with_bounds(vec![(-10.0, 10.0), (0.0, 2.0)])
-            .fit(&YS, &checked, Jacobian::CentralDifferences(Some(&[1e-4, 1e-4])), &[0.0, 0.0])
+            .fit(
+                &YS,
+                &checked,
+                Jacobian::CentralDifferences(Some(&[1e-4, 1e-4])),
+                &[0.0, 0.0],
+            )
             .unwrap();
         assert!((fd.parameters[0] - 1.0).abs() < 1e-8, "{fd:?}");
     }
@@ -701,7 +708,12 @@ mod tests {
         // fit still reaches p = 4.
         let model = |p: &[f64]| vec![p[0].sqrt()];
         let fit = LevenbergMarquardt::new()
-            .fit(&[2.0], &model, Jacobian::CentralDifferences(Some(&[1e-6])), &[25.0])
+            .fit(
+                &[2.0],
+                &model,
+                Jacobian::CentralDifferences(Some(&[1e-6])),
+                &[25.0],
+            )
             .unwrap();
         assert!((fit.parameters[0] - 4.0).abs() < 1e-8, "{fit:?}");
     }
@@ -758,7 +770,10 @@ mod tests {
             .with_max_iterations(5000);
         let m = nm.minimize(f, &[-1.2, 1.0], None).unwrap();
         assert_eq!(m.stop, SimplexStop::Converged);
-        assert!((m.x[0] - 1.0).abs() < 1e-8 && (m.x[1] - 1.0).abs() < 1e-8, "{m:?}");
+        assert!(
+            (m.x[0] - 1.0).abs() < 1e-8 && (m.x[1] - 1.0).abs() < 1e-8,
+            "{m:?}"
+        );
         assert!(m.value < 1e-15);
         // The minimum of (x − 3)² on [−1, 1] is on the edge x = 1, value 4; every vertex is
         // evaluated inside the box.
@@ -784,17 +799,16 @@ mod tests {
 
     #[test]
     fn nelder_mead_linear_least_squares_closed_form() {
-        let cost = |p: &[f64]| -> f64 {
-            YS.iter()
-                .zip(line(p))
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum()
-        };
+        let cost =
+            |p: &[f64]| -> f64 { YS.iter().zip(line(p)).map(|(a, b)| (a - b) * (a - b)).sum() };
         let nm = NelderMead::new(vec![(-10.0, 10.0); 2], vec![1.0; 2], vec![1e-10; 2])
             .unwrap()
             .with_max_iterations(2000);
         let m = nm.minimize(cost, &[0.0, 0.0], None).unwrap();
-        assert!((m.x[0] - 0.7).abs() < 1e-8 && (m.x[1] - 2.2).abs() < 1e-8, "{m:?}");
+        assert!(
+            (m.x[0] - 0.7).abs() < 1e-8 && (m.x[1] - 2.2).abs() < 1e-8,
+            "{m:?}"
+        );
         assert!((m.value - 1.8).abs() < 1e-12);
     }
 

@@ -31,9 +31,9 @@
 //! on the first (last) piece between the end and the first (last) breakpoint; both at once
 //! split (a, b) at its midpoint when no breakpoint does. The caller passes the smooth factor
 //! f and the rule integrates f(t)·w(t) with w = 1/√(t − a), 1/√(b − t) or 1/√((t − a)(b − t)).
-//! f is never evaluated at a singular point through the weight, so f(a) may be evaluated (a
-//! + u² rounds to a for tiny u) and must be finite there. The 2D diffuse single bounce
-//! has exactly this 1/√(t − t0) onset.
+//! The weight is never evaluated at a singular point, but f may be evaluated at the end
+//! itself (a + u² rounds to a for tiny u), so f must be finite there. The 2D diffuse single
+//! bounce has exactly this 1/√(t − t0) onset.
 //!
 //! # Example
 //! ```
@@ -525,7 +525,10 @@ mod tests {
         assert!((r.value - 2.0 / 3.0).abs() <= r.abs_error.max(1e-13));
         assert!(r.abs_error < 1e-12 && r.panels > 1);
         // An empty interval is exactly 0.
-        assert_eq!(integrate(|t: f64| t, 2.0, 2.0, 1e-9, 0.0).unwrap().value, 0.0);
+        assert_eq!(
+            integrate(|t: f64| t, 2.0, 2.0, 1e-9, 0.0).unwrap().value,
+            0.0
+        );
     }
 
     #[test]
@@ -596,7 +599,10 @@ mod tests {
         assert!((i.value - 2.5).abs() < 1e-15 && i.panels == 2, "{i:?}");
         // Without it the rule must bisect around the kink.
         let j = integrate(f, 0.0, 3.0, 1e-14, 0.0).unwrap();
-        assert!((j.value - 2.5).abs() <= j.abs_error && j.panels > 2, "{j:?}");
+        assert!(
+            (j.value - 2.5).abs() <= j.abs_error && j.panels > 2,
+            "{j:?}"
+        );
     }
 
     #[test]
@@ -610,7 +616,13 @@ mod tests {
             (|t| t.sqrt(), 0.0, 1.0, none, 2.0 / 3.0),
             (|t| t.ln(), 0.0, 1.0, none, -1.0),
             (|t| t.powf(-0.3), 0.0, 1.0, none, 1.0 / 0.7),
-            (|t| 1.0 / (1.0 + 25.0 * t * t), 0.0, 1.0, none, 5f64.atan() / 5.0),
+            (
+                |t| 1.0 / (1.0 + 25.0 * t * t),
+                0.0,
+                1.0,
+                none,
+                5f64.atan() / 5.0,
+            ),
             (|t| (10.0 * t).cos().powi(2), 0.0, 2.0 * PI, none, PI),
             (
                 |t| (-t).exp(),
@@ -622,10 +634,16 @@ mod tests {
         ];
         for tol in [1e-4, 1e-7, 1e-10] {
             for (k, (f, a, b, s, exact)) in cases.iter().enumerate() {
-                let i = q(tol, 0.0).with_singularity(*s).integrate(f, *a, *b).unwrap();
+                let i = q(tol, 0.0)
+                    .with_singularity(*s)
+                    .integrate(f, *a, *b)
+                    .unwrap();
                 assert!(i.converged(), "case {k}, tol {tol}: {i:?}");
                 let err = (i.value - exact).abs();
-                assert!(err <= i.abs_error, "case {k}, tol {tol}: error {err}, {i:?}");
+                assert!(
+                    err <= i.abs_error,
+                    "case {k}, tol {tol}: error {err}, {i:?}"
+                );
             }
         }
     }
@@ -666,17 +684,28 @@ mod tests {
         ));
         assert!(matches!(
             Quadrature::new(-1.0, 0.0),
-            Err(NumericsError::InvalidParameter { name: "abs_tol", .. })
+            Err(NumericsError::InvalidParameter {
+                name: "abs_tol",
+                ..
+            })
         ));
         assert!(Quadrature::new(0.0, 0.0).is_err());
         assert!(matches!(
-            q(1e-9, 0.0).with_breakpoints([f64::NAN]).integrate(f, 0.0, 1.0),
+            q(1e-9, 0.0)
+                .with_breakpoints([f64::NAN])
+                .integrate(f, 0.0, 1.0),
             Err(NumericsError::InvalidParameter {
                 name: "breakpoints",
                 ..
             })
         ));
-        match integrate(|t: f64| if t > 0.5 { f64::NAN } else { t }, 0.0, 1.0, 1e-9, 0.0) {
+        match integrate(
+            |t: f64| if t > 0.5 { f64::NAN } else { t },
+            0.0,
+            1.0,
+            1e-9,
+            0.0,
+        ) {
             Err(NumericsError::NonFinite { what, value, .. }) => {
                 assert_eq!(what, "integrand");
                 assert!(value.is_nan());

@@ -196,24 +196,54 @@ mod tests {
             (10.0, 0.1212626814),
         ] {
             let got = bessel_i1_scaled(x);
-            assert!((got - table).abs() < 6e-11, "e^-x I1({x}) = {got}, A&S {table}");
+            assert!(
+                (got - table).abs() < 6e-11,
+                "e^-x I1({x}) = {got}, A&S {table}"
+            );
         }
     }
 
     #[test]
+    #[allow(clippy::excessive_precision)] // the reference digits as mpmath printed them
     fn i1_matches_an_independent_30_digit_evaluation() {
         // mpmath 1.3.0 at 30 digits: besseli(1, x) and exp(-x)*besseli(1, x), an independent
         // arbitrary-precision implementation; both sides of the series/asymptotic switch.
         for (x, i1, scaled) in [
-            (0.5, 0.257894305390896316362479659523, 0.156420803184871697142645527404),
-            (2.0, 1.590636854637329063382254425, 0.215269289248937659158505143255),
-            (10.0, 2670.98830370125465434103196677, 0.12126268138445551871895497033),
-            (20.0, 42454973.3851277701814099066586, 0.0875062221832886653563300683152),
-            (50.0, 290307859010355679675.143325543, 0.0559931238928953996438787075574),
+            (
+                0.5,
+                0.257894305390896316362479659523,
+                0.156420803184871697142645527404,
+            ),
+            (
+                2.0,
+                1.590636854637329063382254425,
+                0.215269289248937659158505143255,
+            ),
+            (
+                10.0,
+                2670.98830370125465434103196677,
+                0.12126268138445551871895497033,
+            ),
+            (
+                20.0,
+                42454973.3851277701814099066586,
+                0.0875062221832886653563300683152,
+            ),
+            (
+                50.0,
+                290307859010355679675.143325543,
+                0.0559931238928953996438787075574,
+            ),
         ] {
             assert!((bessel_i1(x) / i1 - 1.0).abs() < 2e-15, "I1({x})");
-            assert!((bessel_i1_scaled(x) / scaled - 1.0).abs() < 2e-15, "e^-x I1({x})");
-            assert!((bessel_i1_over_x(x) * x / i1 - 1.0).abs() < 2e-15, "I1({x})/{x}");
+            assert!(
+                (bessel_i1_scaled(x) / scaled - 1.0).abs() < 2e-15,
+                "e^-x I1({x})"
+            );
+            assert!(
+                (bessel_i1_over_x(x) * x / i1 - 1.0).abs() < 2e-15,
+                "I1({x})/{x}"
+            );
             assert_eq!(bessel_i1(-x), -bessel_i1(x));
             assert_eq!(bessel_i1_scaled(-x), -bessel_i1_scaled(x));
         }

@@ -116,17 +116,12 @@ pub fn plot_lines(
     log_x: bool,
     log_y: bool,
 ) -> Result<(), PlotError> {
-    save(
-        path.as_ref(),
-        &LinesFigure {
-            title,
-            x_label,
-            y_label,
-            series,
-            log_x,
-            log_y,
-        },
-    )
+    let figure = LinesFigure {
+        title,
+        axes: [(x_label, log_x), (y_label, log_y)],
+        series,
+    };
+    save(path.as_ref(), &figure)
 }
 
 /// An axis range over the finite values (positive ones on a log axis), padded by 5% (a
@@ -187,14 +182,12 @@ fn legend_position(
     }
 }
 
-/// The figure of [`plot_lines`].
+/// The figure of [`plot_lines`]: a title, the (label, logarithmic) of the x and y axes, and
+/// the series.
 struct LinesFigure<'a> {
     title: &'a str,
-    x_label: &'a str,
-    y_label: &'a str,
+    axes: [(&'a str, bool); 2],
     series: &'a [Series],
-    log_x: bool,
-    log_y: bool,
 }
 
 impl Figure for LinesFigure<'_> {
@@ -203,125 +196,113 @@ impl Figure for LinesFigure<'_> {
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawErr> {
-        let LinesFigure {
-            title,
-            x_label,
-            y_label,
-            series,
+        let (title, series) = (self.title, self.series);
+        let [(x_label, log_x), (y_label, log_y)] = self.axes;
+        let stems = series.iter().any(|s| s.kind == SeriesKind::Stems);
+        let xs = range(
+            series.iter().flat_map(|s| s.points.iter().map(|p| p.0)),
             log_x,
+            false,
+        );
+        let ys = range(
+            series
+                .iter()
+                .filter(|s| s.kind != SeriesKind::Vertical)
+                .flat_map(|s| s.points.iter().map(|p| p.1)),
             log_y,
-        } = *self;
-        draw(root, title, x_label, y_label, series, log_x, log_y)
-    }
-}
-
-fn draw<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    title: &str,
-    x_label: &str,
-    y_label: &str,
-    series: &[Series],
-    log_x: bool,
-    log_y: bool,
-) -> Result<(), DrawErr> {
-    let stems = series.iter().any(|s| s.kind == SeriesKind::Stems);
-    let xs = range(
-        series.iter().flat_map(|s| s.points.iter().map(|p| p.0)),
-        log_x,
-        false,
-    );
-    let ys = range(
-        series
-            .iter()
-            .filter(|s| s.kind != SeriesKind::Vertical)
-            .flat_map(|s| s.points.iter().map(|p| p.1)),
-        log_y,
-        stems,
-    );
-    // Headroom at the top for the legend.
-    let ys = if log_y {
-        (ys.0, ys.1 * (ys.1 / ys.0).powf(0.15))
-    } else {
-        (ys.0, ys.1 + 0.15 * (ys.1 - ys.0))
-    };
-    let mut builder = ChartBuilder::on(root);
-    builder
-        .caption(title, (FONT, 22))
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(80);
-    macro_rules! body {
-        ($chart:expr) => {{
-            let mut chart = $chart;
-            chart
-                .configure_mesh()
-                .x_desc(x_label)
-                .y_desc(y_label)
-                .label_style((FONT, 15))
-                .axis_desc_style((FONT, 17))
-                .draw()?;
-            let bottom = ys.0;
-            for (k, s) in series.iter().enumerate() {
-                let c = series_color(k);
-                let ok = |p: &&(f64, f64)| {
-                    p.0.is_finite()
-                        && p.1.is_finite()
-                        && (!log_x || p.0 > 0.0)
-                        && (!log_y || p.1 > 0.0)
-                };
-                let pts: Vec<(f64, f64)> = s.points.iter().filter(ok).cloned().collect();
-                let style = ShapeStyle::from(&c).stroke_width(2);
-                let anno = match s.kind {
-                    SeriesKind::Line => chart.draw_series(LineSeries::new(pts, style))?,
-                    SeriesKind::LineMarkers => {
-                        chart.draw_series(LineSeries::new(pts.clone(), style))?;
-                        chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled())))?
-                    }
-                    SeriesKind::Marks => chart
-                        .draw_series(pts.iter().map(|p| Circle::new(*p, 8, c.stroke_width(3))))?,
-                    SeriesKind::Points => {
-                        chart.draw_series(pts.iter().map(|p| Circle::new(*p, 3, c.filled())))?
-                    }
-                    SeriesKind::Stems => {
-                        let base = if log_y { bottom } else { 0.0 };
-                        chart.draw_series(
-                            pts.iter()
-                                .map(|p| PathElement::new(vec![(p.0, base), *p], style)),
-                        )?;
-                        chart.draw_series(pts.iter().map(|p| Circle::new(*p, 5, c.filled())))?
-                    }
-                    SeriesKind::Vertical => {
-                        let x = s.points.first().map(|p| p.0).unwrap_or(0.0);
-                        chart.draw_series(std::iter::once(
-                            plotters::element::DashedPathElement::new(
-                                vec![(x, ys.0), (x, ys.1)],
-                                6,
-                                4,
-                                style,
-                            ),
-                        ))?
-                    }
-                };
-                anno.label(s.label.clone()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
-                });
-            }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font((FONT, 15))
-                .position(legend_position(series, xs, ys, log_x, log_y))
-                .draw()?;
-        }};
-    }
-    match (log_x, log_y) {
-        (false, false) => body!(builder.build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)?),
-        (true, false) => body!(builder.build_cartesian_2d((xs.0..xs.1).log_scale(), ys.0..ys.1)?),
-        (false, true) => body!(builder.build_cartesian_2d(xs.0..xs.1, (ys.0..ys.1).log_scale())?),
-        (true, true) => {
-            body!(builder.build_cartesian_2d((xs.0..xs.1).log_scale(), (ys.0..ys.1).log_scale())?)
+            stems,
+        );
+        // Headroom at the top for the legend.
+        let ys = if log_y {
+            (ys.0, ys.1 * (ys.1 / ys.0).powf(0.15))
+        } else {
+            (ys.0, ys.1 + 0.15 * (ys.1 - ys.0))
+        };
+        let mut builder = ChartBuilder::on(root);
+        builder
+            .caption(title, (FONT, 22))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(80);
+        macro_rules! body {
+            ($chart:expr) => {{
+                let mut chart = $chart;
+                chart
+                    .configure_mesh()
+                    .x_desc(x_label)
+                    .y_desc(y_label)
+                    .label_style((FONT, 15))
+                    .axis_desc_style((FONT, 17))
+                    .draw()?;
+                let bottom = ys.0;
+                for (k, s) in series.iter().enumerate() {
+                    let c = series_color(k);
+                    let ok = |p: &&(f64, f64)| {
+                        p.0.is_finite()
+                            && p.1.is_finite()
+                            && (!log_x || p.0 > 0.0)
+                            && (!log_y || p.1 > 0.0)
+                    };
+                    let pts: Vec<(f64, f64)> = s.points.iter().filter(ok).cloned().collect();
+                    let style = ShapeStyle::from(&c).stroke_width(2);
+                    let anno = match s.kind {
+                        SeriesKind::Line => chart.draw_series(LineSeries::new(pts, style))?,
+                        SeriesKind::LineMarkers => {
+                            chart.draw_series(LineSeries::new(pts.clone(), style))?;
+                            chart.draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled())))?
+                        }
+                        SeriesKind::Marks => chart.draw_series(
+                            pts.iter().map(|p| Circle::new(*p, 8, c.stroke_width(3))),
+                        )?,
+                        SeriesKind::Points => {
+                            chart.draw_series(pts.iter().map(|p| Circle::new(*p, 3, c.filled())))?
+                        }
+                        SeriesKind::Stems => {
+                            let base = if log_y { bottom } else { 0.0 };
+                            chart.draw_series(
+                                pts.iter()
+                                    .map(|p| PathElement::new(vec![(p.0, base), *p], style)),
+                            )?;
+                            chart.draw_series(pts.iter().map(|p| Circle::new(*p, 5, c.filled())))?
+                        }
+                        SeriesKind::Vertical => {
+                            let x = s.points.first().map(|p| p.0).unwrap_or(0.0);
+                            chart.draw_series(std::iter::once(
+                                plotters::element::DashedPathElement::new(
+                                    vec![(x, ys.0), (x, ys.1)],
+                                    6,
+                                    4,
+                                    style,
+                                ),
+                            ))?
+                        }
+                    };
+                    anno.label(s.label.clone()).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
+                    });
+                }
+                chart
+                    .configure_series_labels()
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .label_font((FONT, 15))
+                    .position(legend_position(series, xs, ys, log_x, log_y))
+                    .draw()?;
+            }};
         }
+        match (log_x, log_y) {
+            (false, false) => body!(builder.build_cartesian_2d(xs.0..xs.1, ys.0..ys.1)?),
+            (true, false) => {
+                body!(builder.build_cartesian_2d((xs.0..xs.1).log_scale(), ys.0..ys.1)?)
+            }
+            (false, true) => {
+                body!(builder.build_cartesian_2d(xs.0..xs.1, (ys.0..ys.1).log_scale())?)
+            }
+            (true, true) => {
+                body!(builder
+                    .build_cartesian_2d((xs.0..xs.1).log_scale(), (ys.0..ys.1).log_scale())?)
+            }
+        }
+        Ok(())
     }
-    Ok(())
 }

@@ -168,7 +168,7 @@ impl Overlay {
                 ));
             }
             let (start, width) = (b.start_f64(), b.width_f64());
-            if !start.is_finite() || !(width.is_finite() && width > 0.0) {
+            if !(start.is_finite() && width.is_finite() && width > 0.0) {
                 return Err(invalid(
                     "overlay.bins",
                     &format!("start {start} / width {width} are not finite in f64"),

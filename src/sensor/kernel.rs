@@ -45,8 +45,8 @@
 //! about log₁₀(σ/W) digits in the erf differences.
 
 use super::{invalid, Envelope, Result, SensorError};
-use crate::scalar::{exact_to_f64, format_exact, Exact};
 use crate::numerics::special::{erfc, ln_normal_cdf};
+use crate::scalar::{exact_to_f64, format_exact, Exact};
 use num_traits::{One, Signed, Zero};
 use std::f64::consts::{PI, SQRT_2};
 
