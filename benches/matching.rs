@@ -63,7 +63,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             why: e.to_string(),
         })?;
         let d0 = (th[0] * 1024.0).round() / 1024.0;
-        let train = r.tprfs[0].terms.train().shift(&(2.0 * (th[0] - d0)));
+        let train = r.tprfs[0]
+            .terms
+            .train()
+            .to_f64()
+            .shift(&(2.0 * (th[0] - d0)));
         Ok(sensor
             .expected(&train)
             .map_err(|e| InverseError::Forward {

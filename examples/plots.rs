@@ -74,7 +74,11 @@ fn blurred(train: &tprf::ImpulseTrain<f64>, sigma: f64, t1: f64) -> Overlay {
     let bins: Vec<f64> = (0..(t1 / width) as usize)
         .map(|b| {
             train
-                .window(&(b as f64 * width), &((b + 1) as f64 * width))
+                .window(
+                    &tprf::scalar::ratio(b as i64, 1),
+                    &tprf::scalar::ratio(b as i64 + 1, 1),
+                )
+                .0
                 .total_weight()
                 / width
         })

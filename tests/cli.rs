@@ -31,8 +31,8 @@ fn render_writes_the_seed_train() {
         .iter()
         .map(|t| {
             (
-                t["time"].as_str().unwrap().into(),
-                t["weight"].as_str().unwrap().into(),
+                t["time"]["exact"].as_str().unwrap().into(),
+                t["weight"]["exact"].as_str().unwrap().into(),
             )
         })
         .collect();
@@ -43,6 +43,20 @@ fn render_writes_the_seed_train() {
     }
     // The steady total is 2, so the truncated train holds 7/4 of it: 0.875.
     assert_eq!(v["observers"][0]["fraction_of_steady"], 0.875);
+    // The legacy format on request: the same terms, flat fields.
+    let (code, out, err) = tprf(&[
+        "render",
+        "examples/worlds/seed-two-walls.json",
+        "--horizon",
+        "5",
+        "--report-format",
+        "1",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["format"], "tprf-render/1");
+    assert_eq!(v["observers"][0]["terms"][1]["time"], "5/2");
+    assert_eq!(v["observers"][0]["terms"][1]["weight"], "1/2");
 }
 
 #[test]
@@ -58,7 +72,10 @@ fn render_in_f64_mode_and_steady() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["mode"], "f64");
     assert_eq!(v["stop"]["reason"], "bounce_limit");
-    assert!(v["observers"][0]["terms"][0].get("time").is_none());
+    // Times stay exact in f64 mode; weights are f64 only.
+    let t = &v["observers"][0]["terms"][0];
+    assert!(t["time"]["exact"].is_string());
+    assert!(t["weight"].get("exact").is_none() && t["weight"]["f64"].is_f64());
     let (code, out, _) = tprf(&["steady", "examples/worlds/seed-two-walls.json"]);
     assert_eq!(code, 0);
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();

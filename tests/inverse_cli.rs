@@ -211,3 +211,34 @@ fn solve_range_from_a_measurement_file() {
     let s = v["uncertainty"]["crb_std"]["depth"].as_f64().unwrap();
     assert!((d - 0.6).abs() < 5.0 * s, "{d} ± {s}");
 }
+
+#[test]
+fn solve_sss_rod_shot_noise_applies_to_the_rod_signal() {
+    // `--rod` simulates the rod's continuous term. Shot noise must act on the rod signal
+    // itself: two seeds give two different measurements and so two different estimates.
+    // (Before the response types carried continuous terms, the noise was drawn for an empty
+    // train and the clean rod added afterwards, so shot noise never touched the rod and every
+    // seed gave the same estimate.)
+    let estimate = |seed: &str| {
+        let (code, out, err) = tprf(&[
+            "solve",
+            "sss",
+            "--rod",
+            "0.3,2",
+            "--noise",
+            "shot:scale=1e4",
+            "--sigma",
+            "0.001",
+            "--seed",
+            seed,
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        (
+            v["estimate"]["mu_a"].as_f64().unwrap(),
+            v["estimate"]["mu_b"].as_f64().unwrap(),
+        )
+    };
+    let (a, b) = (estimate("1"), estimate("2"));
+    assert_ne!(a, b, "shot noise did not reach the rod signal");
+}

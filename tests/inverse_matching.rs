@@ -123,3 +123,63 @@ fn a_hidden_second_interface_does_not_pull_the_first_return() {
         );
     }
 }
+
+#[test]
+fn world_family_reads_out_one_observer_or_an_image() {
+    use tprf::inverse::matching::{ForwardModel, Readout, WorldFamily};
+    use tprf::line::{Emitter, Interface, Observer, WorldSpec};
+    use tprf::sensor::{Bins, Envelope, Sensor};
+    use tprf::{parse_exact as q, Budget};
+    // A wall at x = θ with R = 1/2, T = 0, and two observers reading left-travelling light,
+    // "near" at −1/4 and "far" at −1/2. By hand: the emitter at 0 sends 1 to the right, the
+    // wall sends 1/2 back at t = θ, which passes x = 0 at 2θ, "near" at 2θ + 1/4 and "far" at
+    // 2θ + 1/2, then leaves through the virtual interface at −1.
+    let build = |th: &[f64]| {
+        let wall = tprf::Exact::from_float(th[0]).unwrap();
+        WorldSpec::new("wall")
+            .interface(Interface::virtual_at(q("-1").unwrap()))
+            .interface(Interface::partial(wall, q("1/2").unwrap(), q("0").unwrap()))
+            .emitter(Emitter::new(
+                q("0").unwrap(),
+                q("0").unwrap(),
+                q("1").unwrap(),
+            ))
+            .observer(Observer::new(
+                "near",
+                q("-1/4").unwrap(),
+                q("0").unwrap(),
+                q("1").unwrap(),
+            ))
+            .observer(Observer::new(
+                "far",
+                q("-1/2").unwrap(),
+                q("0").unwrap(),
+                q("1").unwrap(),
+            ))
+            .build()
+            .map_err(|e| tprf::inverse::InverseError::Forward {
+                what: "world",
+                why: e.to_string(),
+            })
+    };
+    let bins: Bins = "0,1/4,16".parse().unwrap();
+    let sensor = Sensor::new(Envelope::Dirac, Envelope::Dirac, bins.into()).unwrap();
+    let one = WorldFamily::new(vec!["wall"], build, sensor.clone(), Budget::new());
+    let theta = [1.0];
+    let near = one.expected(&theta).unwrap();
+    // 2θ + 1/4 = 9/4: bin 9 holds the 1/2.
+    assert_eq!(near.iter().position(|&v| v > 0.0), Some(9));
+    assert_eq!(near[9], 0.5);
+    let image = WorldFamily::new(vec!["wall"], build, sensor, Budget::new())
+        .with_readout(Readout::Image(2));
+    assert_eq!(image.samples(), 32);
+    let both = image.expected(&theta).unwrap();
+    assert_eq!(&both[..16], &near[..]);
+    // "far" at 2θ + 1/2 = 5/2: bin 10 of the second row.
+    assert_eq!(both[16 + 10], 0.5);
+    assert_eq!(both[16..].iter().sum::<f64>(), 0.5);
+    // An image of the wrong size is an error, not a silent reshape.
+    let wrong = WorldFamily::new(vec!["wall"], build, one.sensor.clone(), Budget::new())
+        .with_readout(Readout::Image(3));
+    assert!(wrong.expected(&theta).is_err());
+}

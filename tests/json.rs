@@ -1,7 +1,7 @@
 //! JSON: world files, their validation errors (one test each), and render reports that read
 //! back to identical renders.
 
-use tprf::io::{parse_world, RenderReport};
+use tprf::io::{parse_world, RenderReport, RenderReportV1};
 use tprf::line::{render, steady_state, WorldError};
 use tprf::{Budget, Exact};
 
@@ -25,25 +25,41 @@ fn render_report_round_trips_exactly() {
         let budget = Budget::new().with_horizon(tprf::parse_exact("15").unwrap());
         let r = render::<Exact>(&world, &budget).unwrap();
         let s = steady_state(&world).ok();
-        let text = RenderReport::new(&world, &budget, &r, s.as_ref()).to_json();
+        // The versioned report (tprf-render/2) and the legacy 1D one (tprf-render/1).
+        let text = RenderReport::new(world.name(), &budget, &r, s.as_ref())
+            .unwrap()
+            .to_json();
         let back = RenderReport::from_json(&text)
             .unwrap()
             .to_render::<Exact>()
             .unwrap();
         assert_eq!(back, r, "{}", world.name());
-        // And in f64 mode, where the f64 values are written in round-trip form.
+        let text = RenderReportV1::new(&world, &budget, &r, s.as_ref())
+            .unwrap()
+            .to_json();
+        let back = RenderReportV1::from_json(&text)
+            .unwrap()
+            .to_render::<Exact>()
+            .unwrap();
+        assert_eq!(back, r, "{}", world.name());
+        // And in f64 mode, where the f64 weights are written in round-trip form (the times
+        // stay exact in tprf-render/2).
         let f = render::<f64>(&world, &budget).unwrap();
-        let text = RenderReport::new(&world, &budget, &f, None).to_json();
+        let text = RenderReport::new(world.name(), &budget, &f, None)
+            .unwrap()
+            .to_json();
         let back = RenderReport::from_json(&text)
             .unwrap()
             .to_render::<f64>()
             .unwrap();
         assert_eq!(back, f, "{}", world.name());
-        // An f64 report has no exact values to read as exact.
+        // An f64 report has no exact weights to read as exact.
         assert!(RenderReport::from_json(&text)
             .unwrap()
             .to_render::<Exact>()
             .is_err_and(|e| e.to_string().contains("f64 mode")));
+        // Each reader refuses the other version.
+        assert!(RenderReportV1::from_json(&text).is_err());
     }
 }
 
@@ -52,16 +68,54 @@ fn report_holds_exact_strings_beside_floats() {
     let world = parse_world(TWO_WALLS).unwrap();
     let budget = Budget::new().with_horizon(tprf::parse_exact("3").unwrap());
     let r = render::<Exact>(&world, &budget).unwrap();
-    let v: serde_json::Value =
-        serde_json::from_str(&RenderReport::new(&world, &budget, &r, None).to_json()).unwrap();
+    let v: serde_json::Value = serde_json::from_str(
+        &RenderReport::new(world.name(), &budget, &r, None)
+            .unwrap()
+            .to_json(),
+    )
+    .unwrap();
     // REFERENCE.md §2: the second term is 1/2 at 5/2 after one bounce.
+    assert_eq!(v["format"], "tprf-render/2");
+    assert_eq!(v["dimension"], 1);
+    assert_eq!(v["time_kind"], "rational");
     let t = &v["observers"][0]["terms"][1];
-    assert_eq!(t["time"], "5/2");
-    assert_eq!(t["time_f64"], 2.5);
-    assert_eq!(t["weight"], "1/2");
+    assert_eq!(t["time"]["exact"], "5/2");
+    assert_eq!(t["time"]["f64"], 2.5);
+    assert_eq!(
+        (t["time"]["lo"].clone(), t["time"]["hi"].clone()),
+        (2.5.into(), 2.5.into())
+    );
+    assert_eq!(t["weight"]["exact"], "1/2");
     assert_eq!(t["bounces"], 1);
     assert_eq!(v["stop"]["reason"], "horizon");
     assert_eq!(v["ledger"]["imbalance"]["exact"], "0");
+    assert_eq!(
+        v["ledger"]["absorbed_by"][1]["element"],
+        serde_json::json!({"kind": "interface", "index": 1})
+    );
+    // The legacy report keeps its flat fields.
+    let v1: serde_json::Value = serde_json::from_str(
+        &RenderReportV1::new(&world, &budget, &r, None)
+            .unwrap()
+            .to_json(),
+    )
+    .unwrap();
+    let t = &v1["observers"][0]["terms"][1];
+    assert_eq!(t["time"], "5/2");
+    assert_eq!(t["time_f64"], 2.5);
+    assert_eq!(t["weight"], "1/2");
+}
+
+#[test]
+fn a_steady_state_of_another_world_is_refused() {
+    let world = parse_world(TWO_WALLS).unwrap();
+    let other = tprf::builtin::world("reference-stack").unwrap();
+    let budget = Budget::new().with_horizon(tprf::parse_exact("3").unwrap());
+    let r = render::<Exact>(&world, &budget).unwrap();
+    let s = steady_state(&other).unwrap();
+    let e = RenderReport::new(world.name(), &budget, &r, Some(&s)).unwrap_err();
+    assert!(e.to_string().contains("another world"), "{e}");
+    assert!(RenderReportV1::new(&world, &budget, &r, Some(&s)).is_err());
 }
 
 #[test]

@@ -302,8 +302,9 @@ proptest! {
             prop_assert_eq!(x.terms.len(), y.terms.len());
             for (a, b) in x.terms.terms().iter().zip(y.terms.terms()) {
                 prop_assert_eq!(a.bounces, b.bounces);
-                let (ta, wa) = (a.time.to_f64(), a.weight.to_f64());
-                prop_assert!((ta - b.time).abs() <= 1e-12 * ta.abs().max(1e-300));
+                // Times are exact in both modes, so they agree exactly.
+                prop_assert_eq!(&a.time, &b.time);
+                let wa = a.weight.to_f64();
                 prop_assert!((wa - b.weight).abs() <= 1e-12 * wa.abs());
             }
         }

@@ -341,6 +341,7 @@ fn predicted_weight(
     Ok(r.tprfs[0]
         .terms
         .train()
+        .to_f64()
         .terms()
         .iter()
         .filter(|i| (i.time - t).abs() <= window)

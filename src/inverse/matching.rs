@@ -37,10 +37,9 @@
 
 use crate::inverse::fisher::{crb_std, fisher_gaussian, fisher_poisson};
 use crate::inverse::{check_finite, check_positive, InverseError};
-use crate::line::render;
 use crate::line::world::World;
 use crate::sensor::Sensor;
-use crate::transport::Budget;
+use crate::transport::{Budget, Render, Renderer};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -98,20 +97,34 @@ impl<F: Fn(&[f64]) -> Result<Vec<f64>, InverseError> + Sync> ForwardModel for Fn
     }
 }
 
-/// A family of worlds θ ↦ [`World`], measured through the real engine and a [`Sensor`]:
-/// μ(θ) = `sensor.expected(render::<f64>(world(θ), budget).tprfs[observer].train())`.
-pub struct WorldFamily<F> {
+/// What a [`WorldFamily`] reads out of each candidate's render.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Readout {
+    /// One histogram: the TPRF of the observer (or pixel) with this index.
+    Observer(usize),
+    /// An image: every TPRF of the render (every observer, or every pixel of a camera), each
+    /// binned by the sensor, concatenated pixel-major (pixels × bins). The render must have
+    /// exactly this many TPRFs.
+    Image(usize),
+}
+
+/// A family of scenes θ ↦ scene (any [`Renderer`]: a 1D [`World`], a 2D scene), measured
+/// through the real engine and a [`Sensor`]: μ(θ) = `sensor.expected(render_f64(scene(θ),
+/// budget).tprfs[observer])`, Dirac and continuous terms alike; or, with
+/// [`Readout::Image`], the histograms of every TPRF side by side.
+pub struct WorldFamily<F, R = World> {
     names: Vec<&'static str>,
     build: F,
     /// The sensor that measures every candidate.
     pub sensor: Sensor,
     /// The transport budget of every candidate render.
     pub budget: Budget,
-    /// Which observer of the world is the sensor.
-    pub observer: usize,
+    /// What is read out: one observer's histogram (default: observer 0) or an image.
+    pub readout: Readout,
+    scene: std::marker::PhantomData<fn() -> R>,
 }
 
-impl<F: Fn(&[f64]) -> Result<World, InverseError> + Sync> WorldFamily<F> {
+impl<R: Renderer, F: Fn(&[f64]) -> Result<R, InverseError> + Sync> WorldFamily<F, R> {
     /// A family with these parameter names, built by `build`, measured by `sensor` at
     /// observer 0 under `budget`.
     pub fn new(names: Vec<&'static str>, build: F, sensor: Sensor, budget: Budget) -> Self {
@@ -120,51 +133,99 @@ impl<F: Fn(&[f64]) -> Result<World, InverseError> + Sync> WorldFamily<F> {
             build,
             sensor,
             budget,
-            observer: 0,
+            readout: Readout::Observer(0),
+            scene: std::marker::PhantomData,
         }
     }
 
-    /// The world at θ.
-    pub fn world(&self, theta: &[f64]) -> Result<World, InverseError> {
+    /// Reads out `readout` instead of observer 0 (builder style).
+    pub fn with_readout(mut self, readout: Readout) -> Self {
+        self.readout = readout;
+        self
+    }
+
+    /// The scene at θ.
+    pub fn world(&self, theta: &[f64]) -> Result<R, InverseError> {
         (self.build)(theta)
     }
 
-    /// The f64 impulse train the observer sees in the world at θ.
+    /// The render (f64 weights) of the scene at θ.
+    pub fn render(&self, theta: &[f64]) -> Result<Render<R::Time, f64>, InverseError> {
+        let scene = self.world(theta)?;
+        scene
+            .render_f64(&self.budget)
+            .map_err(|e| InverseError::Forward {
+                what: "render",
+                why: e.to_string(),
+            })
+    }
+
+    /// The f64 impulse train the read-out observer sees in the scene at θ (the first pixel
+    /// of an image).
     pub fn train(&self, theta: &[f64]) -> Result<crate::ImpulseTrain<f64>, InverseError> {
-        let world = self.world(theta)?;
-        let r = render::<f64>(&world, &self.budget).map_err(|e| InverseError::Forward {
-            what: "render",
-            why: e.to_string(),
-        })?;
-        let tprf = r
-            .tprfs
-            .get(self.observer)
-            .ok_or_else(|| InverseError::InvalidParameter {
-                name: "observer",
-                value: self.observer.to_string(),
-                why: "the world has no observer with this index",
-            })?;
-        Ok(tprf.terms.train())
+        let r = self.render(theta)?;
+        let index = match self.readout {
+            Readout::Observer(i) => i,
+            Readout::Image(_) => 0,
+        };
+        Ok(observer(&r, index)?.terms.train().to_f64())
     }
 }
 
-impl<F: Fn(&[f64]) -> Result<World, InverseError> + Sync> ForwardModel for WorldFamily<F> {
+fn observer<T: crate::time::Time>(
+    r: &Render<T, f64>,
+    index: usize,
+) -> Result<&crate::Tprf<T, f64>, InverseError> {
+    r.tprfs
+        .get(index)
+        .ok_or_else(|| InverseError::InvalidParameter {
+            name: "observer",
+            value: index.to_string(),
+            why: "the scene has no observer with this index",
+        })
+}
+
+impl<R: Renderer, F: Fn(&[f64]) -> Result<R, InverseError> + Sync> ForwardModel
+    for WorldFamily<F, R>
+{
     fn parameter_names(&self) -> Vec<&'static str> {
         self.names.clone()
     }
     fn samples(&self) -> usize {
-        self.sensor.sampling().len()
+        let bins = self.sensor.sampling().len();
+        match self.readout {
+            Readout::Observer(_) => bins,
+            Readout::Image(pixels) => pixels * bins,
+        }
     }
     fn expected(&self, theta: &[f64]) -> Result<Vec<f64>, InverseError> {
-        let train = self.train(theta)?;
-        Ok(self
-            .sensor
-            .expected(&train)
-            .map_err(|e| InverseError::Forward {
-                what: "sensor",
-                why: e.to_string(),
-            })?
-            .values)
+        let r = self.render(theta)?;
+        let measure = |t: &crate::Tprf<R::Time, f64>| {
+            self.sensor
+                .expected(t)
+                .map(|e| e.values)
+                .map_err(|e| InverseError::Forward {
+                    what: "sensor",
+                    why: e.to_string(),
+                })
+        };
+        match self.readout {
+            Readout::Observer(i) => measure(observer(&r, i)?),
+            Readout::Image(pixels) => {
+                if r.tprfs.len() != pixels {
+                    return Err(InverseError::InvalidParameter {
+                        name: "readout",
+                        value: format!("image of {pixels} pixels"),
+                        why: "the render has a different number of TPRFs (observers or pixels)",
+                    });
+                }
+                let mut out = Vec::with_capacity(self.samples());
+                for t in &r.tprfs {
+                    out.extend(measure(t)?);
+                }
+                Ok(out)
+            }
+        }
     }
 }
 

@@ -89,7 +89,7 @@ pub fn exact_reflectance(name: &'static str, r: f64) -> Result<Exact, InverseErr
 /// use tprf::inverse::ranging::{first_surface_world, OBSERVER_OFFSET};
 /// let w = first_surface_world(1.5, 0.25, None).unwrap();
 /// let r = tprf::line::render::<f64>(&w, &tprf::Budget::new()).unwrap();
-/// let train = r.tprfs[0].terms.train();
+/// let train = r.tprfs[0].terms.train().to_f64();
 /// let first = &train.terms()[0];
 /// assert_eq!(first.time, 3.0 + OBSERVER_OFFSET);
 /// assert_eq!(first.weight, 0.25);
@@ -219,7 +219,11 @@ impl RangeSetup {
                     what: "render",
                     why: e.to_string(),
                 })?;
-            let train = r.tprfs[0].terms.train().shift(&(2.0 * (th[0] - d0)));
+            let train = r.tprfs[0]
+                .terms
+                .train()
+                .to_f64()
+                .shift(&(2.0 * (th[0] - d0)));
             Ok(sensor.expected(&train).map_err(sensor_err)?.values)
         });
         let family = FnModel::new(vec!["depth", "reflectance"], n, f);

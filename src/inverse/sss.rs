@@ -38,8 +38,11 @@ use crate::inverse::matching::{FnModel, Likelihood, Matcher, ModelFn, ParameterR
 use crate::inverse::rod::{integrate, RodModel};
 use crate::inverse::{check_finite, check_positive, InverseError};
 use crate::line::world::{Emitter, Interface, Medium, Observer, World, WorldSpec};
+use crate::response::{
+    Breakpoint, BreakpointKind, Continuous, ContinuousError, ContinuousTerm, Estimate,
+};
 use crate::scalar::{exact_to_f64, Exact};
-use crate::sensor::Sensor;
+use crate::sensor::{Kernel, Sensor};
 use crate::transport::Budget;
 use num_bigint::BigInt;
 use num_traits::{One, Zero};
@@ -85,6 +88,82 @@ impl RodTerm {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn expected(&self, sensor: &Sensor) -> Result<Binned, InverseError> {
+        self.check()?;
+        let kernel = sensor.kernel();
+        let windows = sensor.sampling().windows_f64();
+        let ambient = exact_to_f64(sensor.ambient());
+        let mut values = Vec::with_capacity(windows.len());
+        let mut abs_error = 0.0;
+        for &(a, b) in &windows {
+            let (v, e) = self.window_mass(kernel, a, b)?;
+            values.push(v + ambient * (b - a));
+            abs_error += e;
+        }
+        Ok(Binned { values, abs_error })
+    }
+
+    /// E ∫_0^∞ R(s) [F(b − t0 − s) − F(a − t0 − s)] ds and its error estimate (module docs).
+    fn window_mass(&self, kernel: &Kernel, a: f64, b: f64) -> Result<(f64, f64), InverseError> {
+        let (lo, hi) = kernel.support();
+        let abs_tol = 1e-14 * self.energy.max(f64::MIN_POSITIVE);
+        let (a0, b0) = (a - self.delay, b - self.delay);
+        let (v, e) = if kernel.is_dirac() {
+            if b0 <= 0.0 {
+                (0.0, 0.0)
+            } else {
+                let i = self.rod.integral(a0.max(0.0), b0)?;
+                (i.value, i.abs_error)
+            }
+        } else {
+            let (s_lo, s_hi) = ((a0 - hi).max(0.0), b0 - lo);
+            if s_hi <= s_lo {
+                (0.0, 0.0)
+            } else {
+                let f = |s: f64| self.rod.value(s) * (kernel.cdf(b0 - s) - kernel.cdf(a0 - s));
+                let mut cuts = vec![s_lo, s_hi];
+                for c in [a0 - lo, a0 - hi, b0 - hi] {
+                    if c > s_lo && c < s_hi {
+                        cuts.push(c);
+                    }
+                }
+                cuts.sort_by(f64::total_cmp);
+                cuts.dedup();
+                let mut v = 0.0;
+                let mut e = 0.0;
+                for w in cuts.windows(2) {
+                    let i = integrate(&f, w[0], w[1], abs_tol, 1e-10);
+                    v += i.value;
+                    e += i.abs_error;
+                }
+                (v, e)
+            }
+        };
+        Ok((self.energy * v, self.energy * e))
+    }
+
+    /// This term as a continuous part of a response (all backscattering orders summed, so
+    /// its bounce count is `None`), to be measured together with Dirac terms and ambient
+    /// light by one [`Sensor::measure`], whose noise then follows the whole mean.
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::inverse::{rod::RodModel, sss::RodTerm};
+    /// use tprf::response::WithContinuous;
+    /// use tprf::sensor::{Envelope, Sensor};
+    /// let term = RodTerm { rod: RodModel::new(0.5, 1.0)?, energy: 2.0, delay: 0.0 };
+    /// let sensor = Sensor::new(Envelope::Dirac, Envelope::Dirac, "0,0.5,400".parse::<tprf::sensor::Bins>()?.into())?;
+    /// let parts = [term.continuous()?];
+    /// let m = sensor.measure(&WithContinuous(&tprf::ImpulseTrain::<f64>::empty(), &parts), 1)?;
+    /// assert_eq!(m.expected, term.expected(&sensor)?.values);
+    /// assert!(m.expected_error.is_some());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn continuous(self) -> Result<Continuous, InverseError> {
+        self.check()?;
+        Ok(Continuous::new(None, self))
+    }
+
+    fn check(&self) -> Result<(), InverseError> {
         check_finite("delay", self.delay)?;
         if !(self.energy.is_finite() && self.energy >= 0.0) {
             return Err(InverseError::InvalidParameter {
@@ -93,50 +172,53 @@ impl RodTerm {
                 why: "it must be finite and ≥ 0",
             });
         }
-        let kernel = sensor.kernel();
-        let (lo, hi) = kernel.support();
-        let windows = sensor.sampling().windows_f64();
-        let ambient = exact_to_f64(sensor.ambient());
-        let mut values = Vec::with_capacity(windows.len());
-        let mut abs_error = 0.0;
-        let abs_tol = 1e-14 * self.energy.max(f64::MIN_POSITIVE);
-        for &(a, b) in &windows {
-            let (a0, b0) = (a - self.delay, b - self.delay);
-            let (v, e) = if kernel.is_dirac() {
-                if b0 <= 0.0 {
-                    (0.0, 0.0)
-                } else {
-                    let i = self.rod.integral(a0.max(0.0), b0)?;
-                    (i.value, i.abs_error)
-                }
-            } else {
-                let (s_lo, s_hi) = ((a0 - hi).max(0.0), b0 - lo);
-                if s_hi <= s_lo {
-                    (0.0, 0.0)
-                } else {
-                    let f = |s: f64| self.rod.value(s) * (kernel.cdf(b0 - s) - kernel.cdf(a0 - s));
-                    let mut cuts = vec![s_lo, s_hi];
-                    for c in [a0 - lo, a0 - hi, b0 - hi] {
-                        if c > s_lo && c < s_hi {
-                            cuts.push(c);
-                        }
-                    }
-                    cuts.sort_by(f64::total_cmp);
-                    cuts.dedup();
-                    let mut v = 0.0;
-                    let mut e = 0.0;
-                    for w in cuts.windows(2) {
-                        let i = integrate(&f, w[0], w[1], abs_tol, 1e-10);
-                        v += i.value;
-                        e += i.abs_error;
-                    }
-                    (v, e)
-                }
-            };
-            values.push(self.energy * v + ambient * (b - a));
-            abs_error += self.energy * e;
-        }
-        Ok(Binned { values, abs_error })
+        Ok(())
+    }
+}
+
+impl ContinuousTerm for RodTerm {
+    fn kind(&self) -> &'static str {
+        "rod"
+    }
+
+    /// E·R∞, the Kubelka–Munk reflectance (closed form).
+    fn mass(&self) -> Result<Estimate, ContinuousError> {
+        Ok(Estimate::exact(self.energy * self.rod.r_infinity()))
+    }
+
+    fn support(&self) -> (f64, f64) {
+        (self.delay, f64::INFINITY)
+    }
+
+    /// The density jumps from 0 to E·μb/2 when the pulse enters the rod.
+    fn breakpoints(&self) -> Vec<Breakpoint> {
+        vec![Breakpoint {
+            time: self.delay,
+            kind: BreakpointKind::Onset,
+        }]
+    }
+
+    fn density(&self, t: f64) -> f64 {
+        self.energy * self.rod.value(t - self.delay)
+    }
+
+    fn mass_in(&self, kernel: &Kernel, window: (f64, f64)) -> Result<Estimate, ContinuousError> {
+        let (value, error) =
+            self.window_mass(kernel, window.0, window.1)
+                .map_err(|e| ContinuousError {
+                    kind: "rod",
+                    message: e.to_string(),
+                })?;
+        Ok(Estimate { value, error })
+    }
+
+    fn parameters(&self) -> serde_json::Value {
+        serde_json::json!({
+            "mu_a": self.rod.mu_a,
+            "mu_b": self.rod.mu_b,
+            "energy": self.energy,
+            "delay": self.delay,
+        })
     }
 }
 
@@ -215,7 +297,7 @@ pub fn microgeometry_render(
         why: e.to_string(),
     })?;
     let mut out = vec![0.0; n];
-    for t in r.tprfs[0].terms.train().terms() {
+    for t in r.tprfs[0].terms.train().to_f64().terms() {
         let i = ((t.time - MICRO_DELAY) / (2.0 * dx)).round();
         if i >= 0.0 && (i as usize) < n {
             out[i as usize] += t.weight;

@@ -39,7 +39,6 @@ trait Tick: Clone + Ord + Hash + Debug + Send + Sync {
     fn from_big(b: &BigInt) -> Option<Self>;
     fn to_big(&self) -> BigInt;
     fn plus(&self, other: &Self) -> Option<Self>;
-    fn to_f64(&self) -> f64;
     fn as_i64(&self) -> Option<i64>;
 }
 
@@ -53,9 +52,6 @@ impl Tick for i64 {
     #[inline]
     fn plus(&self, other: &Self) -> Option<Self> {
         self.checked_add(*other)
-    }
-    fn to_f64(&self) -> f64 {
-        *self as f64
     }
     #[inline]
     fn as_i64(&self) -> Option<i64> {
@@ -72,9 +68,6 @@ impl Tick for BigInt {
     }
     fn plus(&self, other: &Self) -> Option<Self> {
         Some(self + other)
-    }
-    fn to_f64(&self) -> f64 {
-        exact_to_f64(&Exact::from_integer(self.clone()))
     }
     fn as_i64(&self) -> Option<i64> {
         None
@@ -1028,7 +1021,7 @@ fn run_with<S: Scalar, A: Arith, T: Tick>(
     world: &World,
     budget: &Budget,
     make_arith: impl FnOnce(&BigUint, &BigUint) -> A,
-) -> Option<Render<S>> {
+) -> Option<Render<Exact, S>> {
     let prep: Prepared<A, T> = prepare(world, budget, make_arith)?;
     let mut run = Run::new(&prep, budget, world);
     let emitted_f64 = exact_to_f64(&world.emitted_energy());
@@ -1042,22 +1035,16 @@ fn run_with<S: Scalar, A: Arith, T: Tick>(
     }
     let mut in_flight: S = run.parked.values::<A, S>(arith).remove(0);
     in_flight += &live.values::<A, S>(arith).remove(0);
-    let ledger = EnergyLedger {
-        emitted: S::from_exact(&world.emitted_energy()),
-        absorbed_by_interface: run.absorbed_interface.values(arith),
-        absorbed_by_medium: run.absorbed_medium.values(arith),
-        escaped_by_interface: run.escaped.values(arith),
+    let ledger = EnergyLedger::line(
+        S::from_exact(&world.emitted_energy()),
+        run.absorbed_interface.values(arith),
+        run.absorbed_medium.values(arith),
+        run.escaped.values(arith),
         in_flight,
-    };
+    );
     let q = &prep.quantum;
-    let q_f64 = exact_to_f64(q);
-    let time_of = |t: &T| -> S {
-        if S::EXACT {
-            S::from_exact(&(Exact::from_integer(t.to_big()) * q))
-        } else {
-            S::from_f64(t.to_f64() * q_f64)
-        }
-    };
+    // Times are exact in both modes: ticks × quantum.
+    let time_of = |t: &T| -> Exact { Exact::from_integer(t.to_big()) * q };
     let complete_until = match reason {
         StopReason::Exhausted | StopReason::BounceLimit => None,
         StopReason::Horizon => budget.horizon.clone(),
@@ -1074,9 +1061,9 @@ fn run_with<S: Scalar, A: Arith, T: Tick>(
             let mut terms: Vec<(&T, u32, &A::W)> =
                 seen.iter().map(|((t, b), w)| (t, *b, w)).collect();
             terms.sort_unstable_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
-            Tprf {
-                observer: o.name.clone(),
-                terms: LayeredTrain::from_terms(
+            Tprf::impulses(
+                &o.name,
+                LayeredTrain::from_terms(
                     terms
                         .into_iter()
                         .map(|(t, b, w)| LayeredImpulse {
@@ -1086,11 +1073,12 @@ fn run_with<S: Scalar, A: Arith, T: Tick>(
                         })
                         .collect(),
                 ),
-            }
+            )
         })
         .collect();
     Some(Render {
         mode: S::MODE,
+        dimension: 1,
         tprfs,
         ledger,
         stop: Stop {
@@ -1099,7 +1087,7 @@ fn run_with<S: Scalar, A: Arith, T: Tick>(
             peak_live_wavefronts: run.peak_live,
             complete_until,
         },
-        time_quantum: prep.quantum.clone(),
+        time_quantum: Some(prep.quantum.clone()),
     })
 }
 
@@ -1113,7 +1101,7 @@ fn exact_arith(d0: &BigUint, d: &BigUint) -> ExactArith {
 
 /// Runs the series for `world` in the scalar `S`: with integer-numerator arithmetic in exact
 /// mode and `f64` otherwise, with `i64` ticks, or `BigInt` ticks if those overflow.
-pub(super) fn render<S: Scalar>(world: &World, budget: &Budget) -> Render<S> {
+pub(super) fn render<S: Scalar>(world: &World, budget: &Budget) -> Render<Exact, S> {
     if S::EXACT {
         run_with::<S, _, i64>(world, budget, exact_arith)
             .or_else(|| run_with::<S, _, BigInt>(world, budget, exact_arith))

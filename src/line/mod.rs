@@ -30,8 +30,24 @@ pub use world::{
     ScatteringKernel, World, WorldError, WorldSpec,
 };
 
-use crate::scalar::Scalar;
-use crate::transport::{check_budget, Budget, Render, TransportError};
+use crate::scalar::{Exact, Scalar};
+use crate::transport::{check_budget, Budget, Render, Renderer, TransportError};
+
+impl Renderer for World {
+    type Time = Exact;
+
+    fn name(&self) -> &str {
+        World::name(self)
+    }
+
+    fn render_exact(&self, budget: &Budget) -> Result<Render<Exact, Exact>, TransportError> {
+        render(self, budget)
+    }
+
+    fn render_f64(&self, budget: &Budget) -> Result<Render<Exact, f64>, TransportError> {
+        render(self, budget)
+    }
+}
 
 /// Renders the TPRF of every observer of `world`: the Neumann series summed in time order,
 /// with merging, until a budget binds.
@@ -60,7 +76,10 @@ use crate::transport::{check_budget, Budget, Render, TransportError};
 /// assert!(r.ledger.imbalance() == Exact::from_integer(0.into())); // exact balance
 /// # Ok::<(), tprf::scalar::ParseRationalError>(())
 /// ```
-pub fn render<S: Scalar>(world: &World, budget: &Budget) -> Result<Render<S>, TransportError> {
+pub fn render<S: Scalar>(
+    world: &World,
+    budget: &Budget,
+) -> Result<Render<Exact, S>, TransportError> {
     check_budget(budget)?;
     Ok(engine::render(world, budget))
 }

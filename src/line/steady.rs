@@ -114,15 +114,13 @@ pub fn steady_state(world: &World) -> Result<SteadyState, SteadyError> {
     let x = solve(a, b).ok_or(SteadyError::Singular)?;
 
     // Read off observers and the ledger from the arrivals and the emissions.
-    let mut ledger = EnergyLedger {
-        emitted: world.emitted_energy(),
+    let mut ledger = LineAccounts {
         absorbed_by_interface: vec![Exact::zero(); kernels.len()],
         absorbed_by_medium: vec![Exact::zero(); world.media().len()],
         escaped_by_interface: vec![Exact::zero(); kernels.len()],
-        in_flight: Exact::zero(),
     };
     let mut seen = vec![Exact::zero(); world.observers().len()];
-    let mut depart = |hop: &ExactHop, energy: Exact, ledger: &mut EnergyLedger<Exact>| {
+    let mut depart = |hop: &ExactHop, energy: Exact, ledger: &mut LineAccounts| {
         for (o, _, f) in &hop.observers {
             seen[*o] += energy.clone() * f.clone();
         }
@@ -171,8 +169,21 @@ pub fn steady_state(world: &World) -> Result<SteadyState, SteadyError> {
             .map(|o| o.name.clone())
             .zip(seen)
             .collect(),
-        ledger,
+        ledger: EnergyLedger::line(
+            world.emitted_energy(),
+            ledger.absorbed_by_interface,
+            ledger.absorbed_by_medium,
+            ledger.escaped_by_interface,
+            Exact::zero(),
+        ),
     })
+}
+
+/// The 1D ledger's accounts while they are summed.
+struct LineAccounts {
+    absorbed_by_interface: Vec<Exact>,
+    absorbed_by_medium: Vec<Exact>,
+    escaped_by_interface: Vec<Exact>,
 }
 
 /// Gaussian elimination in exact rationals, skipping zeros (the system is banded when the

@@ -264,8 +264,8 @@ fn direction_index(d: Direction) -> usize {
 /// What [`unmerged_render`] found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UnmergedRender<S> {
-    /// One layered train per observer, in the world's order.
-    pub trains: Vec<LayeredTrain<S>>,
+    /// One layered train per observer, in the world's order (exact times, weights in `S`).
+    pub trains: Vec<LayeredTrain<Exact, S>>,
     /// Arrivals at real interfaces processed: one per path prefix, with no merging.
     pub events: u64,
     /// Whether the event limit stopped the walk before the bounce limit was reached.
@@ -372,14 +372,14 @@ struct Walk<'a, S> {
     max_events: u64,
     events: u64,
     truncated: bool,
-    seen: Vec<Vec<LayeredImpulse<S>>>,
+    seen: Vec<Vec<LayeredImpulse<Exact, S>>>,
 }
 
 impl<S: Scalar> Walk<'_, S> {
     fn depart(&mut self, hop: &SHop<S>, time: Exact, bounces: u32, weight: S) {
         for (o, length, factor) in &hop.observers {
             self.seen[*o].push(LayeredImpulse {
-                time: S::from_exact(&(time.clone() + length.clone())),
+                time: time.clone() + length.clone(),
                 bounces,
                 weight: weight.clone() * factor.clone(),
             });

@@ -21,6 +21,7 @@
 
 use crate::response::{ImpulseTrain, LayeredTrain};
 use crate::scalar::{format_exact, Exact, Scalar};
+use crate::time::Time;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -230,12 +231,12 @@ pub trait Stems {
     }
 }
 
-impl<S: Scalar> Stems for ImpulseTrain<S> {
+impl<T: Time, W: Scalar> Stems for ImpulseTrain<T, W> {
     fn stems(&self) -> Vec<Stem> {
         self.terms()
             .iter()
             .map(|t| Stem {
-                time: t.time.to_f64(),
+                time: t.time.nearest_f64(),
                 weight: t.weight.to_f64(),
                 bounces: None,
                 label: scalar_label(&t.weight),
@@ -244,7 +245,7 @@ impl<S: Scalar> Stems for ImpulseTrain<S> {
     }
 }
 
-impl<S: Scalar> Stems for LayeredTrain<S> {
+impl<T: Time, W: Scalar> Stems for LayeredTrain<T, W> {
     fn summed_stems(&self) -> Vec<Stem> {
         self.train().stems()
     }
@@ -253,7 +254,7 @@ impl<S: Scalar> Stems for LayeredTrain<S> {
         self.terms()
             .iter()
             .map(|t| Stem {
-                time: t.time.to_f64(),
+                time: t.time.nearest_f64(),
                 weight: t.weight.to_f64(),
                 bounces: Some(t.bounces),
                 label: scalar_label(&t.weight),

@@ -378,10 +378,10 @@ impl Figure for LayersFigure<'_> {
 /// assert!(svg.contains("k = 0") && svg.contains("k ≥ 3"));
 /// # std::fs::remove_file(&path).unwrap();
 /// ```
-pub fn plot_bounce_layers<S: Scalar>(
+pub fn plot_bounce_layers<T: Time, S: Scalar>(
     path: impl AsRef<Path>,
     title: &str,
-    train: &LayeredTrain<S>,
+    train: &LayeredTrain<T, S>,
     max_layers: u32,
     scale: YScale,
 ) -> Result<(), PlotError> {

@@ -2,8 +2,9 @@
 //! measurements it produces.
 
 use super::{invalid, noise, Envelope, Kernel, Noise, Result, Sampling, Signal};
-use crate::response::ImpulseTrain;
+use crate::response::{AsResponse, ImpulseTrain};
 use crate::scalar::{exact_to_f64, format_exact, serde_exact, Exact, Scalar};
+use crate::time::Time;
 use num_traits::{Signed, Zero};
 use serde::{Deserialize, Serialize};
 
@@ -113,14 +114,36 @@ impl Sensor {
         &self.noise
     }
 
-    /// The signal `train ∗ kernel` (before windowing).
-    pub fn signal<S: Scalar>(&self, train: &ImpulseTrain<S>) -> Result<Signal> {
+    /// The signal `train ∗ kernel` of a response's Dirac terms (before windowing).
+    pub fn signal<T: Time, W: Scalar>(&self, train: &ImpulseTrain<T, W>) -> Result<Signal> {
         Signal::new(train, self.kernel.clone())
     }
 
-    /// The noise-free expected samples, ambient included.
-    pub fn expected<S: Scalar>(&self, train: &ImpulseTrain<S>) -> Result<Expectation> {
-        let mut e = self.signal(train)?.expectation(&self.sampling);
+    /// The noise-free expected samples of a response (its Dirac terms, its continuous terms
+    /// and the ambient light), exact where every part is exact.
+    ///
+    /// A continuous term is integrated over each window under the kernel
+    /// ([`crate::response::ContinuousTerm::binned`]), never sampled; its error bounds add to
+    /// [`Expectation::error`].
+    pub fn expected<R: AsResponse + ?Sized>(&self, response: &R) -> Result<Expectation> {
+        let mut e = self
+            .signal(response.impulses().as_ref())?
+            .expectation(&self.sampling);
+        let continuous = response.continuous();
+        if !continuous.is_empty() {
+            let windows = self.sampling.windows_f64();
+            let mut error = e.error.take().unwrap_or_else(|| vec![0.0; windows.len()]);
+            for c in continuous {
+                let binned = c.term.binned(&self.kernel, &windows)?;
+                for ((v, err), b) in e.values.iter_mut().zip(&mut error).zip(&binned) {
+                    *v += b.value;
+                    *err += b.error;
+                }
+                e.evaluations = e.evaluations.saturating_add(windows.len() as u64);
+            }
+            e.exact = None;
+            e.error = Some(error);
+        }
         if !self.ambient.is_zero() {
             match e.exact.as_mut() {
                 Some(exact) => {
@@ -140,9 +163,12 @@ impl Sensor {
         Ok(e)
     }
 
-    /// A noisy measurement with the noise-free expectation beside it.
-    pub fn measure<S: Scalar>(&self, train: &ImpulseTrain<S>, seed: u64) -> Result<Measurement> {
-        let e = self.expected(train)?;
+    /// A noisy measurement of a response, with the noise-free expectation beside it.
+    ///
+    /// The expectation sums every part of the response and the ambient light first; the noise
+    /// is applied once, to that total (so shot noise follows the whole mean).
+    pub fn measure<R: AsResponse + ?Sized>(&self, response: &R, seed: u64) -> Result<Measurement> {
+        let e = self.expected(response)?;
         let lengths = self.sampling.lengths_f64();
         let noisy = noise::apply(&self.noise, &e.values, &lengths, seed)?;
         Ok(Measurement {
@@ -154,6 +180,7 @@ impl Sensor {
             seed,
             expected: e.values,
             expected_exact: e.exact,
+            expected_error: e.error,
             noisy,
             evaluations: e.evaluations,
         })
@@ -181,6 +208,10 @@ pub struct Measurement {
     /// The same, exact, when the train is exact and the kernel box/Dirac.
     #[serde(with = "exact_vec_option", default)]
     pub expected_exact: Option<Vec<Exact>>,
+    /// A bound per sample on |true expectation − `expected`|, when part of the response is
+    /// not exact (continuous terms, certified times across a window edge).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub expected_error: Option<Vec<f64>>,
     /// The noisy samples.
     pub noisy: Vec<f64>,
     /// How many (term, sample) integrals were evaluated.

@@ -146,6 +146,9 @@ pub enum SensorError {
     /// Writing a `.npy` array failed.
     #[error("writing the .npy array: {0}")]
     Npy(String),
+    /// A continuous term of the response could not be integrated to its tolerance.
+    #[error("continuous term {0}")]
+    Continuous(#[from] crate::response::ContinuousError),
 }
 
 /// Shorthand for results in this module.

@@ -3,7 +3,10 @@
 use super::{Bins, Kernel, Result, Sampling, SensorError, Window};
 use crate::response::ImpulseTrain;
 use crate::scalar::{exact_to_f64, Exact, Scalar};
+use crate::time::Time;
 use num_traits::{Signed, ToPrimitive, Zero};
+use std::cmp::Ordering;
+use std::sync::Arc;
 
 /// `train ∗ kernel` = Σᵢ wᵢ·kernel(t − τᵢ), a symbolic sum of shifted, scaled kernels.
 ///
@@ -21,13 +24,49 @@ use num_traits::{Signed, ToPrimitive, Zero};
 /// assert_eq!(s.integral_exact(&q("0")?, &q("2")?), Some(q("1/2")?));
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Clone)]
 pub struct Signal {
     kernel: Kernel,
+    /// Each term's time (the midpoint of its enclosure for certified times).
     times: Vec<f64>,
     weights: Vec<f64>,
-    /// The exact terms, kept when the train's scalar is exact.
+    /// The exact terms, kept when the train's times and weights are exact.
     exact: Option<Vec<(Exact, Exact)>>,
+    /// Terms whose time is known only through an enclosure: (index, lo, hi, edge decision).
+    uncertain: Vec<Uncertain>,
+}
+
+/// Decides on which side of a rational edge a certified time lies (`None`: undecided).
+type EdgeOracle = Arc<dyn Fn(&Exact) -> Option<Ordering> + Send + Sync>;
+
+/// A term whose time is known only through an enclosure [lo, hi].
+#[derive(Clone)]
+struct Uncertain {
+    index: usize,
+    lo: f64,
+    hi: f64,
+    side_of: EdgeOracle,
+}
+
+impl std::fmt::Debug for Signal {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.debug_struct("Signal")
+            .field("kernel", &self.kernel)
+            .field("terms", &self.times.len())
+            .field("exact", &self.exact.is_some())
+            .field("uncertain", &self.uncertain.len())
+            .finish()
+    }
+}
+
+impl PartialEq for Signal {
+    fn eq(&self, other: &Self) -> bool {
+        self.kernel == other.kernel
+            && self.times == other.times
+            && self.weights == other.weights
+            && self.exact == other.exact
+            && self.uncertain.len() == other.uncertain.len()
+    }
 }
 
 /// The noise-free integrals of a signal over a [`Sampling`].
@@ -39,19 +78,29 @@ pub struct Expectation {
     pub exact: Option<Vec<Exact>>,
     /// How many (term, sample) integrals were evaluated: the cost of the measurement.
     pub evaluations: u64,
+    /// Per sample, a bound on |true − value|, when some part of the signal is not known
+    /// exactly: certified times whose enclosure reaches across a window edge, and the
+    /// quadrature error of continuous terms. `None` when every value is exact or rounded only.
+    pub error: Option<Vec<f64>>,
 }
 
 impl Signal {
-    /// The signal `train ∗ kernel`. Exact trains keep their exact terms for the exact path.
+    /// The signal `train ∗ kernel`. Trains with exact times and weights keep their exact
+    /// terms for the exact path; terms whose time is only enclosed (certified times) are binned
+    /// soundly: a term whose enclosure reaches across a window edge is decided by its time type,
+    /// and when that cannot decide, its possible contribution goes into the sample's error
+    /// bound ([`Expectation::error`]) — never dropped, never guessed.
     ///
     /// Errors: a time or weight that is not finite (or too large for `f64`).
-    pub fn new<S: Scalar>(train: &ImpulseTrain<S>, kernel: Kernel) -> Result<Self> {
+    pub fn new<T: Time, W: Scalar>(train: &ImpulseTrain<T, W>, kernel: Kernel) -> Result<Self> {
         let n = train.len();
         let mut times = Vec::with_capacity(n);
         let mut weights = Vec::with_capacity(n);
+        let mut uncertain = Vec::new();
         for (index, term) in train.terms().iter().enumerate() {
-            let (t, w) = (term.time.to_f64(), term.weight.to_f64());
-            for (field, value) in [("time", t), ("weight", w)] {
+            let (t, w) = (term.time.nearest_f64(), term.weight.to_f64());
+            let (lo, hi) = term.time.bounds();
+            for (field, value) in [("time", t), ("weight", w), ("time", lo), ("time", hi)] {
                 if !value.is_finite() {
                     return Err(SensorError::NonFiniteTrain {
                         index,
@@ -60,14 +109,23 @@ impl Signal {
                     });
                 }
             }
+            if lo < hi {
+                let time = term.time.clone();
+                uncertain.push(Uncertain {
+                    index,
+                    lo,
+                    hi,
+                    side_of: Arc::new(move |edge: &Exact| time.compare_rational(edge)),
+                });
+            }
             times.push(t);
             weights.push(w);
         }
-        let exact = if S::EXACT {
+        let exact = if T::EXACT && W::EXACT {
             train
                 .terms()
                 .iter()
-                .map(|t| Some((t.time.to_exact()?, t.weight.to_exact()?)))
+                .map(|t| Some((t.time.as_rational()?, t.weight.to_exact()?)))
                 .collect()
         } else {
             None
@@ -77,6 +135,7 @@ impl Signal {
             times,
             weights,
             exact,
+            uncertain,
         })
     }
 
@@ -192,6 +251,7 @@ impl Signal {
                 values: exact.iter().map(exact_to_f64).collect(),
                 exact: Some(exact),
                 evaluations,
+                error: None,
             };
         }
         let (values, evaluations) = match sampling {
@@ -210,10 +270,70 @@ impl Signal {
                 (values, evaluations)
             }
         };
-        Expectation {
+        let mut e = Expectation {
             values,
             exact: None,
             evaluations,
+            error: None,
+        };
+        if !self.uncertain.is_empty() {
+            self.settle_uncertain(sampling, &mut e);
+        }
+        e
+    }
+
+    /// Corrects the samples for terms whose time is only enclosed. The f64 pass above put each
+    /// at the midpoint of its enclosure; here every sample the enclosure can influence gets
+    /// the bound on how far the term's true contribution can be from that: the kernel's
+    /// cumulative F is monotone, so for t ∈ [lo, hi] the window mass F(b − t) − F(a − t) is
+    /// within (F(b − lo) − F(b − hi)) + (F(a − lo) − F(a − hi)) of its midpoint value. For a
+    /// Dirac kernel a window edge inside the enclosure is first decided exactly by the time type;
+    /// only an undecided edge leaves an error.
+    fn settle_uncertain(&self, sampling: &Sampling, e: &mut Expectation) {
+        let windows = sampling.windows_f64();
+        let mut error = vec![0.0; windows.len()];
+        let dirac = self.kernel.is_dirac();
+        let (klo, khi) = self.kernel.support();
+        for u in &self.uncertain {
+            let w = self.weights[u.index];
+            let mid = self.times[u.index];
+            for (i, &(a, b)) in windows.iter().enumerate() {
+                if u.hi + khi < a || u.lo + klo >= b {
+                    continue;
+                }
+                if dirac {
+                    // The sides of this window's edges, exactly where the enclosure reaches them.
+                    let window = sampling.window(i);
+                    let side = |edge: &Exact, f: f64| -> Option<bool> {
+                        if f < u.lo.next_down() {
+                            Some(true) // the time is after the edge
+                        } else if f > u.hi.next_up() {
+                            Some(false)
+                        } else {
+                            (u.side_of)(edge).map(|o| o != Ordering::Less)
+                        }
+                    };
+                    let inside = match (side(window.start(), a), side(window.end(), b)) {
+                        (Some(after_start), Some(after_end)) => Some(after_start && !after_end),
+                        _ => None,
+                    };
+                    let counted = mid >= a && mid < b;
+                    match inside {
+                        Some(true) if !counted => e.values[i] += w,
+                        Some(false) if counted => e.values[i] -= w,
+                        Some(_) => {}
+                        None => error[i] += w.abs(),
+                    }
+                } else {
+                    let k = &self.kernel;
+                    let spread =
+                        (k.cdf(b - u.lo) - k.cdf(b - u.hi)) + (k.cdf(a - u.lo) - k.cdf(a - u.hi));
+                    error[i] += w.abs() * spread.abs();
+                }
+            }
+        }
+        if error.iter().any(|&x| x > 0.0) {
+            e.error = Some(error);
         }
     }
 

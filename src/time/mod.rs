@@ -40,7 +40,7 @@ pub trait Time: Clone + Debug + PartialEq + Send + Sync + 'static {
     const EXACT: bool;
 
     /// The nearest `f64` (correctly rounded where the value is known exactly).
-    fn to_f64(&self) -> f64;
+    fn nearest_f64(&self) -> f64;
 
     /// Bounds `lo ≤ value ≤ hi` in `f64`, rounded outwards.
     fn bounds(&self) -> (f64, f64);
@@ -67,6 +67,12 @@ pub trait Time: Clone + Debug + PartialEq + Send + Sync + 'static {
     /// when the value is known only through an enclosure or as a float.
     fn exact_text(&self) -> Option<String>;
 
+    /// The exact algebraic description of a time known only through an enclosure (the
+    /// polynomial and isolating interval of a root, …), for reports; `None` by default.
+    fn description(&self) -> Option<serde_json::Value> {
+        None
+    }
+
     /// Whether the two times are proven equal.
     fn proven_equal(&self, other: &Self) -> bool {
         self.compare(other) == Some(Ordering::Equal)
@@ -77,7 +83,7 @@ impl Time for Exact {
     const KIND: &'static str = "rational";
     const EXACT: bool = true;
 
-    fn to_f64(&self) -> f64 {
+    fn nearest_f64(&self) -> f64 {
         exact_to_f64(self)
     }
 
@@ -121,7 +127,7 @@ impl Time for f64 {
     const KIND: &'static str = "f64";
     const EXACT: bool = false;
 
-    fn to_f64(&self) -> f64 {
+    fn nearest_f64(&self) -> f64 {
         *self
     }
 
@@ -130,7 +136,12 @@ impl Time for f64 {
     }
 
     fn compare(&self, other: &Self) -> Option<Ordering> {
-        Some(self.total_cmp(other))
+        // −0 and +0 are the same time; NaNs (which a checked train never holds) fall back to
+        // the total order so that nothing can panic.
+        Some(
+            self.partial_cmp(other)
+                .unwrap_or_else(|| self.total_cmp(other)),
+        )
     }
 
     fn sort_cmp(&self, other: &Self) -> Ordering {

@@ -7,10 +7,12 @@
 //! Runs stop at the first budget that binds ([`Budget`]) and say why ([`StopReason`]);
 //! every run carries an [`EnergyLedger`] with emitted = absorbed + escaped + in flight.
 
-use crate::response::LayeredTrain;
+use crate::response::{AsResponse, Continuous, ImpulseTrain, LayeredTrain};
 use crate::scalar::{Exact, Scalar};
+use crate::time::Time;
 use num_traits::Zero;
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 
 /// The budgets of a run. Every field is a limit; the first that binds stops the run.
 ///
@@ -122,45 +124,135 @@ pub struct Stop {
     pub complete_until: Option<Exact>,
 }
 
+/// An element of a scene that can absorb energy or let it leave the world.
+///
+/// 1D worlds have interfaces and media (cells); 2D scenes have segments and media regions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "kind", content = "index")]
+pub enum Element {
+    /// A 1D interface, by index in the world.
+    Interface(usize),
+    /// A medium (a 1D cell between interfaces, or a 2D region), by index.
+    Medium(usize),
+    /// A 2D segment, by index in the scene.
+    Segment(usize),
+    /// The open outside of a 2D scene (light that leaves without meeting a boundary segment).
+    Outside,
+}
+
+impl std::fmt::Display for Element {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        match self {
+            Element::Interface(i) => write!(f, "interfaces[{i}]"),
+            Element::Medium(i) => write!(f, "media[{i}]"),
+            Element::Segment(i) => write!(f, "segments[{i}]"),
+            Element::Outside => f.write_str("outside"),
+        }
+    }
+}
+
+/// The energy booked to one element.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Account<S> {
+    /// The element.
+    pub element: Element,
+    /// The energy.
+    pub energy: S,
+}
+
 /// Where the energy went: emitted = absorbed + escaped + in flight.
 ///
-/// Absorption by a medium is booked when a wavefront enters it.
+/// Accounts are kept per element ([`Element`]), in the scene's order, every element listed
+/// (zeros included) so that two ledgers of one scene line up.
+///
+/// # Example
+/// ```
+/// use tprf::transport::{EnergyLedger, Element};
+/// let l = EnergyLedger::line(4.0, vec![1.0, 1.5], vec![0.5], vec![0.0, 0.75], 0.25);
+/// assert_eq!(l.absorbed(), 3.0);
+/// assert_eq!(l.absorbed_by(Element::Medium(0)), 0.5);
+/// assert_eq!(l.imbalance(), 0.0); // 4 = 3 + 0.75 + 0.25
+/// assert_eq!(l.by_kind_absorbed(|e| matches!(e, Element::Interface(_))), vec![1.0, 1.5]);
+/// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EnergyLedger<S> {
     /// The energy the emitters sent out.
     pub emitted: S,
-    /// Absorbed at each interface (1 − R − T of what arrived).
-    pub absorbed_by_interface: Vec<S>,
-    /// Absorbed in each medium (1 − a of what entered).
-    pub absorbed_by_medium: Vec<S>,
-    /// Left the world at each interface: at boundary interfaces, and through the first and
-    /// last interfaces outwards.
-    pub escaped_by_interface: Vec<S>,
+    /// Absorbed by each element (interfaces absorb 1 − R − T of what arrives, media 1 − a
+    /// of what crosses them).
+    pub absorbed: Vec<Account<S>>,
+    /// Left the world at each element (boundary interfaces, the ends of a 1D world, boundary
+    /// segments, the outside).
+    pub escaped: Vec<Account<S>>,
     /// Still travelling when the run stopped (including wavefronts held at the bounce limit).
     pub in_flight: S,
 }
 
 impl<S: Scalar> EnergyLedger<S> {
-    /// All energy absorbed, by interfaces and media.
-    pub fn absorbed(&self) -> S {
-        let mut total = S::zero();
-        for x in self
-            .absorbed_by_interface
-            .iter()
-            .chain(&self.absorbed_by_medium)
-        {
-            total += x;
+    /// The ledger of a 1D world from per-interface absorption, per-medium absorption and
+    /// per-interface escape.
+    pub fn line(
+        emitted: S,
+        absorbed_by_interface: Vec<S>,
+        absorbed_by_medium: Vec<S>,
+        escaped_by_interface: Vec<S>,
+        in_flight: S,
+    ) -> Self {
+        let accounts = |v: Vec<S>, element: fn(usize) -> Element| {
+            v.into_iter()
+                .enumerate()
+                .map(|(i, energy)| Account {
+                    element: element(i),
+                    energy,
+                })
+                .collect::<Vec<_>>()
+        };
+        let mut absorbed = accounts(absorbed_by_interface, Element::Interface);
+        absorbed.extend(accounts(absorbed_by_medium, Element::Medium));
+        EnergyLedger {
+            emitted,
+            absorbed,
+            escaped: accounts(escaped_by_interface, Element::Interface),
+            in_flight,
         }
-        total
+    }
+
+    /// All energy absorbed.
+    pub fn absorbed(&self) -> S {
+        sum(&self.absorbed)
     }
 
     /// All energy that left the world.
     pub fn escaped(&self) -> S {
-        let mut total = S::zero();
-        for x in &self.escaped_by_interface {
-            total += x;
-        }
-        total
+        sum(&self.escaped)
+    }
+
+    /// The energy absorbed by one element (zero if it has no account).
+    pub fn absorbed_by(&self, element: Element) -> S {
+        sum(self.absorbed.iter().filter(|a| a.element == element))
+    }
+
+    /// The energy that left the world at one element (zero if it has no account).
+    pub fn escaped_by(&self, element: Element) -> S {
+        sum(self.escaped.iter().filter(|a| a.element == element))
+    }
+
+    /// The absorbed energies of the elements `keep` selects, in ledger order.
+    pub fn by_kind_absorbed(&self, keep: impl Fn(&Element) -> bool) -> Vec<S> {
+        self.absorbed
+            .iter()
+            .filter(|a| keep(&a.element))
+            .map(|a| a.energy.clone())
+            .collect()
+    }
+
+    /// The escaped energies of the elements `keep` selects, in ledger order.
+    pub fn by_kind_escaped(&self, keep: impl Fn(&Element) -> bool) -> Vec<S> {
+        self.escaped
+            .iter()
+            .filter(|a| keep(&a.element))
+            .map(|a| a.energy.clone())
+            .collect()
     }
 
     /// emitted − absorbed − escaped − in flight: zero in exact mode, rounding-small in f64.
@@ -170,39 +262,122 @@ impl<S: Scalar> EnergyLedger<S> {
 
     /// The same ledger in `f64`.
     pub fn to_f64(&self) -> EnergyLedger<f64> {
-        let f = |v: &Vec<S>| v.iter().map(|x| x.to_f64()).collect();
+        let f = |v: &Vec<Account<S>>| {
+            v.iter()
+                .map(|a| Account {
+                    element: a.element,
+                    energy: a.energy.to_f64(),
+                })
+                .collect()
+        };
         EnergyLedger {
             emitted: self.emitted.to_f64(),
-            absorbed_by_interface: f(&self.absorbed_by_interface),
-            absorbed_by_medium: f(&self.absorbed_by_medium),
-            escaped_by_interface: f(&self.escaped_by_interface),
+            absorbed: f(&self.absorbed),
+            escaped: f(&self.escaped),
             in_flight: self.in_flight.to_f64(),
         }
     }
 }
 
-/// The TPRF seen by one observer, with every term's bounce count.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Tprf<S> {
-    /// The observer's name.
-    pub observer: String,
-    /// The terms; [`LayeredTrain::train`] gives the TPRF itself.
-    pub terms: LayeredTrain<S>,
+fn sum<'a, S: Scalar>(accounts: impl IntoIterator<Item = &'a Account<S>>) -> S {
+    let mut total = S::zero();
+    for a in accounts {
+        total += &a.energy;
+    }
+    total
 }
 
-/// The result of a run: one TPRF per observer, the ledger and the stop.
+/// The TPRF seen by one observer (or one camera pixel): its Dirac terms with their bounce
+/// counts, and its continuous terms.
+///
+/// `T` is the time type (rational in 1D), `W` the weight type (exact or `f64`).
 #[derive(Debug, Clone, PartialEq)]
-pub struct Render<S> {
-    /// The scalar mode: `"exact"` or `"f64"`.
+pub struct Tprf<T, W = T> {
+    /// The observer's name.
+    pub observer: String,
+    /// The camera pixel, for observers that are cameras.
+    pub pixel: Option<usize>,
+    /// The Dirac terms; [`LayeredTrain::train`] gives them summed over bounce counts.
+    pub terms: LayeredTrain<T, W>,
+    /// The continuous terms (densities over time).
+    pub continuous: Vec<Continuous>,
+}
+
+impl<T: Time, W: Scalar> Tprf<T, W> {
+    /// A TPRF of Dirac terms only.
+    pub fn impulses(observer: &str, terms: LayeredTrain<T, W>) -> Self {
+        Tprf {
+            observer: observer.to_string(),
+            pixel: None,
+            terms,
+            continuous: Vec::new(),
+        }
+    }
+}
+
+impl<T: Time, W: Scalar> AsResponse for Tprf<T, W> {
+    type Time = T;
+    type Weight = W;
+    fn impulses(&self) -> Cow<'_, ImpulseTrain<T, W>> {
+        Cow::Owned(self.terms.train())
+    }
+    fn continuous(&self) -> &[Continuous] {
+        &self.continuous
+    }
+}
+
+/// The result of a run, the one result type of every solver: one TPRF per observer (or
+/// pixel), the ledger and the stop.
+///
+/// `T` is the time type, `W` the weight type: the 1D engine gives `Render<Exact, Exact>` in
+/// exact mode and `Render<Exact, f64>` in `f64` mode (exact times, float weights).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Render<T, W = T> {
+    /// The weight mode: `"exact"` or `"f64"`.
     pub mode: &'static str,
-    /// One TPRF per observer, in the world's order.
-    pub tprfs: Vec<Tprf<S>>,
+    /// The scene's dimension: 1 or 2.
+    pub dimension: u8,
+    /// One TPRF per observer (or pixel), in the scene's order.
+    pub tprfs: Vec<Tprf<T, W>>,
     /// Where the energy went.
-    pub ledger: EnergyLedger<S>,
+    pub ledger: EnergyLedger<W>,
     /// Why and when the run stopped.
     pub stop: Stop,
-    /// The time quantum: every time in the result is an integer multiple of it.
-    pub time_quantum: Exact,
+    /// The time quantum, when every time in the result is an integer multiple of one (1D).
+    pub time_quantum: Option<Exact>,
+}
+
+impl<T: Time, W: Scalar> Render<T, W> {
+    /// The TPRF of the observer called `name` (the first pixel of a camera).
+    pub fn tprf(&self, name: &str) -> Option<&Tprf<T, W>> {
+        self.tprfs.iter().find(|t| t.observer == name)
+    }
+}
+
+/// A scene that can be rendered: what every solver (1D, 2D) implements, so that the sensor
+/// and the inverse problems can work with any of them.
+///
+/// # Example
+/// ```
+/// use tprf::transport::{Budget, Renderer};
+/// let world = tprf::builtin::world("seed-two-walls").unwrap();
+/// let r = world.render_f64(&Budget::new().with_horizon(tprf::parse_exact("5")?))?;
+/// assert_eq!(r.dimension, 1);
+/// assert_eq!(r.tprfs[0].terms.train().terms()[0].weight, 1.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub trait Renderer: Sync {
+    /// The time type of the scene's responses.
+    type Time: Time;
+
+    /// The scene's name.
+    fn name(&self) -> &str;
+
+    /// Renders with exact weights.
+    fn render_exact(&self, budget: &Budget) -> Result<Render<Self::Time, Exact>, TransportError>;
+
+    /// Renders with `f64` weights.
+    fn render_f64(&self, budget: &Budget) -> Result<Render<Self::Time, f64>, TransportError>;
 }
 
 /// Errors of transport runs.

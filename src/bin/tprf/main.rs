@@ -7,7 +7,7 @@ mod solve;
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use tprf::io::{load_world, steady_json, write_atomic, RenderReport};
+use tprf::io::{load_world, steady_json, write_atomic, RenderReport, RenderReportV1};
 
 use tprf::line::{render, steady_state, World};
 use tprf::{parse_exact, Budget, Exact, Scalar};
@@ -37,6 +37,10 @@ enum Command {
         /// Skip the exact steady state (the fraction of the total the train holds).
         #[arg(long)]
         no_steady: bool,
+        /// The report format: 2 (`tprf-render/2`, the default, for any dimension) or 1 (the
+        /// original 1D `tprf-render/1`).
+        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(1..=2))]
+        report_format: u8,
         /// Write to this file instead of standard output.
         #[arg(long, short)]
         output: Option<PathBuf>,
@@ -133,6 +137,7 @@ fn render_report<S: Scalar>(
     world: &World,
     budget: &Budget,
     steady: bool,
+    version: u8,
 ) -> Result<String, String> {
     let r = render::<S>(world, budget).map_err(|e| e.to_string())?;
     let s = if steady {
@@ -140,7 +145,15 @@ fn render_report<S: Scalar>(
     } else {
         None
     };
-    Ok(RenderReport::new(world, budget, &r, s.as_ref()).to_json())
+    Ok(if version == 1 {
+        RenderReportV1::new(world, budget, &r, s.as_ref())
+            .map_err(|e| e.to_string())?
+            .to_json()
+    } else {
+        RenderReport::new(world.name(), budget, &r, s.as_ref())
+            .map_err(|e| e.to_string())?
+            .to_json()
+    })
 }
 
 fn run(cli: Cli) -> Result<(), String> {
@@ -150,14 +163,15 @@ fn run(cli: Cli) -> Result<(), String> {
             budget,
             f64,
             no_steady,
+            report_format,
             output,
         } => {
             let world = load_world(&world).map_err(|e| e.to_string())?;
             let budget = budget.budget()?;
             let text = if f64 {
-                render_report::<f64>(&world, &budget, !no_steady)?
+                render_report::<f64>(&world, &budget, !no_steady, report_format)?
             } else {
-                render_report::<Exact>(&world, &budget, !no_steady)?
+                render_report::<Exact>(&world, &budget, !no_steady, report_format)?
             };
             emit(&output, &text)
         }

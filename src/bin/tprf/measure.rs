@@ -154,7 +154,7 @@ fn default_horizon(sensor: &Sensor, bins: &Bins) -> Exact {
 pub(crate) fn plot_measurement<S: Scalar>(
     path: &Path,
     title: &str,
-    train: &LayeredTrain<S>,
+    train: &LayeredTrain<Exact, S>,
     m: &Measurement,
     bins: &Bins,
 ) -> Result<(), String> {

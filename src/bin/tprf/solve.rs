@@ -18,6 +18,7 @@ use tprf::inverse::sss::{microgeometry_world, RodTerm, SssSetup, MICRO_DELAY};
 use tprf::io::{load_world, write_atomic};
 use tprf::line::{render, InterfaceKind, World};
 use tprf::plot::{plot_lines, Series};
+use tprf::response::WithContinuous;
 use tprf::scalar::exact_to_f64;
 use tprf::sensor::Measurement;
 use tprf::sensor::{Bins, Envelope, Noise, Sampling, Sensor};
@@ -243,7 +244,7 @@ fn simulate_train(world: &World, sensor: &Sensor) -> Result<tprf::ImpulseTrain<f
     .map_err(|e| e.to_string())?;
     r.tprfs
         .first()
-        .map(|t| t.terms.train())
+        .map(|t| t.terms.train().to_f64())
         .ok_or_else(|| "the world has no observer".to_string())
 }
 
@@ -435,23 +436,25 @@ fn solve_sss(
             let (a, b) = pair("rod", text)?;
             let rod = RodModel::new(a, b).map_err(|e| e.to_string())?;
             let sensor = input.sensor()?;
-            let clean = RodTerm { rod, energy, delay }
-                .expected(&sensor)
+            // One response (the rod's continuous term), measured once: ambient light and
+            // noise apply to the total.
+            let parts = [RodTerm { rod, energy, delay }
+                .continuous()
+                .map_err(|e| e.to_string())?];
+            let m = sensor
+                .measure(
+                    &WithContinuous(&tprf::ImpulseTrain::<f64>::empty(), &parts),
+                    input.seed,
+                )
                 .map_err(|e| e.to_string())?;
-            let mut m = sensor
-                .measure(&tprf::ImpulseTrain::<f64>::empty(), input.seed)
-                .map_err(|e| e.to_string())?;
-            for (n, c) in m.noisy.iter_mut().zip(&clean.values) {
-                *n += c;
-            }
-            m.expected = clean.values;
+            let binning_error: f64 = m.expected_error.iter().flatten().sum();
             (
                 Data {
                     measurement: m,
                     world: None,
                     train: None,
                 },
-                Some(json!({"mu_a": a, "mu_b": b, "binning_error_bound": clean.abs_error})),
+                Some(json!({"mu_a": a, "mu_b": b, "binning_error_bound": binning_error})),
             )
         }
         None => (input.load()?, None),

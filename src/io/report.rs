@@ -1,0 +1,732 @@
+//! Reports: renders and steady states as typed, versioned JSON, and back.
+//!
+//! - [`RenderReport`] (`tprf-render/2`) is the one render report of every dimension. It
+//!   names its dimension; each time is written as exact text where exact (`"3/2"`, or a
+//!   radical form such as `"3/2+1/4*sqrt(5)"` for certified 2D times) together with an
+//!   enclosure [lo, hi] and its `f64`; weights as exact strings beside their `f64`;
+//!   continuous terms as typed entries; the ledger as accounts per element.
+//! - [`RenderReportV1`] (`tprf-render/1`) is the original 1D report. It is still written
+//!   (`tprf render --report-format 1`) byte for byte as before, and read back.
+//! - [`steady_json`] writes the 1D steady state (`tprf-steady/1`).
+
+use crate::line::steady::SteadyState;
+use crate::line::world::World;
+use crate::response::{ContinuousReport, LayeredImpulse, LayeredTrain};
+use crate::scalar::{exact_to_f64, format_exact, parse_exact, Exact, Scalar};
+use crate::time::Time;
+use crate::transport::{Account, Budget, Element, EnergyLedger, Render, Stop, Tprf};
+use serde::{Deserialize, Serialize};
+
+/// The format tag of render reports.
+pub const RENDER_FORMAT: &str = "tprf-render/2";
+
+/// The format tag of the legacy 1D render reports.
+pub const RENDER_FORMAT_V1: &str = "tprf-render/1";
+
+/// A number in a report: its exact value as a `"p/q"` string (in exact mode) and its `f64`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Number {
+    /// The exact value, when the run was exact.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exact: Option<String>,
+    /// The nearest `f64`.
+    pub f64: f64,
+}
+
+impl Number {
+    /// The report form of a scalar.
+    pub fn of<S: Scalar>(x: &S) -> Self {
+        Self {
+            exact: if S::EXACT {
+                x.to_exact().map(|e| format_exact(&e))
+            } else {
+                None
+            },
+            f64: x.to_f64(),
+        }
+    }
+
+    /// The scalar back from its report form.
+    pub fn value<S: Scalar>(&self, field: &str) -> Result<S, ReportError> {
+        if S::EXACT {
+            let text = self
+                .exact
+                .as_ref()
+                .ok_or_else(|| ReportError::MissingExact {
+                    field: field.to_string(),
+                })?;
+            Ok(S::from_exact(&parse_field(field, text)?))
+        } else {
+            Ok(S::from_f64(self.f64))
+        }
+    }
+}
+
+fn parse_field(field: &str, text: &str) -> Result<Exact, ReportError> {
+    parse_exact(text).map_err(|e| ReportError::BadNumber {
+        field: field.to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// A time in a report: exact text where the value is exact, and always its `f64` and an
+/// enclosure.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeReport {
+    /// The exact value (`"3/2"`, `"3/2+1/4*sqrt(5)"`), or `null` when only enclosed.
+    pub exact: Option<String>,
+    /// The nearest `f64`.
+    pub f64: f64,
+    /// Lower bound (outward rounded).
+    pub lo: f64,
+    /// Upper bound (outward rounded).
+    pub hi: f64,
+    /// The exact algebraic description of an enclosed time (time types that have one).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub algebraic: Option<serde_json::Value>,
+}
+
+impl TimeReport {
+    /// The report form of a time.
+    pub fn of<T: Time>(t: &T) -> Self {
+        let (lo, hi) = t.bounds();
+        TimeReport {
+            exact: t.exact_text(),
+            f64: t.nearest_f64(),
+            lo,
+            hi,
+            algebraic: t.description(),
+        }
+    }
+}
+
+/// One term of a TPRF in a report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TermReport {
+    /// The arrival time.
+    pub time: TimeReport,
+    /// Bounce count (Neumann order).
+    pub bounces: u32,
+    /// The weight.
+    pub weight: Number,
+}
+
+/// A continuous term in a report (a typed entry; see [`ContinuousReport`]).
+pub type ContinuousEntry = ContinuousReport;
+
+/// One observer's (or pixel's) TPRF in a report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObserverReport {
+    /// The observer's name.
+    pub observer: String,
+    /// The camera pixel, for cameras.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pixel: Option<usize>,
+    /// Σ wᵢ of the Dirac terms.
+    pub total: Number,
+    /// The total mass of the continuous terms, when there are any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub continuous_total: Option<f64>,
+    /// The steady-state total (the whole series), when it was computed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steady_total: Option<Number>,
+    /// total / steady_total: how much of the whole the truncated train holds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fraction_of_steady: Option<f64>,
+    /// Pairs of terms whose order or equality could not be decided (kept apart).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub unresolved_times: usize,
+    /// The Dirac terms, sorted by (time, bounces).
+    pub terms: Vec<TermReport>,
+    /// The continuous terms.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub continuous: Vec<ContinuousEntry>,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
+/// The energy booked to one element, in a report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AccountReport {
+    /// The element.
+    pub element: Element,
+    /// Its energy.
+    pub energy: Number,
+}
+
+/// The energy ledger in a report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LedgerReport {
+    /// Emitted energy.
+    pub emitted: Number,
+    /// Absorbed in all.
+    pub absorbed: Number,
+    /// Escaped in all.
+    pub escaped: Number,
+    /// In flight at the stop.
+    pub in_flight: Number,
+    /// emitted − absorbed − escaped − in flight (exactly 0 in exact mode).
+    pub imbalance: Number,
+    /// Absorbed by each element.
+    pub absorbed_by: Vec<AccountReport>,
+    /// Escaped at each element.
+    pub escaped_by: Vec<AccountReport>,
+}
+
+impl LedgerReport {
+    /// The report form of a ledger.
+    pub fn of<S: Scalar>(ledger: &EnergyLedger<S>) -> Self {
+        let list = |v: &Vec<Account<S>>| {
+            v.iter()
+                .map(|a| AccountReport {
+                    element: a.element,
+                    energy: Number::of(&a.energy),
+                })
+                .collect()
+        };
+        Self {
+            emitted: Number::of(&ledger.emitted),
+            absorbed: Number::of(&ledger.absorbed()),
+            escaped: Number::of(&ledger.escaped()),
+            in_flight: Number::of(&ledger.in_flight),
+            imbalance: Number::of(&ledger.imbalance()),
+            absorbed_by: list(&ledger.absorbed),
+            escaped_by: list(&ledger.escaped),
+        }
+    }
+
+    /// The ledger back from its report form.
+    pub fn to_ledger<S: Scalar>(&self) -> Result<EnergyLedger<S>, ReportError> {
+        let list = |v: &Vec<AccountReport>, name: &str| -> Result<Vec<Account<S>>, ReportError> {
+            v.iter()
+                .enumerate()
+                .map(|(i, a)| {
+                    Ok(Account {
+                        element: a.element,
+                        energy: a.energy.value(&format!("ledger.{name}[{i}]"))?,
+                    })
+                })
+                .collect()
+        };
+        Ok(EnergyLedger {
+            emitted: self.emitted.value("ledger.emitted")?,
+            absorbed: list(&self.absorbed_by, "absorbed_by")?,
+            escaped: list(&self.escaped_by, "escaped_by")?,
+            in_flight: self.in_flight.value("ledger.in_flight")?,
+        })
+    }
+}
+
+/// A render as JSON (`tprf-render/2`): what `tprf render` writes, for any dimension.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RenderReport {
+    /// Always [`RENDER_FORMAT`].
+    pub format: String,
+    /// The scene's dimension (1 or 2).
+    pub dimension: u8,
+    /// The scene's name.
+    pub scene: String,
+    /// The weights: `"exact"` or `"f64"`.
+    pub mode: String,
+    /// The kind of times ([`Time::KIND`]): `"rational"`, `"certified"`, ….
+    pub time_kind: String,
+    /// The unit of time.
+    pub time_unit: String,
+    /// Every time is an integer multiple of this (1D), or `null`.
+    pub time_quantum: Option<String>,
+    /// The budget the run had.
+    pub budget: Budget,
+    /// Why and when it stopped.
+    pub stop: Stop,
+    /// One TPRF per observer (or pixel).
+    pub observers: Vec<ObserverReport>,
+    /// Where the energy went.
+    pub ledger: LedgerReport,
+}
+
+/// Why a report cannot be written or read back.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReportError {
+    /// Not JSON of the right shape.
+    #[error("{path}: {message}")]
+    Parse {
+        /// Where.
+        path: String,
+        /// What.
+        message: String,
+    },
+    /// Not a render report of the expected version.
+    #[error("format: {found:?} is not {expected:?}")]
+    Format {
+        /// The format tag found.
+        found: String,
+        /// The format tag expected.
+        expected: &'static str,
+    },
+    /// An exact value is needed but absent (an f64-mode report read as exact).
+    #[error("{field}: no exact value; this report was written in f64 mode")]
+    MissingExact {
+        /// The field.
+        field: String,
+    },
+    /// A number does not parse.
+    #[error("{field}: {message}")]
+    BadNumber {
+        /// The field.
+        field: String,
+        /// What.
+        message: String,
+    },
+    /// A continuous term could not be summarised (its mass did not integrate).
+    #[error("{0}")]
+    Continuous(String),
+    /// The steady state belongs to another world (its observers do not match).
+    #[error("steady state: {0}")]
+    SteadyMismatch(String),
+}
+
+/// The steady totals per observer, checked against the render's observers.
+fn steady_totals<'a>(
+    steady: Option<&'a SteadyState>,
+    names: impl Iterator<Item = &'a str> + Clone,
+) -> Result<Option<&'a [(String, Exact)]>, ReportError> {
+    let Some(s) = steady else { return Ok(None) };
+    let count = names.clone().count();
+    if s.observers.len() != count || s.observers.iter().zip(names).any(|((n, _), m)| n != m) {
+        return Err(ReportError::SteadyMismatch(format!(
+            "it has {} observers ({}), the render {count}; it is the steady state of another world",
+            s.observers.len(),
+            s.observers
+                .iter()
+                .map(|(n, _)| n.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )));
+    }
+    Ok(Some(&s.observers))
+}
+
+impl RenderReport {
+    /// The report of a render of the scene `name` under `budget`; with `steady` (1D), each
+    /// observer also gets its steady-state total and the fraction of it the train holds.
+    ///
+    /// Errors: a steady state of another world, or a continuous term whose mass does not
+    /// integrate.
+    pub fn new<T: Time, W: Scalar>(
+        name: &str,
+        budget: &Budget,
+        render: &Render<T, W>,
+        steady: Option<&SteadyState>,
+    ) -> Result<Self, ReportError> {
+        let steady = steady_totals(steady, render.tprfs.iter().map(|t| t.observer.as_str()))?;
+        let mut observers = Vec::with_capacity(render.tprfs.len());
+        for (i, tprf) in render.tprfs.iter().enumerate() {
+            let total = tprf.terms.total_weight();
+            let steady_total = steady.map(|s| &s[i].1);
+            let continuous = tprf
+                .continuous
+                .iter()
+                .map(ContinuousReport::of)
+                .collect::<Result<Vec<_>, _>>()
+                .map_err(|e| ReportError::Continuous(e.to_string()))?;
+            let continuous_total = (!continuous.is_empty())
+                .then(|| continuous.iter().map(|c| c.mass.value).sum::<f64>());
+            observers.push(ObserverReport {
+                observer: tprf.observer.clone(),
+                pixel: tprf.pixel,
+                total: Number::of(&total),
+                continuous_total,
+                steady_total: steady_total.map(Number::of),
+                fraction_of_steady: steady_total.and_then(|s| {
+                    let s = exact_to_f64(s);
+                    (s != 0.0).then(|| total.to_f64() / s)
+                }),
+                unresolved_times: tprf.terms.unresolved(),
+                terms: tprf
+                    .terms
+                    .terms()
+                    .iter()
+                    .map(|t| TermReport {
+                        time: TimeReport::of(&t.time),
+                        bounces: t.bounces,
+                        weight: Number::of(&t.weight),
+                    })
+                    .collect(),
+                continuous,
+            });
+        }
+        Ok(Self {
+            format: RENDER_FORMAT.to_string(),
+            dimension: render.dimension,
+            scene: name.to_string(),
+            mode: W::MODE.to_string(),
+            time_kind: T::KIND.to_string(),
+            time_unit: "optical path length (c = 1)".to_string(),
+            time_quantum: render.time_quantum.as_ref().map(format_exact),
+            budget: budget.clone(),
+            stop: render.stop.clone(),
+            observers,
+            ledger: LedgerReport::of(&render.ledger),
+        })
+    }
+
+    /// Parses a report from JSON.
+    pub fn from_json(text: &str) -> Result<Self, ReportError> {
+        let report: RenderReport = parse_json(text)?;
+        if report.format != RENDER_FORMAT {
+            return Err(ReportError::Format {
+                found: report.format,
+                expected: RENDER_FORMAT,
+            });
+        }
+        Ok(report)
+    }
+
+    /// Pretty JSON text.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("reports always serialise")
+    }
+
+    /// The render back, for reports whose times are rational (every 1D report): identical
+    /// to the one the report was made from, in the same weight mode. Continuous terms are
+    /// summarised in a report, not restored.
+    pub fn to_render<W: Scalar>(&self) -> Result<Render<Exact, W>, ReportError> {
+        let mut tprfs = Vec::new();
+        for (i, o) in self.observers.iter().enumerate() {
+            let mut terms = Vec::with_capacity(o.terms.len());
+            for (k, t) in o.terms.iter().enumerate() {
+                let field = format!("observers[{i}].terms[{k}]");
+                let text = t
+                    .time
+                    .exact
+                    .as_ref()
+                    .ok_or_else(|| ReportError::MissingExact {
+                        field: format!("{field}.time"),
+                    })?;
+                terms.push(LayeredImpulse {
+                    time: parse_field(&format!("{field}.time"), text)?,
+                    bounces: t.bounces,
+                    weight: t.weight.value(&format!("{field}.weight"))?,
+                });
+            }
+            let mut tprf = Tprf::impulses(&o.observer, LayeredTrain::from_terms(terms));
+            tprf.pixel = o.pixel;
+            tprfs.push(tprf);
+        }
+        Ok(Render {
+            mode: W::MODE,
+            dimension: self.dimension,
+            tprfs,
+            ledger: self.ledger.to_ledger()?,
+            stop: self.stop.clone(),
+            time_quantum: self
+                .time_quantum
+                .as_ref()
+                .map(|q| parse_field("time_quantum", q))
+                .transpose()?,
+        })
+    }
+}
+
+fn parse_json<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, ReportError> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(&mut de).map_err(|e| ReportError::Parse {
+        path: e.path().to_string(),
+        message: e.into_inner().to_string(),
+    })
+}
+
+// ---------------------------------------------------------------------------------------
+// The legacy 1D report, tprf-render/1.
+
+/// One term of a TPRF in a `tprf-render/1` report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TermReportV1 {
+    /// Exact arrival time (exact mode only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time: Option<String>,
+    /// Arrival time as `f64`.
+    pub time_f64: f64,
+    /// Bounce count (Neumann order).
+    pub bounces: u32,
+    /// Exact weight (exact mode only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weight: Option<String>,
+    /// Weight as `f64`.
+    pub weight_f64: f64,
+}
+
+/// One observer's TPRF in a `tprf-render/1` report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObserverReportV1 {
+    /// The observer's name.
+    pub name: String,
+    /// Σ wᵢ of the terms.
+    pub total: Number,
+    /// The steady-state total (the whole series), when it was computed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub steady_total: Option<Number>,
+    /// total / steady_total: how much of the whole the truncated train holds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fraction_of_steady: Option<f64>,
+    /// The terms, sorted by (time, bounces).
+    pub terms: Vec<TermReportV1>,
+}
+
+/// The energy ledger in a `tprf-render/1` report (and in `tprf-steady/1`): per-interface and
+/// per-medium vectors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LedgerReportV1 {
+    /// Emitted energy.
+    pub emitted: Number,
+    /// Absorbed in all.
+    pub absorbed: Number,
+    /// Escaped in all.
+    pub escaped: Number,
+    /// In flight at the stop.
+    pub in_flight: Number,
+    /// emitted − absorbed − escaped − in flight (exactly 0 in exact mode).
+    pub imbalance: Number,
+    /// Absorbed at each interface.
+    pub absorbed_by_interface: Vec<Number>,
+    /// Absorbed in each medium.
+    pub absorbed_by_medium: Vec<Number>,
+    /// Escaped at each interface.
+    pub escaped_by_interface: Vec<Number>,
+}
+
+fn is_interface(e: &Element) -> bool {
+    matches!(e, Element::Interface(_))
+}
+
+fn is_medium(e: &Element) -> bool {
+    matches!(e, Element::Medium(_))
+}
+
+impl LedgerReportV1 {
+    /// The report form of a 1D ledger.
+    pub fn of<S: Scalar>(ledger: &EnergyLedger<S>) -> Self {
+        let list = |v: Vec<S>| v.iter().map(Number::of).collect();
+        Self {
+            emitted: Number::of(&ledger.emitted),
+            absorbed: Number::of(&ledger.absorbed()),
+            escaped: Number::of(&ledger.escaped()),
+            in_flight: Number::of(&ledger.in_flight),
+            imbalance: Number::of(&ledger.imbalance()),
+            absorbed_by_interface: list(ledger.by_kind_absorbed(is_interface)),
+            absorbed_by_medium: list(ledger.by_kind_absorbed(is_medium)),
+            escaped_by_interface: list(ledger.by_kind_escaped(is_interface)),
+        }
+    }
+
+    /// The ledger back from its report form.
+    pub fn to_ledger<S: Scalar>(&self) -> Result<EnergyLedger<S>, ReportError> {
+        let list = |v: &Vec<Number>, name: &str| -> Result<Vec<S>, ReportError> {
+            v.iter()
+                .enumerate()
+                .map(|(i, n)| n.value(&format!("ledger.{name}[{i}]")))
+                .collect()
+        };
+        Ok(EnergyLedger::line(
+            self.emitted.value("ledger.emitted")?,
+            list(&self.absorbed_by_interface, "absorbed_by_interface")?,
+            list(&self.absorbed_by_medium, "absorbed_by_medium")?,
+            list(&self.escaped_by_interface, "escaped_by_interface")?,
+            self.in_flight.value("ledger.in_flight")?,
+        ))
+    }
+}
+
+/// A 1D render as `tprf-render/1` JSON, the original format (`tprf render --report-format 1`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RenderReportV1 {
+    /// Always [`RENDER_FORMAT_V1`].
+    pub format: String,
+    /// The world's name.
+    pub world: String,
+    /// `"exact"` or `"f64"`.
+    pub mode: String,
+    /// The unit of time.
+    pub time_unit: String,
+    /// Every time is an integer multiple of this.
+    pub time_quantum: String,
+    /// The budget the run had.
+    pub budget: Budget,
+    /// Why and when it stopped.
+    pub stop: Stop,
+    /// One TPRF per observer.
+    pub observers: Vec<ObserverReportV1>,
+    /// Where the energy went.
+    pub ledger: LedgerReportV1,
+}
+
+impl RenderReportV1 {
+    /// The `tprf-render/1` report of a render of `world` under `budget`; with `steady`, each
+    /// observer also gets its steady-state total and the fraction of it the train holds.
+    /// In `f64` mode only the `f64` values are written.
+    ///
+    /// Errors: a steady state of another world.
+    pub fn new<S: Scalar>(
+        world: &World,
+        budget: &Budget,
+        render: &Render<Exact, S>,
+        steady: Option<&SteadyState>,
+    ) -> Result<Self, ReportError> {
+        let steady = steady_totals(steady, render.tprfs.iter().map(|t| t.observer.as_str()))?;
+        let observers = render
+            .tprfs
+            .iter()
+            .enumerate()
+            .map(|(i, tprf)| {
+                let total = tprf.terms.total_weight();
+                let steady_total = steady.map(|s| &s[i].1);
+                ObserverReportV1 {
+                    name: tprf.observer.clone(),
+                    total: Number::of(&total),
+                    steady_total: steady_total.map(Number::of),
+                    fraction_of_steady: steady_total.and_then(|s| {
+                        let s = exact_to_f64(s);
+                        (s != 0.0).then(|| total.to_f64() / s)
+                    }),
+                    terms: tprf
+                        .terms
+                        .terms()
+                        .iter()
+                        .map(|t| TermReportV1 {
+                            time: S::EXACT.then(|| format_exact(&t.time)),
+                            time_f64: exact_to_f64(&t.time),
+                            bounces: t.bounces,
+                            weight: Number::of(&t.weight).exact,
+                            weight_f64: t.weight.to_f64(),
+                        })
+                        .collect(),
+                }
+            })
+            .collect();
+        Ok(Self {
+            format: RENDER_FORMAT_V1.to_string(),
+            world: world.name().to_string(),
+            mode: S::MODE.to_string(),
+            time_unit: "optical path length (c = 1)".to_string(),
+            time_quantum: render
+                .time_quantum
+                .as_ref()
+                .map(format_exact)
+                .unwrap_or_else(|| "1".to_string()),
+            budget: budget.clone(),
+            stop: render.stop.clone(),
+            observers,
+            ledger: LedgerReportV1::of(&render.ledger),
+        })
+    }
+
+    /// Parses a `tprf-render/1` report from JSON.
+    pub fn from_json(text: &str) -> Result<Self, ReportError> {
+        let report: RenderReportV1 = parse_json(text)?;
+        if report.format != RENDER_FORMAT_V1 {
+            return Err(ReportError::Format {
+                found: report.format,
+                expected: RENDER_FORMAT_V1,
+            });
+        }
+        Ok(report)
+    }
+
+    /// Pretty JSON text.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("reports always serialise")
+    }
+
+    /// The render back: identical to the one the report was made from (in the same mode;
+    /// in `f64` mode the times are the `f64` values written).
+    pub fn to_render<S: Scalar>(&self) -> Result<Render<Exact, S>, ReportError> {
+        let mut tprfs = Vec::new();
+        for (i, o) in self.observers.iter().enumerate() {
+            let mut terms = Vec::with_capacity(o.terms.len());
+            for (k, t) in o.terms.iter().enumerate() {
+                let field = format!("observers[{i}].terms[{k}]");
+                let time = match &t.time {
+                    Some(text) => parse_field(&format!("{field}.time"), text)?,
+                    None => {
+                        Exact::from_float(t.time_f64).ok_or_else(|| ReportError::BadNumber {
+                            field: format!("{field}.time_f64"),
+                            message: format!("{} is not finite", t.time_f64),
+                        })?
+                    }
+                };
+                let weight = Number {
+                    exact: t.weight.clone(),
+                    f64: t.weight_f64,
+                };
+                terms.push(LayeredImpulse {
+                    time,
+                    bounces: t.bounces,
+                    weight: weight.value(&format!("{field}.weight"))?,
+                });
+            }
+            tprfs.push(Tprf::impulses(&o.name, LayeredTrain::from_terms(terms)));
+        }
+        Ok(Render {
+            mode: S::MODE,
+            dimension: 1,
+            tprfs,
+            ledger: self.ledger.to_ledger()?,
+            stop: self.stop.clone(),
+            time_quantum: Some(parse_field("time_quantum", &self.time_quantum)?),
+        })
+    }
+}
+
+/// The steady state in a report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SteadyReport {
+    /// Each observer's total.
+    pub observers: Vec<(String, Number)>,
+    /// Where all the energy ends up.
+    pub ledger: LedgerReportV1,
+}
+
+impl SteadyReport {
+    /// The report form of a steady state.
+    pub fn of(steady: &SteadyState) -> Self {
+        Self {
+            observers: steady
+                .observers
+                .iter()
+                .map(|(n, x)| (n.clone(), Number::of(x)))
+                .collect(),
+            ledger: LedgerReportV1::of(&steady.ledger),
+        }
+    }
+}
+
+/// A steady state as JSON: what `tprf steady` writes (`tprf-steady/1`).
+pub fn steady_json(world: &World, steady: &SteadyState) -> String {
+    #[derive(Serialize)]
+    struct Out<'a> {
+        format: &'static str,
+        world: &'a str,
+        #[serde(flatten)]
+        steady: SteadyReport,
+    }
+    serde_json::to_string_pretty(&Out {
+        format: "tprf-steady/1",
+        world: world.name(),
+        steady: SteadyReport::of(steady),
+    })
+    .expect("reports always serialise")
+}
