@@ -80,7 +80,11 @@ fn blurred(
     let values: Vec<f64> = (0..count)
         .map(|b| {
             train
-                .window(&(b as f64 * width), &((b + 1) as f64 * width))
+                .window(
+                    &tprf::scalar::ratio(b as i64, 1),
+                    &tprf::scalar::ratio(b as i64 + 1, 1),
+                )
+                .0
                 .total_weight()
                 / width
         })

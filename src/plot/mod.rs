@@ -22,6 +22,7 @@
 use crate::response::{ImpulseTrain, LayeredTrain};
 use crate::scalar::{format_exact, Exact, Scalar};
 use crate::sensor::Bins;
+use crate::time::Time;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -223,12 +224,12 @@ pub trait Stems {
     }
 }
 
-impl<S: Scalar> Stems for ImpulseTrain<S> {
+impl<T: Time, W: Scalar> Stems for ImpulseTrain<T, W> {
     fn stems(&self) -> Vec<Stem> {
         self.terms()
             .iter()
             .map(|t| Stem {
-                time: t.time.to_f64(),
+                time: t.time.nearest_f64(),
                 weight: t.weight.to_f64(),
                 bounces: None,
                 label: scalar_label(&t.weight),
@@ -237,7 +238,7 @@ impl<S: Scalar> Stems for ImpulseTrain<S> {
     }
 }
 
-impl<S: Scalar> Stems for LayeredTrain<S> {
+impl<T: Time, W: Scalar> Stems for LayeredTrain<T, W> {
     fn summed_stems(&self) -> Vec<Stem> {
         self.train().stems()
     }
@@ -246,7 +247,7 @@ impl<S: Scalar> Stems for LayeredTrain<S> {
         self.terms()
             .iter()
             .map(|t| Stem {
-                time: t.time.to_f64(),
+                time: t.time.nearest_f64(),
                 weight: t.weight.to_f64(),
                 bounces: Some(t.bounces),
                 label: scalar_label(&t.weight),

@@ -141,7 +141,7 @@ fn sensor(args: &MeasureArgs) -> Result<Sensor, String> {
 pub(crate) fn plot_measurement<S: Scalar>(
     path: &Path,
     title: &str,
-    train: &LayeredTrain<S>,
+    train: &LayeredTrain<Exact, S>,
     m: &Measurement,
     bins: &Bins,
 ) -> Result<(), String> {
