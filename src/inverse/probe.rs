@@ -20,7 +20,10 @@
 //! let spec = probe_world("one interface", "front", vec![Interface::partial(quantize(1.0), r.clone(), tprf::Exact::one() - r)], vec![])?;
 //! let world = spec.build().unwrap();
 //! let train = tprf::line::render::<f64>(&world, &tprf::Budget::new()).unwrap().tprfs[0].terms.train();
-//! assert_eq!((train.terms()[0].time, train.terms()[0].weight), (2.0 + PROBE_DELAY, 0.25));
+//! // The first return of the interface at x = 1: weight 1/4 at 2·1 + 3/4 (exact time).
+//! assert_eq!(train.terms()[0].time, tprf::scalar::ratio(11, 4));
+//! assert_eq!(tprf::scalar::exact_to_f64(&train.terms()[0].time), 2.0 + PROBE_DELAY);
+//! assert_eq!(train.terms()[0].weight, 0.25);
 //! # Ok::<(), tprf::inverse::InverseError>(())
 //! ```
 

@@ -511,6 +511,14 @@ mod tests {
         Quadrature::new(abs_tol, rel_tol).unwrap()
     }
 
+    /// ∫_a^b f·w to 1e−15 absolute, 1e−14 relative, with the singular weight `s`.
+    fn singular(s: EndpointSingularity, f: impl Fn(f64) -> f64, a: f64, b: f64) -> Integral {
+        q(1e-15, 1e-14)
+            .with_singularity(s)
+            .integrate(f, a, b)
+            .unwrap()
+    }
+
     #[test]
     fn smooth_closed_forms() {
         // ∫_0^{π/2} cos = 1; ∫_0^1 e^t = e − 1; ∫_0^π sin = 2; ∫_0^1 √t = 2/3 (a singular
@@ -534,10 +542,7 @@ mod tests {
     #[test]
     fn inverse_sqrt_at_the_start_is_exact_by_substitution() {
         // ∫_0^1 dt/√t = 2: with the substitution t = u² the integrand is the constant 2.
-        let sub = q(1e-15, 1e-15)
-            .with_singularity(EndpointSingularity::InverseSqrtStart)
-            .integrate(|_| 1.0, 0.0, 1.0)
-            .unwrap();
+        let sub = singular(EndpointSingularity::InverseSqrtStart, |_| 1.0, 0.0, 1.0);
         assert!((sub.value - 2.0).abs() < 1e-15, "{sub:?}");
         assert_eq!(sub.panels, 1);
         // The plain rule on 1/√t gets there only by bisecting towards 0, at ~30 times the
@@ -548,30 +553,26 @@ mod tests {
         // ∫_0^b e^{−t}/√t dt = √π·erf(√b) (the lower incomplete Γ(1/2, b)), for several b;
         // erf from libm, an independent implementation.
         for b in [0.01f64, 1.0, 4.0, 30.0] {
-            let i = q(1e-15, 1e-14)
-                .with_singularity(EndpointSingularity::InverseSqrtStart)
-                .integrate(|t: f64| (-t).exp(), 0.0, b)
-                .unwrap();
+            let i = singular(
+                EndpointSingularity::InverseSqrtStart,
+                |t| (-t).exp(),
+                0.0,
+                b,
+            );
             let exact = PI.sqrt() * libm::erf(b.sqrt());
             assert!((i.value - exact).abs() < 4e-15 * exact, "b = {b}: {i:?}");
             assert!((i.value - exact).abs() <= i.abs_error);
         }
         // A shifted onset: ∫_2^3 (t − 2)^{−1/2} · t dt = [substitute s = t − 2] ∫_0^1 (s + 2)/√s
         // = 2/3 + 4 = 14/3.
-        let i = q(1e-15, 1e-14)
-            .with_singularity(EndpointSingularity::InverseSqrtStart)
-            .integrate(|t| t, 2.0, 3.0)
-            .unwrap();
+        let i = singular(EndpointSingularity::InverseSqrtStart, |t| t, 2.0, 3.0);
         assert!((i.value - 14.0 / 3.0).abs() < 1e-14, "{i:?}");
     }
 
     #[test]
     fn inverse_sqrt_at_the_end_and_at_both_ends() {
         // ∫_0^1 dt/√(1 − t) = 2.
-        let end = q(1e-15, 1e-15)
-            .with_singularity(EndpointSingularity::InverseSqrtEnd)
-            .integrate(|_| 1.0, 0.0, 1.0)
-            .unwrap();
+        let end = singular(EndpointSingularity::InverseSqrtEnd, |_| 1.0, 0.0, 1.0);
         assert!((end.value - 2.0).abs() < 1e-15, "{end:?}");
         // The arcsine integrals: ∫_{−1}^{1} dt/√(1 − t²) = π, ∫ t²/√(1 − t²) = π/2
         // (t = sin θ: ∫_{−π/2}^{π/2} sin²θ dθ = π/2).
