@@ -463,10 +463,10 @@ fn json_numbers_are_read_exactly_from_their_text() {
     let terms = v["observers"][0]["terms"].as_array().unwrap();
     // The one reflection: weight 10⁻⁴⁰⁰, after (2⁶⁴ − 1/10⁶) + (2⁶⁴ − 1/(2·10⁶)) of travel:
     // (2⁶⁵·2·10⁶ − 3)/(2·10⁶).
-    let weight = terms[0]["weight"].as_str().unwrap();
+    let weight = terms[0]["weight"]["exact"].as_str().unwrap();
     assert_eq!(weight, format!("1/1{}", "0".repeat(400)));
     assert_eq!(
-        terms[0]["time"].as_str().unwrap(),
+        terms[0]["time"]["exact"].as_str().unwrap(),
         "73786976294838206463999997/2000000"
     );
     std::fs::remove_dir_all(&d).unwrap();

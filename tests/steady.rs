@@ -5,6 +5,7 @@ use num_traits::Zero;
 use tprf::line::steady::steady_state_dense;
 use tprf::line::{steady_state, Emitter, Interface, Observer, SteadyError, WorldSpec};
 use tprf::scalar::ratio;
+use tprf::transport::Element;
 use tprf::Exact;
 
 fn q(n: i64, d: i64) -> Exact {
@@ -33,8 +34,8 @@ fn a_hundred_thousand_interfaces_in_the_default_run() {
     let s = steady_state(&world).unwrap();
     assert_eq!(s.observers[0].1, q(n, n + 1));
     let l = &s.ledger;
-    assert_eq!(l.escaped_by_interface[0], q(n, n + 1));
-    assert_eq!(l.escaped_by_interface[n as usize], q(1, n + 1));
+    assert_eq!(l.escaped_by(Element::Interface(0)), q(n, n + 1));
+    assert_eq!(l.escaped_by(Element::Interface(n as usize)), q(1, n + 1));
     assert!(l.absorbed().is_zero());
     // The exact ledger: everything emitted is accounted for, nothing is in flight.
     assert_eq!(l.emitted, l.absorbed() + l.escaped());
@@ -80,8 +81,8 @@ fn an_unreachable_lossless_cavity_has_a_steady_state() {
     let s = steady_state(&world).unwrap();
     assert_eq!(s.observers[0].1, q(1, 2));
     assert_eq!(s.observers[1].1, q(0, 1));
-    assert_eq!(s.ledger.absorbed_by_interface[1], q(1, 2));
-    assert_eq!(s.ledger.escaped_by_interface[0], q(1, 2));
+    assert_eq!(s.ledger.absorbed_by(Element::Interface(1)), q(1, 2));
+    assert_eq!(s.ledger.escaped_by(Element::Interface(0)), q(1, 2));
     assert_eq!(Ok(s), steady_state_dense(&world));
 }
 

@@ -146,7 +146,8 @@ pub fn demo(out: &Path) -> Result<(), String> {
             .with_max_bounces(64);
         let r = render::<Exact>(&world, &budget).map_err(|e| e.to_string())?;
         let steady = steady_state(&world).ok();
-        let report = RenderReport::new(&world, &budget, &r, steady.as_ref());
+        let report = RenderReport::new(world.name(), &budget, &r, steady.as_ref())
+            .map_err(|e| format!("{stem}: {e}"))?;
         stage.data(&format!("{stem}.render.json"), json_text(&report)?)?;
         if let Some(s) = &steady {
             stage.data(
@@ -160,7 +161,7 @@ pub fn demo(out: &Path) -> Result<(), String> {
             let _ = writeln!(
                 stage.summary,
                 "{:<30} {:>8} {:>8} {:>14} {:>12.6} {:>12}",
-                format!("{stem}:{}", o.name),
+                format!("{stem}:{}", o.observer),
                 o.terms.len(),
                 r.stop.events,
                 format!("{:?}", r.stop.reason),

@@ -9,7 +9,7 @@ use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use tprf::io::output::Outputs;
-use tprf::io::{load_world, steady_json, RenderReport};
+use tprf::io::{load_world, steady_json, RenderReport, RenderReportV1};
 
 use tprf::line::steady::steady_state_within;
 use tprf::line::{render, World};
@@ -40,6 +40,10 @@ enum Command {
         /// Skip the exact steady state (the fraction of the total the train holds).
         #[arg(long)]
         no_steady: bool,
+        /// The report format: 2 (`tprf-render/2`, the default, for any dimension) or 1 (the
+        /// original 1D `tprf-render/1`).
+        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(1..=2))]
+        report_format: u8,
         /// Write to this file instead of standard output (`-` is standard output; see the
         /// README for what happens at devices, FIFOs and links).
         #[arg(long, short)]
@@ -174,6 +178,7 @@ fn render_report<S: Scalar>(
     world: &World,
     budget: &Budget,
     steady: bool,
+    version: u8,
 ) -> Result<String, String> {
     let r = render::<S>(world, budget).map_err(|e| e.to_string())?;
     let s = if steady {
@@ -187,7 +192,13 @@ fn render_report<S: Scalar>(
     } else {
         None
     };
-    json_text(&RenderReport::new(world, budget, &r, s.as_ref()))
+    if version == 1 {
+        json_text(&RenderReportV1::new(world, budget, &r, s.as_ref()).map_err(|e| e.to_string())?)
+    } else {
+        json_text(
+            &RenderReport::new(world.name(), budget, &r, s.as_ref()).map_err(|e| e.to_string())?,
+        )
+    }
 }
 
 fn run(cli: Cli) -> Result<(), String> {
@@ -197,15 +208,16 @@ fn run(cli: Cli) -> Result<(), String> {
             budget,
             f64,
             no_steady,
+            report_format,
             output,
         } => {
             let (outputs, id) = single_output(&[&world], &output)?;
             let world = load_world(&world).map_err(|e| e.to_string())?;
             let budget = budget.budget()?;
             let text = if f64 {
-                render_report::<f64>(&world, &budget, !no_steady)?
+                render_report::<f64>(&world, &budget, !no_steady, report_format)?
             } else {
-                render_report::<Exact>(&world, &budget, !no_steady)?
+                render_report::<Exact>(&world, &budget, !no_steady, report_format)?
             };
             finish(outputs, id, text)
         }

@@ -152,37 +152,14 @@ fn sensor(args: &MeasureArgs) -> Result<Sensor, String> {
     Ok(s)
 }
 
-/// The default horizon: the end of the last bin plus the kernel's reach before an impulse
-/// (a Gaussian's cutoff), rounded up to a whole unit, so every impulse that can reach a bin
-/// is rendered.
-fn default_horizon(sensor: &Sensor, bins: &Bins) -> Exact {
-    let (lo, _) = sensor.kernel().support();
-    let reach = if lo.is_finite() && lo < 0.0 {
-        (-lo).ceil()
-    } else {
-        0.0
-    };
-    // An exact upper bound of the reach (never truncated to an integer type), and never a
-    // negative horizon when the bins end before t = 0 (then nothing can be seen anyway).
-    let reach = Exact::from_float(reach).unwrap_or_else(|| Exact::from_integer(0.into()));
-    let horizon = bins.end() + reach;
-    if horizon < Exact::from_integer(0.into()) {
-        Exact::from_integer(0.into())
-    } else {
-        horizon
-    }
-}
-
 /// The figure: the stems of the train, the noisy bins and the expected bin values.
 pub(crate) fn plot_measurement<S: Scalar>(
     target: impl ImageTarget,
     title: &str,
-    train: &LayeredTrain<S>,
+    train: &LayeredTrain<Exact, S>,
     m: &Measurement,
     bins: &Bins,
 ) -> Result<(), String> {
-    let start = tprf::scalar::exact_to_f64(bins.start());
-    let width = tprf::scalar::exact_to_f64(bins.width());
     let expected = m
         .sampling
         .windows_f64()
@@ -191,7 +168,7 @@ pub(crate) fn plot_measurement<S: Scalar>(
         .map(|((a, b), e)| (0.5 * (a + b), *e))
         .collect();
     let overlay = Overlay::curve("expected", expected)
-        .with_bins(start, width, m.noisy.clone())
+        .with_bins(bins.clone(), m.noisy.clone())
         .with_legend("expected bin values", "measured bin values, noisy");
     plot_tprf(target, title, train, Some(&overlay)).map_err(|e| e.to_string())
 }
@@ -231,7 +208,7 @@ fn measure<S: Scalar>(
     };
     let sensor = sensor(args)?;
     let mut budget = args.budget.budget()?;
-    let needed = default_horizon(&sensor, &args.bins);
+    let needed = sensor.horizon();
     match &budget.horizon {
         None => budget.horizon = Some(needed),
         Some(h) if *h < args.bins.end() => ui::note(&format!(
