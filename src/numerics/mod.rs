@@ -2,3 +2,5 @@
 //!
 //! The submodules are added as the methods move here from the stages that first needed them
 //! (quadrature, optimisation, special functions, interval arithmetic).
+
+pub mod interval;
