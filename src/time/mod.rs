@@ -13,6 +13,13 @@
 //! consumers then keep the terms separate and count them, or book the weight into a stated
 //! error bound, instead of guessing.
 
+mod error;
+mod factor;
+pub mod radical;
+
+pub use error::TimeError;
+pub use radical::RadicalSum;
+
 use crate::scalar::{exact_to_f64, format_exact, Exact};
 use std::cmp::Ordering;
 use std::fmt::Debug;

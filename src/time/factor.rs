@@ -1,0 +1,548 @@
+//! Square-free decomposition of radicands (crate-internal): trial division, Miller–Rabin,
+//! Pollard–Brent rho and coprime (gcd-free) bases.
+//!
+//! `n = root² · free`, with `free` square-free whenever the decomposition is *certified*:
+//!
+//! - below 2⁶⁴ the factorisation is complete and proven (deterministic Miller–Rabin bases,
+//!   Pollard–Brent rho until it splits);
+//! - above 2⁶⁴, trial division by the primes below [`TRIAL_LIMIT`], then Pollard–Brent with a
+//!   budget of [`RHO_BUDGET`] iterations per split and Miller–Rabin with the first 16 prime
+//!   bases (a probable-prime test: no composite is known to pass it at these sizes, but it is
+//!   not a proof). A cofactor that is neither split nor (probably) prime is kept whole and
+//!   the decomposition is marked uncertified.
+//!
+//! Soundness never depends on these claims: callers prove equality only by exact
+//! cancellation and order only by separated enclosures; factoring only decides how canonical
+//! the structural form is (see `radical`).
+
+use num_bigint::BigUint;
+use num_integer::Integer;
+use num_traits::{One, ToPrimitive, Zero};
+use std::sync::OnceLock;
+
+/// Trial division uses the primes below this bound.
+pub(crate) const TRIAL_LIMIT: u32 = 1000;
+/// Pollard–Brent iterations per split attempt above 2⁶⁴.
+pub(crate) const RHO_BUDGET: u64 = 1 << 14;
+
+fn small_primes() -> &'static [u32] {
+    static PRIMES: OnceLock<Vec<u32>> = OnceLock::new();
+    PRIMES.get_or_init(|| {
+        let n = TRIAL_LIMIT as usize;
+        let mut sieve = vec![true; n];
+        let mut out = Vec::new();
+        for i in 2..n {
+            if sieve[i] {
+                out.push(i as u32);
+                let mut j = i * i;
+                while j < n {
+                    sieve[j] = false;
+                    j += i;
+                }
+            }
+        }
+        out
+    })
+}
+
+/// `n = root² · free`; `free` is square-free when `certified`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub(crate) struct SquareFree {
+    pub root: BigUint,
+    pub free: BigUint,
+    pub certified: bool,
+}
+
+// ----- u64 arithmetic -----
+
+fn mulmod(a: u64, b: u64, m: u64) -> u64 {
+    ((a as u128 * b as u128) % m as u128) as u64
+}
+
+fn powmod(mut a: u64, mut e: u64, m: u64) -> u64 {
+    let mut r = 1u64 % m;
+    a %= m;
+    while e > 0 {
+        if e & 1 == 1 {
+            r = mulmod(r, a, m);
+        }
+        a = mulmod(a, a, m);
+        e >>= 1;
+    }
+    r
+}
+
+fn gcd_u64(mut a: u64, mut b: u64) -> u64 {
+    while b != 0 {
+        let t = a % b;
+        a = b;
+        b = t;
+    }
+    a
+}
+
+/// Deterministic Miller–Rabin for all `u64` (the seven bases of Jim Sinclair).
+pub(crate) fn is_prime_u64(n: u64) -> bool {
+    if n < 2 {
+        return false;
+    }
+    for &p in &small_primes()[..12] {
+        let p = p as u64;
+        if n == p {
+            return true;
+        }
+        if n % p == 0 {
+            return false;
+        }
+    }
+    if n < (TRIAL_LIMIT as u64) * (TRIAL_LIMIT as u64) && small_primes().iter().all(|&p| n % p as u64 != 0)
+    {
+        return true;
+    }
+    let mut d = n - 1;
+    let mut s = 0;
+    while d % 2 == 0 {
+        d /= 2;
+        s += 1;
+    }
+    'bases: for &a in &[2u64, 325, 9375, 28178, 450775, 9780504, 1795265022] {
+        let a = a % n;
+        if a == 0 {
+            continue;
+        }
+        let mut x = powmod(a, d, n);
+        if x == 1 || x == n - 1 {
+            continue;
+        }
+        for _ in 1..s {
+            x = mulmod(x, x, n);
+            if x == n - 1 {
+                continue 'bases;
+            }
+        }
+        return false;
+    }
+    true
+}
+
+/// A non-trivial factor of the odd composite `n` by Pollard–Brent rho, or `None` within the
+/// iteration budget.
+fn rho_u64(n: u64, c: u64, budget: u64) -> Option<u64> {
+    let f = |x: u64| ((x as u128 * x as u128 + c as u128) % n as u128) as u64;
+    let (mut y, mut r, mut q, mut g) = (2u64 % n, 1u64, 1u64, 1u64);
+    let mut x = y;
+    let mut ys = y;
+    let batch = 64u64;
+    let mut iterations = 0u64;
+    while g == 1 {
+        x = y;
+        for _ in 0..r {
+            y = f(y);
+        }
+        let mut k = 0;
+        while k < r && g == 1 {
+            ys = y;
+            for _ in 0..batch.min(r - k) {
+                y = f(y);
+                q = mulmod(q, x.abs_diff(y), n);
+            }
+            g = gcd_u64(q, n);
+            k += batch;
+        }
+        iterations += r;
+        r *= 2;
+        if iterations > budget && g == 1 {
+            return None;
+        }
+    }
+    if g == n {
+        g = 1;
+        for _ in 0..(2 * r + batch) {
+            ys = f(ys);
+            g = gcd_u64(x.abs_diff(ys), n);
+            if g > 1 {
+                break;
+            }
+        }
+    }
+    (g > 1 && g < n).then_some(g)
+}
+
+/// The prime factors of `n` with multiplicity (complete for every `u64`; the `false` flag
+/// marks a cofactor that could not be split, which does not happen in practice).
+fn factor_u64(n: u64, out: &mut Vec<(u64, bool)>) {
+    let mut n = n;
+    for &p in small_primes() {
+        let p = p as u64;
+        if p * p > n {
+            break;
+        }
+        while n % p == 0 {
+            out.push((p, true));
+            n /= p;
+        }
+    }
+    if n > 1 {
+        split_u64(n, out);
+    }
+}
+
+fn split_u64(n: u64, out: &mut Vec<(u64, bool)>) {
+    if n == 1 {
+        return;
+    }
+    if is_prime_u64(n) {
+        out.push((n, true));
+        return;
+    }
+    let r = n.isqrt();
+    if r * r == n {
+        split_u64(r, out);
+        split_u64(r, out);
+        return;
+    }
+    for c in 1..64u64 {
+        if let Some(d) = rho_u64(n, c, 1 << 26) {
+            split_u64(d, out);
+            split_u64(n / d, out);
+            return;
+        }
+    }
+    out.push((n, false));
+}
+
+// ----- big arithmetic -----
+
+fn is_probable_prime_big(n: &BigUint) -> bool {
+    if let Some(v) = n.to_u64() {
+        return is_prime_u64(v);
+    }
+    for &p in small_primes() {
+        if (n % p).is_zero() {
+            return false;
+        }
+    }
+    let one = BigUint::one();
+    let nm1 = n - &one;
+    let s = nm1.trailing_zeros().unwrap_or(0);
+    let d = &nm1 >> s;
+    'bases: for &a in &small_primes()[..16] {
+        let mut x = BigUint::from(a).modpow(&d, n);
+        if x == one || x == nm1 {
+            continue;
+        }
+        for _ in 1..s {
+            x = (&x * &x) % n;
+            if x == nm1 {
+                continue 'bases;
+            }
+        }
+        return false;
+    }
+    true
+}
+
+fn abs_diff(a: &BigUint, b: &BigUint) -> BigUint {
+    if a >= b {
+        a - b
+    } else {
+        b - a
+    }
+}
+
+fn rho_big(n: &BigUint, c: u32, budget: u64) -> Option<BigUint> {
+    let c = BigUint::from(c);
+    let f = |x: &BigUint| (x * x + &c) % n;
+    let one = BigUint::one();
+    let mut y = BigUint::from(2u32);
+    let mut x = y.clone();
+    let mut ys = y.clone();
+    let mut q = one.clone();
+    let mut g = one.clone();
+    let (mut r, batch, mut iterations) = (1u64, 64u64, 0u64);
+    while g == one {
+        x = y.clone();
+        for _ in 0..r {
+            y = f(&y);
+        }
+        let mut k = 0;
+        while k < r && g == one {
+            ys = y.clone();
+            for _ in 0..batch.min(r - k) {
+                y = f(&y);
+                q = (&q * abs_diff(&x, &y)) % n;
+            }
+            g = q.gcd(n);
+            k += batch;
+        }
+        iterations += r;
+        r *= 2;
+        if iterations > budget && g == one {
+            return None;
+        }
+    }
+    if &g == n {
+        g = one.clone();
+        for _ in 0..(2 * r + batch) {
+            ys = f(&ys);
+            g = abs_diff(&x, &ys).gcd(n);
+            if g > one {
+                break;
+            }
+        }
+    }
+    (g > one && &g < n).then_some(g)
+}
+
+fn split_big(n: BigUint, out: &mut Vec<(BigUint, bool)>) {
+    if n.is_one() {
+        return;
+    }
+    if let Some(v) = n.to_u64() {
+        let mut pieces = Vec::new();
+        split_u64(v, &mut pieces);
+        out.extend(pieces.into_iter().map(|(p, ok)| (BigUint::from(p), ok)));
+        return;
+    }
+    if is_probable_prime_big(&n) {
+        out.push((n, true));
+        return;
+    }
+    let r = n.sqrt();
+    if &r * &r == n {
+        split_big(r.clone(), out);
+        split_big(r, out);
+        return;
+    }
+    for c in 1..4u32 {
+        if let Some(d) = rho_big(&n, c, RHO_BUDGET) {
+            let rest = &n / &d;
+            split_big(d, out);
+            split_big(rest, out);
+            return;
+        }
+    }
+    out.push((n, false));
+}
+
+/// The pieces of `n > 0` (primes, flagged `true`, and unsplit cofactors, flagged `false`),
+/// with multiplicity; their product is `n`.
+fn pieces(n: &BigUint) -> Vec<(BigUint, bool)> {
+    let mut out = Vec::new();
+    if let Some(v) = n.to_u64() {
+        let mut p = Vec::new();
+        factor_u64(v, &mut p);
+        out.extend(p.into_iter().map(|(p, ok)| (BigUint::from(p), ok)));
+        return out;
+    }
+    let mut m = n.clone();
+    for &p in small_primes() {
+        while (&m % p).is_zero() {
+            out.push((BigUint::from(p), true));
+            m /= p;
+        }
+    }
+    split_big(m, &mut out);
+    out
+}
+
+/// `n = root² · free` (`n = 0` gives root 0, free 1).
+pub(crate) fn square_free(n: &BigUint) -> SquareFree {
+    if n.is_zero() {
+        return SquareFree {
+            root: BigUint::zero(),
+            free: BigUint::one(),
+            certified: true,
+        };
+    }
+    let pieces = pieces(n);
+    if pieces.iter().all(|(_, ok)| *ok) {
+        // Primes with multiplicity.
+        let mut primes: Vec<BigUint> = pieces.into_iter().map(|(p, _)| p).collect();
+        primes.sort();
+        let (mut root, mut free) = (BigUint::one(), BigUint::one());
+        let mut i = 0;
+        while i < primes.len() {
+            let mut j = i;
+            while j < primes.len() && primes[j] == primes[i] {
+                j += 1;
+            }
+            let e = (j - i) as u32;
+            root *= primes[i].pow(e / 2);
+            if e % 2 == 1 {
+                free *= &primes[i];
+            }
+            i = j;
+        }
+        return SquareFree {
+            root,
+            free,
+            certified: true,
+        };
+    }
+    // Some cofactor resisted: decompose over a coprime basis of the pieces.
+    let values: Vec<BigUint> = pieces.iter().map(|(p, _)| p.clone()).collect();
+    let primes: Vec<&BigUint> = pieces.iter().filter(|(_, ok)| *ok).map(|(p, _)| p).collect();
+    let (basis, exps) = decompose_over_basis(&values);
+    let (mut root, mut free, mut certified) = (BigUint::one(), BigUint::one(), true);
+    for (g, e) in basis.iter().zip(total_exponents(&exps, basis.len())) {
+        root *= g.pow(e / 2);
+        if e % 2 == 1 {
+            free *= g;
+            if !primes.contains(&g) {
+                certified = false;
+            }
+        }
+    }
+    SquareFree {
+        root,
+        free,
+        certified,
+    }
+}
+
+fn total_exponents(exps: &[Vec<(usize, u32)>], n: usize) -> Vec<u32> {
+    let mut tot = vec![0u32; n];
+    for row in exps {
+        for &(j, e) in row {
+            tot[j] += e;
+        }
+    }
+    tot
+}
+
+/// A pairwise coprime basis of integers `> 1` such that every input `> 0` is a product of
+/// powers of basis elements (factor refinement).
+pub(crate) fn coprime_basis(values: &[BigUint]) -> Vec<BigUint> {
+    let one = BigUint::one();
+    let mut basis: Vec<BigUint> = Vec::new();
+    let mut stack: Vec<BigUint> = values.iter().filter(|v| **v > one).cloned().collect();
+    while let Some(x) = stack.pop() {
+        if x <= one {
+            continue;
+        }
+        let mut split = None;
+        for (i, b) in basis.iter().enumerate() {
+            let g = b.gcd(&x);
+            if g != one {
+                split = Some((i, g));
+                break;
+            }
+        }
+        match split {
+            None => basis.push(x),
+            Some((i, g)) => {
+                let b = basis.swap_remove(i);
+                stack.push(&b / &g);
+                stack.push(&x / &g);
+                stack.push(g);
+            }
+        }
+    }
+    basis.sort();
+    basis
+}
+
+/// The coprime basis of `values` with no perfect squares in it, and each value's exponents
+/// over it (`(basis index, exponent)` pairs).
+pub(crate) fn decompose_over_basis(values: &[BigUint]) -> (Vec<BigUint>, Vec<Vec<(usize, u32)>>) {
+    let mut basis = coprime_basis(values);
+    // Replace perfect squares g = h² by h (h stays coprime with the rest).
+    for g in basis.iter_mut() {
+        loop {
+            let r = g.sqrt();
+            if &r * &r == *g && r > BigUint::one() {
+                *g = r;
+            } else {
+                break;
+            }
+        }
+    }
+    basis.sort();
+    basis.dedup();
+    let exps = values
+        .iter()
+        .map(|v| {
+            let mut v = v.clone();
+            let mut row = Vec::new();
+            for (j, g) in basis.iter().enumerate() {
+                let mut e = 0u32;
+                loop {
+                    let (q, r) = v.div_rem(g);
+                    if r.is_zero() {
+                        v = q;
+                        e += 1;
+                    } else {
+                        break;
+                    }
+                }
+                if e > 0 {
+                    row.push((j, e));
+                }
+            }
+            row
+        })
+        .collect();
+    (basis, exps)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sf(n: u128) -> (u128, u128, bool) {
+        let s = square_free(&BigUint::from(n));
+        (
+            s.root.to_u128().unwrap(),
+            s.free.to_u128().unwrap(),
+            s.certified,
+        )
+    }
+
+    #[test]
+    fn small_cases_by_hand() {
+        assert_eq!(sf(1), (1, 1, true));
+        assert_eq!(sf(8), (2, 2, true)); // 8 = 2²·2
+        assert_eq!(sf(12), (2, 3, true)); // 12 = 2²·3
+        assert_eq!(sf(72), (6, 2, true)); // 72 = 6²·2
+        assert_eq!(sf(997 * 997 * 3), (997, 3, true));
+        assert_eq!(sf(30), (1, 30, true));
+    }
+
+    #[test]
+    fn large_semiprime_squares_below_2_64() {
+        // p = 4294967291 (largest prime below 2^32), q = 4294967279 (prime): p²·q overflows
+        // u64, p·q does not; both decompose completely.
+        let (p, q) = (4294967291u128, 4294967279u128);
+        assert_eq!(sf(p * q), (1, p * q, true));
+        assert_eq!(sf(p * p), (p, 1, true));
+        assert_eq!(sf(p * p * q), (p, q, true));
+        assert_eq!(sf(p * p * q * 6), (p, 6 * q, true));
+    }
+
+    #[test]
+    fn miller_rabin_against_trial_division() {
+        for n in 0u64..20_000 {
+            let trial = n >= 2 && (2..).take_while(|d| d * d <= n).all(|d| n % d != 0);
+            assert_eq!(is_prime_u64(n), trial, "{n}");
+        }
+        // Strong pseudoprimes to small bases are rejected (3215031751 = 151·751·28351 is a
+        // strong pseudoprime to bases 2, 3, 5, 7).
+        assert!(!is_prime_u64(3215031751));
+        assert!(is_prime_u64(18446744073709551557)); // largest prime below 2^64
+    }
+
+    #[test]
+    fn coprime_basis_refines() {
+        let v: Vec<BigUint> = [12u32, 18, 35].iter().map(|&x| BigUint::from(x)).collect();
+        let b = coprime_basis(&v);
+        // 12 = 2²·3, 18 = 2·3², 35 = 5·7 → {2, 3, 35}
+        let b: Vec<u32> = b.iter().map(|x| x.to_u32().unwrap()).collect();
+        assert_eq!(b, vec![2, 3, 35]);
+        let (basis, exps) = decompose_over_basis(&v);
+        assert_eq!(basis.len(), 3);
+        assert_eq!(exps[0], vec![(0, 2), (1, 1)]);
+        assert_eq!(exps[1], vec![(0, 1), (1, 2)]);
+        assert_eq!(exps[2], vec![(2, 1)]);
+    }
+}
