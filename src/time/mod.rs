@@ -13,12 +13,18 @@
 //! consumers then keep the terms separate and count them, or book the weight into a stated
 //! error bound, instead of guessing.
 
+pub mod certified;
 mod error;
 mod factor;
+mod poly;
 pub mod radical;
+mod report;
 
+pub use certified::{CertifiedTime, ALGEBRAIC_PRECISION_CAP_BITS, MAX_EXPRESSION_DEPTH};
 pub use error::TimeError;
-pub use radical::RadicalSum;
+pub use poly::MAX_POLYNOMIAL_DEGREE;
+pub use radical::{RadicalSum, RADICAL_PRECISION_CAP_BITS};
+pub use report::{AlgebraicReport, AtomReport, CertifiedTimeReport, ExpressionReport, TermReport};
 
 use crate::scalar::{exact_to_f64, format_exact, Exact};
 use std::cmp::Ordering;
