@@ -370,11 +370,18 @@ impl F64Interval {
     /// assert_eq!(tprf::numerics::interval::F64Interval::new(1.0, 3.0).unwrap().width(), 2.0);
     /// ```
     pub fn width(&self) -> f64 {
-        let w = self.hi - self.lo;
-        if w == 0.0 {
-            0.0
+        let (a, b) = (self.hi, -self.lo);
+        let s = a + b;
+        if !s.is_finite() {
+            return f64::INFINITY;
+        }
+        // TwoSum: err is the exact rounding error of s (no overflow here).
+        let bb = s - a;
+        let err = (a - (s - bb)) + (b - bb);
+        if err > 0.0 {
+            up(s)
         } else {
-            up(w)
+            s
         }
     }
 

@@ -61,12 +61,12 @@
 //! let p = [q("1").unwrap(), q("2").unwrap()];
 //! let t = CertifiedTime::optical_length(&q("3/2").unwrap(), [&o[0], &o[1]], [&p[0], &p[1]]).unwrap();
 //! assert_eq!(t.exact_text().as_deref(), Some("3/2*sqrt(5)"));
-//! // A root of x⁴ − 4x² + 2 in [1, 2]: √(2 + √2) ≈ 1.8478, held as an enclosure.
+//! // A root of x⁴ − 4x² + 2 in [1, 2]: √(2 + √2) = 1.84775906…, held as an enclosure.
 //! let coeffs: Vec<_> = ["2", "0", "-4", "0", "1"].iter().map(|s| q(s).unwrap()).collect();
 //! let r = CertifiedTime::polynomial_root(&coeffs, &q("1").unwrap(), &q("2").unwrap()).unwrap();
 //! assert!(!r.is_exact());
-//! assert_eq!(r.compare_rational(&q("1.8478").unwrap()), Some(Ordering::Greater));
-//! assert_eq!(r.compare_rational(&q("1.8479").unwrap()), Some(Ordering::Less));
+//! assert_eq!(r.compare_rational(&q("1.84775906").unwrap()), Some(Ordering::Greater));
+//! assert_eq!(r.compare_rational(&q("1.84775907").unwrap()), Some(Ordering::Less));
 //! // r² − √2 = 2 exactly, but that is not structural: the comparison is reported undecided.
 //! let two = r.mul(&r).unwrap() - CertifiedTime::sqrt_rational(&q("2").unwrap()).unwrap();
 //! assert_eq!(two.compare_rational_with_caps(&q("2").unwrap(), 4096, 256), None);

@@ -6,10 +6,11 @@
 //! - below 2⁶⁴ the factorisation is complete and proven (deterministic Miller–Rabin bases,
 //!   Pollard–Brent rho until it splits);
 //! - above 2⁶⁴, trial division by the primes below [`TRIAL_LIMIT`], then Pollard–Brent with a
-//!   budget of [`RHO_BUDGET`] iterations per split and Miller–Rabin with the first 16 prime
-//!   bases (a probable-prime test: no composite is known to pass it at these sizes, but it is
-//!   not a proof). A cofactor that is neither split nor (probably) prime is kept whole and
-//!   the decomposition is marked uncertified.
+//!   budget of [`RHO_BUDGET`] iterations per split below 2¹²⁷ (u128 Montgomery arithmetic)
+//!   and [`RHO_BUDGET_BIG`] above (arbitrary precision), and Miller–Rabin with the first 16
+//!   prime bases (deterministic below 3.3·10²⁴ ≈ 2⁸¹; above, a probable-prime test: no
+//!   composite is known to pass it, but it is not a proof). A cofactor that is neither split
+//!   nor (probably) prime is kept whole and the decomposition is marked uncertified.
 //!
 //! Soundness never depends on these claims: callers prove equality only by exact
 //! cancellation and order only by separated enclosures; factoring only decides how canonical
@@ -22,8 +23,10 @@ use std::sync::OnceLock;
 
 /// Trial division uses the primes below this bound.
 pub(crate) const TRIAL_LIMIT: u32 = 1000;
-/// Pollard–Brent iterations per split attempt above 2⁶⁴.
+/// Pollard–Brent iterations per split attempt between 2⁶⁴ and 2¹²⁷ (u128 Montgomery).
 pub(crate) const RHO_BUDGET: u64 = 1 << 14;
+/// Pollard–Brent iterations per split attempt above 2¹²⁷ (arbitrary precision).
+pub(crate) const RHO_BUDGET_BIG: u64 = 1 << 11;
 
 fn small_primes() -> &'static [u32] {
     static PRIMES: OnceLock<Vec<u32>> = OnceLock::new();
@@ -211,6 +214,211 @@ fn split_u64(n: u64, out: &mut Vec<(u64, bool)>) {
     out.push((n, false));
 }
 
+// ----- u128 arithmetic (Montgomery, odd moduli below 2^127) -----
+
+fn mul_wide(a: u128, b: u128) -> (u128, u128) {
+    let (a0, a1) = (a as u64 as u128, a >> 64);
+    let (b0, b1) = (b as u64 as u128, b >> 64);
+    let p00 = a0 * b0;
+    let p01 = a0 * b1;
+    let p10 = a1 * b0;
+    let p11 = a1 * b1;
+    let mid = (p00 >> 64) + (p01 as u64 as u128) + (p10 as u64 as u128);
+    let lo = (p00 as u64 as u128) | (mid << 64);
+    let hi = p11 + (p01 >> 64) + (p10 >> 64) + (mid >> 64);
+    (hi, lo)
+}
+
+/// Montgomery arithmetic modulo an odd `n < 2^127` with `R = 2^128`.
+struct Mont {
+    n: u128,
+    /// −n⁻¹ mod 2^128.
+    n_neg_inv: u128,
+    /// R² mod n.
+    r2: u128,
+    /// R mod n (Montgomery one).
+    one: u128,
+}
+
+impl Mont {
+    fn new(n: u128) -> Mont {
+        let mut inv = n; // n·n ≡ 1 mod 8 for odd n: 3 correct bits, doubling per step
+        for _ in 0..7 {
+            inv = inv.wrapping_mul(2u128.wrapping_sub(n.wrapping_mul(inv)));
+        }
+        let one = (u128::MAX % n + 1) % n;
+        let mut r2 = one;
+        for _ in 0..128 {
+            r2 <<= 1;
+            if r2 >= n {
+                r2 -= n;
+            }
+        }
+        Mont {
+            n,
+            n_neg_inv: inv.wrapping_neg(),
+            r2,
+            one,
+        }
+    }
+
+    fn mul(&self, a: u128, b: u128) -> u128 {
+        let (hi, lo) = mul_wide(a, b);
+        let m = lo.wrapping_mul(self.n_neg_inv);
+        let (mh, ml) = mul_wide(m, self.n);
+        let carry = u128::from(lo.overflowing_add(ml).1);
+        let t = hi + mh + carry;
+        if t >= self.n {
+            t - self.n
+        } else {
+            t
+        }
+    }
+
+    fn to_mont(&self, a: u128) -> u128 {
+        self.mul(a % self.n, self.r2)
+    }
+
+    fn pow(&self, a: u128, mut e: u128) -> u128 {
+        let mut r = self.one;
+        let mut a = a;
+        while e > 0 {
+            if e & 1 == 1 {
+                r = self.mul(r, a);
+            }
+            a = self.mul(a, a);
+            e >>= 1;
+        }
+        r
+    }
+}
+
+fn gcd_u128(mut a: u128, mut b: u128) -> u128 {
+    while b != 0 {
+        let t = a % b;
+        a = b;
+        b = t;
+    }
+    a
+}
+
+/// Miller–Rabin below 2^127 with the first 16 prime bases (deterministic below 3.3·10²⁴
+/// ≈ 2^81, where the first 13 suffice; a probable-prime test above).
+fn is_probable_prime_u128(n: u128) -> bool {
+    if let Ok(v) = u64::try_from(n) {
+        return is_prime_u64(v);
+    }
+    if small_primes().iter().any(|&p| n % p as u128 == 0) {
+        return false;
+    }
+    let m = Mont::new(n);
+    let mut d = n - 1;
+    let mut s = 0;
+    while d % 2 == 0 {
+        d /= 2;
+        s += 1;
+    }
+    let minus_one = n - m.one;
+    'bases: for &a in &small_primes()[..16] {
+        let mut x = m.pow(m.to_mont(a as u128), d);
+        if x == m.one || x == minus_one {
+            continue;
+        }
+        for _ in 1..s {
+            x = m.mul(x, x);
+            if x == minus_one {
+                continue 'bases;
+            }
+        }
+        return false;
+    }
+    true
+}
+
+/// Pollard–Brent rho in Montgomery form below 2^127 (odd composite `n`).
+fn rho_u128(n: u128, c: u128, budget: u64) -> Option<u128> {
+    if n % 2 == 0 {
+        return Some(2);
+    }
+    let m = Mont::new(n);
+    let c = m.to_mont(c);
+    let f = |x: u128| {
+        let y = m.mul(x, x) + c;
+        if y >= n {
+            y - n
+        } else {
+            y
+        }
+    };
+    let (mut y, mut r, mut q, mut g) = (m.to_mont(2), 1u64, m.one, 1u128);
+    let mut x = y;
+    let mut ys = y;
+    let batch = 64u64;
+    let mut iterations = 0u64;
+    while g == 1 {
+        x = y;
+        for _ in 0..r {
+            y = f(y);
+        }
+        let mut k = 0;
+        while k < r && g == 1 {
+            ys = y;
+            for _ in 0..batch.min(r - k) {
+                y = f(y);
+                q = m.mul(q, x.abs_diff(y));
+            }
+            g = gcd_u128(q, n);
+            k += batch;
+        }
+        iterations += r;
+        r *= 2;
+        if iterations > budget && g == 1 {
+            return None;
+        }
+    }
+    if g == n {
+        g = 1;
+        for _ in 0..(2 * r + batch) {
+            ys = f(ys);
+            g = gcd_u128(x.abs_diff(ys), n);
+            if g > 1 {
+                break;
+            }
+        }
+    }
+    (g > 1 && g < n).then_some(g)
+}
+
+fn split_u128(n: u128, out: &mut Vec<(BigUint, bool)>) {
+    if n == 1 {
+        return;
+    }
+    if let Ok(v) = u64::try_from(n) {
+        let mut pieces = Vec::new();
+        split_u64(v, &mut pieces);
+        out.extend(pieces.into_iter().map(|(p, ok)| (BigUint::from(p), ok)));
+        return;
+    }
+    if is_probable_prime_u128(n) {
+        out.push((BigUint::from(n), true));
+        return;
+    }
+    let r = n.isqrt();
+    if r * r == n {
+        split_u128(r, out);
+        split_u128(r, out);
+        return;
+    }
+    for c in 1..4u128 {
+        if let Some(d) = rho_u128(n, c, RHO_BUDGET) {
+            split_u128(d, out);
+            split_u128(n / d, out);
+            return;
+        }
+    }
+    out.push((BigUint::from(n), false));
+}
+
 // ----- big arithmetic -----
 
 fn is_probable_prime_big(n: &BigUint) -> bool {
@@ -298,10 +506,8 @@ fn split_big(n: BigUint, out: &mut Vec<(BigUint, bool)>) {
     if n.is_one() {
         return;
     }
-    if let Some(v) = n.to_u64() {
-        let mut pieces = Vec::new();
-        split_u64(v, &mut pieces);
-        out.extend(pieces.into_iter().map(|(p, ok)| (BigUint::from(p), ok)));
+    if let Some(v) = n.to_u128().filter(|v| *v < 1u128 << 127) {
+        split_u128(v, out);
         return;
     }
     if is_probable_prime_big(&n) {
@@ -315,7 +521,7 @@ fn split_big(n: BigUint, out: &mut Vec<(BigUint, bool)>) {
         return;
     }
     for c in 1..4u32 {
-        if let Some(d) = rho_big(&n, c, RHO_BUDGET) {
+        if let Some(d) = rho_big(&n, c, RHO_BUDGET_BIG) {
             let rest = &n / &d;
             split_big(d, out);
             split_big(rest, out);
@@ -530,6 +736,43 @@ mod tests {
         // strong pseudoprime to bases 2, 3, 5, 7).
         assert!(!is_prime_u64(3215031751));
         assert!(is_prime_u64(18446744073709551557)); // largest prime below 2^64
+    }
+
+    #[test]
+    fn u128_montgomery_path() {
+        // Mersenne primes 2^89 − 1 and 2^107 − 1; their product with a 20-bit prime is split
+        // by rho (the small factor needs about 2^10 iterations).
+        let m89 = (1u128 << 89) - 1;
+        let m107 = (1u128 << 107) - 1;
+        assert!(is_probable_prime_u128(m89));
+        assert!(is_probable_prime_u128(m107));
+        assert!(!is_probable_prime_u128(m89 * 3));
+        let p = (1u64 << 20..).find(|&x| is_prime_u64(x)).unwrap() as u128;
+        assert_eq!(sf(p * m89), (1, p * m89, true));
+        let m61 = (1u128 << 61) - 1; // prime
+        assert_eq!(sf(p * p * m61), (p, m61, true)); // ≈ 2^101: the u128 path
+        // p·q with p, q ≈ 2^50 (beyond the rho budget): kept whole, uncertified.
+        let a = (1u64 << 50..).find(|&x| is_prime_u64(x)).unwrap() as u128;
+        let b = ((1u64 << 50) + 1000..).find(|&x| is_prime_u64(x)).unwrap() as u128;
+        let (root, free, cert) = sf(a * b);
+        assert_eq!(root * root * free, a * b);
+        if !cert {
+            assert_eq!((root, free), (1, a * b));
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn montgomery_multiplication_matches_biguint(
+            n in (1u128 << 64)..(1u128 << 127), a in proptest::num::u128::ANY, b in proptest::num::u128::ANY,
+        ) {
+            let n = n | 1;
+            let (a, b) = (a % n, b % n);
+            let m = Mont::new(n);
+            let prod = m.mul(m.mul(m.to_mont(a), m.to_mont(b)), 1); // out of Montgomery form
+            let expect = (BigUint::from(a) * BigUint::from(b)) % BigUint::from(n);
+            proptest::prop_assert_eq!(BigUint::from(prod), expect);
+        }
     }
 
     #[test]

@@ -905,6 +905,9 @@ impl std::str::FromStr for RadicalSum {
             if body.is_empty() {
                 return Err(err("empty term"));
             }
+            if body.starts_with(['+', '-']) {
+                return Err(err("two signs in a row"));
+            }
             let (coeff_text, sqrt_arg) = if let Some(inner) = body.strip_prefix("sqrt(") {
                 ("1", Some(inner))
             } else if let Some(i) = body.find("*sqrt(") {

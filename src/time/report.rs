@@ -31,7 +31,9 @@ use std::cmp::Ordering;
 /// let t = CertifiedTime::sqrt_rational(&tprf::parse_exact("5/4").unwrap()).unwrap();
 /// let r: CertifiedTimeReport = t.report();
 /// assert_eq!(r.exact.as_deref(), Some("1/2*sqrt(5)"));
-/// assert!(r.lo < 1.118033988749895 && 1.118033988749895 < r.hi || r.lo == 1.118033988749895 || r.hi == 1.118033988749895);
+/// let (lo, hi) = (tprf::Exact::from_float(r.lo).unwrap(), tprf::Exact::from_float(r.hi).unwrap());
+/// let five_quarters = tprf::parse_exact("5/4").unwrap();
+/// assert!(&lo * &lo <= five_quarters && five_quarters <= &hi * &hi); // lo ≤ √5/2 ≤ hi
 /// let json = serde_json::to_string(&t).unwrap();
 /// let back: CertifiedTime = serde_json::from_str(&json).unwrap();
 /// assert_eq!(back, t);
