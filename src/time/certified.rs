@@ -149,24 +149,50 @@ impl RootCell {
         }
     }
 
-    /// Bisects until the interval is at most `width` wide (or `max_steps` steps).
-    fn refine(&self, width: &Exact, max_steps: u64) {
+    /// Shrinks the isolating interval to at most `width`: on the grid of multiples of
+    /// `2^-k ≤ width/4`, by integer bisection with exact signs (no rational arithmetic).
+    fn refine(&self, width: &Exact) {
         let mut s = lock(&self.state);
-        let mut steps = 0u64;
-        while s.exact.is_none() && &s.hi - &s.lo > *width && steps < max_steps {
-            let w = &s.hi - &s.lo;
-            let mid = (&s.lo + &s.hi) / Exact::from_integer(BigInt::from(2));
-            // A short dyadic point within a quarter width of the midpoint.
-            let bits = (top(&mid) - top(&w) + 4).max(2) as u64;
-            let m = Dyadic::from_exact(&mid, bits, Rounding::Down).to_exact();
-            let m = if m > s.lo && m < s.hi { m } else { mid };
-            match self.data.poly.sign_at(&m) {
-                Ordering::Equal => s.exact = Some(m),
-                o if o == s.sign_lo => s.lo = m,
-                _ => s.hi = m,
-            }
-            steps += 1;
+        if s.exact.is_some() || &s.hi - &s.lo <= *width {
+            return;
         }
+        let k = (4 - top(width)).max(1) as u64;
+        let scale = Exact::from_integer(BigInt::one() << k);
+        let grid = |m: &BigInt| Exact::new(m.clone(), BigInt::one() << k);
+        let poly = &self.data.poly;
+        let mut a = (&s.lo * &scale).ceil().to_integer();
+        let mut b = (&s.hi * &scale).floor().to_integer();
+        let sa = poly.sign_at_dyadic(&a, k);
+        if sa == Ordering::Equal {
+            s.exact = Some(grid(&a));
+            return;
+        }
+        if sa != s.sign_lo {
+            s.hi = grid(&a); // the root is in [lo, a·2^-k], narrower than 2^-k
+            return;
+        }
+        let sb = poly.sign_at_dyadic(&b, k);
+        if sb == Ordering::Equal {
+            s.exact = Some(grid(&b));
+            return;
+        }
+        if sb == s.sign_lo {
+            s.lo = grid(&b); // the root is in [b·2^-k, hi]
+            return;
+        }
+        while &b - &a > BigInt::one() {
+            let m: BigInt = (&a + &b) >> 1u32;
+            match poly.sign_at_dyadic(&m, k) {
+                Ordering::Equal => {
+                    s.exact = Some(grid(&m));
+                    return;
+                }
+                o if o == s.sign_lo => a = m,
+                _ => b = m,
+            }
+        }
+        s.lo = grid(&a);
+        s.hi = grid(&b);
     }
 
     /// An enclosure whose width is about `2^-prec` relative to the root's magnitude.
@@ -175,7 +201,7 @@ impl RootCell {
         let t = top(&lo).max(top(&hi)).max(1);
         let width = pow2(t - prec as i64);
         if &hi - &lo > width {
-            self.refine(&width, prec + MAX_ISOLATION_DEPTH as u64);
+            self.refine(&width);
         }
         let (lo, hi) = self.interval();
         let wp = prec + 8;
@@ -996,7 +1022,7 @@ impl CertifiedTime {
         // and the simplest rational in it is that one if the root is rational.
         let lead = Exact::from_integer(c[c.len() - 1].clone());
         let width = (&lead * &lead).recip() / Exact::from_integer(BigInt::from(2));
-        cell.refine(&width, u64::MAX);
+        cell.refine(&width);
         let (l, h) = cell.interval();
         if l == h {
             return Ok(Self::rational(l));

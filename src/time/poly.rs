@@ -166,6 +166,16 @@ impl Poly {
         acc.sign_cmp()
     }
 
+    /// The sign of `P(m·2^-k)`, exactly: `Σ cᵢ·mⁱ·2^(k(d−i))` by Horner with shifts.
+    pub(crate) fn sign_at_dyadic(&self, m: &BigInt, k: u64) -> Ordering {
+        let d = self.degree();
+        let mut acc = self.c[d].clone();
+        for i in (0..d).rev() {
+            acc = acc * m + (&self.c[i] << (k * (d - i) as u64));
+        }
+        acc.sign_cmp()
+    }
+
     /// The Sturm sequence `P, P', −rem(P, P'), …` (each scaled to a primitive integer
     /// polynomial by a positive factor, which keeps signs).
     pub(crate) fn sturm(&self) -> Vec<Poly> {
