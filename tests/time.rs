@@ -148,7 +148,10 @@ fn equal_radical_sums_written_differently_are_structurally_equal() {
         set.insert(r(a));
         set.insert(r(b));
         // The same through certified times, which also hash equal.
-        let (ta, tb) = (CertifiedTime::from_radical(r(a)), CertifiedTime::from_radical(r(b)));
+        let (ta, tb) = (
+            CertifiedTime::from_radical(r(a)),
+            CertifiedTime::from_radical(r(b)),
+        );
         assert_eq!(ta, tb);
         let mut h = HashSet::new();
         h.insert(ta.clone());
@@ -171,11 +174,22 @@ fn optical_lengths_between_rational_points_are_exact() {
         CertifiedTime::optical_length(&q(n), [&a[0], &a[1]], [&b[0], &b[1]]).unwrap()
     };
     // |(0,0) − (2,2)| = √8 = 2√2.
-    assert_eq!(len("1", &p("0", "0"), &p("2", "2")).exact_text().unwrap(), "2*sqrt(2)");
+    assert_eq!(
+        len("1", &p("0", "0"), &p("2", "2")).exact_text().unwrap(),
+        "2*sqrt(2)"
+    );
     // 3/2·|(1/2, 0) − (0, 1/3)| = 3/2·√(1/4 + 1/9) = 3/2·√13/6 = 1/4·√13.
-    assert_eq!(len("3/2", &p("1/2", "0"), &p("0", "1/3")).exact_text().unwrap(), "1/4*sqrt(13)");
+    assert_eq!(
+        len("3/2", &p("1/2", "0"), &p("0", "1/3"))
+            .exact_text()
+            .unwrap(),
+        "1/4*sqrt(13)"
+    );
     // An image source at (−1, 0) reflected in x = 0 towards (3, 3): |(−1,0) − (3,3)| = 5.
-    assert_eq!(len("1", &p("-1", "0"), &p("3", "3")).as_rational(), Some(q("5")));
+    assert_eq!(
+        len("1", &p("-1", "0"), &p("3", "3")).as_rational(),
+        Some(q("5"))
+    );
     // Two symmetric mirror chains merge: the images (−1, 2) and (1, −2) seen from (0, 0).
     let a = len("1", &p("-1", "2"), &p("0", "0"));
     let b = len("1", &p("1", "-2"), &p("0", "0"));
@@ -189,7 +203,11 @@ fn optical_lengths_between_rational_points_are_exact() {
 
 fn small_terms() -> impl Strategy<Value = Vec<(Exact, BigInt)>> {
     prop::collection::vec(
-        ((-20i64..=20), (1i64..=6), prop_oneof![Just(1u32), 2u32..60, 60u32..2000]),
+        (
+            (-20i64..=20),
+            (1i64..=6),
+            prop_oneof![Just(1u32), 2u32..60, 60u32..2000],
+        ),
         1..4,
     )
     .prop_map(|v| {
@@ -283,13 +301,19 @@ fn check_sqrt_n2_plus_1(n: &BigInt) {
     assert_eq!(s.compare(&rl).unwrap(), Ordering::Greater);
     assert_eq!(s.compare_rational(&upper).unwrap(), Ordering::Less);
     let t = CertifiedTime::from_radical(s.clone());
-    assert_eq!(t.compare(&CertifiedTime::rational(upper.clone())), Some(Ordering::Less));
+    assert_eq!(
+        t.compare(&CertifiedTime::rational(upper.clone())),
+        Some(Ordering::Less)
+    );
     assert_eq!(t.compare_rational(&upper), Some(Ordering::Less));
     assert_eq!(t.compare_rational(&lower), Some(Ordering::Greater));
     // The independent evaluation confirms the gaps are below 10⁻³⁰ and the order.
     let ind = independent(&[(Exact::one(), n * n + 1)], 120);
     assert!(ind.1 < upper && ind.0 > lower);
-    assert!(&upper - &ind.0 < q("1e-30"), "gap not below 1e-30 for n = {n}");
+    assert!(
+        &upper - &ind.0 < q("1e-30"),
+        "gap not below 1e-30 for n = {n}"
+    );
 }
 
 #[test]
@@ -308,13 +332,19 @@ fn check_four_roots(n: &BigInt) {
     let b = &r(1) + &r(2);
     assert_eq!(a.compare(&b).unwrap(), Ordering::Less);
     assert_eq!(b.compare(&a).unwrap(), Ordering::Greater);
-    let (ta, tb) = (CertifiedTime::from_radical(a), CertifiedTime::from_radical(b));
+    let (ta, tb) = (
+        CertifiedTime::from_radical(a),
+        CertifiedTime::from_radical(b),
+    );
     assert_eq!(ta.compare(&tb), Some(Ordering::Less));
     let one = Exact::one();
     let ia = independent(&[(one.clone(), n.clone()), (one.clone(), n + 3)], 60);
     let ib = independent(&[(one.clone(), n + 1), (one, n + 2)], 60);
     assert_eq!(independent_order(&ia, &ib), Some(Ordering::Less));
-    assert!(&ib.1 - &ia.0 < q("1e-30"), "gap not below 1e-30 for n = {n}");
+    assert!(
+        &ib.1 - &ia.0 < q("1e-30"),
+        "gap not below 1e-30 for n = {n}"
+    );
 }
 
 #[test]
@@ -344,7 +374,10 @@ fn refinement_beyond_the_cap_is_an_error_not_a_loop() {
     let r = int(&n) + Exact::new(1.into(), BigInt::from(2) * &n)
         - Exact::new(1.into(), BigInt::from(8) * &n * &n * &n);
     let d = &s - &RadicalSum::from_rational(r);
-    assert!(matches!(d.sign_with_cap(128), Err(TimeError::Undecided { bits: 128, .. })));
+    assert!(matches!(
+        d.sign_with_cap(128),
+        Err(TimeError::Undecided { bits: 128, .. })
+    ));
     assert_eq!(d.sign().unwrap(), Ordering::Greater);
 }
 
@@ -364,12 +397,21 @@ fn compare_rational_at_and_near_edges() {
     assert_eq!(t.compare_rational(&above), Some(Ordering::Less));
     // Exactly on an edge: rational times, and radicals that are rational.
     let edge = q("5/2");
-    assert_eq!(CertifiedTime::rational(edge.clone()).compare_rational(&edge), Some(Ordering::Equal));
+    assert_eq!(
+        CertifiedTime::rational(edge.clone()).compare_rational(&edge),
+        Some(Ordering::Equal)
+    );
     let four = CertifiedTime::sqrt_rational(&q("25/4")).unwrap();
     assert_eq!(four.compare_rational(&edge), Some(Ordering::Equal));
     // Just beside it.
-    assert_eq!(four.compare_rational(&(&edge + q("1e-80"))), Some(Ordering::Less));
-    assert_eq!(four.compare_rational(&(&edge - q("1e-80"))), Some(Ordering::Greater));
+    assert_eq!(
+        four.compare_rational(&(&edge + q("1e-80"))),
+        Some(Ordering::Less)
+    );
+    assert_eq!(
+        four.compare_rational(&(&edge - q("1e-80"))),
+        Some(Ordering::Greater)
+    );
     // f64 times on edges (the existing impl): 0.5 is on the edge 1/2.
     assert_eq!(0.5f64.compare_rational(&q("1/2")), Some(Ordering::Equal));
 }
@@ -389,8 +431,14 @@ fn enclosure_straddling_an_edge_at_the_cap_is_undecided() {
     assert_eq!(t.compare_rational_with_caps(&q("2"), 1 << 14, 256), None);
     assert_eq!(t.compare_rational(&q("2")), None);
     // Edges 10⁻²⁰ away are decided, on the correct side.
-    assert_eq!(t.compare_rational(&q("2.00000000000000000001")), Some(Ordering::Less));
-    assert_eq!(t.compare_rational(&q("1.99999999999999999999")), Some(Ordering::Greater));
+    assert_eq!(
+        t.compare_rational(&q("2.00000000000000000001")),
+        Some(Ordering::Less)
+    );
+    assert_eq!(
+        t.compare_rational(&q("1.99999999999999999999")),
+        Some(Ordering::Greater)
+    );
     // An edge 2⁻²⁰⁰ from the root β: undecided with a 128-bit cap, decided by default.
     // β = 1.847759065022573512256366378793576573644833252…; take the 60-digit truncation
     // of the independent bracket of √(2 + √2) computed from nested integer square roots.
@@ -451,8 +499,14 @@ impl Snell {
         let v: P = vec![self.d.clone(), -Exact::one()]; // d − t
         let u2 = pmul(&u, &u);
         let v2 = pmul(&v, &v);
-        let left = pscale(&pmul(&u2, &padd(&v2, &vec![&self.h2 * &self.h2])), &(&self.n1 * &self.n1));
-        let right = pscale(&pmul(&v2, &padd(&u2, &vec![&self.h1 * &self.h1])), &(&self.n2 * &self.n2));
+        let left = pscale(
+            &pmul(&u2, &padd(&v2, &vec![&self.h2 * &self.h2])),
+            &(&self.n1 * &self.n1),
+        );
+        let right = pscale(
+            &pmul(&v2, &padd(&u2, &vec![&self.h1 * &self.h1])),
+            &(&self.n2 * &self.n2),
+        );
         padd(&left, &pscale(&right, &-Exact::one()))
     }
 
@@ -476,7 +530,10 @@ impl Snell {
         let h2 = CertifiedTime::rational(&self.h2 * &self.h2);
         let a = (&t.mul(t).unwrap() + &h1).sqrt().unwrap().scale(&self.n1);
         let dt = &CertifiedTime::rational(self.d.clone()) - t;
-        let b = (&dt.mul(&dt).unwrap() + &h2).sqrt().unwrap().scale(&self.n2);
+        let b = (&dt.mul(&dt).unwrap() + &h2)
+            .sqrt()
+            .unwrap()
+            .scale(&self.n2);
         &a + &b
     }
 
@@ -503,8 +560,16 @@ impl Snell {
             if lo == hi {
                 assert_eq!(self.residual_sign(&lo), Ordering::Equal);
             } else {
-                assert_ne!(self.residual_sign(&lo), Ordering::Greater, "g(lo) > 0 at {prec} bits");
-                assert_ne!(self.residual_sign(&hi), Ordering::Less, "g(hi) < 0 at {prec} bits");
+                assert_ne!(
+                    self.residual_sign(&lo),
+                    Ordering::Greater,
+                    "g(lo) > 0 at {prec} bits"
+                );
+                assert_ne!(
+                    self.residual_sign(&hi),
+                    Ordering::Less,
+                    "g(hi) < 0 at {prec} bits"
+                );
                 assert!(&hi - &lo < &self.d * Exact::new(1.into(), BigInt::one() << (prec - 8)));
             }
         }
@@ -514,8 +579,16 @@ impl Snell {
         let time = self.time(&t);
         let (lo, hi) = t.enclosure(200).unwrap().to_exact_bounds();
         let (tl, th) = (self.time_at(&lo), self.time_at(&hi));
-        let m_hi = if tl.1 < th.1 { tl.1.clone() } else { th.1.clone() };
-        let m_lo = if tl.0 < th.0 { tl.0.clone() } else { th.0.clone() };
+        let m_hi = if tl.1 < th.1 {
+            tl.1.clone()
+        } else {
+            th.1.clone()
+        };
+        let m_lo = if tl.0 < th.0 {
+            tl.0.clone()
+        } else {
+            th.0.clone()
+        };
         let truth = (&m_lo - (&self.n1 + &self.n2) * (&hi - &lo), m_hi);
         let e = time.enclosure(200).unwrap();
         assert!(intersects(&e, &truth));
@@ -527,8 +600,10 @@ impl Snell {
                 let a = [Exact::zero(), self.h1.clone()];
                 let x = [x0.clone(), Exact::zero()];
                 let b = [self.d.clone(), -self.h2.clone()];
-                let p = CertifiedTime::optical_length(&self.n1, [&a[0], &a[1]], [&x[0], &x[1]]).unwrap();
-                let r = CertifiedTime::optical_length(&self.n2, [&x[0], &x[1]], [&b[0], &b[1]]).unwrap();
+                let p = CertifiedTime::optical_length(&self.n1, [&a[0], &a[1]], [&x[0], &x[1]])
+                    .unwrap();
+                let r = CertifiedTime::optical_length(&self.n2, [&x[0], &x[1]], [&b[0], &b[1]])
+                    .unwrap();
                 &p + &r
             };
             if self.residual_sign(&x0) != Ordering::Equal {
@@ -549,7 +624,13 @@ impl Snell {
 #[test]
 fn snell_vertex_by_hand() {
     // Air to glass, source 1 above, observer 1 below and 2 across.
-    let s = Snell { n1: q("1"), n2: q("3/2"), h1: q("1"), h2: q("1"), d: q("2") };
+    let s = Snell {
+        n1: q("1"),
+        n2: q("3/2"),
+        h1: q("1"),
+        h2: q("1"),
+        d: q("2"),
+    };
     let t = s.vertex();
     assert!(!t.is_exact());
     // The vertex is nearer the observer's side than the straight line's crossing (t = 1),
@@ -561,7 +642,13 @@ fn snell_vertex_by_hand() {
     // Equal indices: the quartic collapses to (t·h2 − (d − t)·h1)(…), the vertex is the
     // straight-line crossing t = d·h1/(h1 + h2) = 2·1/3, exact, and so is the time:
     // 4/3·|(0,1) − (3,−2)| = 4/3·√18 = 4√2.
-    let e = Snell { n1: q("4/3"), n2: q("4/3"), h1: q("1"), h2: q("2"), d: q("3") };
+    let e = Snell {
+        n1: q("4/3"),
+        n2: q("4/3"),
+        h1: q("1"),
+        h2: q("2"),
+        d: q("3"),
+    };
     let t = e.vertex();
     assert_eq!(t.as_rational(), Some(q("1")));
     assert_eq!(e.time(&t).exact_text().as_deref(), Some("4*sqrt(2)"));
@@ -649,10 +736,16 @@ fn sorting_and_merging_certified_times() {
 
 #[test]
 fn bad_input_is_an_error_not_a_panic() {
-    assert!(matches!(RadicalSum::sqrt(&q("-1")), Err(TimeError::NegativeRadicand { .. })));
+    assert!(matches!(
+        RadicalSum::sqrt(&q("-1")),
+        Err(TimeError::NegativeRadicand { .. })
+    ));
     assert!(CertifiedTime::sqrt_rational(&q("-1/2")).is_err());
     let neg = CertifiedTime::from_radical("1-sqrt(3)".parse().unwrap());
-    assert!(matches!(neg.sqrt(), Err(TimeError::NegativeRadicand { .. })));
+    assert!(matches!(
+        neg.sqrt(),
+        Err(TimeError::NegativeRadicand { .. })
+    ));
     assert!(matches!(
         RadicalSum::from_rational(q("1")).div_rational(&q("0")),
         Err(TimeError::DivisionByZero { .. })
@@ -734,7 +827,10 @@ fn reports_read_back_exactly() {
         .delayed(&q("1/2"));
     let r = c.report();
     assert_eq!(r.exact, None);
-    assert_eq!(r.algebraic.as_ref().unwrap().text, "1/2+2*root(x^3-2, [1, 2])");
+    assert_eq!(
+        r.algebraic.as_ref().unwrap().text,
+        "1/2+2*root(x^3-2, [1, 2])"
+    );
     // 1/2 + 2·2^(1/3): ((lo − 1/2)/2)³ ≤ 2 ≤ ((hi − 1/2)/2)³, exactly.
     let cube = |x: f64| {
         let y = (Exact::from_float(x).unwrap() - q("1/2")) / q("2");

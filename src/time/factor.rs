@@ -24,9 +24,11 @@ use std::sync::OnceLock;
 /// Trial division uses the primes below this bound.
 pub(crate) const TRIAL_LIMIT: u32 = 1000;
 /// Pollard–Brent iterations per split attempt between 2⁶⁴ and 2¹²⁷ (u128 Montgomery).
-pub(crate) const RHO_BUDGET: u64 = 1 << 14;
+pub(crate) const RHO_BUDGET: u64 = 1 << 10;
 /// Pollard–Brent iterations per split attempt above 2¹²⁷ (arbitrary precision).
-pub(crate) const RHO_BUDGET_BIG: u64 = 1 << 11;
+pub(crate) const RHO_BUDGET_BIG: u64 = 1 << 10;
+/// Split attempts (polynomials x² + c, c = 1, 2, …) above 2⁶⁴.
+pub(crate) const RHO_ATTEMPTS: u32 = 1;
 
 fn small_primes() -> &'static [u32] {
     static PRIMES: OnceLock<Vec<u32>> = OnceLock::new();
@@ -98,7 +100,8 @@ pub(crate) fn is_prime_u64(n: u64) -> bool {
             return false;
         }
     }
-    if n < (TRIAL_LIMIT as u64) * (TRIAL_LIMIT as u64) && small_primes().iter().all(|&p| n % p as u64 != 0)
+    if n < (TRIAL_LIMIT as u64) * (TRIAL_LIMIT as u64)
+        && small_primes().iter().all(|&p| n % p as u64 != 0)
     {
         return true;
     }
@@ -107,6 +110,9 @@ pub(crate) fn is_prime_u64(n: u64) -> bool {
     while d % 2 == 0 {
         d /= 2;
         s += 1;
+    }
+    if n < 1 << 32 {
+        return is_prime_u32(n, d, s);
     }
     'bases: for &a in &[2u64, 325, 9375, 28178, 450775, 9780504, 1795265022] {
         let a = a % n;
@@ -119,6 +125,37 @@ pub(crate) fn is_prime_u64(n: u64) -> bool {
         }
         for _ in 1..s {
             x = mulmod(x, x, n);
+            if x == n - 1 {
+                continue 'bases;
+            }
+        }
+        return false;
+    }
+    true
+}
+
+/// Miller–Rabin below 2³² in 64-bit arithmetic, bases 2, 7, 61 (deterministic below
+/// 4,759,123,141); `n − 1 = d·2^s`.
+fn is_prime_u32(n: u64, d: u64, s: u32) -> bool {
+    let mul = |a: u64, b: u64| a * b % n;
+    'bases: for &a in &[2u64, 7, 61] {
+        let a = a % n;
+        if a == 0 {
+            continue;
+        }
+        let (mut x, mut base, mut e) = (1u64, a, d);
+        while e > 0 {
+            if e & 1 == 1 {
+                x = mul(x, base);
+            }
+            base = mul(base, base);
+            e >>= 1;
+        }
+        if x == 1 || x == n - 1 {
+            continue;
+        }
+        for _ in 1..s {
+            x = mul(x, x);
             if x == n - 1 {
                 continue 'bases;
             }
@@ -154,7 +191,7 @@ fn rho_u64(n: u64, c: u64, budget: u64) -> Option<u64> {
         }
         iterations += r;
         r *= 2;
-        if iterations > budget && g == 1 {
+        if iterations + r > budget && g == 1 {
             return None;
         }
     }
@@ -293,13 +330,26 @@ impl Mont {
     }
 }
 
+/// Binary gcd (no 128-bit divisions).
 fn gcd_u128(mut a: u128, mut b: u128) -> u128 {
-    while b != 0 {
-        let t = a % b;
-        a = b;
-        b = t;
+    if a == 0 {
+        return b;
     }
-    a
+    if b == 0 {
+        return a;
+    }
+    let shift = (a | b).trailing_zeros();
+    a >>= a.trailing_zeros();
+    loop {
+        b >>= b.trailing_zeros();
+        if a > b {
+            std::mem::swap(&mut a, &mut b);
+        }
+        b -= a;
+        if b == 0 {
+            return a << shift;
+        }
+    }
 }
 
 /// Miller–Rabin below 2^127 with the first 16 prime bases (deterministic below 3.3·10²⁴
@@ -372,7 +422,7 @@ fn rho_u128(n: u128, c: u128, budget: u64) -> Option<u128> {
         }
         iterations += r;
         r *= 2;
-        if iterations > budget && g == 1 {
+        if iterations + r > budget && g == 1 {
             return None;
         }
     }
@@ -409,7 +459,7 @@ fn split_u128(n: u128, out: &mut Vec<(BigUint, bool)>) {
         split_u128(r, out);
         return;
     }
-    for c in 1..4u128 {
+    for c in 1..=RHO_ATTEMPTS as u128 {
         if let Some(d) = rho_u128(n, c, RHO_BUDGET) {
             split_u128(d, out);
             split_u128(n / d, out);
@@ -485,7 +535,7 @@ fn rho_big(n: &BigUint, c: u32, budget: u64) -> Option<BigUint> {
         }
         iterations += r;
         r *= 2;
-        if iterations > budget && g == one {
+        if iterations + r > budget && g == one {
             return None;
         }
     }
@@ -520,7 +570,7 @@ fn split_big(n: BigUint, out: &mut Vec<(BigUint, bool)>) {
         split_big(r, out);
         return;
     }
-    for c in 1..4u32 {
+    for c in 1..=RHO_ATTEMPTS {
         if let Some(d) = rho_big(&n, c, RHO_BUDGET_BIG) {
             let rest = &n / &d;
             split_big(d, out);
@@ -539,6 +589,17 @@ fn pieces(n: &BigUint) -> Vec<(BigUint, bool)> {
         let mut p = Vec::new();
         factor_u64(v, &mut p);
         out.extend(p.into_iter().map(|(p, ok)| (BigUint::from(p), ok)));
+        return out;
+    }
+    if let Some(mut v) = n.to_u128() {
+        for &p in small_primes() {
+            let p = p as u128;
+            while v % p == 0 {
+                out.push((BigUint::from(p), true));
+                v /= p;
+            }
+        }
+        split_big(BigUint::from(v), &mut out);
         return out;
     }
     let mut m = n.clone();
@@ -563,32 +624,39 @@ pub(crate) fn square_free(n: &BigUint) -> SquareFree {
     }
     let pieces = pieces(n);
     if pieces.iter().all(|(_, ok)| *ok) {
-        // Primes with multiplicity.
-        let mut primes: Vec<BigUint> = pieces.into_iter().map(|(p, _)| p).collect();
-        primes.sort();
-        let (mut root, mut free) = (BigUint::one(), BigUint::one());
-        let mut i = 0;
-        while i < primes.len() {
-            let mut j = i;
-            while j < primes.len() && primes[j] == primes[i] {
-                j += 1;
-            }
-            let e = (j - i) as u32;
-            root *= primes[i].pow(e / 2);
-            if e % 2 == 1 {
-                free *= &primes[i];
-            }
-            i = j;
-        }
-        return SquareFree {
-            root,
-            free,
-            certified: true,
-        };
+        return square_free_of_primes(pieces.into_iter().map(|(p, _)| p).collect());
     }
-    // Some cofactor resisted: decompose over a coprime basis of the pieces.
+    // Some cofactor resisted. Common case: one unsplit cofactor that no prime piece divides
+    // (then it is coprime with them all and its exponent is 1).
+    let unsplit: Vec<&BigUint> = pieces
+        .iter()
+        .filter(|(_, ok)| !*ok)
+        .map(|(p, _)| p)
+        .collect();
+    if unsplit.len() == 1
+        && pieces
+            .iter()
+            .filter(|(_, ok)| *ok)
+            .all(|(p, _)| !(unsplit[0] % p).is_zero())
+    {
+        let c = unsplit[0].clone();
+        let primes: Vec<BigUint> = pieces
+            .into_iter()
+            .filter(|(_, ok)| *ok)
+            .map(|(p, _)| p)
+            .collect();
+        let mut sf = square_free_of_primes(primes);
+        sf.free *= c;
+        sf.certified = false;
+        return sf;
+    }
+    // Otherwise decompose over a coprime basis of the pieces.
     let values: Vec<BigUint> = pieces.iter().map(|(p, _)| p.clone()).collect();
-    let primes: Vec<&BigUint> = pieces.iter().filter(|(_, ok)| *ok).map(|(p, _)| p).collect();
+    let primes: Vec<&BigUint> = pieces
+        .iter()
+        .filter(|(_, ok)| *ok)
+        .map(|(p, _)| p)
+        .collect();
     let (basis, exps) = decompose_over_basis(&values);
     let (mut root, mut free, mut certified) = (BigUint::one(), BigUint::one(), true);
     for (g, e) in basis.iter().zip(total_exponents(&exps, basis.len())) {
@@ -604,6 +672,30 @@ pub(crate) fn square_free(n: &BigUint) -> SquareFree {
         root,
         free,
         certified,
+    }
+}
+
+/// The decomposition of a product of primes (with multiplicity).
+fn square_free_of_primes(mut primes: Vec<BigUint>) -> SquareFree {
+    primes.sort();
+    let (mut root, mut free) = (BigUint::one(), BigUint::one());
+    let mut i = 0;
+    while i < primes.len() {
+        let mut j = i;
+        while j < primes.len() && primes[j] == primes[i] {
+            j += 1;
+        }
+        let e = (j - i) as u32;
+        root *= primes[i].pow(e / 2);
+        if e % 2 == 1 {
+            free *= &primes[i];
+        }
+        i = j;
+    }
+    SquareFree {
+        root,
+        free,
+        certified: true,
     }
 }
 
@@ -751,7 +843,7 @@ mod tests {
         assert_eq!(sf(p * m89), (1, p * m89, true));
         let m61 = (1u128 << 61) - 1; // prime
         assert_eq!(sf(p * p * m61), (p, m61, true)); // ≈ 2^101: the u128 path
-        // p·q with p, q ≈ 2^50 (beyond the rho budget): kept whole, uncertified.
+                                                     // p·q with p, q ≈ 2^50 (beyond the rho budget): kept whole, uncertified.
         let a = (1u64 << 50..).find(|&x| is_prime_u64(x)).unwrap() as u128;
         let b = ((1u64 << 50) + 1000..).find(|&x| is_prime_u64(x)).unwrap() as u128;
         let (root, free, cert) = sf(a * b);

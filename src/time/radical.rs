@@ -206,10 +206,7 @@ impl RadicalSum {
         // fp, fq coprime and fp·fq square-free).
         let p = square_free(r.numer().magnitude());
         let q = square_free(r.denom().magnitude());
-        let coeff = n * Exact::new(
-            BigInt::from(p.root),
-            BigInt::from(q.root * &q.free),
-        );
+        let coeff = n * Exact::new(BigInt::from(p.root), BigInt::from(q.root * &q.free));
         let radicand = p.free * q.free;
         let mut s = RadicalSum {
             terms: vec![Term {
@@ -242,9 +239,34 @@ impl RadicalSum {
                 value: format_exact(n),
             });
         }
+        if n.is_zero() {
+            return Ok(Self::zero());
+        }
+        // √((a/b)² + (c/d)²) = √(a²d² + c²b²)/(bd): the denominator is a perfect square, so
+        // only the numerator needs a square-free decomposition.
         let dx = p[0] - q[0];
         let dy = p[1] - q[1];
-        Self::scaled_sqrt(n, &(&dx * &dx + &dy * &dy))
+        let (a, b) = (dx.numer(), dx.denom());
+        let (c, d) = (dy.numer(), dy.denom());
+        let ad = a * d;
+        let cb = c * b;
+        let num = ad.magnitude() * ad.magnitude() + cb.magnitude() * cb.magnitude();
+        if num.is_zero() {
+            return Ok(Self::zero());
+        }
+        let sf = square_free(&num);
+        let coeff = n * Exact::new(BigInt::from(sf.root), b * d);
+        let mut s = RadicalSum {
+            terms: vec![Term {
+                radicand: sf.free,
+                coeff,
+                certified: sf.certified,
+            }],
+        };
+        if !s.is_certified() {
+            s.normalize();
+        }
+        Ok(s)
     }
 
     /// Whether the sum is zero (has no terms; exact, by linear independence).
@@ -601,7 +623,9 @@ impl RadicalSum {
         }
         let mut m = BigUint::zero();
         for t in &self.terms {
-            let a = (t.coeff.numer() * (&den / t.coeff.denom())).magnitude().clone();
+            let a = (t.coeff.numer() * (&den / t.coeff.denom()))
+                .magnitude()
+                .clone();
             m += a * (t.radicand.sqrt() + 1u32);
         }
         let rank = f2_rank(&irr.iter().map(|t| t.radicand.clone()).collect::<Vec<_>>());
@@ -923,9 +947,9 @@ impl std::str::FromStr for RadicalSum {
             let term = match sqrt_arg {
                 None => RadicalSum::from_rational(coeff),
                 Some(inner) => {
-                    let arg = inner
-                        .strip_suffix(')')
-                        .ok_or_else(|| err("sqrt( without a closing parenthesis at the end of the term"))?;
+                    let arg = inner.strip_suffix(')').ok_or_else(|| {
+                        err("sqrt( without a closing parenthesis at the end of the term")
+                    })?;
                     let r = parse_exact(arg)
                         .map_err(|e| err(&format!("bad radicand \"{arg}\": {}", e.why)))?;
                     RadicalSum::scaled_sqrt(&coeff, &r).map_err(|e| err(&e.to_string()))?
@@ -962,7 +986,15 @@ mod tests {
 
     #[test]
     fn parse_errors_name_the_problem() {
-        for bad in ["", "sqrt(-2)", "sqrt(2", "2*sqrt(x)", "abc", "1+", "sqrt(2))"] {
+        for bad in [
+            "",
+            "sqrt(-2)",
+            "sqrt(2",
+            "2*sqrt(x)",
+            "abc",
+            "1+",
+            "sqrt(2))",
+        ] {
             assert!(bad.parse::<RadicalSum>().is_err(), "{bad:?}");
         }
     }
@@ -987,7 +1019,8 @@ mod tests {
         let d = RadicalSum::sqrt(&int(p.clone())).unwrap();
         assert!((&c.mul(&d).unwrap() - &b).is_zero());
         // A sign with an unsplit radicand: √(pq) against e = √p + 2^44·√q.
-        let e = &d + &RadicalSum::scaled_sqrt(&int(BigUint::one() << 44u32), &int(qq.clone())).unwrap();
+        let e =
+            &d + &RadicalSum::scaled_sqrt(&int(BigUint::one() << 44u32), &int(qq.clone())).unwrap();
         // (√p + 2^44√q)² − pq = p + 2^45·√(pq) + 2^88·q − pq = p + 2^45√(pq) − q·(p − 2^88),
         // with p − 2^88 = 2^88 − 1 and √(pq) ≈ 2^98: 2^45·2^98 = 2^143 ≪ q·2^88 ≈ 2^195, so
         // the square is smaller than pq: √(pq) > e.
