@@ -74,17 +74,17 @@
 //! assert_eq!((&r - &r).as_rational(), Some(q("0").unwrap()));
 //! ```
 
+use super::atom::{Atom, AtomKind, AtomView};
 use super::error::TimeError;
-use super::poly::{simplest_rational, Poly, MAX_ISOLATION_DEPTH, MAX_POLYNOMIAL_DEGREE};
 use super::radical::{RadicalSum, RADICAL_PRECISION_CAP_BITS};
 use super::Time;
-use crate::numerics::interval::{rational_to_f64, BigInterval, Dyadic, F64Interval, Rounding};
+use crate::numerics::interval::{rational_to_f64, BigInterval, F64Interval, Rounding};
 use crate::scalar::{format_exact, Exact};
 use num_bigint::BigInt;
 use num_traits::{One, Signed, Zero};
 use std::cmp::Ordering;
 use std::hash::{DefaultHasher, Hash, Hasher};
-use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
+use std::sync::OnceLock;
 
 /// The highest precision, in bits, to which a time with atoms (roots, nested square roots,
 /// products) is refined before a comparison is reported undecided (≈ 308 decimal digits).
@@ -92,252 +92,6 @@ pub const ALGEBRAIC_PRECISION_CAP_BITS: u64 = 1024;
 
 /// The deepest nesting of square roots and products in a certified time.
 pub const MAX_EXPRESSION_DEPTH: u32 = 64;
-
-fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-fn top(x: &Exact) -> i64 {
-    if x.is_zero() {
-        i64::MIN / 4
-    } else {
-        x.numer().bits() as i64 - x.denom().bits() as i64 + 1
-    }
-}
-
-/// `2^e` as an exact rational.
-fn pow2(e: i64) -> Exact {
-    if e >= 0 {
-        Exact::from_integer(BigInt::one() << e as u64)
-    } else {
-        Exact::new(BigInt::one(), BigInt::one() << e.unsigned_abs())
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Roots of polynomials
-// ---------------------------------------------------------------------------------------------
-
-struct PolyData {
-    poly: Poly,
-    sturm: Vec<Poly>,
-}
-
-#[derive(Clone)]
-struct RootState {
-    lo: Exact,
-    hi: Exact,
-    /// The sign of the polynomial at `lo` (never zero while `exact` is `None`).
-    sign_lo: Ordering,
-    /// Set when a bisection point hit the root exactly.
-    exact: Option<Exact>,
-}
-
-struct RootCell {
-    data: Arc<PolyData>,
-    /// The isolating interval as given (after normalisation), for reports.
-    initial: (Exact, Exact),
-    state: Mutex<RootState>,
-}
-
-impl RootCell {
-    fn interval(&self) -> (Exact, Exact) {
-        let s = lock(&self.state);
-        match &s.exact {
-            Some(x) => (x.clone(), x.clone()),
-            None => (s.lo.clone(), s.hi.clone()),
-        }
-    }
-
-    /// Shrinks the isolating interval to at most `width`: on the grid of multiples of
-    /// `2^-k ≤ width/4`, by integer bisection with exact signs (no rational arithmetic).
-    fn refine(&self, width: &Exact) {
-        let mut s = lock(&self.state);
-        if s.exact.is_some() || &s.hi - &s.lo <= *width {
-            return;
-        }
-        let k = (4 - top(width)).max(1) as u64;
-        let scale = Exact::from_integer(BigInt::one() << k);
-        let grid = |m: &BigInt| Exact::new(m.clone(), BigInt::one() << k);
-        let poly = &self.data.poly;
-        let mut a = (&s.lo * &scale).ceil().to_integer();
-        let mut b = (&s.hi * &scale).floor().to_integer();
-        let sa = poly.sign_at_dyadic(&a, k);
-        if sa == Ordering::Equal {
-            s.exact = Some(grid(&a));
-            return;
-        }
-        if sa != s.sign_lo {
-            s.hi = grid(&a); // the root is in [lo, a·2^-k], narrower than 2^-k
-            return;
-        }
-        let sb = poly.sign_at_dyadic(&b, k);
-        if sb == Ordering::Equal {
-            s.exact = Some(grid(&b));
-            return;
-        }
-        if sb == s.sign_lo {
-            s.lo = grid(&b); // the root is in [b·2^-k, hi]
-            return;
-        }
-        while &b - &a > BigInt::one() {
-            let m: BigInt = (&a + &b) >> 1u32;
-            match poly.sign_at_dyadic(&m, k) {
-                Ordering::Equal => {
-                    s.exact = Some(grid(&m));
-                    return;
-                }
-                o if o == s.sign_lo => a = m,
-                _ => b = m,
-            }
-        }
-        s.lo = grid(&a);
-        s.hi = grid(&b);
-    }
-
-    /// An enclosure whose width is about `2^-prec` relative to the root's magnitude.
-    fn enclosure(&self, prec: u64) -> BigInterval {
-        let (lo, hi) = self.interval();
-        let t = top(&lo).max(top(&hi)).max(1);
-        let width = pow2(t - prec as i64);
-        if &hi - &lo > width {
-            self.refine(&width);
-        }
-        let (lo, hi) = self.interval();
-        let wp = prec + 8;
-        let l = Dyadic::from_exact(&lo, wp, Rounding::Down);
-        let h = Dyadic::from_exact(&hi, wp, Rounding::Up);
-        BigInterval::new(l.clone(), h).unwrap_or_else(|| BigInterval::point(l))
-    }
-
-    /// Whether two roots of the same polynomial are the same root: their isolating
-    /// intervals intersect in an interval that holds a root.
-    fn same_root(&self, other: &RootCell) -> bool {
-        if self.data.poly != other.data.poly {
-            return false;
-        }
-        let (l1, h1) = self.interval();
-        let (l2, h2) = other.interval();
-        let lo = if l1 > l2 { l1 } else { l2 };
-        let hi = if h1 < h2 { h1 } else { h2 };
-        lo <= hi && Poly::count_roots(&self.data.sturm, &lo, &hi) == 1
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Atoms
-// ---------------------------------------------------------------------------------------------
-
-enum AtomKind {
-    Root(RootCell),
-    Sqrt(CertifiedTime),
-    Square(CertifiedTime),
-    Product(CertifiedTime, CertifiedTime),
-}
-
-struct AtomNode {
-    kind: AtomKind,
-    hash: u64,
-    depth: u32,
-    /// The best enclosure computed so far and its precision.
-    cache: Mutex<Option<(u64, BigInterval)>>,
-}
-
-#[derive(Clone)]
-struct Atom(Arc<AtomNode>);
-
-impl Atom {
-    fn new(kind: AtomKind) -> Atom {
-        let mut h = DefaultHasher::new();
-        let depth = match &kind {
-            AtomKind::Root(r) => {
-                0u8.hash(&mut h);
-                r.data.poly.hash(&mut h);
-                1
-            }
-            AtomKind::Sqrt(x) => {
-                1u8.hash(&mut h);
-                x.structural_hash().hash(&mut h);
-                x.depth() + 1
-            }
-            AtomKind::Square(x) => {
-                2u8.hash(&mut h);
-                x.structural_hash().hash(&mut h);
-                x.depth() + 1
-            }
-            AtomKind::Product(x, y) => {
-                3u8.hash(&mut h);
-                let (a, b) = (x.structural_hash(), y.structural_hash());
-                a.min(b).hash(&mut h);
-                a.max(b).hash(&mut h);
-                x.depth().max(y.depth()) + 1
-            }
-        };
-        Atom(Arc::new(AtomNode {
-            kind,
-            hash: h.finish(),
-            depth,
-            cache: Mutex::new(None),
-        }))
-    }
-
-    fn same(&self, other: &Atom) -> bool {
-        if Arc::ptr_eq(&self.0, &other.0) {
-            return true;
-        }
-        if self.0.hash != other.0.hash {
-            return false;
-        }
-        match (&self.0.kind, &other.0.kind) {
-            (AtomKind::Root(a), AtomKind::Root(b)) => a.same_root(b),
-            (AtomKind::Sqrt(a), AtomKind::Sqrt(b)) => a == b,
-            (AtomKind::Square(a), AtomKind::Square(b)) => a == b,
-            (AtomKind::Product(a1, b1), AtomKind::Product(a2, b2)) => {
-                (a1 == a2 && b1 == b2) || (a1 == b2 && b1 == a2)
-            }
-            _ => false,
-        }
-    }
-
-    fn enclosure(&self, prec: u64) -> Result<BigInterval, TimeError> {
-        if let Some((p, iv)) = lock(&self.0.cache).as_ref() {
-            if *p >= prec {
-                return Ok(iv.clone());
-            }
-        }
-        let iv = match &self.0.kind {
-            AtomKind::Root(r) => r.enclosure(prec),
-            AtomKind::Sqrt(x) => x.enclosure(prec + 4)?.sqrt(prec)?,
-            AtomKind::Square(x) => x.enclosure(prec + 4)?.square(prec),
-            AtomKind::Product(x, y) => x.enclosure(prec + 4)?.mul(&y.enclosure(prec + 4)?, prec),
-        };
-        let mut c = lock(&self.0.cache);
-        if c.as_ref().is_none_or(|(p, _)| *p < prec) {
-            *c = Some((prec, iv.clone()));
-        }
-        Ok(iv)
-    }
-
-    fn f64_bounds(&self) -> F64Interval {
-        self.enclosure(64)
-            .map(|e| e.to_f64_interval())
-            .unwrap_or(F64Interval::ENTIRE)
-    }
-
-    fn text(&self) -> String {
-        match &self.0.kind {
-            AtomKind::Root(r) => format!(
-                "root({}, [{}, {}])",
-                r.data.poly.text(),
-                format_exact(&r.initial.0),
-                format_exact(&r.initial.1)
-            ),
-            AtomKind::Sqrt(x) => format!("sqrt({x})"),
-            AtomKind::Square(x) => format!("({x})^2"),
-            AtomKind::Product(x, y) => format!("({x})*({y})"),
-        }
-    }
-}
 
 // ---------------------------------------------------------------------------------------------
 // CertifiedTime
@@ -455,7 +209,7 @@ impl CertifiedTime {
         }
     }
 
-    fn from_atom(kind: AtomKind) -> Self {
+    pub(super) fn from_atom(kind: AtomKind) -> Self {
         Self::from_parts(RadicalSum::zero(), vec![(Exact::one(), Atom::new(kind))])
     }
 
@@ -576,7 +330,7 @@ impl CertifiedTime {
     }
 
     /// A structural hash (see the module docs: consistent with `==`).
-    fn structural_hash(&self) -> u64 {
+    pub(super) fn structural_hash(&self) -> u64 {
         let mut h = DefaultHasher::new();
         self.rad.hash(&mut h);
         let mut acc = 0u64;
@@ -867,176 +621,6 @@ impl CertifiedTime {
         Ok(Self::from_atom(AtomKind::Sqrt(self.clone())))
     }
 
-    /// The unique real root of the polynomial `Σ coeffs[i]·xⁱ` in the closed interval
-    /// `[lo, hi]`. Exact when the root is rational (decided exactly) or quadratic; otherwise
-    /// an atom holding the square-free integer polynomial and the isolating interval. An
-    /// error when the polynomial is constant, its degree exceeds [`MAX_POLYNOMIAL_DEGREE`],
-    /// `lo > hi`, or the interval does not contain exactly one distinct root.
-    ///
-    /// # Example
-    /// ```
-    /// use tprf::time::{CertifiedTime, Time};
-    /// let q = |s: &str| tprf::parse_exact(s).unwrap();
-    /// // x² − 2 on [0, 2]: √2, exact.
-    /// let r = CertifiedTime::polynomial_root(&[q("-2"), q("0"), q("1")], &q("0"), &q("2")).unwrap();
-    /// assert_eq!(r.exact_text().as_deref(), Some("sqrt(2)"));
-    /// // (x − 1/3)(x² − 2) on [0, 1]: the rational root is found exactly.
-    /// let r = CertifiedTime::polynomial_root(&[q("2/3"), q("-2"), q("-1/3"), q("1")], &q("0"), &q("1")).unwrap();
-    /// assert_eq!(r.as_rational(), Some(q("1/3")));
-    /// // Two roots in [−2, 2]: an error.
-    /// assert!(CertifiedTime::polynomial_root(&[q("-2"), q("0"), q("1")], &q("-2"), &q("2")).is_err());
-    /// ```
-    pub fn polynomial_root(coeffs: &[Exact], lo: &Exact, hi: &Exact) -> Result<Self, TimeError> {
-        if lo > hi {
-            return Err(TimeError::EmptyInterval {
-                lo: format_exact(lo),
-                hi: format_exact(hi),
-            });
-        }
-        let poly = Poly::square_free_from(coeffs)?;
-        let sturm = poly.sturm();
-        let n = Poly::count_roots(&sturm, lo, hi);
-        if n != 1 {
-            let c: Vec<String> = coeffs.iter().map(format_exact).collect();
-            return Err(TimeError::NotIsolating {
-                poly: format!("[{}]", c.join(", ")),
-                lo: format_exact(lo),
-                hi: format_exact(hi),
-                roots: n,
-            });
-        }
-        Self::isolated_root(Arc::new(PolyData { poly, sturm }), lo.clone(), hi.clone())
-    }
-
-    /// Every distinct real root of `Σ coeffs[i]·xⁱ` in `[lo, hi]`, increasing (isolated by
-    /// Sturm counts and bisection, then built as [`CertifiedTime::polynomial_root`] does).
-    ///
-    /// # Example
-    /// ```
-    /// use tprf::time::{CertifiedTime, Time};
-    /// let q = |s: &str| tprf::parse_exact(s).unwrap();
-    /// // x⁴ − 4x² + 2 = 0: x = ±√(2 ± √2), four roots.
-    /// let c = [q("2"), q("0"), q("-4"), q("0"), q("1")];
-    /// let roots = CertifiedTime::polynomial_roots(&c, &q("-2"), &q("2")).unwrap();
-    /// assert_eq!(roots.len(), 4);
-    /// assert!(roots.windows(2).all(|w| w[0].compare(&w[1]) == Some(std::cmp::Ordering::Less)));
-    /// ```
-    pub fn polynomial_roots(
-        coeffs: &[Exact],
-        lo: &Exact,
-        hi: &Exact,
-    ) -> Result<Vec<Self>, TimeError> {
-        if lo > hi {
-            return Err(TimeError::EmptyInterval {
-                lo: format_exact(lo),
-                hi: format_exact(hi),
-            });
-        }
-        let poly = Poly::square_free_from(coeffs)?;
-        let sturm = poly.sturm();
-        let data = Arc::new(PolyData { poly, sturm });
-        let count = |a: &Exact, b: &Exact| Poly::count_roots(&data.sturm, a, b);
-        let mut out = Vec::new();
-        // Depth-first, left intervals first, so the roots come out increasing.
-        let mut stack = vec![(lo.clone(), hi.clone(), count(lo, hi), 0u32)];
-        while let Some((a, b, n, depth)) = stack.pop() {
-            match n {
-                0 => {}
-                1 => out.push(Self::isolated_root(data.clone(), a, b)?),
-                _ => {
-                    if depth >= MAX_ISOLATION_DEPTH {
-                        return Err(TimeError::Undecided {
-                            what: "the isolation of polynomial roots",
-                            bits: depth as u64,
-                        });
-                    }
-                    // A split point that is not a root (at most `degree` candidates fail).
-                    let w = &b - &a;
-                    let m = (1..=MAX_POLYNOMIAL_DEGREE as i64 + 2)
-                        .map(|k| &a + &w * Exact::new(BigInt::from(k), BigInt::from(2 * k + 1)))
-                        .find(|m| data.poly.sign_at(m) != Ordering::Equal)
-                        .unwrap_or_else(|| (&a + &b) / Exact::from_integer(BigInt::from(2)));
-                    let left = count(&a, &m);
-                    stack.push((m.clone(), b, n.saturating_sub(left), depth + 1));
-                    stack.push((a, m, left, depth + 1));
-                }
-            }
-        }
-        Ok(out)
-    }
-
-    /// Every distinct real root of the polynomial, increasing (in the Cauchy bound).
-    ///
-    /// # Example
-    /// ```
-    /// use tprf::time::{CertifiedTime, Time};
-    /// let q = |s: &str| tprf::parse_exact(s).unwrap();
-    /// let roots = CertifiedTime::real_roots(&[q("-1"), q("0"), q("1")]).unwrap(); // x² − 1
-    /// let r: Vec<_> = roots.iter().map(|r| r.as_rational().unwrap()).collect();
-    /// assert_eq!(r, [q("-1"), q("1")]);
-    /// ```
-    pub fn real_roots(coeffs: &[Exact]) -> Result<Vec<Self>, TimeError> {
-        let b = Poly::square_free_from(coeffs)?.root_bound();
-        Self::polynomial_roots(coeffs, &-b.clone(), &b)
-    }
-
-    /// The root of `data` isolated in `[lo, hi]` (exactly one distinct root there).
-    fn isolated_root(data: Arc<PolyData>, lo: Exact, hi: Exact) -> Result<Self, TimeError> {
-        let poly = &data.poly;
-        let sign_lo = poly.sign_at(&lo);
-        if sign_lo == Ordering::Equal {
-            return Ok(Self::rational(lo));
-        }
-        if poly.sign_at(&hi) == Ordering::Equal {
-            return Ok(Self::rational(hi));
-        }
-        let c = poly.coefficients();
-        match poly.degree() {
-            1 => {
-                let r = Exact::new(-c[0].clone(), c[1].clone());
-                return Ok(Self::rational(r));
-            }
-            2 => {
-                // (−b ± √(b² − 4ac)) / 2a, a > 0; exactly one of the two lies in [lo, hi].
-                let (a, b, cc) = (&c[2], &c[1], &c[0]);
-                let disc = Exact::from_integer(b * b - BigInt::from(4) * a * cc);
-                let two_a = Exact::from_integer(BigInt::from(2) * a);
-                let base = RadicalSum::from_rational(-Exact::from_integer(b.clone()) / &two_a);
-                let s = RadicalSum::scaled_sqrt(&two_a.recip(), &disc)?;
-                let plus = &base + &s;
-                let inside = plus.compare_rational(&lo)? != Ordering::Less
-                    && plus.compare_rational(&hi)? != Ordering::Greater;
-                return Ok(Self::from_radical(if inside { plus } else { &base - &s }));
-            }
-            _ => {}
-        }
-        let cell = RootCell {
-            data: data.clone(),
-            initial: (lo.clone(), hi.clone()),
-            state: Mutex::new(RootState {
-                lo,
-                hi,
-                sign_lo,
-                exact: None,
-            }),
-        };
-        // Rationality, decided exactly: a rational root p/q has q | lead. Once the interval
-        // is narrower than 1/lead², it holds at most one rational with such a denominator,
-        // and the simplest rational in it is that one if the root is rational.
-        let lead = Exact::from_integer(c[c.len() - 1].clone());
-        let width = (&lead * &lead).recip() / Exact::from_integer(BigInt::from(2));
-        cell.refine(&width);
-        let (l, h) = cell.interval();
-        if l == h {
-            return Ok(Self::rational(l));
-        }
-        let s = simplest_rational(&l, &h);
-        if poly.sign_at(&s) == Ordering::Equal {
-            return Ok(Self::rational(s));
-        }
-        Ok(Self::from_atom(AtomKind::Root(cell)))
-    }
-
     /// The nearest `f64`, by refinement until both ends of the enclosure round alike.
     fn nearest_f64(&self) -> f64 {
         if let Some(q) = self.as_rational() {
@@ -1068,36 +652,6 @@ impl CertifiedTime {
             .iter()
             .map(|(c, a)| (c.clone(), AtomView(a)))
             .collect()
-    }
-}
-
-/// A read-only view of an atom, for the report module.
-pub(crate) struct AtomView<'a>(&'a Atom);
-
-/// What an atom is, for reports.
-pub(crate) enum AtomShape<'a> {
-    Root {
-        poly: &'a [BigInt],
-        lo: &'a Exact,
-        hi: &'a Exact,
-    },
-    Sqrt(&'a CertifiedTime),
-    Square(&'a CertifiedTime),
-    Product(&'a CertifiedTime, &'a CertifiedTime),
-}
-
-impl<'a> AtomView<'a> {
-    pub(crate) fn shape(&self) -> AtomShape<'a> {
-        match &self.0 .0.kind {
-            AtomKind::Root(r) => AtomShape::Root {
-                poly: r.data.poly.coefficients(),
-                lo: &r.initial.0,
-                hi: &r.initial.1,
-            },
-            AtomKind::Sqrt(x) => AtomShape::Sqrt(x),
-            AtomKind::Square(x) => AtomShape::Square(x),
-            AtomKind::Product(x, y) => AtomShape::Product(x, y),
-        }
     }
 }
 
@@ -1259,6 +813,7 @@ impl Time for CertifiedTime {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::time::atom::pow2;
 
     fn q(s: &str) -> Exact {
         crate::parse_exact(s).unwrap()

@@ -809,13 +809,23 @@ mod tests {
 
     #[test]
     fn large_semiprime_squares_below_2_64() {
-        // p = 4294967291 (largest prime below 2^32), q = 4294967279 (prime): p²·q overflows
-        // u64, p·q does not; both decompose completely.
+        // p = 4294967291 (largest prime below 2^32), q = 4294967279 (prime): p·q and p² are
+        // below 2^64 and decompose completely.
         let (p, q) = (4294967291u128, 4294967279u128);
         assert_eq!(sf(p * q), (1, p * q, true));
         assert_eq!(sf(p * p), (p, 1, true));
-        assert_eq!(sf(p * p * q), (p, q, true));
-        assert_eq!(sf(p * p * q * 6), (p, 6 * q, true));
+        assert_eq!(sf(p * p * 36), (6 * p, 1, true));
+        // p²·q ≈ 2^96 needs rho to find a 32-bit factor (≈ 2^16 iterations), beyond the
+        // budget: kept whole and uncertified, still with root²·free = n.
+        let (root, free, cert) = sf(p * p * q);
+        assert_eq!(root * root * free, p * p * q);
+        if cert {
+            assert_eq!((root, free), (p, q));
+        } else {
+            assert_eq!((root, free), (1, p * p * q));
+        }
+        // A perfect square of an unsplit number is still seen: (p·q)² = (pq)²·1.
+        assert_eq!(sf(p * q * p * q), (p * q, 1, true));
     }
 
     #[test]

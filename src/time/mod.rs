@@ -5,6 +5,20 @@
 //! - [`Exact`] (a rational): every 1D time, and 2D times that happen to be rational.
 //! - `f64`: float paths (fits, estimators), ordered by [`f64::total_cmp`] so that a NaN can
 //!   never break a sort.
+//! - [`CertifiedTime`]: the time of 2D transport. Exact where the value is a sum of square
+//!   roots of rationals ([`RadicalSum`], canonical: mirror chains `n·|image − observer|` and
+//!   their sums), and otherwise a certified enclosure refinable on demand, keeping its exact
+//!   algebraic description (Snell refraction: a root of a quartic inside square roots). See
+//!   [`certified`] for the soundness rules and caps, and [`radical`] for the canonical form.
+//!
+//! | module | contents |
+//! |---|---|
+//! | [`radical`] | [`RadicalSum`]: exact `Σ cᵢ√bᵢ`, canonical square-free form, exact sign |
+//! | [`certified`] | [`CertifiedTime`]: radical part + atoms (roots, square roots, products) |
+//! | (report) | [`CertifiedTimeReport`]: `{exact, lo, hi, algebraic}`, read back exactly |
+//!
+//! Enclosures come from [`crate::numerics::interval`] (outward-rounded `f64` and dyadic
+//! intervals).
 //!
 //! A time type must decide order and equality *soundly*: two times merge only when they are
 //! proven equal, and a time is put on one side of a bin edge only when it is proven to lie
@@ -13,12 +27,14 @@
 //! consumers then keep the terms separate and count them, or book the weight into a stated
 //! error bound, instead of guessing.
 
+mod atom;
 pub mod certified;
 mod error;
 mod factor;
 mod poly;
 pub mod radical;
 mod report;
+mod roots;
 
 pub use certified::{CertifiedTime, ALGEBRAIC_PRECISION_CAP_BITS, MAX_EXPRESSION_DEPTH};
 pub use error::TimeError;

@@ -13,12 +13,17 @@
 //! `√(1/2) = (1/2)·√2`, `√(p/q) = √(pq)/q`.
 //!
 //! # Factoring and its limit
-//! Square-freeness needs factoring. Radicands are factored completely and provably below
-//! 2⁶⁴ (trial division, deterministic Miller–Rabin, Pollard–Brent rho). Above 2⁶⁴, trial
-//! division by the primes below 1000 and Pollard–Brent with a budget of 2¹⁴ iterations per
-//! split find every factor below about 2³⁰ and usually more; a prime cofactor is recognised
-//! by Miller–Rabin with 16 bases (a probable-prime test). A cofactor that is composite but
-//! could not be split is kept whole and the term is marked *uncertified*
+//! Square-freeness needs factoring. Radicands (for `√(p/q)`, the numerator and denominator
+//! separately) are factored completely and provably below 2⁶⁴: trial division,
+//! deterministic Miller–Rabin, Pollard–Brent rho until it splits (microseconds). Above 2⁶⁴
+//! the factoring is best-effort, with a bounded cost per radicand: trial division by the
+//! primes below 1000, one Pollard–Brent attempt of 2¹⁰ iterations per split (u128
+//! Montgomery arithmetic below 2¹²⁷, which finds most prime factors below about 2²⁰), and
+//! Miller–Rabin with 16 bases (deterministic below 3.3·10²⁴ ≈ 2⁸¹, a probable-prime test
+//! above); a perfect square is always recognised. Measured on random 16-digit decimal
+//! coordinates (radicands ≈ 2¹⁰⁸), about 40 % of radicands are fully decomposed. A cofactor
+//! that is composite but could not be split is kept whole and the term is marked
+//! *uncertified*
 //! ([`RadicalSum::is_certified`]). Then:
 //!
 //! - the sum's radicands are refined jointly into a pairwise coprime basis with no perfect
@@ -27,7 +32,10 @@
 //!   so **equality and order stay decided exactly** (a sum is zero iff it has no terms);
 //! - but structural equality (`==`, [`Hash`]) is then only up to that basis: two equal
 //!   values whose uncertified radicands were never refined against each other (for example
-//!   `√(p²q)` and `p·√q` for unsplit primes `p, q > 2³⁰`) can be structurally different. Use
+//!   `√(p²q)` and `p·√q` for primes `p, q` beyond the rho budget) can be structurally
+//!   different. Mirror chains with equal lengths usually have identical radicands (the
+//!   reduced `dx² + dy²` differs only by factors that trial division removes), so they still
+//!   match structurally. Use
 //!   [`RadicalSum::compare`] (or subtract) to decide equality in that case.
 //!
 //! Soundness never rests on factoring: equality is proven only by exact cancellation, and
@@ -42,8 +50,8 @@
 //! integer coefficients with conjugates bounded by M, `|S| ≥ M^-(2ʳ−1)`. Refinement stops at
 //! that precision or at [`RADICAL_PRECISION_CAP_BITS`], whichever is lower; beyond the cap
 //! the answer is the error [`TimeError::Undecided`], never a guess. Below the cap it is
-//! always decided (for example, two sums of two square roots of 60-bit integers each need at
-//! most about 1000 bits).
+//! always decided (for example, the difference of two sums of two square roots of 60-bit
+//! integers spans a field of degree at most 16 and needs at most about 550 bits).
 //!
 //! # Example
 //! ```
@@ -59,10 +67,12 @@
 //! assert_eq!((&r("2") + &r("3")).compare(&r("10")).unwrap(), Ordering::Less);
 //! ```
 
+mod text;
+
 use super::error::TimeError;
 use super::factor::{decompose_over_basis, square_free};
 use crate::numerics::interval::{BigInterval, Dyadic, F64Interval};
-use crate::scalar::{format_exact, parse_exact, Exact};
+use crate::scalar::{format_exact, Exact};
 use num_bigint::{BigInt, BigUint};
 use num_integer::Integer;
 use num_traits::{One, Signed, Zero};
@@ -849,115 +859,6 @@ impl std::ops::Neg for RadicalSum {
 impl From<Exact> for RadicalSum {
     fn from(x: Exact) -> Self {
         RadicalSum::from_rational(x)
-    }
-}
-
-/// Written as `"3/2+1/4*sqrt(5)-sqrt(7)"`: the rational part first, then `c*sqrt(b)` with
-/// `b` increasing (`sqrt(b)` for `c = 1`, `-sqrt(b)` for `c = −1`); `"0"` for zero.
-impl std::fmt::Display for RadicalSum {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        if self.terms.is_empty() {
-            return write!(f, "0");
-        }
-        for (i, t) in self.terms.iter().enumerate() {
-            let text = if t.radicand.is_one() {
-                format_exact(&t.coeff)
-            } else if t.coeff.is_one() {
-                format!("sqrt({})", t.radicand)
-            } else if t.coeff == -Exact::one() {
-                format!("-sqrt({})", t.radicand)
-            } else {
-                format!("{}*sqrt({})", format_exact(&t.coeff), t.radicand)
-            };
-            if i > 0 && !text.starts_with('-') {
-                write!(f, "+")?;
-            }
-            write!(f, "{text}")?;
-        }
-        Ok(())
-    }
-}
-
-/// Reads the form written by `Display`, and more generally any sum of terms `r`,
-/// `r*sqrt(s)`, `sqrt(s)` with rationals `r`, `s ≥ 0` (integers, `p/q`, decimals); spaces are
-/// ignored. The result is canonical, so `"sqrt(8)"` reads as `2*sqrt(2)`.
-impl std::str::FromStr for RadicalSum {
-    type Err = TimeError;
-    fn from_str(text: &str) -> Result<Self, TimeError> {
-        let err = |why: &str| TimeError::Parse {
-            text: text.to_string(),
-            why: why.to_string(),
-        };
-        let s: String = text.chars().filter(|c| !c.is_whitespace()).collect();
-        if s.is_empty() {
-            return Err(err("empty"));
-        }
-        // Split at top-level signs that are not exponent signs.
-        let chars: Vec<char> = s.chars().collect();
-        let mut pieces: Vec<String> = Vec::new();
-        let mut cur = String::new();
-        let mut depth = 0i32;
-        for (i, &c) in chars.iter().enumerate() {
-            match c {
-                '(' => depth += 1,
-                ')' => {
-                    depth -= 1;
-                    if depth < 0 {
-                        return Err(err("unbalanced parentheses"));
-                    }
-                }
-                '+' | '-' if depth == 0 && i > 0 => {
-                    let prev = chars[i - 1];
-                    if !matches!(prev, 'e' | 'E' | '*' | '(' | '+' | '-') {
-                        pieces.push(std::mem::take(&mut cur));
-                    }
-                }
-                _ => {}
-            }
-            cur.push(c);
-        }
-        if depth != 0 {
-            return Err(err("unbalanced parentheses"));
-        }
-        pieces.push(cur);
-        let mut acc = RadicalSum::zero();
-        for p in pieces {
-            let (neg, body) = match p.strip_prefix('-') {
-                Some(b) => (true, b),
-                None => (false, p.strip_prefix('+').unwrap_or(&p)),
-            };
-            if body.is_empty() {
-                return Err(err("empty term"));
-            }
-            if body.starts_with(['+', '-']) {
-                return Err(err("two signs in a row"));
-            }
-            let (coeff_text, sqrt_arg) = if let Some(inner) = body.strip_prefix("sqrt(") {
-                ("1", Some(inner))
-            } else if let Some(i) = body.find("*sqrt(") {
-                (&body[..i], Some(&body[i + 6..]))
-            } else {
-                (body, None)
-            };
-            let mut coeff = parse_exact(coeff_text)
-                .map_err(|e| err(&format!("bad coefficient \"{coeff_text}\": {}", e.why)))?;
-            if neg {
-                coeff = -coeff;
-            }
-            let term = match sqrt_arg {
-                None => RadicalSum::from_rational(coeff),
-                Some(inner) => {
-                    let arg = inner.strip_suffix(')').ok_or_else(|| {
-                        err("sqrt( without a closing parenthesis at the end of the term")
-                    })?;
-                    let r = parse_exact(arg)
-                        .map_err(|e| err(&format!("bad radicand \"{arg}\": {}", e.why)))?;
-                    RadicalSum::scaled_sqrt(&coeff, &r).map_err(|e| err(&e.to_string()))?
-                }
-            };
-            acc = &acc + &term;
-        }
-        Ok(acc)
     }
 }
 

@@ -17,7 +17,8 @@
 //! back rebuilds the time from `exact` or `expression` (validating every root interval and
 //! square-root argument) and checks that the stated bounds are consistent with it.
 
-use super::certified::{AtomShape, CertifiedTime};
+use super::atom::AtomShape;
+use super::certified::CertifiedTime;
 use super::{RadicalSum, Time, TimeError};
 use crate::scalar::{format_exact, parse_exact, Exact};
 use serde::{Deserialize, Serialize};
