@@ -23,14 +23,33 @@ fn q(s: &str) -> Result<Exact> {
     Ok(parse_exact(s)?)
 }
 
-/// Times `f` over `n` repetitions; returns seconds per call.
+/// Times `f` over 5 batches of `n` calls; returns the best batch's seconds per call (the
+/// machine is shared, so the minimum is the least disturbed figure) and the last result.
 fn per_call<T>(n: usize, mut f: impl FnMut() -> T) -> (f64, T) {
-    let start = Instant::now();
+    let mut best = f64::INFINITY;
     let mut last = f();
-    for _ in 1..n {
-        last = f();
+    for _ in 0..5 {
+        let start = Instant::now();
+        for _ in 0..n {
+            last = f();
+        }
+        best = best.min(start.elapsed().as_secs_f64() / n as f64);
     }
-    (start.elapsed().as_secs_f64() / n as f64, last)
+    (best, last)
+}
+
+/// The best of 5 runs of a one-shot computation (each run builds its inputs afresh through
+/// `f`, so caches do not carry over).
+fn best_of_5<T>(mut f: impl FnMut() -> Result<(f64, T)>) -> Result<(f64, T)> {
+    let (mut best, mut last) = f()?;
+    for _ in 1..5 {
+        let (t, v) = f()?;
+        if t < best {
+            best = t;
+        }
+        last = v;
+    }
+    Ok((best, last))
 }
 
 fn main() -> Result<()> {
@@ -103,25 +122,36 @@ fn main() -> Result<()> {
         .iter()
         .map(|c| q(c))
         .collect::<Result<_>>()?;
-    let start = Instant::now();
-    let vertex = CertifiedTime::polynomial_root(&coeffs, &q("0")?, &q("2")?)?;
-    let root_secs = start.elapsed().as_secs_f64();
-    let h = CertifiedTime::rational(q("1")?);
-    let leg1 = (&vertex.mul(&vertex)? + &h).sqrt()?;
-    let rest = &CertifiedTime::rational(q("2")?) - &vertex;
-    let leg2 = (&rest.mul(&rest)? + &h).sqrt()?.scale(&q("3/2")?);
-    let time = &leg1 + &leg2;
+    let snell_time = |vertex: &CertifiedTime| -> Result<CertifiedTime> {
+        let h = CertifiedTime::rational(q("1")?);
+        let leg1 = (&vertex.mul(vertex)? + &h).sqrt()?;
+        let rest = &CertifiedTime::rational(q("2")?) - vertex;
+        let leg2 = (&rest.mul(&rest)? + &h).sqrt()?.scale(&q("3/2")?);
+        Ok(&leg1 + &leg2)
+    };
+    let (root_secs, vertex) = best_of_5(|| {
+        let start = Instant::now();
+        let v = CertifiedTime::polynomial_root(&coeffs, &q("0")?, &q("2")?)?;
+        Ok((start.elapsed().as_secs_f64(), v))
+    })?;
+    let time = snell_time(&vertex)?;
     writeln!(o, "vertex built in {:.1} µs: {}", root_secs * 1e6, vertex)?;
     writeln!(o, "time = {time}")?;
     for bits in [64u64, 256, 1024] {
-        let start = Instant::now();
-        let e = time.enclosure(bits)?;
-        let secs = start.elapsed().as_secs_f64();
-        let w = e.width().to_exact();
+        let (secs, width) = best_of_5(|| {
+            let fresh = snell_time(&CertifiedTime::polynomial_root(
+                &coeffs,
+                &q("0")?,
+                &q("2")?,
+            )?)?;
+            let start = Instant::now();
+            let e = fresh.enclosure(bits)?;
+            Ok((start.elapsed().as_secs_f64(), e.width().to_exact()))
+        })?;
         writeln!(
             o,
-            "  enclosure at {bits:>4} bits: width ≈ 2^{:>5}, {:.1} µs (first refinement to this precision)",
-            w.numer().bits() as i64 - w.denom().bits() as i64,
+            "  enclosure at {bits:>4} bits: width ≈ 2^{:>5}, {:.1} µs (from a fresh vertex)",
+            width.numer().bits() as i64 - width.denom().bits() as i64,
             secs * 1e6
         )?;
     }
@@ -146,22 +176,22 @@ fn main() -> Result<()> {
         ord,
         secs * 1e6
     )?;
-    let beta = CertifiedTime::polynomial_root(
-        &["2", "0", "-4", "0", "1"]
-            .iter()
-            .map(|c| q(c))
-            .collect::<Result<Vec<_>>>()?,
-        &q("1")?,
-        &q("2")?,
-    )?;
-    let hidden = &beta.mul(&beta)? - &CertifiedTime::sqrt_rational(&q("2")?)?;
-    let start = Instant::now();
-    let undecided = hidden.compare_rational(&q("2")?);
+    let quartic: Vec<Exact> = ["2", "0", "-4", "0", "1"]
+        .iter()
+        .map(|c| q(c))
+        .collect::<Result<_>>()?;
+    let (secs, undecided) = best_of_5(|| {
+        let beta = CertifiedTime::polynomial_root(&quartic, &q("1")?, &q("2")?)?;
+        let hidden = &beta.mul(&beta)? - &CertifiedTime::sqrt_rational(&q("2")?)?;
+        let start = Instant::now();
+        let r = hidden.compare_rational(&q("2")?);
+        Ok((start.elapsed().as_secs_f64(), r))
+    })?;
     writeln!(
         o,
-        "root(x^4-4x^2+2)^2 − √2 vs 2 (equal, not structurally): {:?} after {:.1} ms (refined to the 1024-bit cap)",
+        "root(x^4-4x^2+2)^2 − √2 vs 2 (equal, not structurally): {:?} after {:.2} ms (refined to the 1024-bit cap)",
         undecided,
-        start.elapsed().as_secs_f64() * 1e3
+        secs * 1e3
     )?;
 
     // --- Bulk: 10^5 mirror-chain times.
@@ -172,7 +202,9 @@ fn main() -> Result<()> {
         ("rational coordinates k/64 in [-50, 50]²", false),
         ("16-digit decimal coordinates in [-50, 50]²", true),
     ] {
-        let coords: Vec<[Exact; 4]> = (0..count)
+        // Half the chains are random; the other half are their mirror images in x = 0, so
+        // every length occurs twice and the merge has real work to do.
+        let mut coords: Vec<[Exact; 4]> = (0..count / 2)
             .map(|_| {
                 let mut c = || {
                     if decimal {
@@ -187,6 +219,11 @@ fn main() -> Result<()> {
                 [c(), c(), c(), c()]
             })
             .collect();
+        let mirrored: Vec<[Exact; 4]> = coords
+            .iter()
+            .map(|c| [-c[0].clone(), c[1].clone(), -c[2].clone(), c[3].clone()])
+            .collect();
+        coords.extend(mirrored);
         let start = Instant::now();
         let mut times = Vec::with_capacity(count);
         for c in &coords {
@@ -219,10 +256,11 @@ fn main() -> Result<()> {
         writeln!(
             o,
             "{label}: built {count} in {:.3} s ({:.2} µs each; {certified} certified square-free), \
-             sorted + merged neighbours in {:.3} s: {distinct} distinct, {undecided} undecided",
+             sorted + merged neighbours in {:.3} s: {distinct} distinct of {} mirror pairs, {undecided} undecided",
             build,
             build / count as f64 * 1e6,
-            sort
+            sort,
+            count / 2
         )?;
     }
     Ok(())

@@ -675,6 +675,42 @@ proptest! {
     }
 }
 
+#[test]
+fn close_roots_of_one_polynomial_are_isolated_and_refined() {
+    // (x² − 2)(x² − 2 − ε) with ε = 2⁻⁸⁰: roots √2 and √(2 + ε) in [1, 2], about
+    // ε/(2√2) ≈ 2.9·10⁻²⁵ apart. Expanded: x⁴ − (4 + ε)x² + 2(2 + ε).
+    let eps = Exact::new(1.into(), BigInt::one() << 80u32);
+    let c = vec![
+        Exact::from_integer(2.into()) * (q("2") + &eps),
+        q("0"),
+        -(q("4") + &eps),
+        q("0"),
+        q("1"),
+    ];
+    let roots = CertifiedTime::polynomial_roots(&c, &q("1"), &q("2")).unwrap();
+    assert_eq!(roots.len(), 2);
+    assert_eq!(roots[0].compare(&roots[1]), Some(Ordering::Less));
+    // Independent brackets: √2, and √(2 + ε) = √((2⁸¹ + 1)·2⁸⁰)/2⁸⁰.
+    let s2 = independent(&[(Exact::one(), 2.into())], 200);
+    let big = (BigInt::one() << 81u32) + 1;
+    let s2e = independent(&[(eps.clone(), big << 80u32)], 200);
+    for (r, ind) in [(&roots[0], &s2), (&roots[1], &s2e)] {
+        for bits in [100u64, 400, 2000] {
+            let e = r.enclosure(bits).unwrap();
+            assert!(intersects(&e, ind), "{bits} bits");
+            let (lo, hi) = e.to_exact_bounds();
+            assert!(&hi - &lo < Exact::new(4.into(), BigInt::one() << bits));
+        }
+    }
+    // The root equal to √2 is not recognised structurally (its polynomial is reducible
+    // but not quadratic): undecided at a small cap, and exactly ordered against √2 ± 10⁻⁶⁰.
+    let sqrt2 = CertifiedTime::sqrt_rational(&q("2")).unwrap();
+    assert_eq!(roots[0].compare_with_caps(&sqrt2, 1 << 14, 200), None);
+    let near = sqrt2.delayed(&q("1e-60"));
+    assert_eq!(roots[0].compare(&near), Some(Ordering::Less));
+    assert_eq!(roots[1].compare(&near), Some(Ordering::Greater));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Zero detection, products, square roots
 // ---------------------------------------------------------------------------------------------

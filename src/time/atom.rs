@@ -59,6 +59,103 @@ pub(super) struct RootCell {
     pub(super) state: Mutex<RootState>,
 }
 
+/// Grid resolution (bits) below which root refinement bisects before Newton takes over.
+const NEWTON_FROM_BITS: u64 = 64;
+/// Bits given up per Newton step (room for the step's own error before verification).
+const NEWTON_MARGIN_BITS: u64 = 8;
+
+fn grid(m: &BigInt, k: u64) -> Exact {
+    Exact::new(m.clone(), BigInt::one() << k)
+}
+
+/// Bisects the isolating interval on the grid of multiples of `2^-k` until it is one grid
+/// step wide (or the root is hit exactly).
+fn bisect_to(poly: &Poly, s: &mut RootState, k: u64) {
+    if s.exact.is_some() {
+        return;
+    }
+    let scale = Exact::from_integer(BigInt::one() << k);
+    let mut a = (&s.lo * &scale).ceil().to_integer();
+    let mut b = (&s.hi * &scale).floor().to_integer();
+    if a > b {
+        return; // already narrower than the grid
+    }
+    let sa = poly.sign_at_dyadic(&a, k);
+    if sa == Ordering::Equal {
+        s.exact = Some(grid(&a, k));
+        return;
+    }
+    if sa != s.sign_lo {
+        s.hi = grid(&a, k); // the root is in [lo, a·2^-k], narrower than 2^-k
+        return;
+    }
+    let sb = poly.sign_at_dyadic(&b, k);
+    if sb == Ordering::Equal {
+        s.exact = Some(grid(&b, k));
+        return;
+    }
+    if sb == s.sign_lo {
+        s.lo = grid(&b, k); // the root is in [b·2^-k, hi]
+        return;
+    }
+    while &b - &a > BigInt::one() {
+        let m: BigInt = (&a + &b) >> 1u32;
+        match poly.sign_at_dyadic(&m, k) {
+            Ordering::Equal => {
+                s.exact = Some(grid(&m, k));
+                return;
+            }
+            o if o == s.sign_lo => a = m,
+            _ => b = m,
+        }
+    }
+    s.lo = grid(&a, k);
+    s.hi = grid(&b, k);
+}
+
+/// One Newton step from the interval's midpoint, rounded to the grid `2^-k`; accepted (and
+/// `true` returned) only when the signs at the grid neighbours `X ± 1` bracket the root
+/// inside the current interval.
+fn newton_step(poly: &Poly, s: &mut RootState, k: u64) -> bool {
+    let j = k + 4;
+    let mid = (&s.lo + &s.hi) / Exact::from_integer(BigInt::from(2));
+    let m = (&mid * Exact::from_integer(BigInt::one() << j))
+        .floor()
+        .to_integer();
+    // x = m − P(m)/P'(m) with m = M·2^-j: P(m)·2^(jd) = A, P'(m)·2^(j(d−1)) = B, so
+    // x = (M·B − A)/(B·2^j) and X = round(x·2^k) = round((M·B − A)/(B·2^(j−k))).
+    let a = poly.value_at_dyadic(&m, j);
+    let b = poly.derivative_at_dyadic(&m, j);
+    if b.is_zero() {
+        return false;
+    }
+    let x = Exact::new(&m * &b - &a, &b << (j - k) as usize)
+        .round()
+        .to_integer();
+    let (l, r) = (&x - 1, &x + 1);
+    let (gl, gr) = (grid(&l, k), grid(&r, k));
+    if gl < s.lo || gr > s.hi {
+        return false;
+    }
+    let sl = poly.sign_at_dyadic(&l, k);
+    let sr = poly.sign_at_dyadic(&r, k);
+    if sl == Ordering::Equal {
+        s.exact = Some(gl);
+        return true;
+    }
+    if sr == Ordering::Equal {
+        s.exact = Some(gr);
+        return true;
+    }
+    if sl == s.sign_lo && sr != s.sign_lo {
+        s.lo = gl;
+        s.hi = gr;
+        true
+    } else {
+        false
+    }
+}
+
 impl RootCell {
     pub(super) fn interval(&self) -> (Exact, Exact) {
         let s = lock(&self.state);
@@ -68,50 +165,26 @@ impl RootCell {
         }
     }
 
-    /// Shrinks the isolating interval to at most `width`: on the grid of multiples of
-    /// `2^-k ≤ width/4`, by integer bisection with exact signs (no rational arithmetic).
+    /// Shrinks the isolating interval to at most `width`: integer bisection on a grid of
+    /// `2^-64` first, then Newton steps that double the grid resolution, each accepted only
+    /// when exact signs at the neighbouring grid points bracket the root (otherwise the step
+    /// falls back to bisection). Every state is a proven isolating interval.
     pub(super) fn refine(&self, width: &Exact) {
         let mut s = lock(&self.state);
         if s.exact.is_some() || &s.hi - &s.lo <= *width {
             return;
         }
-        let k = (4 - top(width)).max(1) as u64;
-        let scale = Exact::from_integer(BigInt::one() << k);
-        let grid = |m: &BigInt| Exact::new(m.clone(), BigInt::one() << k);
-        let poly = &self.data.poly;
-        let mut a = (&s.lo * &scale).ceil().to_integer();
-        let mut b = (&s.hi * &scale).floor().to_integer();
-        let sa = poly.sign_at_dyadic(&a, k);
-        if sa == Ordering::Equal {
-            s.exact = Some(grid(&a));
-            return;
-        }
-        if sa != s.sign_lo {
-            s.hi = grid(&a); // the root is in [lo, a·2^-k], narrower than 2^-k
-            return;
-        }
-        let sb = poly.sign_at_dyadic(&b, k);
-        if sb == Ordering::Equal {
-            s.exact = Some(grid(&b));
-            return;
-        }
-        if sb == s.sign_lo {
-            s.lo = grid(&b); // the root is in [b·2^-k, hi]
-            return;
-        }
-        while &b - &a > BigInt::one() {
-            let m: BigInt = (&a + &b) >> 1u32;
-            match poly.sign_at_dyadic(&m, k) {
-                Ordering::Equal => {
-                    s.exact = Some(grid(&m));
-                    return;
-                }
-                o if o == s.sign_lo => a = m,
-                _ => b = m,
+        let target = (4 - top(width)).max(1) as u64;
+        let first = target.min(NEWTON_FROM_BITS.max((4 - top(&(&s.hi - &s.lo))).max(1) as u64));
+        bisect_to(&self.data.poly, &mut s, first);
+        let mut k = first;
+        while s.exact.is_none() && k < target {
+            let next = target.min(2 * k - NEWTON_MARGIN_BITS);
+            if !newton_step(&self.data.poly, &mut s, next) {
+                bisect_to(&self.data.poly, &mut s, next);
             }
+            k = next;
         }
-        s.lo = grid(&a);
-        s.hi = grid(&b);
     }
 
     /// An enclosure whose width is about `2^-prec` relative to the root's magnitude.

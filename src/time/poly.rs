@@ -166,14 +166,26 @@ impl Poly {
         acc.sign_cmp()
     }
 
-    /// The sign of `P(m·2^-k)`, exactly: `Σ cᵢ·mⁱ·2^(k(d−i))` by Horner with shifts.
+    /// The sign of `P(m·2^-k)`, exactly.
     pub(crate) fn sign_at_dyadic(&self, m: &BigInt, k: u64) -> Ordering {
-        let d = self.degree();
-        let mut acc = self.c[d].clone();
-        for i in (0..d).rev() {
-            acc = acc * m + (&self.c[i] << (k * (d - i) as u64));
-        }
-        acc.sign_cmp()
+        self.value_at_dyadic(m, k).sign_cmp()
+    }
+
+    /// `P(m·2^-k)·2^(kd)`, exactly: `Σ cᵢ·mⁱ·2^(k(d−i))` by Horner with shifts.
+    pub(crate) fn value_at_dyadic(&self, m: &BigInt, k: u64) -> BigInt {
+        horner_dyadic(&self.c, m, k)
+    }
+
+    /// `P'(m·2^-k)·2^(k(d−1))`, exactly.
+    pub(crate) fn derivative_at_dyadic(&self, m: &BigInt, k: u64) -> BigInt {
+        let dc: Vec<BigInt> = self
+            .c
+            .iter()
+            .enumerate()
+            .skip(1)
+            .map(|(i, c)| c * BigInt::from(i))
+            .collect();
+        horner_dyadic(&dc, m, k)
     }
 
     /// The Sturm sequence `P, P', −rem(P, P'), …` (each scaled to a primitive integer
@@ -290,6 +302,16 @@ impl Poly {
         }
         s
     }
+}
+
+/// `Σ cᵢ·mⁱ·2^(k(d−i))` for coefficients `c` of degree `d`.
+fn horner_dyadic(c: &[BigInt], m: &BigInt, k: u64) -> BigInt {
+    let d = c.len() - 1;
+    let mut acc = c[d].clone();
+    for i in (0..d).rev() {
+        acc = acc * m + (&c[i] << (k * (d - i) as u64));
+    }
+    acc
 }
 
 trait SignCmp {
