@@ -67,7 +67,12 @@ fn main() -> Result<()> {
         [&image[0], &image[1]],
         [&observer[0], &observer[1]],
     )?;
-    writeln!(o, "4/3·|(-1,2) − (3/2,1/3)| = {}   ≈ {}", t, t.to_f64())?;
+    writeln!(
+        o,
+        "4/3·|(-1,2) − (3/2,1/3)| = {}   ≈ {}",
+        t,
+        t.nearest_f64()
+    )?;
     let a: RadicalSum = "sqrt(8)".parse()?;
     let b: RadicalSum = "sqrt(2)+sqrt(2)".parse()?;
     writeln!(

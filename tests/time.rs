@@ -88,7 +88,7 @@ fn naive_canonical(terms: &[(Exact, BigInt)]) -> BTreeMap<u64, Exact> {
         let mut s = 1u64;
         let mut d = 2u64;
         while d * d <= b {
-            while b % (d * d) == 0 {
+            while b.is_multiple_of(d * d) {
                 b /= d * d;
                 s *= d;
             }
@@ -258,7 +258,7 @@ proptest! {
         let (fl, fh) = ta.bounds();
         prop_assert!(Exact::from_float(fl).unwrap() <= ia.1 && ia.0 <= Exact::from_float(fh).unwrap());
         // to_f64 is the nearest double: compare with the bracket rounded.
-        let near = ta.to_f64();
+        let near = ta.nearest_f64();
         let bracket_mid = (&ia.0 + &ia.1) / Exact::from_integer(2.into());
         let err = (Exact::from_float(near).unwrap() - bracket_mid).abs();
         prop_assert!(err <= &mag * q("1.2e-16"));
@@ -746,7 +746,7 @@ fn sorting_and_merging_certified_times() {
     // Sort by the cheap total order, then settle neighbours soundly.
     let r = |s: &str| CertifiedTime::from_radical(s.parse().unwrap());
     let beta = CertifiedTime::polynomial_root(&quartic(), &q("1"), &q("2")).unwrap();
-    let mut v = vec![
+    let mut v = [
         r("sqrt(8)"),
         r("2*sqrt(2)"),
         r("1+sqrt(2)"),

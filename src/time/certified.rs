@@ -43,6 +43,9 @@
 //! the same root given by different isolating intervals hashes and compares equal.
 //! For times with atoms, `==` implies equal values but not conversely; use
 //! [`Time::proven_equal`] to merge, which also tries the exact cancellation above.
+//! Refinements are cached behind mutexes (shared by clones) and take no part in `==` or
+//! [`Hash`], so a certified time is a sound hash-map key (the crate's `clippy.toml` tells
+//! clippy's `mutable_key_type` lint so).
 //!
 //! # Caps
 //! [`ALGEBRAIC_PRECISION_CAP_BITS`] (refinement of times with atoms),
@@ -622,7 +625,7 @@ impl CertifiedTime {
     }
 
     /// The nearest `f64`, by refinement until both ends of the enclosure round alike.
-    fn nearest_f64(&self) -> f64 {
+    fn correctly_rounded_f64(&self) -> f64 {
         if let Some(q) = self.as_rational() {
             return rational_to_f64(&q, Rounding::Nearest);
         }
@@ -658,7 +661,7 @@ impl CertifiedTime {
 /// √(a + b√c) = √x + sign(b)·√y when a² − b²c = s² is a rational square, with
 /// x = (a + s)/2 and y = (a − s)/2.
 fn denest(r: &RadicalSum) -> Option<RadicalSum> {
-    if r.len() != 2 {
+    if r.term_count() != 2 {
         return None;
     }
     let terms: Vec<_> = r.terms().collect();
@@ -742,8 +745,8 @@ impl Time for CertifiedTime {
     const KIND: &'static str = "certified";
     const EXACT: bool = false;
 
-    fn to_f64(&self) -> f64 {
-        *self.nearest.get_or_init(|| self.nearest_f64())
+    fn nearest_f64(&self) -> f64 {
+        *self.nearest.get_or_init(|| self.correctly_rounded_f64())
     }
 
     fn bounds(&self) -> (f64, f64) {
@@ -803,6 +806,14 @@ impl Time for CertifiedTime {
 
     fn exact_text(&self) -> Option<String> {
         self.terms.is_empty().then(|| self.rad.to_string())
+    }
+
+    /// The [`super::AlgebraicReport`] (readable text and structured expression) of a time
+    /// with atoms, as JSON.
+    fn description(&self) -> Option<serde_json::Value> {
+        self.report()
+            .algebraic
+            .and_then(|a| serde_json::to_value(a).ok())
     }
 
     fn proven_equal(&self, other: &Self) -> bool {

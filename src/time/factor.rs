@@ -96,18 +96,18 @@ pub(crate) fn is_prime_u64(n: u64) -> bool {
         if n == p {
             return true;
         }
-        if n % p == 0 {
+        if n.is_multiple_of(p) {
             return false;
         }
     }
     if n < (TRIAL_LIMIT as u64) * (TRIAL_LIMIT as u64)
-        && small_primes().iter().all(|&p| n % p as u64 != 0)
+        && small_primes().iter().all(|&p| !n.is_multiple_of(p as u64))
     {
         return true;
     }
     let mut d = n - 1;
     let mut s = 0;
-    while d % 2 == 0 {
+    while d.is_multiple_of(2) {
         d /= 2;
         s += 1;
     }
@@ -217,7 +217,7 @@ fn factor_u64(n: u64, out: &mut Vec<(u64, bool)>) {
         if p * p > n {
             break;
         }
-        while n % p == 0 {
+        while n.is_multiple_of(p) {
             out.push((p, true));
             n /= p;
         }
@@ -358,13 +358,13 @@ fn is_probable_prime_u128(n: u128) -> bool {
     if let Ok(v) = u64::try_from(n) {
         return is_prime_u64(v);
     }
-    if small_primes().iter().any(|&p| n % p as u128 == 0) {
+    if small_primes().iter().any(|&p| n.is_multiple_of(p as u128)) {
         return false;
     }
     let m = Mont::new(n);
     let mut d = n - 1;
     let mut s = 0;
-    while d % 2 == 0 {
+    while d.is_multiple_of(2) {
         d /= 2;
         s += 1;
     }
@@ -387,7 +387,7 @@ fn is_probable_prime_u128(n: u128) -> bool {
 
 /// Pollard–Brent rho in Montgomery form below 2^127 (odd composite `n`).
 fn rho_u128(n: u128, c: u128, budget: u64) -> Option<u128> {
-    if n % 2 == 0 {
+    if n.is_multiple_of(2) {
         return Some(2);
     }
     let m = Mont::new(n);

@@ -40,7 +40,9 @@ pub use certified::{CertifiedTime, ALGEBRAIC_PRECISION_CAP_BITS, MAX_EXPRESSION_
 pub use error::TimeError;
 pub use poly::MAX_POLYNOMIAL_DEGREE;
 pub use radical::{RadicalSum, RADICAL_PRECISION_CAP_BITS};
-pub use report::{AlgebraicReport, AtomReport, CertifiedTimeReport, ExpressionReport, TermReport};
+pub use report::{
+    AlgebraicReport, AtomReport, AtomTermReport, CertifiedTimeReport, ExpressionReport,
+};
 
 use crate::scalar::{exact_to_f64, format_exact, Exact};
 use std::cmp::Ordering;

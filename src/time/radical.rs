@@ -292,14 +292,14 @@ impl RadicalSum {
         self.terms.is_empty()
     }
 
-    /// The number of terms.
+    /// The number of terms (the rational part counts as one).
     ///
     /// # Example
     /// ```
     /// use tprf::time::RadicalSum;
-    /// assert_eq!("1+sqrt(2)".parse::<RadicalSum>().unwrap().len(), 2);
+    /// assert_eq!("1+sqrt(2)".parse::<RadicalSum>().unwrap().term_count(), 2);
     /// ```
-    pub fn len(&self) -> usize {
+    pub fn term_count(&self) -> usize {
         self.terms.len()
     }
 

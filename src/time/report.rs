@@ -85,7 +85,7 @@ pub struct ExpressionReport {
     /// The exact radical part, as text.
     pub radical: String,
     /// The atoms with their rational coefficients.
-    pub terms: Vec<TermReport>,
+    pub terms: Vec<AtomTermReport>,
 }
 
 /// One `coefficient·atom` of an [`ExpressionReport`].
@@ -99,7 +99,7 @@ pub struct ExpressionReport {
 /// assert_eq!(t.coefficient, "3/2");
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TermReport {
+pub struct AtomTermReport {
     /// The rational coefficient, as text.
     pub coefficient: String,
     /// The atom.
@@ -158,7 +158,7 @@ fn expression(t: &CertifiedTime) -> ExpressionReport {
         terms: t
             .terms_for_report()
             .into_iter()
-            .map(|(c, a)| TermReport {
+            .map(|(c, a)| AtomTermReport {
                 coefficient: format_exact(&c),
                 atom: match a.shape() {
                     AtomShape::Root { poly, lo, hi } => AtomReport::Root {
