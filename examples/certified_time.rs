@@ -139,8 +139,18 @@ fn main() -> Result<()> {
         let v = CertifiedTime::polynomial_root(&coeffs, &q("0")?, &q("2")?)?;
         Ok((start.elapsed().as_secs_f64(), v))
     })?;
-    let time = snell_time(&vertex)?;
+    let (time_secs, time) = best_of_5(|| {
+        let v = CertifiedTime::polynomial_root(&coeffs, &q("0")?, &q("2")?)?;
+        let start = Instant::now();
+        let t = snell_time(&v)?;
+        Ok((start.elapsed().as_secs_f64(), t))
+    })?;
     writeln!(o, "vertex built in {:.1} µs: {}", root_secs * 1e6, vertex)?;
+    writeln!(
+        o,
+        "time built from it in {:.1} µs (with its 128-bit filter bounds)",
+        time_secs * 1e6
+    )?;
     writeln!(o, "time = {time}")?;
     for bits in [64u64, 256, 1024] {
         let (secs, width) = best_of_5(|| {
@@ -155,7 +165,7 @@ fn main() -> Result<()> {
         })?;
         writeln!(
             o,
-            "  enclosure at {bits:>4} bits: width ≈ 2^{:>5}, {:.1} µs (from a fresh vertex)",
+            "  enclosure at {bits:>4} bits: width ≈ 2^{:>5}, {:.1} µs (fresh time; 128 bits are cached at construction)",
             width.numer().bits() as i64 - width.denom().bits() as i64,
             secs * 1e6
         )?;

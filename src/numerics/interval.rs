@@ -54,6 +54,13 @@ use num_integer::Integer;
 use num_traits::{Signed, Zero};
 
 /// A rounding direction for conversions and dyadic rounding.
+///
+/// # Example
+/// ```
+/// use tprf::numerics::interval::{rational_to_f64, Rounding};
+/// let x = tprf::parse_exact("-1/3").unwrap();
+/// assert!(rational_to_f64(&x, Rounding::Down) < rational_to_f64(&x, Rounding::Up));
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Rounding {
     /// Towards −∞.
@@ -65,6 +72,14 @@ pub enum Rounding {
 }
 
 /// Why an interval operation has no enclosure.
+///
+/// # Example
+/// ```
+/// use tprf::numerics::interval::{F64Interval, IntervalError};
+/// let e = F64Interval::point(-4.0).unwrap().sqrt().unwrap_err();
+/// assert!(matches!(e, IntervalError::NegativeSqrt { .. }));
+/// assert!(e.to_string().contains("-4"));
+/// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IntervalError {
     /// The divisor's enclosure contains zero.

@@ -50,7 +50,7 @@
 //! # Caps
 //! [`ALGEBRAIC_PRECISION_CAP_BITS`] (refinement of times with atoms),
 //! [`RADICAL_PRECISION_CAP_BITS`] (radical signs), [`MAX_EXPRESSION_DEPTH`] (nesting of
-//! square roots and products), [`MAX_POLYNOMIAL_DEGREE`] (root polynomials), and the
+//! square roots and products), [`super::MAX_POLYNOMIAL_DEGREE`] (root polynomials), and the
 //! explicit-cap variants [`CertifiedTime::compare_with_caps`] and
 //! [`CertifiedTime::compare_rational_with_caps`].
 //!
@@ -91,9 +91,37 @@ use std::sync::OnceLock;
 
 /// The highest precision, in bits, to which a time with atoms (roots, nested square roots,
 /// products) is refined before a comparison is reported undecided (≈ 308 decimal digits).
+///
+/// # Example
+/// ```
+/// use tprf::time::{CertifiedTime, Time, ALGEBRAIC_PRECISION_CAP_BITS};
+/// let q = |s: &str| tprf::parse_exact(s).unwrap();
+/// // The real cube root of 2, against a rational 2^-2000 above it: beyond the default cap
+/// // (undecided), decided with a larger one.
+/// let r = CertifiedTime::polynomial_root(&[q("-2"), q("0"), q("0"), q("1")], &q("1"), &q("2")).unwrap();
+/// let (lo, _) = r.enclosure(2100).unwrap().to_exact_bounds();
+/// let edge = &lo - tprf::Exact::new(1.into(), num_bigint::BigInt::from(1) << 2000u32);
+/// assert_eq!(r.compare_rational(&edge), None);
+/// assert!(ALGEBRAIC_PRECISION_CAP_BITS < 2000);
+/// assert_eq!(r.compare_rational_with_caps(&edge, 4096, 4096), Some(std::cmp::Ordering::Greater));
+/// ```
 pub const ALGEBRAIC_PRECISION_CAP_BITS: u64 = 1024;
 
+/// The precision of the enclosure behind the cached `f64` bounds of a time with atoms.
+const BOUNDS_BITS: u64 = 128;
+
 /// The deepest nesting of square roots and products in a certified time.
+///
+/// # Example
+/// ```
+/// use tprf::time::{CertifiedTime, TimeError, MAX_EXPRESSION_DEPTH};
+/// let mut t = CertifiedTime::from_radical("1+sqrt(2)".parse().unwrap());
+/// for _ in 0..MAX_EXPRESSION_DEPTH {
+///     t = t.sqrt().unwrap(); // √√…√(1 + √2), one level deeper each time
+/// }
+/// assert_eq!(t.depth(), MAX_EXPRESSION_DEPTH);
+/// assert!(matches!(t.sqrt(), Err(TimeError::TooDeep { .. })));
+/// ```
 pub const MAX_EXPRESSION_DEPTH: u32 = 64;
 
 // ---------------------------------------------------------------------------------------------
@@ -200,16 +228,29 @@ impl From<Exact> for CertifiedTime {
 
 impl CertifiedTime {
     fn from_parts(rad: RadicalSum, terms: Vec<(Exact, Atom)>) -> Self {
-        let mut bounds = rad.f64_bounds();
-        for (c, a) in &terms {
-            bounds = bounds + a.f64_bounds() * F64Interval::from_exact(c);
+        if terms.is_empty() {
+            return Self::from_radical(rad);
         }
-        CertifiedTime {
+        let mut t = CertifiedTime {
             rad,
             terms,
-            bounds,
+            bounds: F64Interval::ENTIRE,
             nearest: OnceLock::new(),
-        }
+        };
+        // The filter bounds come from a 128-bit enclosure rounded outwards, so they are the
+        // two doubles around the value (unless it lies within 2^-128 of a double): equal
+        // values built differently get the same bounds and sort next to each other.
+        t.bounds = match t.enclosure(BOUNDS_BITS) {
+            Ok(e) => e.to_f64_interval(),
+            Err(_) => {
+                let mut b = t.rad.f64_bounds();
+                for (c, a) in &t.terms {
+                    b = b + a.f64_bounds() * F64Interval::from_exact(c);
+                }
+                b
+            }
+        };
+        t
     }
 
     pub(super) fn from_atom(kind: AtomKind) -> Self {
@@ -793,15 +834,7 @@ impl Time for CertifiedTime {
 
     fn delayed(&self, delay: &Exact) -> Self {
         let rad = &self.rad + &RadicalSum::from_rational(delay.clone());
-        if self.terms.is_empty() {
-            return Self::from_radical(rad);
-        }
-        CertifiedTime {
-            rad,
-            terms: self.terms.clone(),
-            bounds: self.bounds + F64Interval::from_exact(delay),
-            nearest: OnceLock::new(),
-        }
+        Self::from_parts(rad, self.terms.clone())
     }
 
     fn exact_text(&self) -> Option<String> {
@@ -840,6 +873,9 @@ mod tests {
         let a = CertifiedTime::polynomial_root(&quartic(), &q("1"), &q("2")).unwrap();
         let b = CertifiedTime::polynomial_root(&quartic(), &q("1.5"), &q("1.9")).unwrap();
         assert_eq!(a, b);
+        // The same filter bounds (the doubles around the value), so they sort together.
+        assert_eq!(a.bounds(), b.bounds());
+        assert_eq!(a.bounds().1, a.bounds().0.next_up());
         let h = |t: &CertifiedTime| {
             let mut s = DefaultHasher::new();
             t.hash(&mut s);

@@ -9,6 +9,16 @@ use num_traits::{One, Signed, Zero};
 use std::cmp::Ordering;
 
 /// The highest polynomial degree accepted for algebraic roots.
+///
+/// # Example
+/// ```
+/// use tprf::time::{CertifiedTime, TimeError, MAX_POLYNOMIAL_DEGREE};
+/// let q = |s: &str| tprf::parse_exact(s).unwrap();
+/// let mut c = vec![q("-2")];
+/// c.resize(MAX_POLYNOMIAL_DEGREE + 1, q("0"));
+/// c.push(q("1")); // x^(MAX+1) − 2
+/// assert!(matches!(CertifiedTime::polynomial_root(&c, &q("1"), &q("2")), Err(TimeError::DegreeTooHigh { .. })));
+/// ```
 pub const MAX_POLYNOMIAL_DEGREE: usize = 64;
 
 /// Bisection levels allowed when isolating the roots of one polynomial.

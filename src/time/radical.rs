@@ -82,9 +82,31 @@ use std::hash::{Hash, Hasher};
 
 /// The highest precision, in bits, to which a radical sum's enclosure is refined when its
 /// sign is asked for (≈ 4900 decimal digits).
+///
+/// # Example
+/// ```
+/// use tprf::time::{RadicalSum, RADICAL_PRECISION_CAP_BITS};
+/// // The norm bound says how many bits the sign of √2 + √3 − √10 can need, at most.
+/// let s: RadicalSum = "sqrt(2)+sqrt(3)-sqrt(10)".parse().unwrap();
+/// assert!(s.separation_bits() < RADICAL_PRECISION_CAP_BITS);
+/// assert!(s.sign().is_ok());
+/// ```
 pub const RADICAL_PRECISION_CAP_BITS: u64 = 1 << 14;
 
 /// The most terms a product of radical sums may produce (the number of term pairs).
+///
+/// # Example
+/// ```
+/// use tprf::time::{RadicalSum, TimeError, MAX_PRODUCT_TERMS};
+/// // Σ √p over the first 70 primes squared has 70² = 4900 term pairs: too many.
+/// let primes: Vec<u32> = (2u32..).filter(|n| (2..*n).all(|d| n % d != 0)).take(70).collect();
+/// let mut s = RadicalSum::zero();
+/// for p in &primes {
+///     s = &s + &RadicalSum::sqrt(&tprf::Exact::from_integer((*p).into())).unwrap();
+/// }
+/// assert!(primes.len() * primes.len() > MAX_PRODUCT_TERMS);
+/// assert!(matches!(s.mul(&s), Err(TimeError::TooManyTerms { .. })));
+/// ```
 pub const MAX_PRODUCT_TERMS: usize = 4096;
 
 /// One term `coefficient·√radicand`.

@@ -40,6 +40,12 @@ fn up(x: f64) -> f64 {
 
 impl F64Interval {
     /// The whole real line.
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::numerics::interval::F64Interval;
+    /// assert!(F64Interval::ENTIRE.contains(f64::MAX) && F64Interval::ENTIRE.sign().is_none());
+    /// ```
     pub const ENTIRE: F64Interval = F64Interval {
         lo: f64::NEG_INFINITY,
         hi: f64::INFINITY,
