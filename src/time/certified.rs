@@ -49,7 +49,8 @@
 //!
 //! # Caps
 //! [`ALGEBRAIC_PRECISION_CAP_BITS`] (refinement of times with atoms),
-//! [`RADICAL_PRECISION_CAP_BITS`] (radical signs), [`MAX_EXPRESSION_DEPTH`] (nesting of
+//! [`RADICAL_PRECISION_CAP_BITS`] (radical signs), [`super::MAX_PRECISION_BITS`] (no
+//! enclosure beyond it, whatever is asked), [`MAX_EXPRESSION_DEPTH`] (nesting of
 //! square roots and products), [`super::MAX_POLYNOMIAL_DEGREE`] (root polynomials), and the
 //! explicit-cap variants [`CertifiedTime::compare_with_caps`] and
 //! [`CertifiedTime::compare_rational_with_caps`].
@@ -79,7 +80,7 @@
 
 use super::atom::{Atom, AtomKind, AtomView};
 use super::error::TimeError;
-use super::radical::{RadicalSum, RADICAL_PRECISION_CAP_BITS};
+use super::radical::{RadicalSum, MAX_PRECISION_BITS, RADICAL_PRECISION_CAP_BITS};
 use super::Time;
 use crate::numerics::interval::{rational_to_f64, BigInterval, F64Interval, Rounding};
 use crate::scalar::{format_exact, Exact};
@@ -401,6 +402,7 @@ impl CertifiedTime {
     /// assert!(&hi - &lo < q("1e-28"));
     /// ```
     pub fn enclosure(&self, prec: u64) -> Result<BigInterval, TimeError> {
+        let prec = prec.min(MAX_PRECISION_BITS);
         let k = self.terms.len() as u64 + 1;
         let wp = prec + 8 + 64 - k.leading_zeros() as u64;
         let mut acc = self.rad.enclosure(wp);
@@ -456,7 +458,7 @@ impl CertifiedTime {
         if let Some(s) = self.bounds.sign() {
             return Ok(s);
         }
-        let cap = algebraic_cap.max(64);
+        let cap = algebraic_cap.clamp(64, MAX_PRECISION_BITS);
         let mut prec = 64u64;
         loop {
             prec = prec.saturating_mul(2).min(cap);

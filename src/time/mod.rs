@@ -39,7 +39,7 @@ mod roots;
 pub use certified::{CertifiedTime, ALGEBRAIC_PRECISION_CAP_BITS, MAX_EXPRESSION_DEPTH};
 pub use error::TimeError;
 pub use poly::MAX_POLYNOMIAL_DEGREE;
-pub use radical::{RadicalSum, MAX_PRODUCT_TERMS, RADICAL_PRECISION_CAP_BITS};
+pub use radical::{RadicalSum, MAX_PRECISION_BITS, MAX_PRODUCT_TERMS, RADICAL_PRECISION_CAP_BITS};
 pub use report::{
     AlgebraicReport, AtomReport, AtomTermReport, CertifiedTimeReport, ExpressionReport,
 };

@@ -93,6 +93,18 @@ use std::hash::{Hash, Hasher};
 /// ```
 pub const RADICAL_PRECISION_CAP_BITS: u64 = 1 << 14;
 
+/// No enclosure is ever computed beyond this precision (2²⁰ bits ≈ 315 000 digits): larger
+/// requested precisions and caps are clamped to it, so absurd requests cannot exhaust memory.
+///
+/// # Example
+/// ```
+/// use tprf::time::{RadicalSum, MAX_PRECISION_BITS};
+/// let s: RadicalSum = "sqrt(2)".parse().unwrap();
+/// let a = s.enclosure(u64::MAX); // clamped
+/// assert_eq!(a, s.enclosure(MAX_PRECISION_BITS));
+/// ```
+pub const MAX_PRECISION_BITS: u64 = 1 << 20;
+
 /// The most terms a product of radical sums may produce (the number of term pairs).
 ///
 /// # Example
@@ -586,6 +598,7 @@ impl RadicalSum {
     /// assert!(&hi - &lo < q("1e-58").unwrap());
     /// ```
     pub fn enclosure(&self, prec: u64) -> BigInterval {
+        let prec = prec.min(MAX_PRECISION_BITS);
         let k = self.terms.len() as u64;
         let wp = prec + 4 + 64 - k.leading_zeros() as u64;
         let mut acc = BigInterval::point(Dyadic::zero());
@@ -712,7 +725,11 @@ impl RadicalSum {
                 return Ok(s);
             }
         }
-        let limit = self.separation_bits().min(cap_bits).max(64);
+        let limit = self
+            .separation_bits()
+            .min(cap_bits)
+            .min(MAX_PRECISION_BITS)
+            .max(64);
         let mut prec = 128u64.min(limit);
         loop {
             if let Some(s) = self.enclosure(prec).sign() {
