@@ -728,8 +728,7 @@ impl RadicalSum {
         let limit = self
             .separation_bits()
             .min(cap_bits)
-            .min(MAX_PRECISION_BITS)
-            .max(64);
+            .clamp(64, MAX_PRECISION_BITS);
         let mut prec = 128u64.min(limit);
         loop {
             if let Some(s) = self.enclosure(prec).sign() {
