@@ -12,9 +12,10 @@
 //!   intervals as a fast filter, and dyadic (big-mantissa) intervals rounded outwards to a
 //!   requested precision.
 //!
-//! Everything here except [`interval`] is `f64`, and all of it is independent of the transport model: the stages (sensor,
-//! inverse) call it, it calls none of them. Bad input is a [`NumericsError`] naming the
-//! field and value, never a panic.
+//! Everything here except [`interval`] is `f64`, and all of it is independent of the
+//! transport model: the stages (sensor, inverse, time) call it, it calls none of them. Bad
+//! input is a [`NumericsError`] (or, for intervals, an `IntervalError`) naming the field and
+//! value, never a panic.
 
 pub mod interval;
 pub mod optimise;
