@@ -124,6 +124,8 @@ struct MeasurementFile {
     expected_error: Option<Vec<f64>>,
     noisy: Vec<f64>,
     evaluations: u64,
+    #[serde(default)]
+    completeness: Option<crate::sensor::Completeness>,
 }
 
 /// One exact value of a list.
@@ -166,7 +168,10 @@ pub fn parse_measurement(text: &str) -> Result<crate::sensor::Measurement, Measu
         if x.len() != n {
             return Err(err(
                 "expected_error",
-                format!("{} values for {n} samples; there must be one per sample", x.len()),
+                format!(
+                    "{} values for {n} samples; there must be one per sample",
+                    x.len()
+                ),
             ));
         }
         if let Some(i) = x.iter().position(|v| !v.is_finite() || *v < 0.0) {
@@ -195,6 +200,19 @@ pub fn parse_measurement(text: &str) -> Result<crate::sensor::Measurement, Measu
             ));
         }
     }
+    if let Some(c) = &f.completeness {
+        if c.missing_energy < crate::scalar::Exact::from_integer(0.into())
+            || !c.missing_energy_f64.is_finite()
+        {
+            return Err(err(
+                "completeness.missing_energy",
+                format!(
+                    "{} is not a non-negative energy",
+                    crate::scalar::shorten(&crate::format_exact(&c.missing_energy))
+                ),
+            ));
+        }
+    }
     crate::sensor::Sensor::new(f.pulse.clone(), f.response.clone(), f.sampling.clone())
         .and_then(|s| s.with_ambient(f.ambient.clone()))
         .map_err(|e| err("pulse, response, ambient", e.to_string()))?;
@@ -212,6 +230,7 @@ pub fn parse_measurement(text: &str) -> Result<crate::sensor::Measurement, Measu
         expected_error: f.expected_error,
         noisy: f.noisy,
         evaluations: f.evaluations,
+        completeness: f.completeness,
     })
 }
 

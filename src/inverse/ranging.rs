@@ -174,6 +174,7 @@ impl RangeSetup {
     /// The matcher over θ = (depth, reflectance): depth grid spacing σ/4 in depth (σ/2 in
     /// round-trip time), 5 reflectance steps.
     pub fn matcher(&self) -> Result<Matcher<FnModel<ModelFn>>, InverseError> {
+        self.check()?;
         let hidden = self.hidden;
         let sensor = range_sensor(self.pulse_sigma, self.bins.clone(), 0.0)?;
         let n = sensor.sampling().len();
@@ -216,6 +217,104 @@ impl RangeSetup {
         )
     }
 }
+
+impl RangeSetup {
+    /// Checks the setup against physics: σ and σ_n finite and > 0, a depth range of
+    /// distances behind the sensor (finite, 0 ≤ lo < hi), a reflectance range inside
+    /// [0, 1] (lo < hi), and a hidden interface with a gap > 0 and R in [0, 1].
+    ///
+    /// ```
+    /// use tprf::inverse::ranging::RangeSetup;
+    /// let setup = |depth: (f64, f64), r: (f64, f64)| RangeSetup {
+    ///     pulse_sigma: 0.02, bins: "0,0.01,100".parse().unwrap(), noise_sigma: 0.001,
+    ///     depth_range: depth, reflectance_range: r, hidden: None,
+    /// };
+    /// assert!(setup((0.1, 0.4), (0.02, 1.0)).check().is_ok());
+    /// assert!(setup((-1.0, 0.4), (0.02, 1.0)).check().unwrap_err().to_string().contains("depth_range"));
+    /// assert!(setup((0.1, 0.4), (0.0, 1.5)).check().unwrap_err().to_string().contains("reflectance_range"));
+    /// ```
+    pub fn check(&self) -> Result<(), InverseError> {
+        check_positive("pulse_sigma", self.pulse_sigma)?;
+        check_positive("noise_sigma", self.noise_sigma)?;
+        let (lo, hi) = self.depth_range;
+        if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo < hi) {
+            return Err(InverseError::InvalidParameter {
+                name: "depth_range",
+                value: crate::scalar::shorten(&format!("{lo},{hi}")),
+                why: "depths are distances behind the sensor: the range must be finite with 0 ≤ lo < hi",
+            });
+        }
+        let (lo, hi) = self.reflectance_range;
+        if !(lo >= 0.0 && hi <= 1.0 && lo < hi) {
+            return Err(InverseError::InvalidParameter {
+                name: "reflectance_range",
+                value: crate::scalar::shorten(&format!("{lo},{hi}")),
+                why: "a reflectance is in [0, 1]: the range must have 0 ≤ lo < hi ≤ 1",
+            });
+        }
+        if let Some((gap, r)) = self.hidden {
+            check_positive("hidden gap", gap)?;
+            if !(0.0..=1.0).contains(&r) {
+                return Err(InverseError::InvalidParameter {
+                    name: "hidden reflectance",
+                    value: r.to_string(),
+                    why: "a reflectance is in [0, 1]",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The detection statistic of a waveform: the largest matched-filter signal-to-noise ratio
+/// max_τ Σᵢ dᵢ gᵢ(τ) / (σ_n ‖g(τ)‖), where dᵢ are the samples minus their median (the
+/// baseline), gᵢ(τ) the bin integrals of a unit Gaussian pulse of σ centred at τ, and τ runs
+/// over the bin centres and edges. On pure Gaussian noise each ratio is a standard normal,
+/// so a value below [`DETECTION_SNR`] means the waveform holds no pulse.
+///
+/// ```
+/// use tprf::inverse::ranging::detection_snr;
+/// let bins = "0,0.01,100".parse().unwrap();
+/// assert_eq!(detection_snr(&[0.0; 100], &bins, 0.02, 0.001), 0.0);
+/// // One bin of 0.01 at the centre of a pulse spread over ~5 bins: SNR ≈ 0.01·g/(σ_n‖g‖).
+/// let mut w = vec![0.0; 100];
+/// w[50] = 0.01;
+/// assert!(detection_snr(&w, &bins, 0.02, 0.001) > 5.0);
+/// ```
+pub fn detection_snr(samples: &[f64], bins: &Bins, pulse_sigma: f64, noise_sigma: f64) -> f64 {
+    let n = samples.len().min(bins.count());
+    if n == 0 || !(pulse_sigma > 0.0 && noise_sigma > 0.0) {
+        return 0.0;
+    }
+    let mut sorted: Vec<f64> = samples[..n].to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let median = sorted[n / 2];
+    let start = exact_to_f64(bins.start());
+    let w = bins.width_f64();
+    let reach = ((8.0 * pulse_sigma / w).ceil() as usize).saturating_add(1);
+    let cdf = |x: f64| 0.5 * libm::erfc(-x / (pulse_sigma * std::f64::consts::SQRT_2));
+    let mut best: f64 = 0.0;
+    for half in 0..(2 * n) {
+        let tau = start + 0.5 * w * half as f64;
+        let centre = half / 2;
+        let (lo, hi) = (centre.saturating_sub(reach), (centre + reach + 1).min(n));
+        let (mut dot, mut norm) = (0.0, 0.0);
+        for (i, d) in samples.iter().enumerate().take(hi).skip(lo) {
+            let a = start + w * i as f64 - tau;
+            let g = cdf(a + w) - cdf(a);
+            dot += (d - median) * g;
+            norm += g * g;
+        }
+        if norm > 0.0 {
+            best = best.max(dot / (noise_sigma * norm.sqrt()));
+        }
+    }
+    best
+}
+
+/// The matched-filter SNR below which a waveform is said to hold no signal (a false alarm on
+/// pure Gaussian noise needs a 5σ excursion).
+pub const DETECTION_SNR: f64 = 5.0;
 
 /// Runs the three estimators on a measured waveform (module docs).
 pub fn estimate_range(

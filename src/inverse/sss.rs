@@ -39,7 +39,7 @@
 use crate::inverse::matching::{FnModel, Likelihood, Matcher, ModelFn, ParameterRange};
 use crate::inverse::probe::{exact_fraction, probe_world, PROBE_DELAY};
 use crate::inverse::rod::RodModel;
-use crate::inverse::{check_finite, check_positive, InverseError};
+use crate::inverse::{check_finite, check_nonnegative, check_positive, InverseError};
 use crate::line::world::{Interface, Medium, World};
 use crate::numerics::quadrature::Quadrature;
 use crate::response::{
@@ -331,6 +331,43 @@ pub struct SssSetup {
     pub mu_b: (f64, f64, usize),
 }
 
+/// The largest coefficient (μa or μb, per unit optical path length) a search range may
+/// reach: a rod whose light decays within 10⁻⁶ of a unit is outside any sensor's reach.
+pub const MAX_MU: f64 = 1e6;
+
+impl SssSetup {
+    /// Checks the setup against physics: a delay finite and ≥ 0, σ_n finite and > 0, and
+    /// μ ranges with 0 ≤ lo < hi ≤ [`MAX_MU`] and at least 2 grid steps.
+    ///
+    /// ```
+    /// use tprf::inverse::sss::SssSetup;
+    /// use tprf::sensor::{Envelope, Sensor};
+    /// let sensor = Sensor::new("gaussian:0.05".parse()?, Envelope::Dirac, "0,0.1,60".parse::<tprf::sensor::Bins>()?.into())?;
+    /// let mut s = SssSetup { sensor, energy: 1.0, delay: 0.5, noise_sigma: 1e-4,
+    ///                        mu_a: (0.0, 1.0, 6), mu_b: (0.5, 4.0, 8) };
+    /// assert!(s.check().is_ok());
+    /// s.mu_a = (-1.0, 1.0, 6);
+    /// assert!(s.check().unwrap_err().to_string().contains("mu_a"));
+    /// s.mu_a = (0.0, 1e300, 6);
+    /// assert!(s.check().is_err());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn check(&self) -> Result<(), InverseError> {
+        check_nonnegative("delay", self.delay)?;
+        check_positive("noise_sigma", self.noise_sigma)?;
+        for (name, (lo, hi, _)) in [("mu_a", self.mu_a), ("mu_b", self.mu_b)] {
+            if !(lo >= 0.0 && lo < hi && hi <= MAX_MU) {
+                return Err(InverseError::InvalidParameter {
+                    name,
+                    value: crate::scalar::shorten(&format!("{lo},{hi}")),
+                    why: "a search range of an attenuation coefficient must have 0 ≤ lo < hi ≤ 10⁶",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The forward model of [`SssSetup::matcher`].
 pub type SssModel = FnModel<ModelFn>;
 
@@ -351,6 +388,7 @@ impl SssSetup {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn matcher(&self) -> Result<Matcher<SssModel>, InverseError> {
+        self.check()?;
         check_positive("energy", self.energy)?;
         let (sensor, energy, delay) = (self.sensor.clone(), self.energy, self.delay);
         let n = sensor.sampling().len();
@@ -392,6 +430,7 @@ impl SssSetup {
         &self,
         energy: (f64, f64, usize),
     ) -> Result<Matcher<SssModel>, InverseError> {
+        self.check()?;
         let (sensor, delay) = (self.sensor.clone(), self.delay);
         let n = sensor.sampling().len();
         let f: ModelFn = Box::new(move |th: &[f64]| {

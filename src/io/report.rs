@@ -345,7 +345,8 @@ impl RenderReport {
                 pixel: tprf.pixel,
                 total: Number::of(&total),
                 continuous_total,
-                steady_total: steady_total.map(Number::of),
+                // In f64 mode the exact steady state is written as its f64 only.
+                steady_total: steady_total.map(|s| Number::of(&W::from_exact(s))),
                 fraction_of_steady: steady_total.and_then(|s| {
                     let s = exact_to_f64(s);
                     (s != 0.0).then(|| total.to_f64() / s)
@@ -596,7 +597,8 @@ impl RenderReportV1 {
                 ObserverReportV1 {
                     name: tprf.observer.clone(),
                     total: Number::of(&total),
-                    steady_total: steady_total.map(Number::of),
+                    // In f64 mode the exact steady state is written as its f64 only.
+                    steady_total: steady_total.map(|s| Number::of(&S::from_exact(s))),
                     fraction_of_steady: steady_total.and_then(|s| {
                         let s = exact_to_f64(s);
                         (s != 0.0).then(|| total.to_f64() / s)
@@ -626,7 +628,11 @@ impl RenderReportV1 {
                 .as_ref()
                 .map(format_exact)
                 .unwrap_or_else(|| "1".to_string()),
-            budget: budget.clone(),
+            // The original format predates the memory budget and does not record it.
+            budget: Budget {
+                max_memory: None,
+                ..budget.clone()
+            },
             stop: render.stop.clone(),
             observers,
             ledger: LedgerReportV1::of(&render.ledger),

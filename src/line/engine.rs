@@ -20,7 +20,7 @@ use crate::line::world::{ScatteringKernel, World};
 use crate::response::{LayeredImpulse, LayeredTrain};
 use crate::scalar::rational_gcd;
 use crate::scalar::{exact_to_f64, Exact, Scalar};
-use crate::transport::{Budget, EnergyLedger, Render, Stop, StopReason, Tprf};
+use crate::transport::{memory, Budget, EnergyLedger, Render, Stop, StopReason, Tprf};
 use num_bigint::{BigInt, BigUint};
 use num_integer::Integer;
 use num_traits::{One, Signed, ToPrimitive, Zero};
@@ -114,6 +114,11 @@ trait Arith {
     fn value<S: Scalar>(&self, w: &Self::W, level: u32) -> S;
     /// Its approximate value, for threshold checks.
     fn approx(&self, w: &Self::W, level: u32) -> f64;
+    /// An upper bound of the bytes of a weight's digits at `level`, beyond its fixed size
+    /// (0 for `f64`), for the memory budget.
+    fn weight_bytes(&self, level: u32) -> u64;
+    /// The bytes of the per-level denominators cached up to `level` (0 for `f64`).
+    fn cache_bytes(&self, level: u32) -> u64;
 }
 
 struct FloatArith;
@@ -150,6 +155,12 @@ impl Arith for FloatArith {
     }
     fn approx(&self, w: &f64, _level: u32) -> f64 {
         *w
+    }
+    fn weight_bytes(&self, _level: u32) -> u64 {
+        0
+    }
+    fn cache_bytes(&self, _level: u32) -> u64 {
+        0
     }
 }
 
@@ -271,6 +282,10 @@ struct ExactArith {
     d0: BigUint,
     d: BigUint,
     powers: RefCell<Vec<BigUint>>,
+    /// bits(D0) + bits(⌈emitted⌉) + 1 (every weight is at most the emitted energy) and
+    /// bits(D), for the memory estimate.
+    bits0: u64,
+    bits_d: u64,
 }
 
 impl ExactArith {
@@ -364,6 +379,18 @@ impl Arith for ExactArith {
             BigInt::from(w.to_biguint()),
             BigInt::from(self.denominator(level)),
         ))
+    }
+    fn weight_bytes(&self, level: u32) -> u64 {
+        // A numerator at level k is weight · D0 · Dᵏ ≤ emitted · D0 · Dᵏ.
+        (self.bits0 + u64::from(level) * self.bits_d).div_ceil(8)
+    }
+    fn cache_bytes(&self, level: u32) -> u64 {
+        // D0·Dᵏ for k = 0..=level: (level + 1) numbers of bits(D0) + k·bits(D) bits.
+        let n = u64::from(level) + 1;
+        let bits = n
+            .saturating_mul(self.bits0)
+            .saturating_add(n.saturating_mul(n - 1) / 2 * self.bits_d);
+        bits / 8 + n * 32
     }
 }
 
@@ -780,12 +807,15 @@ impl<W: Clone, T: Tick> Frontier<W, T> {
 /// Per-level accumulators: acc[element][level].
 struct Levels<W> {
     acc: Vec<Vec<W>>,
+    /// The number of accumulators, for the memory estimate.
+    slots: u64,
 }
 
 impl<W: Clone> Levels<W> {
     fn new(elements: usize) -> Self {
         Self {
             acc: vec![Vec::new(); elements],
+            slots: 0,
         }
     }
 
@@ -794,6 +824,7 @@ impl<W: Clone> Levels<W> {
         let row = &mut self.acc[element];
         let level = level as usize;
         if row.len() <= level {
+            self.slots += (level + 1 - row.len()) as u64;
             row.resize(level + 1, arith.zero());
         }
         arith.add(&mut row[level], x);
@@ -830,6 +861,10 @@ struct Run<'a, A: Arith, T> {
     terms: usize,
     events: u64,
     peak_live: usize,
+    /// The highest bounce level reached.
+    max_level: u32,
+    /// The estimated bytes of the stored terms (see [`crate::transport::memory`]).
+    term_bytes: u64,
 }
 
 impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
@@ -865,7 +900,28 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
             terms: 0,
             events: 0,
             peak_live: 0,
+            max_level: 0,
+            term_bytes: 0,
         }
+    }
+
+    /// The estimated memory of the run so far and of its result (see
+    /// [`crate::transport::memory`]): live wavefronts, per-level accounts and denominators,
+    /// stored terms.
+    fn memory_estimate(&self) -> u64 {
+        let arith = &self.prep.arith;
+        let digits = arith.weight_bytes(self.max_level);
+        let fixed = std::mem::size_of::<A::W>() as u64;
+        let live = (self.frontier.len() as u64).saturating_mul(memory::LIVE_BYTES + digits);
+        let slots = self.absorbed_interface.slots
+            + self.absorbed_medium.slots
+            + self.escaped.slots
+            + self.parked.slots;
+        // Accounts at level k hold about k/K of the top level's digits: half on average.
+        let accounts = slots.saturating_mul(fixed + digits / 2 + 1);
+        live.saturating_add(accounts)
+            .saturating_add(arith.cache_bytes(self.max_level))
+            .saturating_add(self.term_bytes)
     }
 
     #[inline]
@@ -898,6 +954,9 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
                 None => {
                     map.insert((t, level), x);
                     self.terms += 1;
+                    self.term_bytes = self
+                        .term_bytes
+                        .saturating_add(memory::TERM_BYTES + 3 * arith.weight_bytes(level));
                 }
             }
         }
@@ -949,6 +1008,7 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
                     return Ok(());
                 }
                 let level = e.bounces + 1;
+                self.max_level = self.max_level.max(level);
                 if let Some(m) = absorbed {
                     let x = arith.mul(&e.weight, m);
                     self.absorbed_interface.add(arith, j, level, &x);
@@ -1000,6 +1060,14 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
                 }
                 if self.budget.max_terms.is_some_and(|m| self.terms >= m) {
                     stop = Some(StopReason::TermLimit);
+                    break;
+                }
+                if self
+                    .budget
+                    .max_memory
+                    .is_some_and(|m| self.memory_estimate() > m)
+                {
+                    stop = Some(StopReason::MemoryLimit);
                     break;
                 }
                 self.events += 1;
@@ -1091,11 +1159,13 @@ fn run_with<S: Scalar, A: Arith, T: Tick>(
     })
 }
 
-fn exact_arith(d0: &BigUint, d: &BigUint) -> ExactArith {
+fn exact_arith(d0: &BigUint, d: &BigUint, emitted_bits: u64) -> ExactArith {
     ExactArith {
         d0: d0.clone(),
         d: d.clone(),
         powers: RefCell::new(Vec::new()),
+        bits0: d0.bits() + emitted_bits + 1,
+        bits_d: d.bits(),
     }
 }
 
@@ -1103,8 +1173,10 @@ fn exact_arith(d0: &BigUint, d: &BigUint) -> ExactArith {
 /// mode and `f64` otherwise, with `i64` ticks, or `BigInt` ticks if those overflow.
 pub(super) fn render<S: Scalar>(world: &World, budget: &Budget) -> Render<Exact, S> {
     if S::EXACT {
-        run_with::<S, _, i64>(world, budget, exact_arith)
-            .or_else(|| run_with::<S, _, BigInt>(world, budget, exact_arith))
+        let emitted = world.emitted_energy().ceil().to_integer().bits();
+        let arith = |d0: &BigUint, d: &BigUint| exact_arith(d0, d, emitted);
+        run_with::<S, _, i64>(world, budget, arith)
+            .or_else(|| run_with::<S, _, BigInt>(world, budget, arith))
     } else {
         run_with::<S, _, i64>(world, budget, |_, _| FloatArith)
             .or_else(|| run_with::<S, _, BigInt>(world, budget, |_, _| FloatArith))
@@ -1118,7 +1190,7 @@ mod tests {
     use proptest::prelude::*;
 
     fn arith() -> ExactArith {
-        exact_arith(&BigUint::from(1u32), &BigUint::from(1u32))
+        exact_arith(&BigUint::from(1u32), &BigUint::from(1u32), 1)
     }
 
     /// A Num of any representation, with its value as a BigUint (computed independently).
@@ -1168,7 +1240,7 @@ mod tests {
     #[test]
     fn values_divide_by_the_level_denominator() {
         // D0 = 3, D = 8: a numerator 6 at level 2 is 6 / (3·8²) = 1/32.
-        let x = exact_arith(&BigUint::from(3u32), &BigUint::from(8u32));
+        let x = exact_arith(&BigUint::from(3u32), &BigUint::from(8u32), 1);
         let v: Exact = x.value(&Num::Small(6), 2);
         assert_eq!(v, crate::scalar::ratio(1, 32));
     }

@@ -23,7 +23,8 @@ pub mod world;
 pub use propagate::Direction;
 pub use steady::{steady_state, SteadyError, SteadyState};
 pub use wavefront::{
-    unmerged_render, wavefront_tree, WavefrontEvent, WavefrontNode, WavefrontTree,
+    unmerged_render, wavefront_tree, wavefront_tree_within, WavefrontEvent, WavefrontNode,
+    WavefrontTree,
 };
 pub use world::{
     fresnel_normal, Coefficients, Emitter, Interface, InterfaceKind, Medium, Observer,

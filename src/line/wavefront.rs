@@ -107,13 +107,61 @@ impl WavefrontTree {
 }
 
 /// Grows the explicit wavefront tree of `world` up to `max_bounces` scatterings, with at most
-/// `max_nodes` nodes.
+/// `max_nodes` nodes, within the default memory budget
+/// ([`crate::transport::DEFAULT_MAX_MEMORY`]; see [`wavefront_tree_within`]).
 pub fn wavefront_tree(
     world: &World,
     max_bounces: u32,
     max_nodes: usize,
 ) -> Result<WavefrontTree, TransportError> {
+    wavefront_tree_within(
+        world,
+        max_bounces,
+        max_nodes,
+        Some(crate::transport::DEFAULT_MAX_MEMORY),
+    )
+}
+
+/// Estimated bytes of one tree node beyond its numbers' digits: the node, its frontier
+/// entry and its JSON text.
+const NODE_BYTES: u64 = 1024;
+
+/// Estimated bytes of one node: [`NODE_BYTES`] plus four times the digits of its time,
+/// position and weight (held in the node, the frontier and the text).
+fn node_bytes(node: &WavefrontNode) -> u64 {
+    let digits = |x: &Exact| (x.numer().bits() + x.denom().bits()).div_ceil(8);
+    NODE_BYTES + 4 * (digits(&node.time) + digits(&node.position) + digits(&node.weight))
+}
+
+/// [`wavefront_tree`] with an explicit memory budget in bytes (`None`: none): a tree whose
+/// estimated size (nodes, frontier and JSON text) would exceed it is refused with
+/// [`TransportError::TreeOverMemory`] before it is allocated.
+///
+/// ```
+/// use tprf::{parse_exact as q};
+/// use tprf::line::{wavefront_tree_within, WorldSpec, Interface, Emitter};
+/// // A half-silvered plate between two mirrors: every hit on the plate doubles the tree.
+/// let world = WorldSpec::new("cavity")
+///     .interface(Interface::partial(q("-1")?, q("1")?, q("0")?))
+///     .interface(Interface::partial(q("0")?, q("1/2")?, q("1/2")?))
+///     .interface(Interface::partial(q("1")?, q("1")?, q("0")?))
+///     .emitter(Emitter::new(q("1/2")?, q("1")?, q("0")?))
+///     .build().unwrap();
+/// // 40 bounces would need about 2²⁰ nodes: refused at a 1 MiB budget, long before the
+/// // node cap, while 4 bounces fit.
+/// assert!(wavefront_tree_within(&world, 4, usize::MAX, Some(1 << 20)).is_ok());
+/// let e = wavefront_tree_within(&world, 40, usize::MAX, Some(1 << 20)).unwrap_err();
+/// assert!(e.to_string().contains("memory budget"));
+/// # Ok::<(), tprf::scalar::ParseRationalError>(())
+/// ```
+pub fn wavefront_tree_within(
+    world: &World,
+    max_bounces: u32,
+    max_nodes: usize,
+    max_memory: Option<u64>,
+) -> Result<WavefrontTree, TransportError> {
     let (hops, emissions) = exact_hops(world);
+    let bytes = std::cell::Cell::new(0u64);
     let mut nodes: Vec<WavefrontNode> = Vec::new();
     let too_large = TransportError::TreeTooLarge {
         limit: max_nodes,
@@ -145,6 +193,14 @@ pub fn wavefront_tree(
         let push = |nodes: &mut Vec<WavefrontNode>, mut node: WavefrontNode| {
             if nodes.len() >= max_nodes {
                 return Err(too_large.clone());
+            }
+            bytes.set(bytes.get().saturating_add(node_bytes(&node)));
+            if let Some(limit) = max_memory.filter(|&m| bytes.get() > m) {
+                return Err(TransportError::TreeOverMemory {
+                    limit,
+                    nodes: nodes.len(),
+                    max_bounces,
+                });
             }
             node.id = nodes.len();
             nodes.push(node);

@@ -3,7 +3,9 @@
 //!
 //! Uses the bundled font of [`crate::plot`]; `.png` or `.svg` by the file extension.
 
-use crate::plot::{bounce_color, padded_range, save, DrawErr, Figure, ImageTarget, PlotError, FONT};
+use crate::plot::{
+    bounce_color, padded_range, save, DrawErr, Figure, ImageTarget, PlotError, FONT,
+};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 

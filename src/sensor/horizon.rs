@@ -75,3 +75,90 @@ impl Sensor {
         }
     }
 }
+
+/// The relative energy tolerance of a window render ([`Sensor::window_budget`]): the run
+/// stops once the energy still in flight is at most this fraction of the emitted energy.
+pub const WINDOW_TOLERANCE: f64 = 1e-12;
+
+impl Sensor {
+    /// The budget that renders a train complete for this sensor's windows: the horizon of
+    /// [`Sensor::horizon`], no bounce limit, and an energy threshold of
+    /// [`WINDOW_TOLERANCE`] × `emitted` (so at most that much energy can be missing from
+    /// the windows), with the default event and memory budgets. A run under it that stops
+    /// for another reason says how much may be missing ([`Completeness`]).
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::sensor::{Bins, Envelope, Sensor};
+    /// use tprf::parse_exact as q;
+    /// let s = Sensor::new(Envelope::Dirac, Envelope::Dirac, "0,1/4,8".parse::<Bins>()?.into())?;
+    /// let b = s.window_budget(&q("2")?);
+    /// assert_eq!((b.horizon, b.max_bounces), (Some(q("2")?), None));
+    /// assert_eq!(b.energy_threshold, Some(q("2")? * q("1e-12")?));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn window_budget(&self, emitted: &Exact) -> crate::Budget {
+        let tolerance = Exact::new(1.into(), 1_000_000_000_000i64.into());
+        crate::Budget::new()
+            .with_horizon(self.horizon())
+            .with_energy_threshold(emitted.clone() * tolerance)
+    }
+}
+
+/// How complete the train behind a measurement was in the measurement's windows.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Completeness {
+    /// Why the render stopped.
+    pub stop: crate::transport::StopReason,
+    /// An upper bound of the energy that could still reach the windows but is not in the
+    /// train: 0 when the render was complete to the sensor's horizon (nothing left in
+    /// flight, or it stopped at a horizon at or after [`Sensor::horizon`]); otherwise the
+    /// energy in flight when it stopped (including what a bounce limit held back).
+    #[serde(with = "crate::scalar::serde_exact")]
+    pub missing_energy: Exact,
+    /// The same as an `f64`.
+    pub missing_energy_f64: f64,
+}
+
+impl Completeness {
+    /// The completeness of a render (its stop and the ledger's energy in flight) for
+    /// `sensor`.
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::sensor::{Bins, Completeness, Envelope, Sensor};
+    /// use tprf::transport::{Stop, StopReason};
+    /// use tprf::parse_exact as q;
+    /// let s = Sensor::new(Envelope::Dirac, Envelope::Dirac, "0,1/4,8".parse::<Bins>()?.into())?;
+    /// let stop = |reason, until| Stop { reason, events: 9, peak_live_wavefronts: 1, complete_until: until };
+    /// // Stopped at the sensor's horizon (2): nothing that reaches a window is missing.
+    /// let c = Completeness::of(&s, &stop(StopReason::Horizon, Some(q("2")?)), &q("1/8")?);
+    /// assert_eq!(c.missing_energy, q("0")?);
+    /// // Stopped by the bounce limit: what it held back may still arrive.
+    /// let c = Completeness::of(&s, &stop(StopReason::BounceLimit, None), &q("1/8")?);
+    /// assert_eq!(c.missing_energy, q("1/8")?);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn of(sensor: &Sensor, stop: &crate::transport::Stop, in_flight: &Exact) -> Self {
+        use crate::transport::StopReason;
+        let complete = match stop.reason {
+            StopReason::Exhausted => true,
+            StopReason::Horizon => stop
+                .complete_until
+                .as_ref()
+                .is_some_and(|t| *t >= sensor.horizon()),
+            _ => false,
+        };
+        let missing = if complete {
+            Exact::from_integer(0.into())
+        } else {
+            in_flight.clone()
+        };
+        Completeness {
+            stop: stop.reason,
+            missing_energy_f64: crate::scalar::exact_to_f64(&missing),
+            missing_energy: missing,
+        }
+    }
+}

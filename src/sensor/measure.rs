@@ -204,6 +204,7 @@ impl Sensor {
             expected_error: e.error,
             noisy,
             evaluations: e.evaluations,
+            completeness: None,
         })
     }
 }
@@ -237,6 +238,10 @@ pub struct Measurement {
     pub noisy: Vec<f64>,
     /// How many (term, sample) integrals were evaluated.
     pub evaluations: u64,
+    /// How complete the rendered train was in the windows (set by whoever rendered it, as
+    /// `tprf measure` does; `None` when unknown).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub completeness: Option<super::Completeness>,
 }
 
 impl Measurement {

@@ -75,6 +75,7 @@ mod sampling;
 mod signal;
 
 pub use envelope::{Envelope, MAX_ENVELOPE_PARAMETER, MIN_ENVELOPE_PARAMETER};
+pub use horizon::{Completeness, WINDOW_TOLERANCE};
 pub use kernel::{Kernel, EXPONENTIAL_CUTOFF_DECAYS, GAUSSIAN_CUTOFF_SIGMAS, MAX_BOXES};
 pub use measure::{Measurement, Sensor};
 pub use noise::{Noise, PLANCK, SPEED_OF_LIGHT};

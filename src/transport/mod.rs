@@ -39,6 +39,34 @@ pub struct Budget {
     /// Stop once the observers' trains hold this many terms in all.
     #[serde(default)]
     pub max_terms: Option<usize>,
+    /// Stop before the run's estimated memory (live wavefronts, per-bounce accounts, stored
+    /// terms and their report text) exceeds this many bytes ([`StopReason::MemoryLimit`]).
+    /// The estimate is documented in [`memory`]; `None` means no limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_memory: Option<u64>,
+}
+
+/// The default memory budget of a run: 2 GiB.
+pub const DEFAULT_MAX_MEMORY: u64 = 2 << 30;
+
+/// How runs estimate their memory against [`Budget::max_memory`].
+///
+/// The estimate is a deliberate over-count of what the run holds and will write, so that a
+/// run stops before an allocation could fail:
+/// - every live wavefront costs [`memory::LIVE_BYTES`] plus its weight's digits;
+/// - every stored term costs [`memory::TERM_BYTES`] (its map entry, the converted term and
+///   its report text) plus three times its weight's digits (stored, reduced, printed);
+/// - every per-bounce account (absorbed, escaped, held) costs one weight per element and
+///   bounce level reached.
+///
+/// An exact weight at bounce level k has at most bits(D0) + k·bits(D) bits (see the
+/// engine's arithmetic); an `f64` weight has none beyond its fixed size.
+pub mod memory {
+    /// Estimated bytes of one live wavefront, beyond its weight's digits.
+    pub const LIVE_BYTES: u64 = 128;
+    /// Estimated bytes of one stored term (map entry, converted term, report text), beyond
+    /// its weight's digits.
+    pub const TERM_BYTES: u64 = 512;
 }
 
 impl Default for Budget {
@@ -49,7 +77,7 @@ impl Default for Budget {
 
 impl Budget {
     /// The default budget: no horizon, no bounce limit, no energy threshold, at most
-    /// 10⁷ events.
+    /// 10⁷ events and [`DEFAULT_MAX_MEMORY`] bytes.
     pub fn new() -> Self {
         Self {
             horizon: None,
@@ -57,6 +85,7 @@ impl Budget {
             energy_threshold: None,
             max_events: 10_000_000,
             max_terms: None,
+            max_memory: Some(DEFAULT_MAX_MEMORY),
         }
     }
 
@@ -89,6 +118,18 @@ impl Budget {
         self.max_terms = Some(terms);
         self
     }
+
+    /// Sets the memory budget in bytes, or removes it with `None` (builder style).
+    ///
+    /// ```
+    /// use tprf::Budget;
+    /// let b = Budget::new().with_max_memory(Some(64 << 20));
+    /// assert_eq!(b.max_memory, Some(67_108_864));
+    /// ```
+    pub fn with_max_memory(mut self, bytes: Option<u64>) -> Self {
+        self.max_memory = bytes;
+        self
+    }
 }
 
 /// Why a run stopped.
@@ -107,6 +148,8 @@ pub enum StopReason {
     EventLimit,
     /// The output term budget ran out.
     TermLimit,
+    /// Going on would exceed the memory budget ([`Budget::max_memory`]).
+    MemoryLimit,
 }
 
 /// How a run ended.
@@ -388,6 +431,16 @@ pub enum TransportError {
     TreeTooLarge {
         /// The node limit.
         limit: usize,
+        /// The bounce limit asked for.
+        max_bounces: u32,
+    },
+    /// The explicit wavefront tree would exceed its memory budget.
+    #[error("wavefront tree: {nodes} nodes at max_bounces = {max_bounces} already reach the memory budget of {limit} bytes (--max-memory); lower max_bounces or raise the budget")]
+    TreeOverMemory {
+        /// The memory budget in bytes.
+        limit: u64,
+        /// The nodes grown when it was reached.
+        nodes: usize,
         /// The bounce limit asked for.
         max_bounces: u32,
     },

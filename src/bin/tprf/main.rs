@@ -73,6 +73,10 @@ enum Command {
         /// Refuse to grow more nodes than this.
         #[arg(long, default_value_t = 100_000, allow_hyphen_values = true)]
         max_nodes: usize,
+        /// Refuse a tree whose nodes and JSON text would exceed this memory (e.g. 64MiB,
+        /// 2GiB, or `none`).
+        #[arg(long, default_value = "2GiB", allow_hyphen_values = true)]
+        max_memory: String,
         /// Write to this file instead of standard output (`-` is standard output; see the
         /// README for what happens at devices, FIFOs and links).
         #[arg(long, short)]
@@ -96,9 +100,10 @@ struct BudgetArgs {
     /// Time horizon in optical path length (e.g. 20, 41/2, 0.5).
     #[arg(long, allow_hyphen_values = true)]
     horizon: Option<String>,
-    /// Bounce limit: scatter no wavefront more than this many times.
-    #[arg(long, default_value_t = 64, allow_hyphen_values = true)]
-    bounces: u32,
+    /// Bounce limit: scatter no wavefront more than this many times [default: 64 for
+    /// `render`; none for `measure`, which renders to the end of its bins].
+    #[arg(long, allow_hyphen_values = true)]
+    bounces: Option<u32>,
     /// Stop once the energy in flight is at most this (e.g. 1e-9, 1/1000).
     #[arg(long, allow_hyphen_values = true)]
     energy_threshold: Option<String>,
@@ -108,21 +113,79 @@ struct BudgetArgs {
     /// Stop once the trains hold this many terms in all.
     #[arg(long, allow_hyphen_values = true)]
     max_terms: Option<usize>,
+    /// Memory budget of the run (e.g. 64MiB, 2GiB, 500MB, 1000000, or `none`): a run that
+    /// would exceed it stops with the stop reason `memory_limit` and a valid partial result.
+    #[arg(long, default_value = "2GiB", allow_hyphen_values = true)]
+    max_memory: String,
+}
+
+/// Parses a memory size: an integer with an optional unit (B, kB/MB/GB/TB in powers of 1000,
+/// KiB/MiB/GiB/TiB in powers of 1024), or `none` for no limit.
+pub(crate) fn parse_size(option: &str, text: &str) -> Result<Option<u64>, String> {
+    let t = text.trim();
+    if t.eq_ignore_ascii_case("none") {
+        return Ok(None);
+    }
+    let split = t.find(|c: char| !c.is_ascii_digit()).unwrap_or(t.len());
+    let (digits, unit) = t.split_at(split);
+    let scale: u64 = match unit.trim() {
+        "" | "B" => 1,
+        "kB" | "KB" => 1_000,
+        "MB" => 1_000_000,
+        "GB" => 1_000_000_000,
+        "TB" => 1_000_000_000_000,
+        "KiB" => 1 << 10,
+        "MiB" => 1 << 20,
+        "GiB" => 1 << 30,
+        "TiB" => 1 << 40,
+        other => {
+            return Err(format!(
+                "--{option} = {}: unknown unit `{}` (use B, kB, MB, GB, TB, KiB, MiB, GiB, TiB, or `none`)",
+                tprf::scalar::shorten(t),
+                tprf::scalar::shorten(other)
+            ))
+        }
+    };
+    let n: u64 = digits.parse().map_err(|_| {
+        format!(
+            "--{option} = {}: expected a whole number of bytes with an optional unit (e.g. 64MiB) or `none`",
+            tprf::scalar::shorten(t)
+        )
+    })?;
+    match n.checked_mul(scale) {
+        Some(0) | None => Err(format!(
+            "--{option} = {}: it must be at least 1 byte and at most 2⁶⁴ − 1 bytes",
+            tprf::scalar::shorten(t)
+        )),
+        Some(bytes) => Ok(Some(bytes)),
+    }
 }
 
 impl BudgetArgs {
+    /// The budget of `render`: the options given, 64 bounces unless `--bounces` says.
     fn budget(&self) -> Result<Budget, String> {
+        self.over(Budget::new().with_max_bounces(64))
+    }
+
+    /// `base` with every option that was given (and the event and memory budgets) applied.
+    pub(crate) fn over(&self, base: Budget) -> Result<Budget, String> {
         let exact = |name: &str, v: &Option<String>| -> Result<Option<Exact>, String> {
             v.as_ref()
                 .map(|s| parse_exact(s).map_err(|e| format!("--{name}: {e}")))
                 .transpose()
         };
-        let mut b = Budget::new()
-            .with_max_bounces(self.bounces)
-            .with_max_events(self.max_events);
-        b.horizon = exact("horizon", &self.horizon)?;
-        b.energy_threshold = exact("energy-threshold", &self.energy_threshold)?;
+        let mut b = base.with_max_events(self.max_events);
+        if let Some(n) = self.bounces {
+            b.max_bounces = Some(n);
+        }
+        if let Some(h) = exact("horizon", &self.horizon)? {
+            b.horizon = Some(h);
+        }
+        if let Some(e) = exact("energy-threshold", &self.energy_threshold)? {
+            b.energy_threshold = Some(e);
+        }
         b.max_terms = self.max_terms;
+        b.max_memory = parse_size("max-memory", &self.max_memory)?;
         Ok(b)
     }
 }
@@ -235,11 +298,13 @@ fn run(cli: Cli) -> Result<(), String> {
             world,
             bounces,
             max_nodes,
+            max_memory,
             output,
         } => {
+            let max_memory = parse_size("max-memory", &max_memory)?;
             let (outputs, id) = single_output(&[&world], &output)?;
             let world = load_world(&world).map_err(|e| e.to_string())?;
-            let tree = tprf::line::wavefront_tree(&world, bounces, max_nodes)
+            let tree = tprf::line::wavefront_tree_within(&world, bounces, max_nodes, max_memory)
                 .map_err(|e| e.to_string())?;
             finish(outputs, id, json_text(&tree)?)
         }

@@ -14,13 +14,16 @@
 
 use crate::{json_text, output_path, ui, BudgetArgs};
 use clap::Args;
+use num_traits::Zero;
 use serde::Serialize;
 use std::path::PathBuf;
 use tprf::io::load_world;
 use tprf::io::output::Outputs;
 use tprf::line::render;
 use tprf::plot::{plot_tprf, Image, ImageFormat, ImageTarget, Overlay};
-use tprf::sensor::{output, Bins, Envelope, Measurement, Noise, OutputFormat, Sensor};
+use tprf::sensor::{
+    output, Bins, Completeness, Envelope, Measurement, Noise, OutputFormat, Sensor,
+};
 use tprf::{parse_exact, Exact, LayeredTrain, Scalar, Stop};
 
 /// The options of `tprf measure`.
@@ -207,23 +210,40 @@ fn measure<S: Scalar>(
         })?,
     };
     let sensor = sensor(args)?;
-    let mut budget = args.budget.budget()?;
-    let needed = sensor.horizon();
-    match &budget.horizon {
-        None => budget.horizon = Some(needed),
-        Some(h) if *h < args.bins.end() => ui::note(&format!(
-            "note: --horizon {} ends before the last bin ({}): later impulses are left out",
-            tprf::format_exact(h),
-            tprf::format_exact(&args.bins.end())
-        )),
-        Some(_) => {}
+    // By default the train is rendered complete for the bins: to the sensor's horizon, with
+    // no bounce limit, up to a relative energy tolerance; the options given override that.
+    let budget = args
+        .budget
+        .over(sensor.window_budget(&world.emitted_energy()))?;
+    if let Some(h) = &budget.horizon {
+        if *h < args.bins.end() {
+            ui::note(&format!(
+                "note: --horizon {} ends before the last bin ({}): later impulses are left out",
+                tprf::format_exact(h),
+                tprf::format_exact(&args.bins.end())
+            ));
+        }
     }
     let r = render::<S>(&world, &budget).map_err(|e| e.to_string())?;
+    let in_flight = r
+        .ledger
+        .in_flight
+        .to_exact()
+        .unwrap_or_else(|| Exact::from_integer(0.into()));
+    let completeness = Completeness::of(&sensor, &r.stop, &in_flight);
+    if !completeness.missing_energy.is_zero() {
+        ui::note(&format!(
+            "note: the render stopped ({}) before the end of the bins: up to {:e} of energy may be missing from them (recorded as completeness.missing_energy)",
+            serde_json::to_string(&r.stop.reason).unwrap_or_default(),
+            completeness.missing_energy_f64
+        ));
+    }
     let tprf = &r.tprfs[index];
     let train = tprf.terms.train();
-    let m = sensor
+    let mut m = sensor
         .measure(&train, args.seed)
         .map_err(|e| format!("measuring observer {}: {e}", tprf.observer))?;
+    m.completeness = Some(completeness);
     if let Some((id, format)) = figure {
         let title = format!(
             "{}: observer {}, pulse {}, response {}",

@@ -7,7 +7,7 @@
 //! deviations and likelihood curvature), truth when known, and the stop reason.
 
 use crate::demo::Stage;
-use crate::{json_text, output_path};
+use crate::{json_text, output_path, ui};
 use clap::{Args, Subcommand};
 use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
@@ -15,7 +15,9 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use tprf::inverse::layers::{layered_world, recover_exact, recover_noisy};
 use tprf::inverse::matching::MatchReport;
-use tprf::inverse::ranging::{estimate_range, first_surface_world, RangeSetup, OBSERVER_OFFSET};
+use tprf::inverse::ranging::{
+    detection_snr, estimate_range, first_surface_world, RangeSetup, DETECTION_SNR, OBSERVER_OFFSET,
+};
 use tprf::inverse::rod::RodModel;
 use tprf::inverse::sss::{microgeometry_world, RodTerm, SssSetup, MICRO_DELAY};
 use tprf::io::load_world;
@@ -25,7 +27,7 @@ use tprf::plot::{plot_lines, ImageTarget, Series};
 use tprf::response::WithContinuous;
 use tprf::scalar::exact_to_f64;
 use tprf::sensor::Measurement;
-use tprf::sensor::{Bins, Envelope, Noise, Sampling, Sensor};
+use tprf::sensor::{Bins, Completeness, Envelope, Noise, Sampling, Sensor};
 use tprf::{Budget, Exact};
 
 /// `tprf solve …`.
@@ -158,6 +160,7 @@ impl Input {
             (None, false) => Err("give a measurement file or --simulate WORLD.json".into()),
             (Some(path), false) => {
                 let m = tprf::io::load_measurement(path).map_err(|e| e.to_string())?;
+                check_completeness(&m)?;
                 Ok(Data {
                     measurement: m,
                     world: None,
@@ -167,10 +170,12 @@ impl Input {
             (None, true) => {
                 let world = self.world()?;
                 let sensor = self.sensor()?;
-                let train = simulate_train(&world, &sensor)?;
-                let measurement = sensor
+                let (train, completeness) = simulate_train(&world, &sensor)?;
+                let mut measurement = sensor
                     .measure(&train, self.seed)
                     .map_err(|e| e.to_string())?;
+                measurement.completeness = Some(completeness);
+                check_completeness(&measurement)?;
                 Ok(Data {
                     measurement,
                     world: Some(world),
@@ -249,18 +254,57 @@ fn check_samples(m: &Measurement) -> Result<(), String> {
     Ok(())
 }
 
-fn simulate_train(world: &World, sensor: &Sensor) -> Result<tprf::ImpulseTrain<f64>, String> {
-    let r = render::<f64>(
-        world,
-        &Budget::new()
-            .with_horizon(sensor.horizon())
-            .with_max_bounces(256),
-    )
-    .map_err(|e| e.to_string())?;
-    r.tprfs
+/// The train of observer 0, rendered complete for the sensor's bins
+/// ([`Sensor::window_budget`]), and how complete it is.
+fn simulate_train(
+    world: &World,
+    sensor: &Sensor,
+) -> Result<(tprf::ImpulseTrain<f64>, Completeness), String> {
+    let r = render::<f64>(world, &sensor.window_budget(&world.emitted_energy()))
+        .map_err(|e| e.to_string())?;
+    let in_flight = Exact::from_float(r.ledger.in_flight).unwrap_or_default();
+    let train = r
+        .tprfs
         .first()
         .map(|t| t.terms.train().to_f64())
-        .ok_or_else(|| "the world has no observer".to_string())
+        .ok_or_else(|| "the world has no observer".to_string())?;
+    Ok((train, Completeness::of(sensor, &r.stop, &in_flight)))
+}
+
+/// The fraction of a measurement's signal above which energy missing from its train makes
+/// `solve` refuse it (below, but above zero, it only notes it).
+const MISSING_ENERGY_REFUSE: f64 = 1e-3;
+
+/// Refuses a measurement whose train may miss a significant part of the energy inside its
+/// bins (`completeness.missing_energy` of `tprf measure`), and notes a smaller loss.
+fn check_completeness(m: &Measurement) -> Result<(), String> {
+    let Some(c) = &m.completeness else {
+        return Ok(());
+    };
+    if c.missing_energy_f64 <= 0.0 {
+        return Ok(());
+    }
+    let ambient = exact_to_f64(&m.ambient);
+    let signal: f64 = m
+        .expected
+        .iter()
+        .zip(m.sampling.lengths_f64())
+        .map(|(e, len)| (e - ambient * len).abs())
+        .sum();
+    let what = format!(
+        "the measurement's train stopped early ({}): up to {:e} of energy may be missing from its bins (completeness.missing_energy), against {:e} of signal in them",
+        serde_json::to_string(&c.stop).unwrap_or_default(),
+        c.missing_energy_f64,
+        signal
+    );
+    if c.missing_energy_f64 > MISSING_ENERGY_REFUSE * signal {
+        Err(format!(
+            "{what}; that is more than {MISSING_ENERGY_REFUSE:e} of the signal, so a fit to it would be biased: measure again with a larger budget (no --bounces, a larger --max-events or --max-memory)"
+        ))
+    } else {
+        ui::note(&format!("note: {what}"));
+        Ok(())
+    }
 }
 
 fn named(names: &[&str], values: &[f64]) -> Value {
@@ -317,7 +361,19 @@ fn solve_range(
         reflectance_range: pair("reflectance-range", refl_range)?,
         hidden: None,
     };
-    setup.matcher().map_err(|e| e.to_string())?; // the search ranges, checked up front
+    // The search ranges, checked up front, named by their options.
+    setup.check().map_err(|e| {
+        e.to_string()
+            .replace("`depth_range`", "--depth-range")
+            .replace("`reflectance_range`", "--reflectance-range")
+    })?;
+    let snr = detection_snr(&m.noisy, &setup.bins, setup.pulse_sigma, setup.noise_sigma);
+    if snr < DETECTION_SNR {
+        return Err(format!(
+            "no signal: the measurement holds no pulse (its largest matched-filter signal-to-noise ratio is {snr:.2}, below {DETECTION_SNR} for a pulse of σ = {} and read noise σ = {}), so there is no surface to range",
+            setup.pulse_sigma, setup.noise_sigma
+        ));
+    }
     let est = estimate_range(&m.noisy, &setup).map_err(|e| e.to_string())?;
     let truth = data.train.as_ref().and_then(|t| {
         t.terms()
@@ -496,7 +552,12 @@ fn solve_sss(
         mu_a: (a.0, a.1, 11),
         mu_b: (b.0, b.1, 11),
     };
-    let mut matcher = setup.matcher().map_err(|e| e.to_string())?;
+    let mut matcher = setup.matcher().map_err(|e| {
+        e.to_string()
+            .replace("`mu_a`", "--mu-a")
+            .replace("`mu_b`", "--mu-b")
+            .replace("`delay`", "--delay")
+    })?;
     matcher.progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let r = matcher.solve(&m.noisy).map_err(|e| e.to_string())?;
     let mut v = json!({"application": "sss", "truth": truth});
