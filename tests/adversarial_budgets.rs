@@ -70,6 +70,19 @@ fn a_run_over_its_memory_budget_stops_with_a_valid_partial_report() {
     let f64_args: Vec<&str> = args("64MiB").into_iter().chain(["--f64"]).collect();
     let r = render_json(&f64_args);
     assert_eq!(r["stop"]["reason"], "memory_limit");
+    // The bins are checked against the same budget before they are allocated: 10⁶ bins at
+    // 256 bytes each exceed 64 MiB (and are within the bin cap of 10⁷).
+    fails(
+        &[
+            "measure",
+            SEED,
+            "--bins",
+            "0,1,1000000",
+            "--max-memory",
+            "64MiB",
+        ],
+        &["--bins: 1000000 bins", "memory budget of 67108864 bytes"],
+    );
     // Sizes are checked: a unit typo or zero is an error naming the option.
     fails(
         &["render", s(&world), "--max-memory", "12XB"],

@@ -155,6 +155,10 @@ fn sensor(args: &MeasureArgs) -> Result<Sensor, String> {
     Ok(s)
 }
 
+/// The estimated memory of one bin of a measurement: its f64 values, its exact value and its
+/// output text.
+const BYTES_PER_SAMPLE: u64 = 256;
+
 /// The figure: the stems of the train, the noisy bins and the expected bin values.
 pub(crate) fn plot_measurement<S: Scalar>(
     target: impl ImageTarget,
@@ -215,6 +219,18 @@ fn measure<S: Scalar>(
     let budget = args
         .budget
         .over(sensor.window_budget(&world.emitted_energy()))?;
+    // Every bin holds an expected and a noisy f64 (an exact value too, for box and Dirac
+    // kernels) and a line of output text: checked against the memory budget before any of it
+    // is allocated.
+    let samples = sensor.sampling().len() as u64;
+    if let Some(limit) = budget.max_memory {
+        if samples.saturating_mul(BYTES_PER_SAMPLE) > limit {
+            return Err(format!(
+                "--bins: {samples} bins need about {} bytes ({BYTES_PER_SAMPLE} per bin), more than the memory budget of {limit} bytes (--max-memory)",
+                samples.saturating_mul(BYTES_PER_SAMPLE)
+            ));
+        }
+    }
     if let Some(h) = &budget.horizon {
         if *h < args.bins.end() {
             ui::note(&format!(
