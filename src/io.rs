@@ -10,6 +10,7 @@
 //! (`tprf-render/1`, still written on request and read), and the steady-state report.
 
 mod report;
+pub mod solve;
 
 pub use report::{
     steady_json, AccountReport, ContinuousEntry, LedgerReport, LedgerReportV1, Number,

@@ -51,6 +51,17 @@ fn solve_range_reports_estimate_uncertainty_and_truth() {
     ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // The report is the library's typed struct, with its format tag.
+    assert_eq!(v["format"], tprf::io::solve::SOLVE_FORMAT);
+    assert_eq!(v["application"], "range");
+    let typed = tprf::io::solve::SolveReport::from_json(&out).unwrap();
+    let tprf::io::solve::SolveReport::Range(r) = &typed else {
+        panic!("not a range report: {typed:?}")
+    };
+    assert_eq!(
+        r.estimate.as_ref().map(|e| e["depth"]),
+        v["estimate"]["depth"].as_f64()
+    );
     // Truth: the surface at 3/4 (exact on the 2⁻²⁰ grid).
     assert_eq!(v["truth"]["depth"], 0.75);
     let d = v["estimate"]["depth"].as_f64().unwrap();
@@ -94,6 +105,11 @@ fn solve_layers_exact_returns_the_world() {
         serde_json::json!(["1/3", "1/2"])
     );
     assert_eq!(v["recovered_world_equals_original"], true);
+    let typed = tprf::io::solve::SolveReport::from_json(&out).unwrap();
+    assert!(
+        matches!(&typed, tprf::io::solve::SolveReport::ExactLayers(r) if r.stop == tprf::io::solve::ExactStop::Exact),
+        "{typed:?}"
+    );
 }
 
 #[test]
@@ -119,6 +135,14 @@ fn solve_sss_from_the_rod_model() {
         let s = v["uncertainty"]["crb_std"][k].as_f64().unwrap();
         assert!((e - truth).abs() < 4.0 * s, "{k}: {e} ± {s}");
     }
+    // The typed report: the mean free path is 1/(μa + μb) of its own estimate.
+    let typed = tprf::io::solve::SolveReport::from_json(&out).unwrap();
+    let tprf::io::solve::SolveReport::Sss(r) = &typed else {
+        panic!("not an sss report: {typed:?}")
+    };
+    let (a, b) = (r.estimate["mu_a"], r.estimate["mu_b"]);
+    assert_eq!(r.mean_free_path, 1.0 / (a + b));
+    assert!(r.truth.as_ref().unwrap().binning_error_bound.is_some());
 }
 
 #[test]

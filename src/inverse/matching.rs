@@ -42,7 +42,7 @@ use crate::numerics::optimise::{NelderMead, SimplexStop};
 use crate::sensor::Sensor;
 use crate::transport::{Budget, Render, Renderer};
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The largest number of grid points [`Matcher::solve`] accepts.
 pub const MAX_GRID_POINTS: usize = 10_000_000;
@@ -372,7 +372,7 @@ impl ParameterRange {
 }
 
 /// Why the search stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum MatchStop {
     /// The simplex shrank below the tolerance: a local minimum inside the range.

@@ -7,7 +7,6 @@
 //! deviations and likelihood curvature), truth when known, and the stop reason.
 
 use clap::{Args, Subcommand};
-use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use tprf::inverse::layers::{layered_world, recover_exact, recover_noisy};
@@ -15,6 +14,10 @@ use tprf::inverse::matching::MatchReport;
 use tprf::inverse::ranging::{estimate_range, first_surface_world, RangeSetup, OBSERVER_OFFSET};
 use tprf::inverse::rod::RodModel;
 use tprf::inverse::sss::{microgeometry_world, RodTerm, SssSetup, MICRO_DELAY};
+use tprf::io::solve::{
+    DepthOutcome, ExactLayersReport, LayersReport, MatchSummary, RangeEstimators, RangeReport,
+    RangeTruth, SolveReport, SssReport, SssTruth, Stack, SOLVE_FORMAT,
+};
 use tprf::io::{load_world, write_atomic};
 use tprf::line::{render, InterfaceKind, World};
 use tprf::plot::{plot_lines, Series};
@@ -241,27 +244,12 @@ fn simulate_train(world: &World, sensor: &Sensor) -> Result<tprf::ImpulseTrain<f
         .ok_or_else(|| "the world has no observer".to_string())
 }
 
-fn named(names: &[&str], values: &[f64]) -> Value {
-    let mut m = Map::new();
-    for (n, v) in names.iter().zip(values) {
-        m.insert(n.to_string(), json!(v));
+/// The stack of (position, reflectance) pairs.
+fn stack(t: &[(f64, f64)]) -> Stack<f64> {
+    Stack {
+        positions: t.iter().map(|x| x.0).collect(),
+        reflectances: t.iter().map(|x| x.1).collect(),
     }
-    Value::Object(m)
-}
-
-fn match_json(r: &MatchReport) -> Value {
-    json!({
-        "estimate": named(&r.parameters, &r.estimate),
-        "uncertainty": {
-            "crb_std": r.crb_std.as_ref().map(|c| named(&r.parameters, c)),
-            "curvature_std": r.curvature_std.as_ref().map(|c| named(&r.parameters, c)),
-        },
-        "nll": r.nll,
-        "stop": r.stop,
-        "grid_evaluations": r.grid_evaluations,
-        "evaluations": r.evaluations,
-        "profiles": r.profiles,
-    })
 }
 
 /// The partial interfaces of a world: (position, reflectance from the left).
@@ -283,7 +271,7 @@ fn solve_range(
     input: &Input,
     depth_range: &str,
     refl_range: &str,
-) -> Result<(Value, Option<MatchReport>, Data), String> {
+) -> Result<(SolveReport, Option<MatchReport>, Data), String> {
     let data = input.load()?;
     let m = &data.measurement;
     check_samples(m)?;
@@ -303,29 +291,23 @@ fn solve_range(
             .map(|i| (0.5 * (i.time - OBSERVER_OFFSET), i.weight))
     });
     let report = est.report.clone();
-    let mut v = json!({
-        "application": "range",
-        "estimators": {
-            "cfd": est.cfd.as_ref().map_or_else(|e| json!({"error": e}), |d| json!({"depth": d})),
-            "gaussian_fit": est.gaussian.as_ref().map_or_else(|e| json!({"error": e}), |d| json!({"depth": d})),
-            "matching": est.matching.as_ref().map_or_else(|e| json!({"error": e}), |d| json!({"depth": d})),
+    let v = RangeReport::new(
+        RangeEstimators {
+            cfd: DepthOutcome::from(&est.cfd),
+            gaussian_fit: DepthOutcome::from(&est.gaussian),
+            matching: DepthOutcome::from(&est.matching),
         },
-        "truth": truth.map(|(d, r)| json!({"depth": d, "reflectance": r})),
-    });
-    if let Some(r) = &report {
-        v["matching"] = match_json(r);
-        v["estimate"] = v["matching"]["estimate"].clone();
-        v["uncertainty"] = v["matching"]["uncertainty"].clone();
-        v["stop"] = json!(r.stop);
-    }
-    Ok((v, report, data))
+        truth.map(|(depth, reflectance)| RangeTruth { depth, reflectance }),
+        report.as_ref(),
+    );
+    Ok((SolveReport::Range(v), report, data))
 }
 
 fn solve_layers(
     input: &Input,
     n: usize,
     exact: bool,
-) -> Result<(Value, Option<MatchReport>, Data), String> {
+) -> Result<(SolveReport, Option<MatchReport>, Data), String> {
     if exact {
         let path = input
             .simulate
@@ -351,21 +333,14 @@ fn solve_layers(
         let (p, rs) = recover_exact(&train, &horizon, Some(n)).map_err(|e| e.to_string())?;
         let recovered = layered_world(&p, &rs).map_err(|e| e.to_string())?;
         let equal = recovered.interfaces == world.spec().interfaces;
-        let v = json!({
-            "application": "layers",
-            "method": "exact peeling",
-            "estimate": {
-                "positions": p.iter().map(tprf::format_exact).collect::<Vec<_>>(),
-                "reflectances": rs.iter().map(tprf::format_exact).collect::<Vec<_>>(),
+        let v = SolveReport::ExactLayers(ExactLayersReport::new(
+            Stack {
+                positions: p.iter().map(tprf::format_exact).collect(),
+                reflectances: rs.iter().map(tprf::format_exact).collect(),
             },
-            "uncertainty": "none: exact",
-            "truth": {
-                "positions": truth.iter().map(|t| t.0).collect::<Vec<_>>(),
-                "reflectances": truth.iter().map(|t| t.1).collect::<Vec<_>>(),
-            },
-            "recovered_world_equals_original": equal,
-            "stop": "exact",
-        });
+            stack(&truth),
+            equal,
+        ));
         let measurement = input
             .sensor()?
             .measure(&r.tprfs[0].terms.train().to_f64(), input.seed)
@@ -388,27 +363,30 @@ fn solve_layers(
     let sensor = sensor_of(m)?;
     let est = recover_noisy(&m.noisy, &sensor, sigma_pulse, sigma, n).map_err(|e| e.to_string())?;
     let truth = data.world.as_ref().map(partials);
-    let mut v = json!({
-        "application": "layers",
-        "method": "Gaussian deconvolution, approximate peeling, matching",
-        "deconvolved_impulses": est.impulses,
-        "initial": {"positions": est.initial_positions, "reflectances": est.initial_reflectances},
-        "estimate": {"positions": est.positions, "reflectances": est.reflectances},
-        "truth": truth.as_ref().map(|t| json!({
-            "positions": t.iter().map(|x| x.0).collect::<Vec<_>>(),
-            "reflectances": t.iter().map(|x| x.1).collect::<Vec<_>>(),
-        })),
-        "stop": est.report.stop,
+    let errors = truth.as_ref().filter(|t| t.len() == n).map(|t| Stack {
+        positions: (0..n).map(|j| est.positions[j] - t[j].0).collect(),
+        reflectances: (0..n).map(|j| est.reflectances[j] - t[j].1).collect(),
     });
-    if let Some(t) = &truth {
-        if t.len() == n {
-            let ep: Vec<f64> = (0..n).map(|j| est.positions[j] - t[j].0).collect();
-            let er: Vec<f64> = (0..n).map(|j| est.reflectances[j] - t[j].1).collect();
-            v["errors"] = json!({"positions": ep, "reflectances": er});
-        }
-    }
-    v["matching"] = match_json(&est.report);
-    v["uncertainty"] = v["matching"]["uncertainty"].clone();
+    let matching = MatchSummary::from(&est.report);
+    let v = SolveReport::Layers(LayersReport {
+        format: SOLVE_FORMAT.into(),
+        application: tprf::io::solve::Application::Layers,
+        method: LayersReport::METHOD.into(),
+        deconvolved_impulses: est.impulses.clone(),
+        initial: Stack {
+            positions: est.initial_positions.clone(),
+            reflectances: est.initial_reflectances.clone(),
+        },
+        estimate: Stack {
+            positions: est.positions.clone(),
+            reflectances: est.reflectances.clone(),
+        },
+        truth: truth.as_deref().map(stack),
+        errors,
+        uncertainty: matching.uncertainty.clone(),
+        stop: matching.stop,
+        matching,
+    });
     Ok((v, Some(est.report), data))
 }
 
@@ -420,7 +398,7 @@ fn solve_sss(
     mu_b: &str,
     energy: f64,
     delay: f64,
-) -> Result<(Value, Option<MatchReport>, Data), String> {
+) -> Result<(SolveReport, Option<MatchReport>, Data), String> {
     let (data, truth) = match rod {
         Some(text) => {
             if input.measurement.is_some() || input.simulate.is_some() {
@@ -447,7 +425,12 @@ fn solve_sss(
                     world: None,
                     train: None,
                 },
-                Some(json!({"mu_a": a, "mu_b": b, "binning_error_bound": binning_error})),
+                Some(SssTruth {
+                    mu_a: a,
+                    mu_b: b,
+                    binning_error_bound: Some(binning_error),
+                    note: None,
+                }),
             )
         }
         None => (input.load()?, None),
@@ -466,18 +449,12 @@ fn solve_sss(
     let mut matcher = setup.matcher().map_err(|e| e.to_string())?;
     matcher.progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let r = matcher.solve(&m.noisy).map_err(|e| e.to_string())?;
-    let mut v = json!({"application": "sss", "truth": truth});
-    let mj = match_json(&r);
-    v["estimate"] = mj["estimate"].clone();
-    v["uncertainty"] = mj["uncertainty"].clone();
-    v["stop"] = mj["stop"].clone();
-    v["mean_free_path"] = json!(1.0 / (r.estimate[0] + r.estimate[1]));
-    v["matching"] = mj;
+    let v = SolveReport::Sss(SssReport::new(truth, &r));
     Ok((v, Some(r), data))
 }
 
-fn emit(output: &Option<PathBuf>, v: &Value) -> Result<(), String> {
-    let text = serde_json::to_string_pretty(v).map_err(|e| e.to_string())?;
+fn emit(output: &Option<PathBuf>, v: &SolveReport) -> Result<(), String> {
+    let text = v.to_json_pretty();
     match output {
         Some(p) => write_atomic(p, text.as_bytes())
             .map_err(|e| format!("{}: cannot write: {e}", p.display())),
@@ -590,6 +567,11 @@ fn plot_profiles(
     Ok(())
 }
 
+/// A report as a JSON value, for the demo's one-line summaries.
+fn view(v: &SolveReport) -> serde_json::Value {
+    serde_json::to_value(v).unwrap_or_default()
+}
+
 /// The solve part of `tprf demo`: a small run of each application, with JSON reports and
 /// plots under `out/solve/`.
 pub fn demo(out: &Path) -> Result<(), String> {
@@ -601,7 +583,7 @@ pub fn demo(out: &Path) -> Result<(), String> {
         write_atomic(&p, text.as_bytes()).map_err(|e| format!("{}: {e}", p.display()))?;
         Ok(p)
     };
-    let write = |name: &str, v: &Value| emit(&Some(dir.join(name)), v);
+    let write = |name: &str, v: &SolveReport| emit(&Some(dir.join(name)), v);
 
     // Range.
     let w = first_surface_world(0.7713, 0.3, None).map_err(|e| e.to_string())?;
@@ -621,7 +603,7 @@ pub fn demo(out: &Path) -> Result<(), String> {
         )?;
         plot_profiles(&dir, "range", &r, &BTreeMap::from([("depth", 0.7713)]))?;
     }
-    println!("solve range: {}", v["estimators"]);
+    println!("solve range: {}", view(&v)["estimators"]);
 
     // Layers, exact and noisy.
     let q = |n: i64, d: i64| Exact::new(n.into(), d.into());
@@ -637,7 +619,8 @@ pub fn demo(out: &Path) -> Result<(), String> {
     write("layers-exact.json", &v)?;
     println!(
         "solve layers --exact: {} (equal: {})",
-        v["estimate"], v["recovered_world_equals_original"]
+        view(&v)["estimate"],
+        view(&v)["recovered_world_equals_original"]
     );
     let (v, r, data) = solve_layers(
         &input(p, "gaussian:0.02", "0,0.01,400", "gaussian:0.001"),
@@ -653,12 +636,15 @@ pub fn demo(out: &Path) -> Result<(), String> {
             &r.fitted,
         )?;
         let truth = partials(&w);
-        let est = v["estimate"].clone();
-        let get = |k: &str| -> Vec<f64> {
-            est[k]
-                .as_array()
-                .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
-                .unwrap_or_default()
+        let recovered: Vec<(f64, f64)> = match &v {
+            SolveReport::Layers(l) => l
+                .estimate
+                .positions
+                .iter()
+                .copied()
+                .zip(l.estimate.reflectances.iter().copied())
+                .collect(),
+            _ => Vec::new(),
         };
         plot_lines(
             dir.join("layers-world.png"),
@@ -667,20 +653,18 @@ pub fn demo(out: &Path) -> Result<(), String> {
             "reflectance R",
             &[
                 Series::stems("truth", truth.clone()),
-                Series::marks(
-                    "recovered",
-                    get("positions")
-                        .into_iter()
-                        .zip(get("reflectances"))
-                        .collect(),
-                ),
+                Series::marks("recovered", recovered),
             ],
             false,
             false,
         )
         .map_err(|e| e.to_string())?;
     }
-    println!("solve layers: {} (errors {})", v["estimate"], v["errors"]);
+    println!(
+        "solve layers: {} (errors {})",
+        view(&v)["estimate"],
+        view(&v)["errors"]
+    );
 
     // SSS from the engine's microgeometry world (dx = 1/80).
     let rod = RodModel::new(0.3, 2.0).map_err(|e| e.to_string())?;
@@ -694,7 +678,18 @@ pub fn demo(out: &Path) -> Result<(), String> {
         1.0,
         MICRO_DELAY,
     )?;
-    v["truth"] = json!({"mu_a": 0.3, "mu_b": 2.0, "note": "the world is the rod's microgeometry at dx = 1/80, which differs from the rod at first order in dx"});
+    if let SolveReport::Sss(s) = &mut v {
+        s.truth = Some(SssTruth {
+            mu_a: 0.3,
+            mu_b: 2.0,
+            binning_error_bound: None,
+            note: Some(
+                "the world is the rod's microgeometry at dx = 1/80, which differs from the \
+                 rod at first order in dx"
+                    .into(),
+            ),
+        });
+    }
     write("sss.json", &v)?;
     if let Some(r) = r {
         plot_fit(
@@ -710,6 +705,6 @@ pub fn demo(out: &Path) -> Result<(), String> {
             &BTreeMap::from([("mu_a", 0.3), ("mu_b", 2.0)]),
         )?;
     }
-    println!("solve sss: {}", v["estimate"]);
+    println!("solve sss: {}", view(&v)["estimate"]);
     Ok(())
 }
