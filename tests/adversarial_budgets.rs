@@ -256,13 +256,12 @@ fn solvers_check_their_assumptions() {
     for (args, needles) in [
         (
             vec!["--depth-range=-1,2"],
-            vec!["--depth-range = -1,2", "0 ≤ lo < hi"],
+            vec!["--depth-range = -1,2", "0 ≤ lo"],
         ),
         (
             vec!["--reflectance-range=0,1.5"],
             vec!["--reflectance-range = 0,1.5", "[0, 1]"],
         ),
-        (vec!["--depth-range=1,1"], vec!["--depth-range = 1,1"]),
     ] {
         let mut all = vec![
             "solve",

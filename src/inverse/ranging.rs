@@ -220,8 +220,9 @@ impl RangeSetup {
 
 impl RangeSetup {
     /// Checks the setup against physics: σ and σ_n finite and > 0, a depth range of
-    /// distances behind the sensor (finite, 0 ≤ lo < hi), a reflectance range inside
-    /// [0, 1] (lo < hi), and a hidden interface with a gap > 0 and R in [0, 1].
+    /// distances behind the sensor (finite, 0 ≤ lo), a reflectance range inside [0, 1], and
+    /// a hidden interface with a gap > 0 and R in [0, 1]. (An empty or inverted range is
+    /// refused by the matcher's range check.)
     ///
     /// ```
     /// use tprf::inverse::ranging::RangeSetup;
@@ -237,19 +238,20 @@ impl RangeSetup {
         check_positive("pulse_sigma", self.pulse_sigma)?;
         check_positive("noise_sigma", self.noise_sigma)?;
         let (lo, hi) = self.depth_range;
-        if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && lo < hi) {
+        // (An empty or inverted range is left to the matcher's own range check.)
+        if !(lo.is_finite() && hi.is_finite() && lo >= 0.0) {
             return Err(InverseError::InvalidParameter {
                 name: "depth_range",
                 value: crate::scalar::shorten(&format!("{lo},{hi}")),
-                why: "depths are distances behind the sensor: the range must be finite with 0 ≤ lo < hi",
+                why: "depths are distances behind the sensor: the range must be finite with 0 ≤ lo",
             });
         }
         let (lo, hi) = self.reflectance_range;
-        if !(lo >= 0.0 && hi <= 1.0 && lo < hi) {
+        if !(lo >= 0.0 && hi <= 1.0) {
             return Err(InverseError::InvalidParameter {
                 name: "reflectance_range",
                 value: crate::scalar::shorten(&format!("{lo},{hi}")),
-                why: "a reflectance is in [0, 1]: the range must have 0 ≤ lo < hi ≤ 1",
+                why: "a reflectance is in [0, 1]: the range must lie inside it",
             });
         }
         if let Some((gap, r)) = self.hidden {

@@ -9,7 +9,6 @@
 use crate::demo::Stage;
 use crate::{json_text, output_path, ui};
 use clap::{Args, Subcommand};
-use serde_json::{json, Map, Value};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -22,6 +21,10 @@ use tprf::inverse::rod::RodModel;
 use tprf::inverse::sss::{microgeometry_world, RodTerm, SssSetup, MICRO_DELAY};
 use tprf::io::load_world;
 use tprf::io::output::Outputs;
+use tprf::io::solve::{
+    DepthOutcome, ExactLayersReport, LayersReport, MatchSummary, RangeEstimators, RangeReport,
+    RangeTruth, SolveReport, SssReport, SssTruth, Stack, SOLVE_FORMAT,
+};
 use tprf::line::{render, InterfaceKind, World};
 use tprf::plot::{plot_lines, ImageTarget, Series};
 use tprf::response::WithContinuous;
@@ -307,27 +310,12 @@ fn check_completeness(m: &Measurement) -> Result<(), String> {
     }
 }
 
-fn named(names: &[&str], values: &[f64]) -> Value {
-    let mut m = Map::new();
-    for (n, v) in names.iter().zip(values) {
-        m.insert(n.to_string(), json!(v));
+/// The stack of (position, reflectance) pairs.
+fn stack(t: &[(f64, f64)]) -> Stack<f64> {
+    Stack {
+        positions: t.iter().map(|x| x.0).collect(),
+        reflectances: t.iter().map(|x| x.1).collect(),
     }
-    Value::Object(m)
-}
-
-fn match_json(r: &MatchReport) -> Value {
-    json!({
-        "estimate": named(&r.parameters, &r.estimate),
-        "uncertainty": {
-            "crb_std": r.crb_std.as_ref().map(|c| named(&r.parameters, c)),
-            "curvature_std": r.curvature_std.as_ref().map(|c| named(&r.parameters, c)),
-        },
-        "nll": r.nll,
-        "stop": r.stop,
-        "grid_evaluations": r.grid_evaluations,
-        "evaluations": r.evaluations,
-        "profiles": r.profiles,
-    })
 }
 
 /// The partial interfaces of a world: (position, reflectance from the left).
@@ -349,7 +337,7 @@ fn solve_range(
     input: &Input,
     depth_range: &str,
     refl_range: &str,
-) -> Result<(Value, Option<MatchReport>, Data), String> {
+) -> Result<(SolveReport, Option<MatchReport>, Data), String> {
     let data = input.load()?;
     let m = &data.measurement;
     check_samples(m)?;
@@ -362,7 +350,7 @@ fn solve_range(
         hidden: None,
     };
     // The search ranges, checked up front, named by their options.
-    setup.check().map_err(|e| {
+    setup.matcher().map_err(|e| {
         e.to_string()
             .replace("`depth_range`", "--depth-range")
             .replace("`reflectance_range`", "--reflectance-range")
@@ -381,29 +369,23 @@ fn solve_range(
             .map(|i| (0.5 * (i.time - OBSERVER_OFFSET), i.weight))
     });
     let report = est.report.clone();
-    let mut v = json!({
-        "application": "range",
-        "estimators": {
-            "cfd": est.cfd.as_ref().map_or_else(|e| json!({"error": e}), |d| json!({"depth": d})),
-            "gaussian_fit": est.gaussian.as_ref().map_or_else(|e| json!({"error": e}), |d| json!({"depth": d})),
-            "matching": est.matching.as_ref().map_or_else(|e| json!({"error": e}), |d| json!({"depth": d})),
+    let v = RangeReport::new(
+        RangeEstimators {
+            cfd: DepthOutcome::from(&est.cfd),
+            gaussian_fit: DepthOutcome::from(&est.gaussian),
+            matching: DepthOutcome::from(&est.matching),
         },
-        "truth": truth.map(|(d, r)| json!({"depth": d, "reflectance": r})),
-    });
-    if let Some(r) = &report {
-        v["matching"] = match_json(r);
-        v["estimate"] = v["matching"]["estimate"].clone();
-        v["uncertainty"] = v["matching"]["uncertainty"].clone();
-        v["stop"] = json!(r.stop);
-    }
-    Ok((v, report, data))
+        truth.map(|(depth, reflectance)| RangeTruth { depth, reflectance }),
+        report.as_ref(),
+    );
+    Ok((SolveReport::Range(v), report, data))
 }
 
 fn solve_layers(
     input: &Input,
     n: usize,
     exact: bool,
-) -> Result<(Value, Option<MatchReport>, Data), String> {
+) -> Result<(SolveReport, Option<MatchReport>, Data), String> {
     if exact {
         if input.simulate.is_none() && input.preloaded.is_none() {
             return Err(
@@ -440,21 +422,14 @@ fn solve_layers(
         })?;
         let recovered = layered_world(&p, &rs).map_err(|e| e.to_string())?;
         let equal = recovered.interfaces == world.spec().interfaces;
-        let v = json!({
-            "application": "layers",
-            "method": "exact peeling",
-            "estimate": {
-                "positions": p.iter().map(tprf::format_exact).collect::<Vec<_>>(),
-                "reflectances": rs.iter().map(tprf::format_exact).collect::<Vec<_>>(),
+        let v = SolveReport::ExactLayers(ExactLayersReport::new(
+            Stack {
+                positions: p.iter().map(tprf::format_exact).collect(),
+                reflectances: rs.iter().map(tprf::format_exact).collect(),
             },
-            "uncertainty": "none: exact",
-            "truth": {
-                "positions": truth.iter().map(|t| t.0).collect::<Vec<_>>(),
-                "reflectances": truth.iter().map(|t| t.1).collect::<Vec<_>>(),
-            },
-            "recovered_world_equals_original": equal,
-            "stop": "exact",
-        });
+            stack(&truth),
+            equal,
+        ));
         let measurement = input
             .sensor()?
             .measure(&r.tprfs[0].terms.train().to_f64(), input.seed)
@@ -477,27 +452,30 @@ fn solve_layers(
     let sensor = sensor_of(m)?;
     let est = recover_noisy(&m.noisy, &sensor, sigma_pulse, sigma, n).map_err(|e| e.to_string())?;
     let truth = data.world.as_ref().map(partials);
-    let mut v = json!({
-        "application": "layers",
-        "method": "Gaussian deconvolution, approximate peeling, matching",
-        "deconvolved_impulses": est.impulses,
-        "initial": {"positions": est.initial_positions, "reflectances": est.initial_reflectances},
-        "estimate": {"positions": est.positions, "reflectances": est.reflectances},
-        "truth": truth.as_ref().map(|t| json!({
-            "positions": t.iter().map(|x| x.0).collect::<Vec<_>>(),
-            "reflectances": t.iter().map(|x| x.1).collect::<Vec<_>>(),
-        })),
-        "stop": est.report.stop,
+    let errors = truth.as_ref().filter(|t| t.len() == n).map(|t| Stack {
+        positions: (0..n).map(|j| est.positions[j] - t[j].0).collect(),
+        reflectances: (0..n).map(|j| est.reflectances[j] - t[j].1).collect(),
     });
-    if let Some(t) = &truth {
-        if t.len() == n {
-            let ep: Vec<f64> = (0..n).map(|j| est.positions[j] - t[j].0).collect();
-            let er: Vec<f64> = (0..n).map(|j| est.reflectances[j] - t[j].1).collect();
-            v["errors"] = json!({"positions": ep, "reflectances": er});
-        }
-    }
-    v["matching"] = match_json(&est.report);
-    v["uncertainty"] = v["matching"]["uncertainty"].clone();
+    let matching = MatchSummary::from(&est.report);
+    let v = SolveReport::Layers(LayersReport {
+        format: SOLVE_FORMAT.into(),
+        application: tprf::io::solve::Application::Layers,
+        method: LayersReport::METHOD.into(),
+        deconvolved_impulses: est.impulses.clone(),
+        initial: Stack {
+            positions: est.initial_positions.clone(),
+            reflectances: est.initial_reflectances.clone(),
+        },
+        estimate: Stack {
+            positions: est.positions.clone(),
+            reflectances: est.reflectances.clone(),
+        },
+        truth: truth.as_deref().map(stack),
+        errors,
+        uncertainty: matching.uncertainty.clone(),
+        stop: matching.stop,
+        matching,
+    });
     Ok((v, Some(est.report), data))
 }
 
@@ -509,7 +487,7 @@ fn solve_sss(
     mu_b: &str,
     energy: f64,
     delay: f64,
-) -> Result<(Value, Option<MatchReport>, Data), String> {
+) -> Result<(SolveReport, Option<MatchReport>, Data), String> {
     let (data, truth) = match rod {
         Some(text) => {
             if input.measurement.is_some() || input.simulate.is_some() {
@@ -536,7 +514,12 @@ fn solve_sss(
                     world: None,
                     train: None,
                 },
-                Some(json!({"mu_a": a, "mu_b": b, "binning_error_bound": binning_error})),
+                Some(SssTruth {
+                    mu_a: a,
+                    mu_b: b,
+                    binning_error_bound: Some(binning_error),
+                    note: None,
+                }),
             )
         }
         None => (input.load()?, None),
@@ -560,13 +543,7 @@ fn solve_sss(
     })?;
     matcher.progress = std::io::IsTerminal::is_terminal(&std::io::stderr());
     let r = matcher.solve(&m.noisy).map_err(|e| e.to_string())?;
-    let mut v = json!({"application": "sss", "truth": truth});
-    let mj = match_json(&r);
-    v["estimate"] = mj["estimate"].clone();
-    v["uncertainty"] = mj["uncertainty"].clone();
-    v["stop"] = mj["stop"].clone();
-    v["mean_free_path"] = json!(1.0 / (r.estimate[0] + r.estimate[1]));
-    v["matching"] = mj;
+    let v = SolveReport::Sss(SssReport::new(truth, &r));
     Ok((v, Some(r), data))
 }
 
@@ -677,13 +654,18 @@ fn plot_profiles(
     Ok(())
 }
 
+/// A report as a JSON value, for the demo's one-line summaries.
+fn view(v: &SolveReport) -> serde_json::Value {
+    serde_json::to_value(v).unwrap_or_default()
+}
+
 /// The solve part of `tprf demo`: a small run of each application, with JSON reports and
 /// plots under `out/solve/`, staged in the demo's outputs.
 pub fn demo(stage: &mut Stage) -> Result<(), String> {
     let save_world = |stage: &mut Stage, name: &str, w: &World| -> Result<(), String> {
         stage.data(&format!("solve/{name}"), json_text(w.spec())?)
     };
-    let write = |stage: &mut Stage, name: &str, v: &Value| -> Result<(), String> {
+    let write = |stage: &mut Stage, name: &str, v: &SolveReport| -> Result<(), String> {
         stage.data(&format!("solve/{name}"), json_text(v)?)
     };
 
@@ -707,7 +689,7 @@ pub fn demo(stage: &mut Stage) -> Result<(), String> {
         })?;
         plot_profiles(stage, "range", &r, &BTreeMap::from([("depth", 0.7713)]))?;
     }
-    let _ = writeln!(stage.summary, "solve range: {}", v["estimators"]);
+    let _ = writeln!(stage.summary, "solve range: {}", view(&v)["estimators"]);
 
     // Layers, exact and noisy.
     let q = |n: i64, d: i64| Exact::new(n.into(), d.into());
@@ -724,7 +706,8 @@ pub fn demo(stage: &mut Stage) -> Result<(), String> {
     let _ = writeln!(
         stage.summary,
         "solve layers --exact: {} (equal: {})",
-        v["estimate"], v["recovered_world_equals_original"]
+        view(&v)["estimate"],
+        view(&v)["recovered_world_equals_original"]
     );
     let (v, r, data) = solve_layers(
         &input(&w, "gaussian:0.02", "0,0.01,400", "gaussian:0.001"),
@@ -742,22 +725,19 @@ pub fn demo(stage: &mut Stage) -> Result<(), String> {
             )
         })?;
         let truth = partials(&w);
-        let est = v["estimate"].clone();
-        let get = |k: &str| -> Vec<f64> {
-            est[k]
-                .as_array()
-                .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
-                .unwrap_or_default()
+        let recovered: Vec<(f64, f64)> = match &v {
+            SolveReport::Layers(l) => l
+                .estimate
+                .positions
+                .iter()
+                .copied()
+                .zip(l.estimate.reflectances.iter().copied())
+                .collect(),
+            _ => Vec::new(),
         };
         let series = [
             Series::stems("truth", truth.clone()),
-            Series::marks(
-                "recovered",
-                get("positions")
-                    .into_iter()
-                    .zip(get("reflectances"))
-                    .collect(),
-            ),
+            Series::marks("recovered", recovered),
         ];
         stage.figure("solve/layers-world.png", |t| {
             plot_lines(
@@ -774,7 +754,8 @@ pub fn demo(stage: &mut Stage) -> Result<(), String> {
     let _ = writeln!(
         stage.summary,
         "solve layers: {} (errors {})",
-        v["estimate"], v["errors"]
+        view(&v)["estimate"],
+        view(&v)["errors"]
     );
 
     // SSS from the engine's microgeometry world (dx = 1/80).
@@ -789,7 +770,18 @@ pub fn demo(stage: &mut Stage) -> Result<(), String> {
         1.0,
         MICRO_DELAY,
     )?;
-    v["truth"] = json!({"mu_a": 0.3, "mu_b": 2.0, "note": "the world is the rod's microgeometry at dx = 1/80, which differs from the rod at first order in dx"});
+    if let SolveReport::Sss(s) = &mut v {
+        s.truth = Some(SssTruth {
+            mu_a: 0.3,
+            mu_b: 2.0,
+            binning_error_bound: None,
+            note: Some(
+                "the world is the rod's microgeometry at dx = 1/80, which differs from the \
+                 rod at first order in dx"
+                    .into(),
+            ),
+        });
+    }
     write(stage, "sss.json", &v)?;
     if let Some(r) = r {
         stage.figure("solve/sss-fit.png", |t| {
@@ -807,6 +799,6 @@ pub fn demo(stage: &mut Stage) -> Result<(), String> {
             &BTreeMap::from([("mu_a", 0.3), ("mu_b", 2.0)]),
         )?;
     }
-    let _ = writeln!(stage.summary, "solve sss: {}", v["estimate"]);
+    let _ = writeln!(stage.summary, "solve sss: {}", view(&v)["estimate"]);
     Ok(())
 }
