@@ -3,8 +3,8 @@
 //! output path changes on failure and no temporary is left behind; devices and FIFOs at an
 //! output path stay what they are.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::path::Path;
+use std::process::{Command, Stdio};
 
 mod common;
 use common::*;
@@ -209,7 +209,7 @@ fn sigterm_removes_the_temporaries() {
         .unwrap();
     let folder = d.join("made/by/tprf");
     let start = std::time::Instant::now();
-    while !(folder.is_dir() && !names(&folder).is_empty()) {
+    while !folder.is_dir() || names(&folder).is_empty() {
         assert!(start.elapsed().as_secs() < 30, "no temporary appeared");
         std::thread::sleep(std::time::Duration::from_millis(10));
     }

@@ -27,6 +27,7 @@ struct Cli {
 }
 
 #[derive(Subcommand)]
+#[allow(clippy::large_enum_variant)] // parsed once; boxing would only obscure clap's derive
 enum Command {
     /// Render a world's TPRFs and write them as JSON (exact values beside f64).
     Render {
