@@ -214,7 +214,7 @@ fn bad_waveforms_are_reported() {
     assert!(matches!(
         Bins::from_f64(0.0, 0.0, 4),
         Err(SensorError::InvalidParameter {
-            field: "bins.width",
+            field: "bins width",
             ..
         })
     ));
