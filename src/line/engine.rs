@@ -86,7 +86,7 @@ struct Overflow;
 
 /// The time quantum of a world: the rational gcd of every optical length between
 /// consecutive points (interfaces, emitters, observers) and every start time.
-fn time_quantum(hops: &[[Option<ExactHop>; 2]], emissions: &[ExactEmission]) -> Exact {
+pub(crate) fn time_quantum(hops: &[[Option<ExactHop>; 2]], emissions: &[ExactEmission]) -> Exact {
     let mut values: Vec<Exact> = Vec::new();
     for h in hops.iter().flatten().flatten() {
         values.push(h.length.clone());

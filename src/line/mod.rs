@@ -8,11 +8,15 @@
 //! - [`wavefront`]: the explicit, unmerged wavefront tree, and an unmerged path-by-path
 //!   renderer used as an independent check.
 //! - [`steady`]: the exact steady state (Id − G) R* = R0.
+//! - [`closed_form`]: the whole infinite series as an exact rational generating function
+//!   P(z)/Q(z) over the time quantum: any term in O(log n), the recurrence as a second
+//!   engine, exact tails, the certified dominant pole, the printed closed form.
 //! - [`plot`]: figures of line worlds (world diagram, wavefront trees, light in flight).
 //!
 //! What is not 1D-specific (budgets, the ledger, the response types, the sensor, the inverse
 //! problems) lives outside this module and reads only the shared types.
 
+pub mod closed_form;
 mod engine;
 pub mod plot;
 pub mod propagate;
