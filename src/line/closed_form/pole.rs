@@ -21,7 +21,7 @@
 
 use super::chain::{Chain, Tap};
 use super::poly::ZPoly;
-use crate::scalar::{exact_to_f64, format_exact, Exact};
+use crate::scalar::{exact_to_f64, Exact};
 use num_bigint::BigInt;
 use num_traits::{One, Signed, Zero};
 use rustc_hash::FxHashMap;
@@ -306,6 +306,7 @@ pub(crate) fn dominant_pole(
         let kappa = |x: &Option<Exact>| x.as_ref().map(|v| exact_to_f64(v).ln() / q);
         let (klo, khi) = match kind {
             PoleKind::None => (f64::INFINITY, f64::INFINITY),
+            PoleKind::UnitCircle => (0.0, 0.0),
             _ => (
                 kappa(&lower).unwrap_or(0.0).next_down().max(0.0),
                 kappa(&upper).unwrap_or(f64::INFINITY).next_up(),
@@ -411,7 +412,6 @@ pub(crate) fn dominant_pole(
             break;
         }
     }
-    let _ = format_exact;
     none(PoleKind::Outside, Some(lower), upper, estimate)
 }
 

@@ -384,11 +384,19 @@ impl Iterator for F64Terms<'_> {
         let s = self.s;
         let k = self.k;
         let mut w = s.pf.get(k).copied().unwrap_or(0.0);
+        let mut magnitude = w.abs();
         let n = self.hist.len();
         for (i, q) in &s.qf {
             if *i <= n && *i <= k {
-                w -= q * self.hist[n - i];
+                let x = q * self.hist[n - i];
+                w -= x;
+                magnitude += x.abs();
             }
+        }
+        // A value within the rounding error of its own sum is zero (the exact term is
+        // zero where contributions cancel, and no weight is negative).
+        if w.abs() <= 4.0 * (s.qf.len() + 1) as f64 * f64::EPSILON * magnitude {
+            w = 0.0;
         }
         let keep = s.order();
         if keep > 0 {

@@ -1,0 +1,501 @@
+//! Closed-form TPRFs (issue 11): the seed's two-wall world against its hand-derived series
+//! and rational function, Goupillaud stacks against the layer recursion computed here,
+//! properties over generated worlds against the event engine and the steady state, and bad
+//! input (lossless cavities, too fine a quantum).
+
+mod common;
+
+use common::{build, q, world};
+use num_bigint::BigInt;
+use num_traits::{One, Signed, ToPrimitive, Zero};
+use proptest::prelude::*;
+use proptest::test_runner::FileFailurePersistence;
+use tprf::line::closed_form::{
+    ClosedForm, ClosedFormError, ClosedFormOptions, PoleKind, Transfer,
+};
+use tprf::line::{render, steady_state, Emitter, Interface, Observer, World, WorldSpec};
+use tprf::{Budget, Exact, ImpulseTrain};
+
+fn config(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        failure_persistence: Some(Box::new(FileFailurePersistence::Direct(
+            "proptest-regressions/closed_form.txt",
+        ))),
+        ..ProptestConfig::default()
+    }
+}
+
+fn closed(world: &World) -> ClosedForm {
+    ClosedForm::new(world, &ClosedFormOptions::default()).expect("within the degree limit")
+}
+
+/// The seed's world (REFERENCE.md §2) with walls at ±w (R = 1/2, T = 0), a pulse of energy e
+/// each way from 0, and one observer at o reading right-travelling light and one reading
+/// left-travelling light.
+fn two_walls(w: &Exact, o: &Exact, e: &Exact) -> World {
+    WorldSpec::new("two walls")
+        .interface(Interface::partial(-w.clone(), q(1, 2), q(0, 1)))
+        .interface(Interface::partial(w.clone(), q(1, 2), q(0, 1)))
+        .emitter(Emitter::new(q(0, 1), e.clone(), e.clone()))
+        .observer(Observer::new("right-going", o.clone(), q(1, 1), q(0, 1)))
+        .observer(Observer::new("left-going", o.clone(), q(0, 1), q(1, 1)))
+        .build()
+        .unwrap()
+}
+
+/// The gcd of two positive rationals.
+fn rgcd(a: &Exact, b: &Exact) -> Exact {
+    tprf::scalar::rational_gcd([a, b])
+}
+
+/// REFERENCE.md §2 by hand: right-travelling light at o is Σ_{k≥k0} e 2⁻ᵏ δ(t − o − 2kw),
+/// k0 = 0 if o > 0 else 1. Left-travelling light is the mirror image (o → −o). Returns
+/// (first time, first weight): the train is then a geometric family of ratio 1/2 and
+/// period 2w.
+fn hand_first(w: &Exact, o: &Exact, e: &Exact, right_going: bool) -> (Exact, Exact) {
+    let o = if right_going { o.clone() } else { -o.clone() };
+    if o.is_positive() {
+        (o, e.clone())
+    } else {
+        (o + q(2, 1) * w.clone(), e.clone() * q(1, 2))
+    }
+}
+
+/// The seed's notation, written out by hand for a family starting at `first` with weight
+/// `first_weight`, ratio 1/2 and period 2w.
+fn hand_text(first: &Exact, first_weight: &Exact, w: &Exact) -> String {
+    let fmt = tprf::format_exact;
+    let period = q(2, 1) * w.clone();
+    let k = if period.is_one() {
+        "k".to_string()
+    } else if period.is_integer() {
+        format!("{}k", period.numer())
+    } else if period.numer().is_one() {
+        format!("k/{}", period.denom())
+    } else {
+        format!("{}k/{}", period.numer(), period.denom())
+    };
+    let weight = if first_weight.is_one() {
+        "(1/2)^k".to_string()
+    } else {
+        format!("{}·(1/2)^k", fmt(first_weight))
+    };
+    format!("Σ_{{k≥0}} {weight} δ(t − {} − {k})", fmt(first))
+}
+
+#[test]
+fn seed_two_walls_against_the_hand_derived_series() {
+    let cases = [
+        (q(1, 1), q(1, 2), q(1, 1)),
+        (q(1, 1), q(-1, 2), q(1, 1)),
+        (q(1, 1), q(1, 3), q(3, 1)),
+        (q(3, 2), q(-1, 1), q(1, 5)),
+        (q(5, 1), q(2, 1), q(2, 1)),
+        (q(1, 2), q(-1, 4), q(7, 3)),
+    ];
+    for (w, o, e) in cases {
+        let world = two_walls(&w, &o, &e);
+        let cf = closed(&world);
+        // The quantum: gcd of w (emitter to walls), 2w, |o| and w ± o.
+        let quantum = rgcd(&w, &o.abs());
+        assert_eq!(cf.time_quantum(), &quantum, "w = {w}, o = {o}");
+        let period = (q(2, 1) * w.clone() / quantum.clone()).to_integer();
+        let period = period.to_usize().unwrap();
+        for (t, right_going) in cf.transfers().iter().zip([true, false]) {
+            let (first, first_weight) = hand_first(&w, &o, &e, right_going);
+            // The printed closed form equals the hand-derived series.
+            assert_eq!(
+                t.expression().text,
+                hand_text(&first, &first_weight, &w),
+                "w = {w}, o = {o}, e = {e}, {}",
+                t.observer()
+            );
+            // P/Q equals the hand-derived rational function:
+            // T(z) = first_weight · z^(first/q) / (1 − z^(2w/q)/2).
+            assert_eq!(
+                t.shift(),
+                &(first.clone() / quantum.clone()).to_integer(),
+                "shift"
+            );
+            assert_eq!(t.numerator(), vec![first_weight.clone()]);
+            let mut expected_q = vec![Exact::zero(); period + 1];
+            expected_q[0] = q(1, 1);
+            expected_q[period] = q(-1, 2);
+            assert_eq!(t.denominator(), expected_q);
+            // T(1) = 2·first_weight, the steady state.
+            assert_eq!(t.steady(), Some(q(2, 1) * first_weight.clone()));
+        }
+    }
+}
+
+#[test]
+fn seed_rational_function_of_reference_section_10() {
+    // w = 1, o = 1/2, q = 1/2: T(z) = z / (1 − z⁴/2), T(1) = 2.
+    let cf = closed(&two_walls(&q(1, 1), &q(1, 2), &q(1, 1)));
+    let t = &cf.transfers()[0];
+    assert_eq!(t.to_string(), "z/(1 − (1/2)z^4)");
+    assert_eq!(t.steady(), Some(q(2, 1)));
+    assert_eq!(t.recurrence().coefficients, vec![(4, "1/2".to_string())]);
+    // The world's determinant: both wall-to-wall round trips, (1 − z⁸/4) (the left-going
+    // observer's T shares only one factor with it).
+    let mut det = vec![Exact::zero(); 9];
+    det[0] = q(1, 1);
+    det[8] = q(-1, 4);
+    assert_eq!(cf.determinant(), det);
+}
+
+/// Every term, time and weight, of the trains up to `horizon`, by the event engine.
+fn engine_trains(world: &World, horizon: &Exact) -> Vec<ImpulseTrain<Exact>> {
+    let r = render::<Exact>(
+        world,
+        &Budget::new()
+            .with_horizon(horizon.clone())
+            .with_max_events(u64::MAX),
+    )
+    .unwrap();
+    r.tprfs.iter().map(|t| t.terms.train()).collect()
+}
+
+fn sum(train: &ImpulseTrain<Exact>) -> Exact {
+    train.total_weight()
+}
+
+proptest! {
+    #![proptest_config(config(64))]
+
+    /// The recurrence's terms equal the event engine's, exactly, up to the horizon; the f64
+    /// recurrence agrees to 1e-12 relative.
+    #[test]
+    fn recurrence_equals_the_event_engine(g in world(false), h in prop_oneof![Just(q(5, 1)), Just(q(25, 2)), Just(q(20, 1))]) {
+        let w = build(&g);
+        let cf = closed(&w);
+        let expected = engine_trains(&w, &h);
+        let budget = Budget::new().with_horizon(h.clone()).with_max_events(u64::MAX);
+        let r = cf.render::<Exact>(&budget).unwrap();
+        for (x, y) in r.tprfs.iter().zip(&expected) {
+            prop_assert_eq!(&x.train, y, "observer {}", x.observer);
+        }
+        let f = cf.render::<f64>(&budget).unwrap();
+        for (x, y) in f.tprfs.iter().zip(&r.tprfs) {
+            prop_assert_eq!(x.train.len(), y.train.len());
+            for (a, b) in x.train.terms().iter().zip(y.train.terms()) {
+                let (t, wt) = (tprf::scalar::exact_to_f64(&b.time), tprf::scalar::exact_to_f64(&b.weight));
+                prop_assert!((a.time - t).abs() <= 1e-12 * t.abs().max(1.0));
+                prop_assert!((a.weight - wt).abs() <= 1e-12 * wt.abs());
+            }
+        }
+    }
+
+    /// T(1) equals the exact steady state, and tail(H) = steady − Σ_{t ≤ H} (event engine)
+    /// for several H. When the steady solve is singular, the world's determinant vanishes
+    /// at 1 (a lossless loop).
+    #[test]
+    fn totals_and_tails_equal_the_steady_state(g in world(false)) {
+        let w = build(&g);
+        let cf = closed(&w);
+        match steady_state(&w) {
+            Ok(s) => {
+                for (t, (name, total)) in cf.transfers().iter().zip(&s.observers) {
+                    prop_assert_eq!(t.observer(), name.as_str());
+                    prop_assert_eq!(t.steady(), Some(total.clone()));
+                }
+                for h in [q(0, 1), q(3, 1), q(15, 2), q(20, 1)] {
+                    let partial = engine_trains(&w, &h);
+                    for (t, (train, (_, total))) in cf.transfers().iter().zip(partial.iter().zip(&s.observers)) {
+                        prop_assert_eq!(t.tail(&h), Some(total.clone() - sum(train)), "H = {}", h);
+                        prop_assert_eq!(t.partial_sum(&h), sum(train));
+                    }
+                }
+            }
+            Err(_) => {
+                let det = cf.determinant();
+                let at_one = det.iter().fold(Exact::zero(), |a, b| a + b);
+                prop_assert!(at_one.is_zero());
+            }
+        }
+    }
+
+    /// wₙ by the O(log n) method equals wₙ by the recurrence, for random n; the certified
+    /// enclosure contains it.
+    #[test]
+    fn fast_terms_equal_the_recurrence(g in world(false), picks in prop::collection::vec(0usize..400, 4)) {
+        let w = build(&g);
+        let cf = closed(&w);
+        for t in cf.transfers() {
+            let h = (Exact::from_integer(t.shift().clone()) + q(420, 1)) * t.time_quantum().clone();
+            let budget = Budget::new().with_horizon(h).with_max_events(u64::MAX);
+            let train = single(&cf, t, &budget);
+            for k in &picks {
+                let n = t.shift() + BigInt::from(*k);
+                let time = Exact::from_integer(n.clone()) * t.time_quantum().clone();
+                let by_recurrence = train
+                    .terms()
+                    .iter()
+                    .find(|x| x.time == time)
+                    .map(|x| x.weight.clone())
+                    .unwrap_or_else(Exact::zero);
+                prop_assert_eq!(t.weight(&n), by_recurrence.clone(), "n = {}", n);
+                let e = t.weight_enclosure(&n).unwrap();
+                prop_assert!(e.contains(&by_recurrence), "{:?} ∌ {}", e, by_recurrence);
+            }
+        }
+    }
+
+    /// The dominant pole lies outside the unit disc (on it only for a lossless loop, with
+    /// Q(1) = 0), Q > 0 up to its certified lower bound and changes sign before its upper
+    /// bound, and the decay is consistent with the ledger's geometric-decay bound.
+    #[test]
+    fn dominant_pole_is_certified(g in world(false)) {
+        let w = build(&g);
+        let cf = closed(&w);
+        for t in cf.transfers() {
+            let p = t.dominant_pole();
+            let qd = t.denominator();
+            let eval = |x: &Exact| sign_at(&qd, x);
+            match p.kind {
+                PoleKind::None => prop_assert_eq!(t.order(), 0),
+                PoleKind::UnitCircle => {
+                    prop_assert!(eval(&q(1, 1)).is_zero());
+                    prop_assert_eq!(t.steady(), None);
+                }
+                PoleKind::Outside => {
+                    let lower = p.lower.clone().unwrap();
+                    prop_assert!(lower >= q(1, 1));
+                    prop_assert!(!eval(&q(1, 1)).is_zero());
+                    // Q(0) = 1 and no root up to `lower`: Q stays positive on a grid of [0, lower].
+                    for i in 0..=16 {
+                        let x = lower.clone() * q(i, 16);
+                        prop_assert!(eval(&x).is_positive(), "Q({}) ≤ 0", x);
+                    }
+                    let upper = p.upper.clone().expect("an upper certificate");
+                    prop_assert!(upper > lower);
+                    prop_assert!(p.relative_precision < 1e-6, "{:?}", p);
+                    prop_assert!(p.estimate >= tprf::scalar::exact_to_f64(&lower) * (1.0 - 1e-12));
+                    prop_assert!(p.estimate <= tprf::scalar::exact_to_f64(&upper) * (1.0 + 1e-12));
+                }
+            }
+            prop_assert!(t.decay_bound(&p).consistent, "{:?} {:?}", p, t.decay_bound(&p));
+        }
+    }
+}
+
+/// Q(x) scaled by a positive integer (the same sign as Q(x)): Σ cᵢ aⁱ b^(n−i) · L for
+/// x = a/b and L the lcm of the coefficients' denominators, by Horner in integers (no gcds).
+fn sign_at(q: &[Exact], x: &Exact) -> BigInt {
+    let l = q.iter().fold(BigInt::one(), |l, c| num_integer::Integer::lcm(&l, c.denom()));
+    let (a, b) = (x.numer(), x.denom());
+    let mut acc = BigInt::zero();
+    let mut bpow = BigInt::one();
+    for c in q.iter().rev() {
+        let ci = c.numer() * (&l / c.denom());
+        acc = acc * a + ci * &bpow;
+        bpow *= b;
+    }
+    acc
+}
+
+/// One transfer's train by the recurrence.
+fn single(cf: &ClosedForm, t: &Transfer, budget: &Budget) -> ImpulseTrain<Exact> {
+    let r = cf.render::<Exact>(budget).unwrap();
+    r.tprfs
+        .into_iter()
+        .find(|x| x.observer == t.observer())
+        .unwrap()
+        .train
+}
+
+// ---------------------------------------------------------------------------------------
+// Goupillaud stacks.
+
+/// Power series in exact rationals, truncated at `n` terms.
+fn series_mul(a: &[Exact], b: &[Exact], n: usize) -> Vec<Exact> {
+    let mut out = vec![Exact::zero(); n];
+    for (i, x) in a.iter().enumerate().take(n) {
+        for (j, y) in b.iter().enumerate().take(n - i) {
+            out[i + j] += x.clone() * y.clone();
+        }
+    }
+    out
+}
+
+/// 1 / (1 − a) for a with a₀ = 0, truncated.
+fn series_geometric(a: &[Exact], n: usize) -> Vec<Exact> {
+    let mut out = vec![Exact::zero(); n];
+    out[0] = Exact::one();
+    for k in 1..n {
+        let mut s = Exact::zero();
+        for i in 1..=k.min(a.len() - 1) {
+            s += a[i].clone() * out[k - i].clone();
+        }
+        out[k] = s;
+    }
+    out
+}
+
+/// The Goupillaud/Claerbout layer recursion for intensities (REFERENCE.md §3), from the
+/// bottom up, in powers of the round-trip delay z:
+/// R_j(z) = R_j + T_j² z R_{j+1}(z) / (1 − R_j z R_{j+1}(z)) for side-symmetric interfaces
+/// (R' = R, T = T' = 1 − R) in clear layers.
+fn layer_recursion(r: &[Exact], n: usize) -> Vec<Exact> {
+    let mut below = vec![Exact::zero(); n];
+    below[0] = r[r.len() - 1].clone();
+    for rj in r.iter().rev().skip(1) {
+        let tj = Exact::one() - rj.clone();
+        // z·R_{j+1}
+        let mut zr = vec![Exact::zero(); n];
+        zr[1..n].clone_from_slice(&below[..n - 1]);
+        let loop_gain: Vec<Exact> = zr.iter().map(|x| x.clone() * rj.clone()).collect();
+        let geo = series_geometric(&loop_gain, n);
+        let mut next: Vec<Exact> = series_mul(&zr, &geo, n)
+            .into_iter()
+            .map(|x| x * tj.clone() * tj.clone())
+            .collect();
+        next[0] += rj.clone();
+        below = next;
+    }
+    below
+}
+
+/// A stack of side-symmetric interfaces at 0, 1/2, 1, … (round trip 1 in each layer), a
+/// boundary at −1, a unit pulse at −1/2 going right and an observer at −1/4 reading
+/// left-travelling light (as examples/worlds/reference-stack.json).
+fn goupillaud(r: &[Exact]) -> World {
+    let mut spec = WorldSpec::new("goupillaud").interface(Interface::boundary(q(-1, 1)));
+    for (i, rj) in r.iter().enumerate() {
+        spec = spec.interface(Interface::partial(
+            q(i as i64, 2),
+            rj.clone(),
+            Exact::one() - rj.clone(),
+        ));
+    }
+    spec.emitter(Emitter::new(q(-1, 2), q(0, 1), q(1, 1)))
+        .observer(Observer::new("reflection", q(-1, 4), q(0, 1), q(1, 1)))
+        .build()
+        .unwrap()
+}
+
+/// The reflection response at the observer: on q = 1/4 the pulse reaches the stack after
+/// 2 quanta and the observer 1 quantum later, so term k of R(z) is w at n = 3 + 4k.
+fn check_goupillaud(r: &[Exact], n: usize) -> Result<(), TestCaseError> {
+    let cf = closed(&goupillaud(r));
+    prop_assert_eq!(cf.time_quantum(), &q(1, 4));
+    let t = &cf.transfers()[0];
+    let expected = layer_recursion(r, n);
+    for (k, rk) in expected.iter().enumerate() {
+        prop_assert_eq!(&t.weight(&BigInt::from(3 + 4 * k)), rk, "k = {}", k);
+        // Nothing between the round trips.
+        prop_assert!(t.weight(&BigInt::from(4 + 4 * k)).is_zero());
+    }
+    Ok(())
+}
+
+#[test]
+fn reference_stack_of_section_3() {
+    // R = 0.3, 0.1, 0.5, 0.2: 0.3, 0.049, 0.19992, 0.041719…, summing to 0.641536.
+    let r = [q(3, 10), q(1, 10), q(1, 2), q(1, 5)];
+    check_goupillaud(&r, 24).unwrap();
+    let cf = closed(&goupillaud(&r));
+    let t = &cf.transfers()[0];
+    assert_eq!(t.weight(&BigInt::from(3)), q(3, 10));
+    assert_eq!(t.weight(&BigInt::from(7)), q(49, 1000));
+    assert_eq!(t.weight(&BigInt::from(11)), q(19992, 100000));
+    let w3 = tprf::scalar::exact_to_f64(&t.weight(&BigInt::from(15)));
+    assert!((w3 - 0.041719).abs() < 5e-7, "{w3}");
+    let steady = tprf::scalar::exact_to_f64(&t.steady().unwrap());
+    assert!((steady - 0.641536).abs() < 5e-7, "{steady}");
+    // Three layers of round trips of 4 quanta would give degree 12, but the top
+    // coefficient of the determinant carries a factor T T′ − R R′ per inner interface (the
+    // recursion N′ = R′ D′ + T T′ a² z^2d N with D′ = D − R a² z^2d N), which is
+    // 1/4 − 1/4 = 0 for the interface with R = 1/2: the degree is lower.
+    let degree = cf.determinant().len() - 1;
+    assert!(degree < 12, "{degree}");
+    assert!(t.order() <= degree);
+}
+
+proptest! {
+    #![proptest_config(config(24))]
+
+    /// Random equal-travel-time stacks of 1–6 interfaces: the reflection response equals
+    /// the layer recursion for intensities, term by term.
+    #[test]
+    fn goupillaud_stacks_match_the_layer_recursion(r in prop::collection::vec((1i64..=15).prop_map(|k| q(k, 16)), 1..=6)) {
+        check_goupillaud(&r, 20)?;
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Bad input.
+
+#[test]
+fn lossless_cavity_has_a_pole_on_the_unit_circle() {
+    // Two perfect mirrors at ±1: nothing is ever lost.
+    let world = WorldSpec::new("lossless")
+        .interface(Interface::partial(q(-1, 1), q(1, 1), q(0, 1)))
+        .interface(Interface::partial(q(1, 1), q(1, 1), q(0, 1)))
+        .emitter(Emitter::new(q(0, 1), q(1, 1), q(1, 1)))
+        .observer(Observer::new("o", q(1, 2), q(1, 1), q(0, 1)))
+        .build()
+        .unwrap();
+    assert!(steady_state(&world).is_err());
+    let cf = closed(&world);
+    let t = &cf.transfers()[0];
+    // By hand: right-going light at 1/2 arrives at 1/2 + 2k with weight 1 (the left-going
+    // pulse reflects at −1 and arrives at 5/2, the right-going one twice… every 2 units,
+    // one unit of energy): T(z) = z/(1 − z⁴) on q = 1/2.
+    assert_eq!(t.to_string(), "z/(1 − z^4)");
+    assert_eq!(t.expression().text, "Σ_{k≥0} δ(t − 1/2 − 2k)");
+    assert_eq!(t.steady(), None);
+    assert_eq!(t.tail(&q(10, 1)), None);
+    let p = t.dominant_pole();
+    assert_eq!(p.kind, PoleKind::UnitCircle);
+    assert_eq!(p.lower, Some(q(1, 1)));
+    assert_eq!(p.upper, Some(q(1, 1)));
+    assert_eq!(p.decay_exponent, [0.0, 0.0]);
+    // The terms are still there, exactly: w at n = 1 + 4·10⁶ is 1.
+    assert_eq!(t.weight(&BigInt::from(4_000_001)), q(1, 1));
+    let err = ClosedFormError::NoSteadyState {
+        observer: "o".into(),
+    };
+    assert!(err.to_string().contains("Q(1) = 0"));
+}
+
+#[test]
+fn too_fine_a_quantum_is_a_clear_error() {
+    // Interfaces at 0, 1 and 1 + 10⁻⁹: q = 10⁻⁹, deg Q ≈ 2·10⁹.
+    let world = WorldSpec::new("fine")
+        .interface(Interface::partial(q(0, 1), q(1, 2), q(1, 2)))
+        .interface(Interface::partial(q(1, 1), q(1, 2), q(1, 2)))
+        .interface(Interface::partial(
+            q(1_000_000_001, 1_000_000_000),
+            q(1, 2),
+            q(1, 2),
+        ))
+        .emitter(Emitter::new(q(1, 2), q(1, 1), q(0, 1)))
+        .observer(Observer::new("o", q(1, 4), q(0, 1), q(1, 1)))
+        .build()
+        .unwrap();
+    let err = ClosedForm::new(&world, &ClosedFormOptions::default()).unwrap_err();
+    let text = err.to_string();
+    assert!(matches!(err, ClosedFormError::DegreeLimit { limit: 20_000, .. }), "{text}");
+    assert!(text.contains("max_degree = 20000"), "{text}");
+    assert!(text.contains("q = 1/1000000000"), "{text}");
+    // A raised limit is honoured up to where it binds.
+    let err = ClosedForm::new(&world, &ClosedFormOptions::default().with_max_degree(10)).unwrap_err();
+    assert!(err.to_string().contains("max_degree = 10"));
+}
+
+#[test]
+fn recurrence_budget_is_explicit() {
+    let cf = closed(&two_walls(&q(1, 1), &q(1, 2), &q(1, 1)));
+    assert!(matches!(cf.render::<Exact>(&Budget::new()), Err(ClosedFormError::NoHorizon)));
+    let b = Budget::new().with_horizon(q(10, 1)).with_max_bounces(3);
+    assert!(matches!(cf.render::<Exact>(&b), Err(ClosedFormError::Budget { field: "max_bounces", .. })));
+    // 7 recurrence steps in all: the first observer's steps 0..=6 cover t = 1/2 … 7/2 (its
+    // terms at 1/2 and 5/2), the second gets none.
+    let b = Budget::new().with_horizon(q(100, 1)).with_max_events(7);
+    let r = cf.render::<Exact>(&b).unwrap();
+    assert_eq!(r.reason, tprf::StopReason::EventLimit);
+    assert_eq!(r.tprfs[0].train.len(), 2);
+    assert_eq!(r.tprfs[0].missing, Some(q(1, 2)));
+}
