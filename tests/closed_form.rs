@@ -176,13 +176,17 @@ proptest! {
         for (x, y) in r.tprfs.iter().zip(&expected) {
             prop_assert_eq!(&x.train, y, "observer {}", x.observer);
         }
+        // The f64 recurrence subtracts (Q has coefficients of both signs), so its error is
+        // relative to the largest weight so far, not to each weight.
         let f = cf.render::<f64>(&budget).unwrap();
         for (x, y) in f.tprfs.iter().zip(&r.tprfs) {
             prop_assert_eq!(x.train.len(), y.train.len());
+            let mut largest = 0.0f64;
             for (a, b) in x.train.terms().iter().zip(y.train.terms()) {
                 let (t, wt) = (tprf::scalar::exact_to_f64(&b.time), tprf::scalar::exact_to_f64(&b.weight));
+                largest = largest.max(wt.abs());
                 prop_assert!((a.time - t).abs() <= 1e-12 * t.abs().max(1.0));
-                prop_assert!((a.weight - wt).abs() <= 1e-12 * wt.abs());
+                prop_assert!((a.weight - wt).abs() <= 1e-12 * largest, "t = {} f64 {} exact {}", t, a.weight, wt);
             }
         }
     }

@@ -152,24 +152,21 @@ impl Series {
             Some(kk) if kk < a.len() => a[kk].clone(),
             _ => Exact::zero(),
         };
-        // The first d coefficients of B/Q.
+        // The first d coefficients of B/Q as integer numerators Uⱼ (bⱼ = Uⱼ / (μ_B λʲ)).
         let bq = Series::new(QPoly::from_exact(&b), self.q.clone());
-        let init = bq.first(d);
+        let mut it = bq.exact_terms();
+        let u: Vec<BigInt> = (0..d).map(|_| it.advance()).collect();
         let r = pow_mod(k, d, &self.mult);
-        // b_k = Σ r_j λ^j b_j / λ^k
-        let mut acc = Exact::zero();
-        let mut lam_pow = BigInt::one();
-        for (j, bj) in init.iter().enumerate() {
-            let rj = r.coeff(j);
-            if !rj.is_zero() && !bj.is_zero() {
-                acc += Exact::from_integer(rj * &lam_pow) * bj.clone();
+        // b_k = Σ rⱼ λ^(j−k) bⱼ = Σ rⱼ Uⱼ / (μ_B λᵏ): one integer sum, one reduction.
+        let mut acc = BigInt::zero();
+        for (j, uj) in u.iter().enumerate() {
+            if !uj.is_zero() {
+                acc += r.coeff(j) * uj;
             }
-            lam_pow *= &self.lam;
         }
         if !acc.is_zero() {
-            let exp: BigUint = k.clone();
-            let den = num_traits::pow::Pow::pow(&self.lam, &exp);
-            out += acc / Exact::from_integer(den);
+            let den = num_traits::pow::Pow::pow(&self.lam, k) * &bq.mu;
+            out += Exact::new(acc, den);
         }
         out
     }
@@ -188,7 +185,16 @@ impl Series {
         let (a, b) = self.split();
         debug_assert!(k.to_usize().is_none_or(|kk| kk >= a.len()));
         let bq = Series::new(QPoly::from_exact(&b), self.q.clone());
-        let init = bq.first(d);
+        // bⱼ = Uⱼ / (μ_B λʲ), unreduced (no gcds: only compared and rounded).
+        let mut it = bq.exact_terms();
+        let mut lam_pow = bq.mu.clone();
+        let init: Vec<Exact> = (0..d)
+            .map(|_| {
+                let v = Exact::new_raw(it.advance(), lam_pow.clone());
+                lam_pow *= &self.lam;
+                v
+            })
+            .collect();
         // χ(x) = x^d + Σ Qᵢ x^(d−i), in intervals.
         let mut chi = Vec::new();
         for (i, c) in self.q.coeffs().iter().enumerate().skip(1) {
@@ -216,11 +222,11 @@ impl Series {
         } else {
             // x^prefix ≡ Σ r_j λ^(j − prefix) x^j.
             let r = pow_mod(&prefix, d, &self.mult);
-            let den = Exact::from_integer(num_traits::pow::Pow::pow(&self.lam, &prefix));
+            let den: BigInt = num_traits::pow::Pow::pow(&self.lam, &prefix);
             let mut lam_pow = BigInt::one();
             let mut exact = Vec::with_capacity(d);
             for j in 0..d {
-                exact.push(Exact::from_integer(r.coeff(j) * &lam_pow) / den.clone());
+                exact.push(Exact::new_raw(r.coeff(j) * &lam_pow, den.clone()));
                 lam_pow *= &self.lam;
             }
             let e = exact
@@ -272,33 +278,56 @@ fn log2_estimate(x: &Exact) -> i64 {
     x.numer().bits() as i64 - x.denom().bits() as i64
 }
 
-/// x · 2^e, exactly.
+/// x · 2^e, exactly (not reduced: the result is only compared and rounded, and comparisons
+/// of rationals do not need lowest terms).
 fn scale_pow2(x: &Exact, e: i64) -> Exact {
     if e >= 0 {
-        Exact::new(x.numer() << (e as u64), x.denom().clone())
+        Exact::new_raw(x.numer() << (e as u64), x.denom().clone())
     } else {
-        Exact::new(x.numer().clone(), x.denom() << ((-e) as u64))
+        Exact::new_raw(x.numer().clone(), x.denom() << ((-e) as u64))
     }
 }
 
-/// y^k mod χ_λ(y) = y^d + Σ mᵢ y^(d−i), in integers.
+/// y^k mod χ_λ(y) = y^d + Σ mᵢ y^(d−i), in integers. Each reduction of a square is two
+/// polynomial products (the quotient from the power-series inverse of the reversed χ_λ,
+/// which is monic, so the inverse has integer coefficients), not d·nnz(χ) coefficient
+/// products.
 fn pow_mod(k: &BigUint, d: usize, mult: &[(usize, BigInt)]) -> ZPoly {
+    // χ_λ, lowest first: coefficient of y^(d−i) is mᵢ, y^d has 1.
+    let mut chi = vec![BigInt::zero(); d + 1];
+    chi[d] = BigInt::one();
+    for (i, m) in mult {
+        chi[d - i] = m.clone();
+    }
+    let chi = ZPoly::from_coeffs(chi);
+    // rev(χ_λ) = 1 + Σ mᵢ yⁱ; its inverse to d − 1 terms: inv₀ = 1, invⱼ = −Σ mᵢ invⱼ₋ᵢ.
+    let mut inv: Vec<BigInt> = vec![BigInt::one()];
+    for j in 1..d.max(1) {
+        let mut s = BigInt::zero();
+        for (i, m) in mult {
+            if *i <= j {
+                s -= m * &inv[j - i];
+            }
+        }
+        inv.push(s);
+    }
+    let inv = ZPoly::from_coeffs(inv);
     let reduce = |p: ZPoly| -> ZPoly {
-        let mut c: Vec<BigInt> = p.coeffs().to_vec();
-        if c.len() <= d {
+        let Some(n) = p.degree() else {
+            return p;
+        };
+        if n < d {
             return p;
         }
-        for j in (d..c.len()).rev() {
-            let t = std::mem::take(&mut c[j]);
-            if t.is_zero() {
-                continue;
-            }
-            for (i, m) in mult {
-                c[j - i] -= &t * m;
-            }
-        }
-        c.truncate(d);
-        ZPoly::from_coeffs(c)
+        let m = n - d;
+        // The quotient's reverse: rev(p) · inv mod y^(m+1).
+        let rev: Vec<BigInt> = p.coeffs().iter().rev().take(m + 1).cloned().collect();
+        let qrev = ZPoly::from_coeffs(rev).mul(&inv);
+        let mut q: Vec<BigInt> = (0..=m).map(|i| qrev.coeff(i)).collect();
+        q.reverse();
+        let r = p.sub(&ZPoly::from_coeffs(q).mul(&chi));
+        debug_assert!(r.degree().is_none_or(|e| e < d));
+        r
     };
     let mut r = ZPoly::one();
     for bit in (0..k.bits()).rev() {
@@ -349,11 +378,11 @@ impl ExactTerms<'_> {
         u
     }
 
-    /// Skips a term without building its rational value.
-    pub(crate) fn skip(&mut self) -> bool {
+    /// The next term's integer numerator Uₖ (its value is Uₖ / (μ λᵏ)), advancing.
+    pub(crate) fn advance(&mut self) -> BigInt {
         let u = self.next_numerator();
         self.lam_pow *= &self.s.lam;
-        !u.is_zero()
+        u
     }
 }
 
