@@ -59,6 +59,7 @@
 //! # Ok::<(), tprf::scalar::ParseRationalError>(())
 //! ```
 
+mod ball;
 mod chain;
 mod expr;
 mod pole;

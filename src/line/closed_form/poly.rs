@@ -136,6 +136,7 @@ impl ZPoly {
         }
     }
 
+    #[cfg(test)]
     pub(crate) fn add(&self, other: &ZPoly) -> ZPoly {
         let mut out = self.clone();
         out.add_scaled_shifted(other, &BigInt::one(), 0);
@@ -289,9 +290,9 @@ impl ZPoly {
     pub(crate) fn eval(&self, x: &Exact) -> Exact {
         // Σ cᵢ pⁱ q^(n−i) / qⁿ, by Horner in integers.
         let (p, q) = (x.numer(), x.denom());
-        let Some(n) = self.degree() else {
+        if self.is_zero() {
             return Exact::zero();
-        };
+        }
         let mut acc = BigInt::zero();
         let mut qpow = BigInt::one();
         for c in self.c.iter().rev() {
@@ -299,7 +300,6 @@ impl ZPoly {
             qpow *= q;
         }
         // acc = Σ cᵢ pⁱ q^(n−i) after the loop, and qpow = q^(n+1).
-        debug_assert!(n < usize::MAX);
         Exact::new(acc, qpow / q)
     }
 
@@ -499,15 +499,6 @@ impl QPoly {
         self.num.degree()
     }
 
-    pub(crate) fn is_zero(&self) -> bool {
-        self.num.is_zero()
-    }
-
-    /// The exact value at `x`.
-    pub(crate) fn eval(&self, x: &Exact) -> Exact {
-        self.num.eval(x) / Exact::from_integer(self.den.clone())
-    }
-
     /// The value at 1.
     pub(crate) fn at_one(&self) -> Exact {
         Exact::new(self.num.sum(), self.den.clone())
@@ -600,8 +591,8 @@ mod tests {
             crate::scalar::ratio(-1, 2),
         ]);
         assert_eq!(q.denominator(), &BigInt::from(2));
-        assert_eq!(q.eval(&crate::scalar::ratio(2, 1)), crate::scalar::ratio(-7, 1));
-        assert_eq!(q.eval(&crate::scalar::ratio(1, 2)), crate::scalar::ratio(31, 32));
+        assert_eq!(q.numerator().eval(&crate::scalar::ratio(2, 1)) / Exact::from_integer(q.denominator().clone()), crate::scalar::ratio(-7, 1));
+        assert_eq!(q.numerator().eval(&crate::scalar::ratio(1, 2)) / Exact::from_integer(q.denominator().clone()), crate::scalar::ratio(31, 32));
         assert_eq!(q.at_one(), crate::scalar::ratio(1, 2));
     }
 }

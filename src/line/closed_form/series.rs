@@ -3,19 +3,24 @@
 //! (Fiduccia/Kitamasa: x^k mod the characteristic polynomial), exact or as a certified
 //! `f64` enclosure for indices whose exact value is too large to write down.
 //!
-//! **Exact recurrence without gcds.** Write Q = Q̂/λ and P = P̂/μ with integer Q̂, P̂
-//! (Q̂(0) = λ). Then Uₖ = λᵏ μ wₖ are integers with
-//! Uₖ = λᵏ P̂ₖ − Σᵢ (Q̂ᵢ λ^(i−1)) Uₖ₋ᵢ, so each term costs nnz(Q) integer products and one
-//! final reduction.
+//! **The scale.** Let c be the smallest integer (over a coprime base of Q's denominators)
+//! with cⁱ Qᵢ an integer mᵢ for every i: for dyadic reflectances k/256 and round trips of
+//! at least 2 quanta, c is about 2⁸, where the common denominator λ of Q would be 2^(8·deg).
+//!
+//! **Exact recurrence without gcds.** With P = P̂/μ, the numbers Uₖ = cᵏ μ wₖ are integers
+//! with Uₖ = cᵏ P̂ₖ − Σᵢ mᵢ Uₖ₋ᵢ, so each term costs nnz(Q) integer products, and one
+//! reduction when its rational value is wanted.
 //!
 //! **Exact single term.** With χ(x) = x^d Q(1/x) monic, wₖ = Σⱼ rⱼ wⱼ where
-//! r = x^k mod χ. The substitution x = y/λ makes χ_λ(y) = λ^d χ(y/λ) monic with integer
-//! coefficients (the same Q̂ᵢ λ^(i−1)), so y^k mod χ_λ is computed in integers only.
+//! r = x^k mod χ. The substitution x = y/c makes χ_c(y) = c^d χ(y/c) = y^d + Σ mᵢ y^(d−i)
+//! monic with integer coefficients, so y^k mod χ_c is computed in integers only; then
+//! wₖ = Σⱼ rⱼ Uⱼ / (μ cᵏ).
 
+use super::ball::Ball;
 use super::poly::{QPoly, ZPoly};
 use crate::scalar::{exact_to_f64, Exact};
 use num_bigint::{BigInt, BigUint};
-use num_traits::{One, Signed, ToPrimitive, Zero};
+use num_traits::{One, ToPrimitive, Zero};
 use serde::Serialize;
 
 /// The coefficients of P/Q (Q(0) = 1).
@@ -23,12 +28,12 @@ use serde::Serialize;
 pub(crate) struct Series {
     p: QPoly,
     q: QPoly,
-    /// λ = the common denominator of Q; Q̂ = λ Q.
+    /// The scale c (module notes): cⁱ Qᵢ is an integer for every i.
     lam: BigInt,
     /// μ = the common denominator of P; P̂ = μ P.
     mu: BigInt,
     phat: ZPoly,
-    /// The non-zero (i ≥ 1, Q̂ᵢ λ^(i−1)).
+    /// The non-zero (i ≥ 1, mᵢ = cⁱ Qᵢ).
     mult: Vec<(usize, BigInt)>,
     /// The non-zero (i ≥ 1, Qᵢ) in f64.
     qf: Vec<(usize, f64)>,
@@ -38,19 +43,20 @@ pub(crate) struct Series {
 impl Series {
     pub(crate) fn new(p: QPoly, q: QPoly) -> Series {
         debug_assert_eq!(q.coeff(0), Exact::one());
-        let lam = q.denominator().clone();
-        debug_assert_eq!(q.numerator().coeff(0), lam);
+        let lam = scale(&q);
         let mu = p.denominator().clone();
         let phat = p.numerator().clone();
         let mut mult = Vec::new();
         let mut lam_pow = BigInt::one();
         let mut qf = Vec::new();
-        for (i, c) in q.numerator().coeffs().iter().enumerate().skip(1) {
-            if !c.is_zero() {
-                mult.push((i, c * &lam_pow));
-                qf.push((i, exact_to_f64(&Exact::new(c.clone(), lam.clone()))));
-            }
+        for (i, c) in q.coeffs().iter().enumerate().skip(1) {
             lam_pow *= &lam;
+            if !c.is_zero() {
+                let m = c.clone() * Exact::from_integer(lam_pow.clone());
+                debug_assert!(m.is_integer());
+                mult.push((i, m.to_integer()));
+                qf.push((i, exact_to_f64(c)));
+            }
         }
         let pf = p.coeffs().iter().map(exact_to_f64).collect();
         Series {
@@ -98,6 +104,7 @@ impl Series {
     }
 
     /// The first `n` coefficients, exactly.
+    #[cfg(test)]
     pub(crate) fn first(&self, n: usize) -> Vec<Exact> {
         self.exact_terms().take(n).collect()
     }
@@ -152,12 +159,12 @@ impl Series {
             Some(kk) if kk < a.len() => a[kk].clone(),
             _ => Exact::zero(),
         };
-        // The first d coefficients of B/Q as integer numerators Uⱼ (bⱼ = Uⱼ / (μ_B λʲ)).
+        // The first d coefficients of B/Q as integer numerators Uⱼ (bⱼ = Uⱼ / (μ_B cʲ)).
         let bq = Series::new(QPoly::from_exact(&b), self.q.clone());
         let mut it = bq.exact_terms();
         let u: Vec<BigInt> = (0..d).map(|_| it.advance()).collect();
         let r = pow_mod(k, d, &self.mult);
-        // b_k = Σ rⱼ λ^(j−k) bⱼ = Σ rⱼ Uⱼ / (μ_B λᵏ): one integer sum, one reduction.
+        // b_k = Σ rⱼ c^(j−k) bⱼ = Σ rⱼ Uⱼ / (μ_B cᵏ): one integer sum, one reduction.
         let mut acc = BigInt::zero();
         for (j, uj) in u.iter().enumerate() {
             if !uj.is_zero() {
@@ -185,97 +192,134 @@ impl Series {
         let (a, b) = self.split();
         debug_assert!(k.to_usize().is_none_or(|kk| kk >= a.len()));
         let bq = Series::new(QPoly::from_exact(&b), self.q.clone());
-        // bⱼ = Uⱼ / (μ_B λʲ), unreduced (no gcds: only compared and rounded).
+        // bⱼ = Uⱼ / (μ_B cʲ), unreduced (only rounded).
         let mut it = bq.exact_terms();
-        let mut lam_pow = bq.mu.clone();
-        let init: Vec<Exact> = (0..d)
+        let mut c_pow = bq.mu.clone();
+        let init: Vec<Ball> = (0..d)
             .map(|_| {
-                let v = Exact::new_raw(it.advance(), lam_pow.clone());
-                lam_pow *= &self.lam;
+                let v = Ball::of_exact(&Exact::new_raw(it.advance(), c_pow.clone()));
+                c_pow *= &self.lam;
                 v
             })
             .collect();
-        // χ(x) = x^d + Σ Qᵢ x^(d−i), in intervals.
-        let mut chi = Vec::new();
-        for (i, c) in self.q.coeffs().iter().enumerate().skip(1) {
-            if !c.is_zero() {
-                chi.push((i, Iv::enclose(c)?));
-            }
-        }
-        // The leading bits of k exactly (while the integers stay below ~2^16 bits): interval
-        // error doubles with every squaring, so only the last squarings are done in f64.
-        let lam_bits = self.lam.bits().max(1);
-        let mut low = k.bits();
-        let mut prefix = BigUint::zero();
-        while low > 0 {
-            let p: BigUint = k >> (low - 1);
-            if &p * lam_bits > BigUint::from(1u64 << 16) {
-                break;
-            }
-            low -= 1;
-            prefix = p;
-        }
-        let start = if prefix.is_zero() {
-            let mut c = vec![Iv::zero(); d];
-            c[0] = Iv { lo: 1.0, hi: 1.0 };
-            IPoly { c, exp: 0 }
-        } else {
-            // x^prefix ≡ Σ r_j λ^(j − prefix) x^j.
-            let r = pow_mod(&prefix, d, &self.mult);
-            let den: BigInt = num_traits::pow::Pow::pow(&self.lam, &prefix);
-            let mut lam_pow = BigInt::one();
-            let mut exact = Vec::with_capacity(d);
-            for j in 0..d {
-                exact.push(Exact::new_raw(r.coeff(j) * &lam_pow, den.clone()));
-                lam_pow *= &self.lam;
-            }
-            let e = exact
-                .iter()
-                .filter(|x| !x.is_zero())
-                .map(log2_estimate)
-                .max()
-                .unwrap_or(0);
-            let c = exact
-                .iter()
-                .map(|x| {
-                    let y = scale_pow2(x, -e);
-                    Iv::enclose(&y).unwrap_or_else(|| Iv::tiny(y.is_negative()))
-                })
-                .collect();
-            IPoly { c, exp: e }
-        };
-        let r = ipow_mod(start, k, low, d, &chi)?;
-        // Scale the initial terms by a power of two so the largest is near 1.
-        let top = init
+        // χ(x) = x^d + Σ Qᵢ x^(d−i), in balls.
+        let chi: Vec<(usize, Ball)> = self
+            .q
+            .coeffs()
             .iter()
-            .filter(|x| !x.is_zero())
-            .map(log2_estimate)
-            .max()
-            .unwrap_or(0);
-        let mut sum = Iv::zero();
-        for (j, bj) in init.iter().enumerate() {
-            if bj.is_zero() {
-                continue;
-            }
-            let scaled = scale_pow2(bj, -top);
-            let iv = Iv::enclose(&scaled).unwrap_or_else(|| Iv::tiny(scaled.is_negative()));
-            sum = sum.add(r.c[j].mul(iv));
+            .enumerate()
+            .skip(1)
+            .filter(|(_, c)| !c.is_zero())
+            .map(|(i, c)| (i, Ball::of_exact(c)))
+            .collect();
+        let r = bpow_mod(k, d, &chi)?;
+        let mut sum = Ball::zero();
+        for (rj, bj) in r.iter().zip(&init) {
+            sum = sum.add(&rj.mul(bj));
         }
-        if !sum.lo.is_finite() || !sum.hi.is_finite() {
+        if !sum.is_finite() {
             return None;
         }
-        // w ≥ 0 is not known here (this may be a partial sum's series); keep the interval.
-        Some(Enclosure {
-            lo: sum.lo,
-            hi: sum.hi,
-            exp2: r.exp + top,
-        })
+        let (lo, hi, exp2) = sum.bounds();
+        Some(Enclosure { lo, hi, exp2 })
     }
 }
 
-/// ⌊log₂ |x|⌋, within one.
-fn log2_estimate(x: &Exact) -> i64 {
-    x.numer().bits() as i64 - x.denom().bits() as i64
+/// x^k mod χ(x) = x^d + Σ χᵢ x^(d−i) in ball arithmetic; `None` if a radius overflows.
+fn bpow_mod(k: &BigUint, d: usize, chi: &[(usize, Ball)]) -> Option<Vec<Ball>> {
+    let reduce = |mut c: Vec<Ball>| -> Option<Vec<Ball>> {
+        for j in (d..c.len()).rev() {
+            let t = std::mem::replace(&mut c[j], Ball::zero());
+            if t == Ball::zero() {
+                continue;
+            }
+            for (i, q) in chi {
+                c[j - i] = c[j - i].add(&t.mul(q).neg());
+            }
+        }
+        c.truncate(d);
+        c.iter().all(Ball::is_finite).then_some(c)
+    };
+    let mut r = vec![Ball::zero(); d];
+    r[0] = Ball::of_exact(&Exact::one());
+    for bit in (0..k.bits()).rev() {
+        let mut sq = vec![Ball::zero(); 2 * d];
+        for (i, a) in r.iter().enumerate() {
+            if *a == Ball::zero() {
+                continue;
+            }
+            // Symmetric terms once, doubled.
+            sq[2 * i] = sq[2 * i].add(&a.mul(a));
+            let twice = a.add(a);
+            for (j, b) in r.iter().enumerate().skip(i + 1) {
+                if *b != Ball::zero() {
+                    sq[i + j] = sq[i + j].add(&twice.mul(b));
+                }
+            }
+        }
+        r = reduce(sq)?;
+        if k.bit(bit) {
+            let mut sh = vec![Ball::zero(); d + 1];
+            sh[1..=d].clone_from_slice(&r[..d]);
+            r = reduce(sh)?;
+        }
+    }
+    Some(r)
+}
+
+/// The smallest c (over a coprime base of the denominators of Q) with cⁱ Qᵢ ∈ ℤ for all i.
+fn scale(q: &QPoly) -> BigInt {
+    let dens: Vec<(usize, BigInt)> = q
+        .coeffs()
+        .iter()
+        .enumerate()
+        .skip(1)
+        .filter(|(_, c)| !c.is_zero() && !c.denom().is_one())
+        .map(|(i, c)| (i, c.denom().clone()))
+        .collect();
+    let mut c = BigInt::one();
+    for b in coprime_base(dens.iter().map(|d| d.1.clone())) {
+        let mut t = 0usize;
+        for (i, d) in &dens {
+            let mut v = 0usize;
+            let mut x = d.clone();
+            while (&x % &b).is_zero() {
+                x /= &b;
+                v += 1;
+            }
+            t = t.max(v.div_ceil(*i));
+        }
+        c *= num_traits::pow::Pow::pow(&b, t as u64);
+    }
+    c
+}
+
+/// Pairwise coprime integers > 1 of which every value is a product of powers (gcd
+/// refinement, no factoring).
+fn coprime_base(values: impl Iterator<Item = BigInt>) -> Vec<BigInt> {
+    use num_integer::Integer;
+    let mut base: Vec<BigInt> = Vec::new();
+    let mut pending: Vec<BigInt> = values.collect();
+    while let Some(x) = pending.pop() {
+        if x.is_one() {
+            continue;
+        }
+        match base.iter().position(|b| !x.gcd(b).is_one()) {
+            None => base.push(x),
+            Some(i) => {
+                let b = base.swap_remove(i);
+                let g = x.gcd(&b);
+                if g == x && g == b {
+                    base.push(g);
+                    continue;
+                }
+                pending.push(&x / &g);
+                pending.push(&b / &g);
+                pending.push(g);
+            }
+        }
+    }
+    base
 }
 
 /// x · 2^e, exactly (not reduced: the result is only compared and rounded, and comparisons
@@ -288,19 +332,19 @@ fn scale_pow2(x: &Exact, e: i64) -> Exact {
     }
 }
 
-/// y^k mod χ_λ(y) = y^d + Σ mᵢ y^(d−i), in integers. Each reduction of a square is two
-/// polynomial products (the quotient from the power-series inverse of the reversed χ_λ,
+/// y^k mod χ_c(y) = y^d + Σ mᵢ y^(d−i), in integers. Each reduction of a square is two
+/// polynomial products (the quotient from the power-series inverse of the reversed χ_c,
 /// which is monic, so the inverse has integer coefficients), not d·nnz(χ) coefficient
 /// products.
 fn pow_mod(k: &BigUint, d: usize, mult: &[(usize, BigInt)]) -> ZPoly {
-    // χ_λ, lowest first: coefficient of y^(d−i) is mᵢ, y^d has 1.
+    // χ_c, lowest first: coefficient of y^(d−i) is mᵢ, y^d has 1.
     let mut chi = vec![BigInt::zero(); d + 1];
     chi[d] = BigInt::one();
     for (i, m) in mult {
         chi[d - i] = m.clone();
     }
     let chi = ZPoly::from_coeffs(chi);
-    // rev(χ_λ) = 1 + Σ mᵢ yⁱ; its inverse to d − 1 terms: inv₀ = 1, invⱼ = −Σ mᵢ invⱼ₋ᵢ.
+    // rev(χ_c) = 1 + Σ mᵢ yⁱ; its inverse to d − 1 terms: inv₀ = 1, invⱼ = −Σ mᵢ invⱼ₋ᵢ.
     let mut inv: Vec<BigInt> = vec![BigInt::one()];
     for j in 1..d.max(1) {
         let mut s = BigInt::zero();
@@ -349,7 +393,7 @@ pub(crate) struct ExactTerms<'a> {
 }
 
 impl ExactTerms<'_> {
-    /// The next term's integer numerator Uₖ (value Uₖ / (μ λᵏ)), advancing.
+    /// The next term's integer numerator Uₖ (value Uₖ / (μ cᵏ)), advancing.
     fn next_numerator(&mut self) -> BigInt {
         let s = self.s;
         let k = self.k;
@@ -378,7 +422,7 @@ impl ExactTerms<'_> {
         u
     }
 
-    /// The next term's integer numerator Uₖ (its value is Uₖ / (μ λᵏ)), advancing.
+    /// The next term's integer numerator Uₖ (its value is Uₖ / (μ cᵏ)), advancing.
     pub(crate) fn advance(&mut self) -> BigInt {
         let u = self.next_numerator();
         self.lam_pow *= &self.s.lam;
@@ -455,24 +499,10 @@ pub struct Enclosure {
 }
 
 impl Enclosure {
-    /// The enclosure of an exact value (as tight as `f64` allows; `None` only if the value
-    /// is beyond any `f64` exponent even after scaling, which cannot happen for rationals
-    /// of fewer than 2⁶² bits).
+    /// The enclosure of an exact value, as tight as `f64` mantissas allow (always `Some`).
     pub fn of_exact(x: &Exact) -> Option<Enclosure> {
-        if x.is_zero() {
-            return Some(Enclosure {
-                lo: 0.0,
-                hi: 0.0,
-                exp2: 0,
-            });
-        }
-        let e = log2_estimate(x);
-        let iv = Iv::enclose(&scale_pow2(x, -e))?;
-        Some(Enclosure {
-            lo: iv.lo,
-            hi: iv.hi,
-            exp2: e,
-        })
+        let (lo, hi, exp2) = Ball::of_exact(x).bounds();
+        Some(Enclosure { lo, hi, exp2 })
     }
 
     /// Whether the exact value `x` lies inside (an exact comparison).
@@ -520,160 +550,6 @@ impl Enclosure {
         let e = self.exp2.clamp(-2000, 2000) as i32;
         mid * 2f64.powi(e / 2) * 2f64.powi(e - e / 2)
     }
-}
-
-/// A closed interval of f64 with outward rounding.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Iv {
-    lo: f64,
-    hi: f64,
-}
-
-impl Iv {
-    fn zero() -> Iv {
-        Iv { lo: 0.0, hi: 0.0 }
-    }
-
-    /// [0, 2^-1000] or [−2^-1000, 0].
-    fn tiny(negative: bool) -> Iv {
-        let t = 2f64.powi(-1000);
-        if negative {
-            Iv { lo: -t, hi: 0.0 }
-        } else {
-            Iv { lo: 0.0, hi: t }
-        }
-    }
-
-    /// The tightest enclosure of an exact value with |x| in 2^±1000.
-    fn enclose(x: &Exact) -> Option<Iv> {
-        if x.is_zero() {
-            return Some(Iv::zero());
-        }
-        let e = log2_estimate(x);
-        if !(-1000..=1000).contains(&e) {
-            return None;
-        }
-        let f = exact_to_f64(x);
-        if !f.is_finite() {
-            return None;
-        }
-        let (mut lo, mut hi) = (f, f);
-        for _ in 0..4 {
-            if Exact::from_float(lo).is_some_and(|v| v <= *x) {
-                break;
-            }
-            lo = lo.next_down();
-        }
-        for _ in 0..4 {
-            if Exact::from_float(hi).is_some_and(|v| v >= *x) {
-                break;
-            }
-            hi = hi.next_up();
-        }
-        let ok = Exact::from_float(lo).is_some_and(|v| v <= *x)
-            && Exact::from_float(hi).is_some_and(|v| v >= *x);
-        ok.then_some(Iv { lo, hi })
-    }
-
-    fn add(self, o: Iv) -> Iv {
-        Iv {
-            lo: (self.lo + o.lo).next_down(),
-            hi: (self.hi + o.hi).next_up(),
-        }
-    }
-
-    fn neg(self) -> Iv {
-        Iv {
-            lo: -self.hi,
-            hi: -self.lo,
-        }
-    }
-
-    fn mul(self, o: Iv) -> Iv {
-        if (self.lo == 0.0 && self.hi == 0.0) || (o.lo == 0.0 && o.hi == 0.0) {
-            return Iv::zero();
-        }
-        let p = [
-            self.lo * o.lo,
-            self.lo * o.hi,
-            self.hi * o.lo,
-            self.hi * o.hi,
-        ];
-        let lo = p.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        Iv {
-            lo: lo.next_down(),
-            hi: hi.next_up(),
-        }
-    }
-
-    /// × 2^e (exact for normal results; widened anyway).
-    fn scale2(self, e: i32) -> Iv {
-        let f = 2f64.powi(e);
-        Iv {
-            lo: (self.lo * f).next_down(),
-            hi: (self.hi * f).next_up(),
-        }
-    }
-
-    fn magnitude(self) -> f64 {
-        self.lo.abs().max(self.hi.abs())
-    }
-}
-
-/// An interval polynomial 2^exp · Σ cⱼ xʲ.
-struct IPoly {
-    c: Vec<Iv>,
-    exp: i64,
-}
-
-/// Continues x^(k >> low) mod χ(x) = x^d + Σ χᵢ x^(d−i) (in `start`) through the `low`
-/// lowest bits of k, in interval arithmetic with a shared exponent.
-fn ipow_mod(start: IPoly, k: &BigUint, low: u64, d: usize, chi: &[(usize, Iv)]) -> Option<IPoly> {
-    let reduce = |mut c: Vec<Iv>, exp: i64| -> Option<IPoly> {
-        for j in (d..c.len()).rev() {
-            let t = c[j];
-            if t == Iv::zero() {
-                continue;
-            }
-            for (i, q) in chi {
-                c[j - i] = c[j - i].add(t.mul(*q).neg());
-            }
-        }
-        c.truncate(d);
-        c.resize(d, Iv::zero());
-        let m = c.iter().map(|x| x.magnitude()).fold(0.0, f64::max);
-        if !m.is_finite() {
-            return None;
-        }
-        if m == 0.0 {
-            return Some(IPoly { c, exp });
-        }
-        let e = m.log2().floor() as i32;
-        Some(IPoly {
-            c: c.into_iter().map(|x| x.scale2(-e)).collect(),
-            exp: exp + e as i64,
-        })
-    };
-    let mut r = start;
-    for bit in (0..low).rev() {
-        let mut sq = vec![Iv::zero(); 2 * d];
-        for (i, a) in r.c.iter().enumerate() {
-            if *a == Iv::zero() {
-                continue;
-            }
-            for (j, b) in r.c.iter().enumerate() {
-                sq[i + j] = sq[i + j].add(a.mul(*b));
-            }
-        }
-        r = reduce(sq, 2 * r.exp)?;
-        if k.bit(bit) {
-            let mut sh = vec![Iv::zero(); d + 1];
-            sh[1..=d].copy_from_slice(&r.c[..d]);
-            r = reduce(sh, r.exp)?;
-        }
-    }
-    Some(r)
 }
 
 #[cfg(test)]
@@ -724,8 +600,8 @@ mod tests {
         let e = s.enclosure(&big).unwrap();
         let f = 2f64.powi((e.exp2 + 1_000_000_000) as i32);
         assert!(e.lo * f <= 1.0 && 1.0 <= e.hi * f, "{e:?}");
-        // 15 exact squarings, then 17 in intervals: the width stays near 2^17 ulp.
-        assert!(e.relative_width() < 1e-9, "{e:?}");
+        // 32 squarings in 256-bit balls: the width is the f64 rounding of the bounds.
+        assert!(e.relative_width() < 1e-14, "{e:?}");
     }
 
     /// A numerator of higher degree than Q: 1 + z⁵ over 1 − z/3 gives 3⁻ᵏ + 3⁻⁽ᵏ⁻⁵⁾ (k ≥ 5).
