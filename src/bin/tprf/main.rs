@@ -1,5 +1,6 @@
 //! The `tprf` command line: render, steady, tree and demo (see `tprf --help`).
 
+mod closed_form;
 mod demo;
 mod measure;
 mod solve;
@@ -37,6 +38,14 @@ enum Command {
         /// Skip the exact steady state (the fraction of the total the train holds).
         #[arg(long)]
         no_steady: bool,
+        /// Render by the recurrence of the closed form (a second engine: every bounce count
+        /// summed, so --bounces does not apply; needs --horizon), writing `tprf-series/1`
+        /// with each observer's exact missing energy.
+        #[arg(long)]
+        closed_form: bool,
+        /// With --closed-form: the largest degree of Q (in quanta) to accept.
+        #[arg(long, default_value_t = tprf::line::closed_form::DEFAULT_MAX_DEGREE)]
+        max_degree: usize,
         /// Write to this file instead of standard output.
         #[arg(long, short)]
         output: Option<PathBuf>,
@@ -70,6 +79,9 @@ enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
+    /// Every observer's TPRF as an exact rational generating function P(z)/Q(z): the
+    /// recurrence, the steady state, the certified dominant pole, the printed closed form.
+    ClosedForm(closed_form::ClosedFormArgs),
     /// Measure one observer's TPRF with a simulated sensor (pulse, response, bins, noise).
     Measure(Box<measure::MeasureArgs>),
     /// Inverse applications: range finding, hidden interfaces, subsurface scattering.
@@ -150,11 +162,19 @@ fn run(cli: Cli) -> Result<(), String> {
             budget,
             f64,
             no_steady,
+            closed_form,
+            max_degree,
             output,
         } => {
             let world = load_world(&world).map_err(|e| e.to_string())?;
             let budget = budget.budget()?;
-            let text = if f64 {
+            let text = if closed_form {
+                if f64 {
+                    closed_form::render_series::<f64>(&world, &budget, max_degree)?
+                } else {
+                    closed_form::render_series::<Exact>(&world, &budget, max_degree)?
+                }
+            } else if f64 {
                 render_report::<f64>(&world, &budget, !no_steady)?
             } else {
                 render_report::<Exact>(&world, &budget, !no_steady)?
@@ -181,6 +201,7 @@ fn run(cli: Cli) -> Result<(), String> {
             )
         }
         Command::Demo { out } => demo::demo(&out),
+        Command::ClosedForm(args) => closed_form::run(&args),
         Command::Measure(args) => measure::run(*args),
         Command::Solve(args) => solve::run(&args),
     }

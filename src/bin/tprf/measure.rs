@@ -18,9 +18,10 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 use tprf::io::load_world;
 use tprf::line::render;
-use tprf::plot::{plot_tprf, Overlay};
+use tprf::line::closed_form::{ClosedForm, ClosedFormOptions, CompleteMeasurement};
+use tprf::plot::{plot_tprf, Overlay, Stems};
 use tprf::sensor::{output, Bins, Envelope, Measurement, Noise, OutputFormat, Sensor};
-use tprf::{parse_exact, Exact, LayeredTrain, Scalar, Stop};
+use tprf::{parse_exact, Exact, Scalar, Stop};
 
 /// The options of `tprf measure`.
 #[derive(Args)]
@@ -75,6 +76,18 @@ pub struct MeasureArgs {
     /// Also draw the TPRF stems with the measurement over them (.svg or .png).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// Render the train by the recurrence of the closed form instead of the event engine
+    /// (every bounce count summed: --bounces does not apply).
+    #[arg(long)]
+    closed_form: bool,
+    /// Measure the complete, infinite train by the closed form: box/Dirac kernels give
+    /// every bin exactly (no truncation), the energy after the last bin (`after`), and any
+    /// kernel an exact bound on the truncation error (`truncation_bound`). JSON only, exact.
+    #[arg(long)]
+    complete: bool,
+    /// With --closed-form or --complete: the largest degree of Q (in quanta) to accept.
+    #[arg(long, default_value_t = tprf::line::closed_form::DEFAULT_MAX_DEGREE)]
+    max_degree: usize,
 }
 
 fn parse_flux(s: &str) -> Result<Exact, String> {
@@ -151,10 +164,10 @@ fn default_horizon(sensor: &Sensor, bins: &Bins) -> Exact {
 }
 
 /// The figure: the stems of the train, the noisy bins and the expected bin values.
-pub(crate) fn plot_measurement<S: Scalar>(
+pub(crate) fn plot_measurement(
     path: &Path,
     title: &str,
-    train: &LayeredTrain<S>,
+    train: &impl Stems,
     m: &Measurement,
     bins: &Bins,
 ) -> Result<(), String> {
@@ -204,18 +217,43 @@ fn measure<S: Scalar>(args: &MeasureArgs, format: OutputFormat) -> Result<(), St
         ),
         Some(_) => {}
     }
-    let r = render::<S>(&world, &budget).map_err(|e| e.to_string())?;
-    let tprf = &r.tprfs[index];
-    let train = tprf.terms.train();
+    if args.complete {
+        return complete(args, &world, index, &sensor, format);
+    }
+    let (train, observer, stop) = if args.closed_form {
+        let cf = ClosedForm::new(
+            &world,
+            &ClosedFormOptions::default().with_max_degree(args.max_degree),
+        )
+        .map_err(|e| format!("{}: {e}", world.name()))?;
+        let mut b = tprf::Budget::new()
+            .with_horizon(budget.horizon.clone().expect("set above"))
+            .with_max_events(budget.max_events);
+        b.max_terms = budget.max_terms;
+        let r = cf.render::<S>(&b).map_err(|e| e.to_string())?;
+        let s = r.tprfs.into_iter().nth(index).expect("one train per observer");
+        let stop = Stop {
+            reason: r.reason,
+            events: r.steps,
+            peak_live_wavefronts: 0,
+            complete_until: r.complete_until,
+        };
+        (s.train, s.observer, stop)
+    } else {
+        let r = render::<S>(&world, &budget).map_err(|e| e.to_string())?;
+        let tprf = r.tprfs.into_iter().nth(index).expect("one train per observer");
+        (tprf.terms.train(), tprf.observer, r.stop)
+    };
     let m = sensor
         .measure(&train, args.seed)
-        .map_err(|e| format!("measuring observer {}: {e}", tprf.observer))?;
+        .map_err(|e| format!("measuring observer {observer}: {e}"))?;
+    let mode = S::MODE;
     eprintln!(
         "{}: observer {}: {} impulses (stop: {:?}), {} bins, kernel {} ∗ {}{}",
         world.name(),
-        tprf.observer,
+        observer,
         train.terms().len(),
-        r.stop.reason,
+        stop.reason,
         m.len(),
         sensor.pulse(),
         sensor.response(),
@@ -229,20 +267,20 @@ fn measure<S: Scalar>(args: &MeasureArgs, format: OutputFormat) -> Result<(), St
         let title = format!(
             "{}: observer {}, pulse {}, response {}",
             world.name(),
-            tprf.observer,
+            observer,
             sensor.pulse(),
             sensor.response()
         );
-        plot_measurement(path, &title, &tprf.terms, &m, &args.bins)
+        plot_measurement(path, &title, &train, &m, &args.bins)
             .map_err(|e| format!("--plot: {e}"))?;
     }
     match (format, &args.output) {
         (OutputFormat::Json, output) => {
             let report = MeasureReport {
                 world: world.name(),
-                observer: &tprf.observer,
-                mode: r.mode,
-                stop: &r.stop,
+                observer: &observer,
+                mode,
+                stop: &stop,
                 train_terms: train.terms().len(),
                 measurement: &m,
             };
@@ -257,6 +295,72 @@ fn measure<S: Scalar>(args: &MeasureArgs, format: OutputFormat) -> Result<(), St
             emit(&None, text.trim_end())
         }
     }
+}
+
+/// The JSON report of `--complete`.
+#[derive(Serialize)]
+struct CompleteReport<'a> {
+    world: &'a str,
+    observer: &'a str,
+    mode: &'static str,
+    engine: &'static str,
+    #[serde(flatten)]
+    complete: &'a CompleteMeasurement,
+}
+
+/// `tprf measure --complete`: the complete train by the closed form.
+fn complete(
+    args: &MeasureArgs,
+    world: &tprf::line::World,
+    index: usize,
+    sensor: &Sensor,
+    format: OutputFormat,
+) -> Result<(), String> {
+    if format != OutputFormat::Json {
+        return Err(
+            "--complete writes the after bin and the truncation bound beside the bins: it needs --format json (or drop --complete)"
+                .into(),
+        );
+    }
+    if args.f64 {
+        return Err("--complete is exact: drop --f64".into());
+    }
+    let cf = ClosedForm::new(
+        world,
+        &ClosedFormOptions::default().with_max_degree(args.max_degree),
+    )
+    .map_err(|e| format!("{}: {e}", world.name()))?;
+    let t = &cf.transfers()[index];
+    let horizon = args.budget.budget()?.horizon;
+    let m = t
+        .measure(sensor, args.seed, horizon.as_ref(), args.budget.max_events)
+        .map_err(|e| format!("observer {}: {e}", t.observer()))?;
+    if let Some(path) = &args.plot {
+        let budget = tprf::Budget::new()
+            .with_horizon(m.horizon.clone())
+            .with_max_events(args.budget.max_events);
+        let r = cf.render::<Exact>(&budget).map_err(|e| e.to_string())?;
+        let title = format!(
+            "{}: observer {} (complete train), pulse {}, response {}",
+            world.name(),
+            t.observer(),
+            sensor.pulse(),
+            sensor.response()
+        );
+        plot_measurement(path, &title, &r.tprfs[index].train, &m.measurement, &args.bins)
+            .map_err(|e| format!("--plot: {e}"))?;
+    }
+    let report = CompleteReport {
+        world: world.name(),
+        observer: t.observer(),
+        mode: "exact",
+        engine: "the recurrence of the closed form, with the exact tail",
+        complete: &m,
+    };
+    emit(
+        &args.output,
+        &serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?,
+    )
 }
 
 /// Runs `tprf measure`.

@@ -62,11 +62,13 @@
 mod ball;
 mod chain;
 mod expr;
+mod measure;
 mod pole;
 mod poly;
 mod series;
 
 pub use expr::{Families, Family, HeadTerm};
+pub use measure::CompleteMeasurement;
 pub use pole::{DominantPole, PoleKind};
 pub use series::Enclosure;
 
@@ -135,6 +137,9 @@ pub enum ClosedFormError {
     /// The recurrence needs a horizon.
     #[error("horizon: the recurrence renders up to a time horizon; give one (--horizon)")]
     NoHorizon,
+    /// The sensor rejected the measurement.
+    #[error("measuring the complete train: {0}")]
+    Sensor(String),
     /// A budget field the recurrence cannot honour.
     #[error("{field}: {why}")]
     Budget {
@@ -440,6 +445,15 @@ impl Transfer {
         match self.local(n) {
             Some(k) => self.series.coefficient(&k),
             None => Exact::zero(),
+        }
+    }
+
+    /// The size in bits of the integers [`Transfer::weight`] computes with for index n
+    /// (they grow linearly with n): a measure of its cost before paying it.
+    pub fn weight_cost_bits(&self, n: &BigInt) -> BigUint {
+        match self.local(n) {
+            Some(k) => self.series.exact_bits(&k),
+            None => BigUint::zero(),
         }
     }
 

@@ -109,6 +109,12 @@ impl Series {
         self.exact_terms().take(n).collect()
     }
 
+    /// The size in bits of the integers the exact coefficient of z^k is computed with
+    /// (k · bits(c)), an estimate of its cost.
+    pub(crate) fn exact_bits(&self, k: &BigUint) -> BigUint {
+        k * BigUint::from(self.lam.bits().max(1))
+    }
+
     /// Whether P/Q is a polynomial (Q = 1).
     pub(crate) fn is_polynomial(&self) -> bool {
         self.mult.is_empty()
