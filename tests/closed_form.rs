@@ -299,6 +299,99 @@ fn sign_at(q: &[Exact], x: &Exact) -> BigInt {
     acc
 }
 
+proptest! {
+    #![proptest_config(config(32))]
+
+    /// Box bins over the complete train equal the bins of the event engine's train up to the
+    /// end of the last bin (no later term can reach them), and the bins plus the energy after
+    /// them add up to the steady state (nothing arrives before t = 0).
+    #[test]
+    fn complete_measurement_is_exact(g in world(false), width in prop_oneof![Just(q(0, 1)), Just(q(1, 2)), Just(q(3, 1))]) {
+        use tprf::sensor::{Bins, Envelope, Sensor};
+        let w = build(&g);
+        let cf = closed(&w);
+        let pulse = if width.is_zero() { Envelope::Dirac } else { format!("box:{width}").parse().unwrap() };
+        let bins = Bins::new(q(0, 1), q(1, 2), 24).unwrap();
+        let sensor = Sensor::new(pulse, Envelope::Dirac, bins.into()).unwrap();
+        let engine = engine_trains(&w, &q(12, 1));
+        let steady = steady_state(&w).ok();
+        for (i, t) in cf.transfers().iter().enumerate() {
+            let m = t.measure(&sensor, 0, None, u64::MAX).unwrap();
+            let reference = sensor.measure(&engine[i], 0).unwrap();
+            prop_assert_eq!(&m.measurement.expected_exact, &reference.expected_exact);
+            prop_assert_eq!(m.truncation_bound.clone(), Some(Exact::zero()));
+            if let Some(s) = &steady {
+                let bins_total = m.measurement.expected_exact.clone().unwrap().into_iter().fold(Exact::zero(), |a, b| a + b);
+                prop_assert_eq!(bins_total + m.after.clone().unwrap(), s.observers[i].1.clone());
+            }
+        }
+    }
+}
+
+/// Two cavities in cascade: light passes from the right cavity into the left one (the
+/// middle wall transmits from the right only) and never back, so Q is a product of two
+/// binomials, one per cavity round trip: 1 − a·z^(2·x1/q) with a = r₀r₁/64 (left) and
+/// 1 − b·z^(2·x2/q) with b = r₂r₃/64 (right). The observer is inside the left cavity at
+/// o/7 of its width. The emitter sits at a third of the right cavity: at its middle the two
+/// pulses leave it half a round trip apart with equal weights, P gains the factor
+/// 1 + √b·z^(x2/q) and the reduced Q keeps only 1 − √b·z^(x2/q), whose period can then
+/// equal the left one (x2 = 2·x1).
+fn cascade(r: [i64; 4], x1: i64, x2: i64, o: i64) -> World {
+    use tprf::line::Coefficients;
+    let c = |r: i64, t: i64| Coefficients::new(q(r, 8), q(t, 8));
+    WorldSpec::new("cascade")
+        .interface(Interface::partial(q(0, 1), q(r[0], 8), q(0, 1)))
+        .interface(Interface::asymmetric(q(x1, 1), c(r[1], 0), c(r[2], 8 - r[2])))
+        .interface(Interface::partial(q(x1 + x2, 1), q(r[3], 8), q(0, 1)))
+        .emitter(Emitter::new(q(3 * x1 + x2, 3), q(1, 1), q(1, 1)))
+        .observer(Observer::new("left", q(o * x1, 7), q(1, 1), q(1, 2)))
+        .build()
+        .unwrap()
+}
+
+proptest! {
+    #![proptest_config(config(32))]
+
+    /// The printed families, expanded term by term, are the train (by the recurrence).
+    /// The greedy factoring recognises the two binomials when their periods differ
+    /// (x1 ≠ x2) and they share no root; a common root needs |a|^x2 = |b|^x1 (equal moduli
+    /// of the roots a^(−1/2x1), b^(−1/2x2)), which is excluded.
+    #[test]
+    fn families_expand_to_the_train(
+        r in [1i64..=7, 1i64..=7, 1i64..=7, 1i64..=7],
+        (x1, x2) in (1i64..=3, 1i64..=4).prop_filter("distinct periods", |(a, b)| a != b),
+        o in 1i64..=6,
+    ) {
+        let a = q(r[0] * r[1], 64);
+        let b = q(r[2] * r[3], 64);
+        prop_assume!(num_traits::pow(a, x2 as usize) != num_traits::pow(b, x1 as usize));
+        let w = cascade(r, x1, x2, o);
+        let cf = closed(&w);
+        let t = &cf.transfers()[0];
+        let e = t.expression();
+        let f = e.families.clone().ok_or_else(|| TestCaseError::fail(format!("not recognised: {} (Q = {:?})", e.text, t.denominator())))?;
+        let horizon = q(40, 1);
+        let mut pairs = Vec::new();
+        for h in &f.head {
+            if h.time <= horizon {
+                pairs.push((h.time.clone(), h.weight.clone()));
+            }
+        }
+        for fam in &f.families {
+            let (mut time, mut weight) = (fam.first.clone(), fam.coefficient.clone());
+            while time <= horizon {
+                pairs.push((time.clone(), weight.clone()));
+                time += fam.period.clone();
+                weight *= fam.ratio.clone();
+            }
+        }
+        let expanded = ImpulseTrain::from_pairs(pairs);
+        let budget = Budget::new().with_horizon(horizon).with_max_events(u64::MAX);
+        prop_assert_eq!(&expanded, &single(&cf, t, &budget), "{}", e.text);
+        prop_assert!(f.families.len() >= 2, "{}", e.text);
+    }
+}
+
 /// One transfer's train by the recurrence.
 fn single(cf: &ClosedForm, t: &Transfer, budget: &Budget) -> ImpulseTrain<Exact> {
     let r = cf.render::<Exact>(budget).unwrap();

@@ -236,16 +236,17 @@ pub(crate) fn families(p: &[Exact], q: &[Exact], shift: &BigInt, quantum: &Exact
         })
         .collect();
     // Partial fractions start every family within its first period, which can leave head
-    // terms that only cancel a family's first terms (z/(1 − z/2) = −2 + 2/(1 − z/2)). Move
-    // such a family's start forward instead, so the head keeps only what is really there.
+    // terms on a family's lattice (z/(1 − z/2) = −2 + 2/(1 − z/2)). Start such a family one
+    // period later and add its first term to the head instead, so families begin after the
+    // head and the head holds what is really there.
     loop {
         let mut changed = false;
         for fam in families.iter_mut() {
-            if let Some(i) = head
-                .iter()
-                .position(|h| h.time == fam.first && h.weight == -fam.coefficient.clone())
-            {
-                head.remove(i);
+            if let Some(i) = head.iter().position(|h| h.time == fam.first) {
+                head[i].weight += fam.coefficient.clone();
+                if head[i].weight.is_zero() {
+                    head.remove(i);
+                }
                 fam.first += fam.period.clone();
                 fam.coefficient *= fam.ratio.clone();
                 changed = true;
