@@ -106,7 +106,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .terms()
         .iter()
         .filter(|x| x.weight > 0.0)
-        .map(|x| (x.time, x.weight))
+        .map(|x| (exact_to_f64(&x.time), x.weight))
         .collect();
     let kappa = pole.decay_exponent[0];
     let (t0, w0) = points

@@ -124,17 +124,18 @@ fn render_by_the_recurrence_matches_the_event_engine() {
     assert_eq!(s["stop"]["reason"], "horizon");
     // The engine keeps bounce counts apart; summed per time they are the recurrence's terms.
     let mut by_time = std::collections::BTreeMap::<String, tprf::Exact>::new();
+    assert_eq!(e["format"], "tprf-render/2");
     for t in e["observers"][0]["terms"].as_array().unwrap() {
-        let w = tprf::parse_exact(t["weight"].as_str().unwrap()).unwrap();
+        let w = tprf::parse_exact(t["weight"]["exact"].as_str().unwrap()).unwrap();
         *by_time
-            .entry(t["time"].as_str().unwrap().to_string())
+            .entry(t["time"]["exact"].as_str().unwrap().to_string())
             .or_insert_with(|| tprf::parse_exact("0").unwrap()) += w;
     }
     let terms = s["observers"][0]["terms"].as_array().unwrap();
     assert_eq!(terms.len(), by_time.len());
     for t in terms {
-        let w = tprf::parse_exact(t["weight"].as_str().unwrap()).unwrap();
-        assert_eq!(by_time[t["time"].as_str().unwrap()], w);
+        let w = tprf::parse_exact(t["weight"]["exact"].as_str().unwrap()).unwrap();
+        assert_eq!(by_time[t["time"]["exact"].as_str().unwrap()], w);
     }
     // missing = steady − total, exactly.
     let o = &s["observers"][0];

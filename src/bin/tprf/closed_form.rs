@@ -11,7 +11,7 @@ use clap::Args;
 use num_bigint::BigInt;
 use serde::Serialize;
 use std::path::PathBuf;
-use tprf::io::{load_world, Number};
+use tprf::io::{load_world, Number, TimeReport};
 use tprf::line::closed_form::{
     ClosedForm, ClosedFormOptions, DecayBound, DominantPole, Families, Recurrence,
     SeriesRender, Transfer, DEFAULT_MAX_DEGREE,
@@ -264,14 +264,11 @@ pub fn run(args: &ClosedFormArgs) -> Result<(), String> {
 // ---------------------------------------------------------------------------------------
 // render --closed-form
 
+/// One term, in the forms of `tprf-render/2` (without the bounce count).
 #[derive(Serialize)]
 struct SeriesTerm {
-    #[serde(skip_serializing_if = "Option::is_none")]
-    time: Option<String>,
-    time_f64: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    weight: Option<String>,
-    weight_f64: f64,
+    time: TimeReport,
+    weight: Number,
 }
 
 #[derive(Serialize)]
@@ -346,10 +343,8 @@ pub fn render_series<S: Scalar>(
                     .terms()
                     .iter()
                     .map(|x| SeriesTerm {
-                        time: Number::of(&x.time).exact,
-                        time_f64: x.time.to_f64(),
-                        weight: Number::of(&x.weight).exact,
-                        weight_f64: x.weight.to_f64(),
+                        time: TimeReport::of(&x.time),
+                        weight: Number::of(&x.weight),
                     })
                     .collect(),
             }

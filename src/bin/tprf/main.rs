@@ -8,7 +8,7 @@ mod solve;
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use tprf::io::{load_world, steady_json, write_atomic, RenderReport};
+use tprf::io::{load_world, steady_json, write_atomic, RenderReport, RenderReportV1};
 
 use tprf::line::{render, steady_state, World};
 use tprf::{parse_exact, Budget, Exact, Scalar};
@@ -46,6 +46,10 @@ enum Command {
         /// With --closed-form: the largest degree of Q (in quanta) to accept.
         #[arg(long, default_value_t = tprf::line::closed_form::DEFAULT_MAX_DEGREE)]
         max_degree: usize,
+        /// The report format: 2 (`tprf-render/2`, the default, for any dimension) or 1 (the
+        /// original 1D `tprf-render/1`).
+        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(1..=2))]
+        report_format: u8,
         /// Write to this file instead of standard output.
         #[arg(long, short)]
         output: Option<PathBuf>,
@@ -145,6 +149,7 @@ fn render_report<S: Scalar>(
     world: &World,
     budget: &Budget,
     steady: bool,
+    version: u8,
 ) -> Result<String, String> {
     let r = render::<S>(world, budget).map_err(|e| e.to_string())?;
     let s = if steady {
@@ -152,7 +157,15 @@ fn render_report<S: Scalar>(
     } else {
         None
     };
-    Ok(RenderReport::new(world, budget, &r, s.as_ref()).to_json())
+    Ok(if version == 1 {
+        RenderReportV1::new(world, budget, &r, s.as_ref())
+            .map_err(|e| e.to_string())?
+            .to_json()
+    } else {
+        RenderReport::new(world.name(), budget, &r, s.as_ref())
+            .map_err(|e| e.to_string())?
+            .to_json()
+    })
 }
 
 fn run(cli: Cli) -> Result<(), String> {
@@ -164,6 +177,7 @@ fn run(cli: Cli) -> Result<(), String> {
             no_steady,
             closed_form,
             max_degree,
+            report_format,
             output,
         } => {
             let world = load_world(&world).map_err(|e| e.to_string())?;
@@ -175,9 +189,9 @@ fn run(cli: Cli) -> Result<(), String> {
                     closed_form::render_series::<Exact>(&world, &budget, max_degree)?
                 }
             } else if f64 {
-                render_report::<f64>(&world, &budget, !no_steady)?
+                render_report::<f64>(&world, &budget, !no_steady, report_format)?
             } else {
-                render_report::<Exact>(&world, &budget, !no_steady)?
+                render_report::<Exact>(&world, &budget, !no_steady, report_format)?
             };
             emit(&output, &text)
         }

@@ -343,7 +343,7 @@ pub struct SeriesTprf<S> {
     /// The observer's name.
     pub observer: String,
     /// The train up to the horizon (every bounce count merged).
-    pub train: ImpulseTrain<S>,
+    pub train: ImpulseTrain<Exact, S>,
     /// T(1) − Σ train: the exact energy still to arrive after the train (exact mode, and
     /// `None` for a lossless loop).
     pub missing: Option<Exact>,
@@ -606,7 +606,7 @@ impl Transfer {
         horizon: &Exact,
         max_steps: u64,
         max_terms: usize,
-    ) -> (ImpulseTrain<S>, Option<(StopReason, Option<Exact>)>, u64) {
+    ) -> (ImpulseTrain<Exact, S>, Option<(StopReason, Option<Exact>)>, u64) {
         let last = (horizon / &self.quantum).floor().to_integer() - &self.shift;
         if last.is_negative() {
             return (ImpulseTrain::empty(), None, 0);
@@ -623,7 +623,7 @@ impl Transfer {
         let time = |k: u64| -> Exact {
             (Exact::from_integer(self.shift.clone()) + Exact::from_integer(BigInt::from(k))) * q.clone()
         };
-        let mut pairs: Vec<(S, S)> = Vec::new();
+        let mut pairs: Vec<(Exact, S)> = Vec::new();
         let mut stop = None;
         let mut done = 0u64;
         if S::EXACT {
@@ -635,13 +635,11 @@ impl Transfer {
                         stop = Some((StopReason::TermLimit, Some(time(done))));
                         break;
                     }
-                    pairs.push((S::from_exact(&time(done)), S::from_exact(&w)));
+                    pairs.push((time(done), S::from_exact(&w)));
                 }
                 done += 1;
             }
         } else {
-            let qf = exact_to_f64(q);
-            let s0 = exact_to_f64(&Exact::from_integer(self.shift.clone()));
             let mut it = self.series.f64_terms();
             while done < steps {
                 let w = it.next().expect("unbounded");
@@ -650,7 +648,7 @@ impl Transfer {
                         stop = Some((StopReason::TermLimit, Some(time(done))));
                         break;
                     }
-                    pairs.push((S::from_f64((s0 + done as f64) * qf), S::from_f64(w)));
+                    pairs.push((time(done), S::from_f64(w)));
                 }
                 done += 1;
             }
