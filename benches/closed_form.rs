@@ -36,7 +36,12 @@ fn stack(n: usize, seed: u64, gaps: impl Fn(&mut StdRng) -> i64) -> World {
         x += gaps(&mut rng);
     }
     spec.emitter(Emitter::new(ratio(1, 1), ratio(0, 1), ratio(1, 1)))
-        .observer(Observer::new("front", ratio(2, 1), ratio(0, 1), ratio(1, 1)))
+        .observer(Observer::new(
+            "front",
+            ratio(2, 1),
+            ratio(0, 1),
+            ratio(1, 1),
+        ))
         .build()
         .expect("valid stack")
 }
@@ -169,9 +174,7 @@ fn single_terms() {
     println!(
         "\ndominant pole: ρ ∈ [{}, {}] (≈ {:.12}), relative precision {:.1e}",
         tprf::format_exact(p.lower.as_ref().expect("a pole")),
-        p.upper
-            .as_ref()
-            .map_or("?".to_string(), tprf::format_exact),
+        p.upper.as_ref().map_or("?".to_string(), tprf::format_exact),
         p.estimate,
         p.relative_precision
     );

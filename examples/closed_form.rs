@@ -20,7 +20,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         for t in cf.transfers() {
             let shown = t.to_string();
             let shown = if shown.len() > 100 {
-                format!("P/Q with deg P = {}, deg Q = {}", t.numerator().len() - 1, t.order())
+                format!(
+                    "P/Q with deg P = {}, deg Q = {}",
+                    t.numerator().len() - 1,
+                    t.order()
+                )
             } else {
                 shown
             };
@@ -40,11 +44,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // front (q = 1/2).
     let mut spec = WorldSpec::new("six interfaces").interface(Interface::virtual_at(ratio(0, 1)));
     for (x, r) in [(2, 40), (3, 90), (5, 20), (6, 120), (9, 60), (10, 200)] {
-        spec = spec.interface(Interface::partial(ratio(x, 1), ratio(r, 256), ratio(256 - r, 256)));
+        spec = spec.interface(Interface::partial(
+            ratio(x, 1),
+            ratio(r, 256),
+            ratio(256 - r, 256),
+        ));
     }
     let world = spec
         .emitter(Emitter::new(ratio(1, 2), ratio(0, 1), ratio(1, 1)))
-        .observer(Observer::new("front", ratio(1, 1), ratio(0, 1), ratio(1, 1)))
+        .observer(Observer::new(
+            "front",
+            ratio(1, 1),
+            ratio(0, 1),
+            ratio(1, 1),
+        ))
         .build()?;
     let cf = ClosedForm::new(&world, &ClosedFormOptions::default())?;
     let t = &cf.transfers()[0];
@@ -75,7 +88,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     for h in [10, 50, 200] {
         let tail = t.tail(&ratio(h, 1)).expect("lossy");
-        println!("  after t = {h}: exactly {:.6e} still to arrive", exact_to_f64(&tail));
+        println!(
+            "  after t = {h}: exactly {:.6e} still to arrive",
+            exact_to_f64(&tail)
+        );
     }
     let pole = t.dominant_pole();
     let bound = t.decay_bound(&pole);

@@ -44,7 +44,10 @@ fn closed_form_of_the_seed_world() {
     // REFERENCE.md §10: T(z) = z / (1 − z⁴/2), T(1) = 2.
     assert_eq!(o["transfer_function"], "z/(1 − (1/2)z^4)");
     assert_eq!(o["numerator"], serde_json::json!(["1"]));
-    assert_eq!(o["denominator"], serde_json::json!(["1", "0", "0", "0", "-1/2"]));
+    assert_eq!(
+        o["denominator"],
+        serde_json::json!(["1", "0", "0", "0", "-1/2"])
+    );
     assert_eq!(o["shift"], "1");
     assert_eq!(o["steady"]["exact"], "2");
     assert_eq!(o["expression"], "Σ_{k≥0} (1/2)^k δ(t − 1/2 − 2k)");
@@ -93,8 +96,16 @@ fn closed_form_errors_are_clear() {
         "nobody",
     ]);
     assert_eq!(code, 2);
-    assert!(err.contains("no such observer") && err.contains(" o"), "{err}");
-    let (code, _, err) = tprf(&["closed-form", "examples/worlds/seed-two-walls.json", "--term", "x"]);
+    assert!(
+        err.contains("no such observer") && err.contains(" o"),
+        "{err}"
+    );
+    let (code, _, err) = tprf(&[
+        "closed-form",
+        "examples/worlds/seed-two-walls.json",
+        "--term",
+        "x",
+    ]);
     assert_eq!(code, 2);
     assert!(err.contains("--term x"), "{err}");
 }
@@ -144,7 +155,11 @@ fn render_by_the_recurrence_matches_the_event_engine() {
     let missing = tprf::parse_exact(o["missing"]["exact"].as_str().unwrap()).unwrap();
     assert_eq!(steady - total, missing);
     // Without a horizon: a clear error.
-    let (code, _, err) = tprf(&["render", "examples/worlds/reference-stack.json", "--closed-form"]);
+    let (code, _, err) = tprf(&[
+        "render",
+        "examples/worlds/reference-stack.json",
+        "--closed-form",
+    ]);
     assert_eq!(code, 2);
     assert!(err.contains("--horizon"), "{err}");
 }

@@ -10,9 +10,7 @@ use num_bigint::BigInt;
 use num_traits::{One, Signed, ToPrimitive, Zero};
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
-use tprf::line::closed_form::{
-    ClosedForm, ClosedFormError, ClosedFormOptions, PoleKind, Transfer,
-};
+use tprf::line::closed_form::{ClosedForm, ClosedFormError, ClosedFormOptions, PoleKind, Transfer};
 use tprf::line::{render, steady_state, Emitter, Interface, Observer, World, WorldSpec};
 use tprf::{Budget, Exact, ImpulseTrain};
 
@@ -288,7 +286,9 @@ proptest! {
 /// Q(x) scaled by a positive integer (the same sign as Q(x)): Σ cᵢ aⁱ b^(n−i) · L for
 /// x = a/b and L the lcm of the coefficients' denominators, by Horner in integers (no gcds).
 fn sign_at(q: &[Exact], x: &Exact) -> BigInt {
-    let l = q.iter().fold(BigInt::one(), |l, c| num_integer::Integer::lcm(&l, c.denom()));
+    let l = q.iter().fold(BigInt::one(), |l, c| {
+        num_integer::Integer::lcm(&l, c.denom())
+    });
     let (a, b) = (x.numer(), x.denom());
     let mut acc = BigInt::zero();
     let mut bpow = BigInt::one();
@@ -329,6 +329,44 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(config(32))]
+
+    /// Several emitters with their own start times: a second emitter between the first one
+    /// and the near observer, starting at `start`. The recurrence's terms equal
+    /// the event engine's exactly, and T(1) equals the exact steady state.
+    #[test]
+    fn several_emitters_with_start_times(
+        g in world(false),
+        (el, er) in (prop_oneof![Just(q(0, 1)), Just(q(2, 1))], prop_oneof![Just(q(1, 1)), Just(q(1, 4))]),
+        start in prop_oneof![Just(q(0, 1)), Just(q(1, 3)), Just(q(5, 2))],
+    ) {
+        let mut spec = g.spec.clone();
+        // The generator puts the first emitter at g0/3, the near observer at 2·g0/3 and the
+        // far one (with two interfaces) at g0/2: the second emitter goes to 5·g0/12.
+        let g0 = spec.interfaces[1].position.clone() - spec.interfaces[0].position.clone();
+        let mut second = Emitter::new(spec.interfaces[0].position.clone() + g0 * q(5, 12), el, er);
+        second.start_time = start;
+        spec = spec.emitter(second);
+        let w = spec.build().unwrap();
+        prop_assert_eq!(w.emitters().len(), 2);
+        let cf = closed(&w);
+        let h = q(15, 1);
+        let expected = engine_trains(&w, &h);
+        let budget = Budget::new().with_horizon(h).with_max_events(u64::MAX);
+        let r = cf.render::<Exact>(&budget).unwrap();
+        for (x, y) in r.tprfs.iter().zip(&expected) {
+            prop_assert_eq!(&x.train, y, "observer {}", x.observer);
+        }
+        if let Ok(s) = steady_state(&w) {
+            for (t, (name, total)) in cf.transfers().iter().zip(&s.observers) {
+                prop_assert_eq!(t.observer(), name.as_str());
+                prop_assert_eq!(t.steady(), Some(total.clone()));
+            }
+        }
+    }
+}
+
 /// Two cavities in cascade: light passes from the right cavity into the left one (the
 /// middle wall transmits from the right only) and never back, so Q is a product of two
 /// binomials, one per cavity round trip: 1 − a·z^(2·x1/q) with a = r₀r₁/64 (left) and
@@ -342,7 +380,11 @@ fn cascade(r: [i64; 4], x1: i64, x2: i64, o: i64) -> World {
     let c = |r: i64, t: i64| Coefficients::new(q(r, 8), q(t, 8));
     WorldSpec::new("cascade")
         .interface(Interface::partial(q(0, 1), q(r[0], 8), q(0, 1)))
-        .interface(Interface::asymmetric(q(x1, 1), c(r[1], 0), c(r[2], 8 - r[2])))
+        .interface(Interface::asymmetric(
+            q(x1, 1),
+            c(r[1], 0),
+            c(r[2], 8 - r[2]),
+        ))
         .interface(Interface::partial(q(x1 + x2, 1), q(r[3], 8), q(0, 1)))
         .emitter(Emitter::new(q(3 * x1 + x2, 3), q(1, 1), q(1, 1)))
         .observer(Observer::new("left", q(o * x1, 7), q(1, 1), q(1, 2)))
@@ -575,20 +617,33 @@ fn too_fine_a_quantum_is_a_clear_error() {
         .unwrap();
     let err = ClosedForm::new(&world, &ClosedFormOptions::default()).unwrap_err();
     let text = err.to_string();
-    assert!(matches!(err, ClosedFormError::DegreeLimit { limit: 20_000, .. }), "{text}");
+    assert!(
+        matches!(err, ClosedFormError::DegreeLimit { limit: 20_000, .. }),
+        "{text}"
+    );
     assert!(text.contains("max_degree = 20000"), "{text}");
     assert!(text.contains("q = 1/1000000000"), "{text}");
     // A raised limit is honoured up to where it binds.
-    let err = ClosedForm::new(&world, &ClosedFormOptions::default().with_max_degree(10)).unwrap_err();
+    let err =
+        ClosedForm::new(&world, &ClosedFormOptions::default().with_max_degree(10)).unwrap_err();
     assert!(err.to_string().contains("max_degree = 10"));
 }
 
 #[test]
 fn recurrence_budget_is_explicit() {
     let cf = closed(&two_walls(&q(1, 1), &q(1, 2), &q(1, 1)));
-    assert!(matches!(cf.render::<Exact>(&Budget::new()), Err(ClosedFormError::NoHorizon)));
+    assert!(matches!(
+        cf.render::<Exact>(&Budget::new()),
+        Err(ClosedFormError::NoHorizon)
+    ));
     let b = Budget::new().with_horizon(q(10, 1)).with_max_bounces(3);
-    assert!(matches!(cf.render::<Exact>(&b), Err(ClosedFormError::Budget { field: "max_bounces", .. })));
+    assert!(matches!(
+        cf.render::<Exact>(&b),
+        Err(ClosedFormError::Budget {
+            field: "max_bounces",
+            ..
+        })
+    ));
     // 7 recurrence steps in all: the first observer's steps 0..=6 cover t = 1/2 … 7/2 (its
     // terms at 1/2 and 5/2), the second gets none.
     let b = Budget::new().with_horizon(q(100, 1)).with_max_events(7);

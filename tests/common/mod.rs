@@ -165,4 +165,3 @@ pub fn rho(world: &World) -> Exact {
         .max()
         .unwrap_or_else(Exact::zero)
 }
-

@@ -13,8 +13,8 @@ use serde::Serialize;
 use std::path::PathBuf;
 use tprf::io::{load_world, Number, TimeReport};
 use tprf::line::closed_form::{
-    ClosedForm, ClosedFormOptions, DecayBound, DominantPole, Families, Recurrence,
-    SeriesRender, Transfer, DEFAULT_MAX_DEGREE,
+    ClosedForm, ClosedFormOptions, DecayBound, DominantPole, Families, Recurrence, SeriesRender,
+    Transfer, DEFAULT_MAX_DEGREE,
 };
 use tprf::line::World;
 use tprf::{format_exact, parse_exact, Budget, Exact, Scalar, StopReason};
@@ -172,7 +172,9 @@ fn observer_out(t: &Transfer, args: &ClosedFormArgs) -> Result<ObserverOut, Stri
     for text in &args.term_bounds {
         let n = index(text, "--term-bounds")?;
         let e = t.weight_enclosure(&n).ok_or_else(|| {
-            format!("--term-bounds {text}: the enclosure overflowed; use --term for the exact value")
+            format!(
+                "--term-bounds {text}: the enclosure overflowed; use --term for the exact value"
+            )
         })?;
         term_bounds.push(BoundsOut {
             time: at(&n),
@@ -218,8 +220,11 @@ fn observer_out(t: &Transfer, args: &ClosedFormArgs) -> Result<ObserverOut, Stri
 }
 
 fn solve(world: &World, max_degree: usize) -> Result<ClosedForm, String> {
-    ClosedForm::new(world, &ClosedFormOptions::default().with_max_degree(max_degree))
-        .map_err(|e| format!("{}: {e}", world.name()))
+    ClosedForm::new(
+        world,
+        &ClosedFormOptions::default().with_max_degree(max_degree),
+    )
+    .map_err(|e| format!("{}: {e}", world.name()))
 }
 
 /// Runs `tprf closed-form`.

@@ -17,8 +17,8 @@ use clap::Args;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
 use tprf::io::load_world;
-use tprf::line::render;
 use tprf::line::closed_form::{ClosedForm, ClosedFormOptions, CompleteMeasurement};
+use tprf::line::render;
 use tprf::plot::{plot_tprf, Overlay, Stems};
 use tprf::sensor::{output, Bins, Envelope, Measurement, Noise, OutputFormat, Sensor};
 use tprf::{parse_exact, Exact, Scalar, Stop};
@@ -216,7 +216,11 @@ fn measure<S: Scalar>(args: &MeasureArgs, format: OutputFormat) -> Result<(), St
             .with_max_events(budget.max_events);
         b.max_terms = budget.max_terms;
         let r = cf.render::<S>(&b).map_err(|e| e.to_string())?;
-        let s = r.tprfs.into_iter().nth(index).expect("one train per observer");
+        let s = r
+            .tprfs
+            .into_iter()
+            .nth(index)
+            .expect("one train per observer");
         let stop = Stop {
             reason: r.reason,
             events: r.steps,
@@ -226,7 +230,11 @@ fn measure<S: Scalar>(args: &MeasureArgs, format: OutputFormat) -> Result<(), St
         (s.train, s.observer, stop)
     } else {
         let r = render::<S>(&world, &budget).map_err(|e| e.to_string())?;
-        let tprf = r.tprfs.into_iter().nth(index).expect("one train per observer");
+        let tprf = r
+            .tprfs
+            .into_iter()
+            .nth(index)
+            .expect("one train per observer");
         (tprf.terms.train(), tprf.observer, r.stop)
     };
     let m = sensor
@@ -332,8 +340,14 @@ fn complete(
             sensor.pulse(),
             sensor.response()
         );
-        plot_measurement(path, &title, &r.tprfs[index].train, &m.measurement, &args.bins)
-            .map_err(|e| format!("--plot: {e}"))?;
+        plot_measurement(
+            path,
+            &title,
+            &r.tprfs[index].train,
+            &m.measurement,
+            &args.bins,
+        )
+        .map_err(|e| format!("--plot: {e}"))?;
     }
     let report = CompleteReport {
         world: world.name(),

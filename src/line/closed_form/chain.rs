@@ -163,7 +163,9 @@ impl Chain {
         // The delay bound of the determinant: 2 × Σ inner delays.
         let mut total = BigInt::zero();
         for g in 1..m {
-            let hop = hops[real[g - 1]][1].as_ref().expect("real interfaces have hops");
+            let hop = hops[real[g - 1]][1]
+                .as_ref()
+                .expect("real interfaces have hops");
             debug_assert_eq!(hop.target, Some(real[g]));
             let d = ticks(&hop.length, &quantum, limit, "one crossing of a layer")?;
             total += BigInt::from(2 * d);
@@ -200,15 +202,14 @@ impl Chain {
             .collect();
         for (index, start, hop, energy) in &emissions {
             let s = (start / &quantum).to_integer() - &origin;
-            let s = s
-                .to_usize()
-                .filter(|v| *v <= limit)
-                .ok_or_else(|| ClosedFormError::DegreeLimit {
+            let s = s.to_usize().filter(|v| *v <= limit).ok_or_else(|| {
+                ClosedFormError::DegreeLimit {
                     bound: s.to_string(),
                     limit,
                     quantum: format_exact(&quantum),
                     what: "the spread of the emitters' start times".to_string(),
-                })?;
+                }
+            })?;
             let g = gap_of(&world.emitters()[*index].position);
             let length = ticks(&hop.length, &quantum, limit, "an emission's first hop")?;
             if hop.target.is_some() {
@@ -333,8 +334,7 @@ fn step(side: &Side, port: &Port, gap: &Gap) -> Side {
         ),
     ]);
     // Σ' = T (a z^d Σ + E→ D + a z^d E← N)
-    let mut terms: Vec<(Exact, usize, &ZPoly)> =
-        vec![(port.t.clone() * a.clone(), dd, &side.s)];
+    let mut terms: Vec<(Exact, usize, &ZPoly)> = vec![(port.t.clone() * a.clone(), dd, &side.s)];
     for (e, k) in &gap.fwd {
         terms.push((port.t.clone() * k.clone(), *e, &side.d));
     }
@@ -497,21 +497,37 @@ mod tests {
     #[test]
     fn every_gap_sees_the_same_determinant() {
         let world = crate::line::WorldSpec::new("stack")
-            .interface(crate::line::Interface::partial(ratio(0, 1), ratio(1, 4), ratio(3, 4)))
-            .interface(crate::line::Interface::partial(ratio(1, 1), ratio(1, 3), ratio(1, 2)))
+            .interface(crate::line::Interface::partial(
+                ratio(0, 1),
+                ratio(1, 4),
+                ratio(3, 4),
+            ))
+            .interface(crate::line::Interface::partial(
+                ratio(1, 1),
+                ratio(1, 3),
+                ratio(1, 2),
+            ))
             .interface(crate::line::Interface::asymmetric(
                 ratio(5, 2),
                 crate::line::Coefficients::new(ratio(1, 5), ratio(3, 5)),
                 crate::line::Coefficients::new(ratio(1, 2), ratio(1, 4)),
             ))
-            .interface(crate::line::Interface::partial(ratio(3, 1), ratio(1, 2), ratio(1, 2)))
+            .interface(crate::line::Interface::partial(
+                ratio(3, 1),
+                ratio(1, 2),
+                ratio(1, 2),
+            ))
             .medium(crate::line::Medium::vacuum())
             .medium(crate::line::Medium {
                 index: ratio(3, 2),
                 transmittance: ratio(9, 10),
             })
             .medium(crate::line::Medium::vacuum())
-            .emitter(crate::line::Emitter::new(ratio(1, 2), ratio(1, 1), ratio(1, 1)))
+            .emitter(crate::line::Emitter::new(
+                ratio(1, 2),
+                ratio(1, 1),
+                ratio(1, 1),
+            ))
             .build()
             .unwrap();
         let chain = Chain::new(&world, 10_000).unwrap();

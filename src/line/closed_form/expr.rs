@@ -163,9 +163,7 @@ fn binomials(q: &[Exact]) -> Option<Vec<(Exact, usize)>> {
     // Pairwise coprime (this also excludes repeated factors).
     for i in 0..out.len() {
         for j in (i + 1)..out.len() {
-            if inverse_mod(&binomial(&out[i]), &binomial(&out[j])).is_none() {
-                return None;
-            }
+            inverse_mod(&binomial(&out[i]), &binomial(&out[j]))?;
         }
     }
     Some(out)
@@ -180,9 +178,16 @@ fn binomial((c, m): &(Exact, usize)) -> Qp {
 
 /// The head-and-families form of z^shift · P/Q on the quantum q, if Q is a product of
 /// coprime binomials.
-pub(crate) fn families(p: &[Exact], q: &[Exact], shift: &BigInt, quantum: &Exact) -> Option<Families> {
+pub(crate) fn families(
+    p: &[Exact],
+    q: &[Exact],
+    shift: &BigInt,
+    quantum: &Exact,
+) -> Option<Families> {
     let factors = binomials(q)?;
-    let time = |j: usize| (Exact::from_integer(shift.clone()) + Exact::from(BigInt::from(j))) * quantum.clone();
+    let time = |j: usize| {
+        (Exact::from_integer(shift.clone()) + Exact::from(BigInt::from(j))) * quantum.clone()
+    };
     let p: Qp = p.to_vec();
     let mut covered: Qp = Vec::new();
     let mut families = Vec::new();
@@ -362,7 +367,11 @@ pub(crate) fn print_poly(c: &[Exact], var: &str) -> String {
             format!("{}{mono}", atom(&a))
         };
         if out.is_empty() {
-            out = if x.is_negative() { format!("−{body}") } else { body };
+            out = if x.is_negative() {
+                format!("−{body}")
+            } else {
+                body
+            };
         } else {
             out += &format!(" {} {body}", if x.is_negative() { "−" } else { "+" });
         }
@@ -383,7 +392,13 @@ mod tests {
     fn seed_form() {
         // z / (1 − z⁴/2) on q = 1/2: Σ_{k≥0} (1/2)^k δ(t − 1/2 − 2k).
         let p = vec![ratio(0, 1), ratio(1, 1)];
-        let q = vec![ratio(1, 1), ratio(0, 1), ratio(0, 1), ratio(0, 1), ratio(-1, 2)];
+        let q = vec![
+            ratio(1, 1),
+            ratio(0, 1),
+            ratio(0, 1),
+            ratio(0, 1),
+            ratio(-1, 2),
+        ];
         let f = families(&p, &q, &BigInt::zero(), &ratio(1, 2)).unwrap();
         assert_eq!(print_families(&f), "Σ_{k≥0} (1/2)^k δ(t − 1/2 − 2k)");
         assert_eq!(print_poly(&q, "z"), "1 − (1/2)z^4");

@@ -204,7 +204,8 @@ impl ClosedForm {
         let mut transfers = Vec::with_capacity(chain.taps.len());
         for (index, (tap, observer)) in chain.taps.iter().zip(world.observers()).enumerate() {
             let raw = chain::observer_numerator(&chain, &solved, tap);
-            let (shift, p, q) = lowest_terms(&raw.num, &raw.num_den, &solved.det_num, &chain.origin);
+            let (shift, p, q) =
+                lowest_terms(&raw.num, &raw.num_den, &solved.det_num, &chain.origin);
             let one_minus_z = ZPoly::from_coeffs(vec![BigInt::one(), -BigInt::one()]);
             let cq = QPoly::new(q.numerator().mul(&one_minus_z), q.denominator().clone());
             transfers.push(Transfer {
@@ -315,9 +316,18 @@ impl ClosedForm {
 
 /// Reduces num / (num_den · det) to lowest terms: (shift, P, Q) with Q(0) = 1 and P(0) ≠ 0
 /// (or P = 0), T = z^(origin + shift′) P/Q.
-fn lowest_terms(num: &ZPoly, num_den: &BigInt, det: &ZPoly, origin: &BigInt) -> (BigInt, QPoly, QPoly) {
+fn lowest_terms(
+    num: &ZPoly,
+    num_den: &BigInt,
+    det: &ZPoly,
+    origin: &BigInt,
+) -> (BigInt, QPoly, QPoly) {
     if num.is_zero() {
-        return (BigInt::zero(), QPoly::new(ZPoly::zero(), BigInt::one()), QPoly::new(ZPoly::one(), BigInt::one()));
+        return (
+            BigInt::zero(),
+            QPoly::new(ZPoly::zero(), BigInt::one()),
+            QPoly::new(ZPoly::one(), BigInt::one()),
+        );
     }
     let g = num.gcd(det);
     let (p, q) = if g.degree() == Some(0) {
@@ -601,12 +611,7 @@ impl Transfer {
     }
 
     /// Renders the train up to `horizon` by the recurrence: (train, stop, steps).
-    fn run<S: Scalar>(
-        &self,
-        horizon: &Exact,
-        max_steps: u64,
-        max_terms: usize,
-    ) -> (ImpulseTrain<Exact, S>, Option<(StopReason, Option<Exact>)>, u64) {
+    fn run<S: Scalar>(&self, horizon: &Exact, max_steps: u64, max_terms: usize) -> Run<S> {
         let last = (horizon / &self.quantum).floor().to_integer() - &self.shift;
         if last.is_negative() {
             return (ImpulseTrain::empty(), None, 0);
@@ -621,7 +626,8 @@ impl Transfer {
         let steps = needed.min(max_steps);
         let q = &self.quantum;
         let time = |k: u64| -> Exact {
-            (Exact::from_integer(self.shift.clone()) + Exact::from_integer(BigInt::from(k))) * q.clone()
+            (Exact::from_integer(self.shift.clone()) + Exact::from_integer(BigInt::from(k)))
+                * q.clone()
         };
         let mut pairs: Vec<(Exact, S)> = Vec::new();
         let mut stop = None;
@@ -660,6 +666,14 @@ impl Transfer {
     }
 }
 
+/// What [`Transfer::run`] returns: the train, why it stopped early (with the time up to
+/// which it is complete), and the recurrence steps taken.
+type Run<S> = (
+    ImpulseTrain<Exact, S>,
+    Option<(StopReason, Option<Exact>)>,
+    u64,
+);
+
 /// The ledger's geometric-decay bound beside the certified pole.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DecayBound {
@@ -688,7 +702,11 @@ impl fmt::Display for Transfer {
             format!("z^{}", self.shift)
         };
         let pp = expr::print_poly(&p, "z");
-        let num = match (lead.is_empty(), p.len() == 1, p.first().is_some_and(|c| c.is_one())) {
+        let num = match (
+            lead.is_empty(),
+            p.len() == 1,
+            p.first().is_some_and(|c| c.is_one()),
+        ) {
             (true, _, _) => {
                 if p.len() > 1 {
                     format!("({pp})")

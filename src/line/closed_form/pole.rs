@@ -313,7 +313,9 @@ pub(crate) fn dominant_pole(
             ),
         };
         let rel = match (&lower, &upper) {
-            (Some(l), Some(u)) if !l.is_zero() => exact_to_f64(&((u.clone() - l.clone()) / l.clone())),
+            (Some(l), Some(u)) if !l.is_zero() => {
+                exact_to_f64(&((u.clone() - l.clone()) / l.clone()))
+            }
             _ => f64::INFINITY,
         };
         DominantPole {
@@ -422,7 +424,7 @@ mod tests {
 
     #[test]
     fn dyadic_rounding_brackets() {
-        for x in [1.0, 1.1892071150027210667, 3.0e7, 1.0 + 1e-12] {
+        for x in [1.0, 1.189_207_115_002_721, 3.0e7, 1.0 + 1e-12] {
             let lo = dyadic(x, false);
             let hi = dyadic(x, true);
             let e = Exact::from_float(x).unwrap();

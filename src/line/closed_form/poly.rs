@@ -591,8 +591,16 @@ mod tests {
             crate::scalar::ratio(-1, 2),
         ]);
         assert_eq!(q.denominator(), &BigInt::from(2));
-        assert_eq!(q.numerator().eval(&crate::scalar::ratio(2, 1)) / Exact::from_integer(q.denominator().clone()), crate::scalar::ratio(-7, 1));
-        assert_eq!(q.numerator().eval(&crate::scalar::ratio(1, 2)) / Exact::from_integer(q.denominator().clone()), crate::scalar::ratio(31, 32));
+        assert_eq!(
+            q.numerator().eval(&crate::scalar::ratio(2, 1))
+                / Exact::from_integer(q.denominator().clone()),
+            crate::scalar::ratio(-7, 1)
+        );
+        assert_eq!(
+            q.numerator().eval(&crate::scalar::ratio(1, 2))
+                / Exact::from_integer(q.denominator().clone()),
+            crate::scalar::ratio(31, 32)
+        );
         assert_eq!(q.at_one(), crate::scalar::ratio(1, 2));
     }
 }

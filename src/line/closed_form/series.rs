@@ -542,12 +542,7 @@ impl Enclosure {
         let l = mid.abs().log10() + self.exp2 as f64 * std::f64::consts::LOG10_2;
         let e = l.floor();
         let m = 10f64.powf(l - e);
-        format!(
-            "{}{:.6}e{}",
-            if mid < 0.0 { "-" } else { "" },
-            m,
-            e as i64
-        )
+        format!("{}{:.6}e{}", if mid < 0.0 { "-" } else { "" }, m, e as i64)
     }
 
     /// The value as an `f64` when it fits (0 on underflow, ±∞ on overflow).
@@ -572,7 +567,13 @@ mod tests {
     fn seed_series_terms() {
         let s = series(
             &[ratio(0, 1), ratio(1, 1)],
-            &[ratio(1, 1), ratio(0, 1), ratio(0, 1), ratio(0, 1), ratio(-1, 2)],
+            &[
+                ratio(1, 1),
+                ratio(0, 1),
+                ratio(0, 1),
+                ratio(0, 1),
+                ratio(-1, 2),
+            ],
         );
         let w = s.first(10);
         assert_eq!(
@@ -614,7 +615,14 @@ mod tests {
     #[test]
     fn polynomial_part() {
         let s = series(
-            &[ratio(1, 1), ratio(0, 1), ratio(0, 1), ratio(0, 1), ratio(0, 1), ratio(1, 1)],
+            &[
+                ratio(1, 1),
+                ratio(0, 1),
+                ratio(0, 1),
+                ratio(0, 1),
+                ratio(0, 1),
+                ratio(1, 1),
+            ],
             &[ratio(1, 1), ratio(-1, 3)],
         );
         for k in [0u64, 4, 5, 6, 50, 200] {
