@@ -273,6 +273,13 @@ proptest! {
                     }
                     let upper = p.upper.clone().expect("an upper certificate");
                     prop_assert!(upper > lower);
+                    // A root in (lower, upper): Q changes sign there, or (a root of even
+                    // multiplicity) its square-free part Q/gcd(Q, Q′) does, computed here by
+                    // Euclid over ℚ.
+                    if !eval(&upper).is_negative() {
+                        let sf = square_free(&qd);
+                        prop_assert!(sign_at(&sf, &q(0, 1)).signum() != sign_at(&sf, &upper).signum() || sign_at(&sf, &upper).is_zero(), "no root of Q below {}", upper);
+                    }
                     prop_assert!(p.relative_precision < 1e-6, "{:?}", p);
                     prop_assert!(p.estimate >= tprf::scalar::exact_to_f64(&lower) * (1.0 - 1e-12));
                     prop_assert!(p.estimate <= tprf::scalar::exact_to_f64(&upper) * (1.0 + 1e-12));
@@ -281,6 +288,58 @@ proptest! {
             prop_assert!(t.decay_bound(&p).consistent, "{:?} {:?}", p, t.decay_bound(&p));
         }
     }
+}
+
+/// The remainder of a by b over ℚ (coefficients lowest first, b's leading one non-zero).
+fn poly_rem(a: &[Exact], b: &[Exact]) -> Vec<Exact> {
+    let mut r = a.to_vec();
+    let lead = b.last().unwrap().clone();
+    while r.len() >= b.len() {
+        let c = r.last().unwrap().clone() / lead.clone();
+        let off = r.len() - b.len();
+        for (i, bi) in b.iter().enumerate() {
+            r[off + i] -= c.clone() * bi.clone();
+        }
+        r.pop();
+        while r.last().is_some_and(|x| x.is_zero()) {
+            r.pop();
+        }
+    }
+    r
+}
+
+/// a / b over ℚ, for b dividing a.
+fn poly_div(a: &[Exact], b: &[Exact]) -> Vec<Exact> {
+    let mut r = a.to_vec();
+    let lead = b.last().unwrap().clone();
+    let mut out = vec![Exact::zero(); a.len() + 1 - b.len()];
+    while r.len() >= b.len() {
+        let c = r.last().unwrap().clone() / lead.clone();
+        let off = r.len() - b.len();
+        for (i, bi) in b.iter().enumerate() {
+            r[off + i] -= c.clone() * bi.clone();
+        }
+        out[off] = c;
+        r.pop();
+    }
+    out
+}
+
+/// Q / gcd(Q, Q′): the square-free part, with the same roots, each simple.
+fn square_free(q: &[Exact]) -> Vec<Exact> {
+    let dq: Vec<Exact> = q
+        .iter()
+        .enumerate()
+        .skip(1)
+        .map(|(i, c)| c.clone() * Exact::from_integer(BigInt::from(i)))
+        .collect();
+    let (mut a, mut b) = (q.to_vec(), dq);
+    while !b.is_empty() {
+        let r = poly_rem(&a, &b);
+        a = b;
+        b = r;
+    }
+    poly_div(q, &a)
 }
 
 /// Q(x) scaled by a positive integer (the same sign as Q(x)): Σ cᵢ aⁱ b^(n−i) · L for
