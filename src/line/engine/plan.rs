@@ -1,0 +1,278 @@
+//! Plans: `Propagate` and `Scatter`, precomputed per (real interface, side of arrival).
+
+use super::arith::Arith;
+use super::ticks::{time_quantum, Tick};
+use crate::line::propagate::{exact_hops, Direction, ExactHop};
+use crate::line::world::{ScatteringKernel, World};
+use crate::scalar::Exact;
+use crate::transport::Budget;
+use num_bigint::{BigInt, BigUint};
+use num_integer::Integer;
+use num_traits::{One, Zero};
+
+/// One `Propagate` step of a child, with every multiplier relative to its parent's weight.
+#[derive(Debug, Clone)]
+pub(super) struct ChildPlan<W, T> {
+    /// (real interface, direction index) reached, with the arriving multiplier.
+    pub(super) target: Option<(u32, u8, W)>,
+    pub(super) ticks: T,
+    /// (observer, tick offset, multiplier).
+    pub(super) observers: Vec<(usize, T, W)>,
+    /// (medium, multiplier absorbed).
+    pub(super) media: Vec<(usize, W)>,
+    /// (interface, multiplier) that leaves the world.
+    pub(super) escape: Option<(usize, W)>,
+}
+
+/// What happens to a wavefront arriving at a real interface from one side.
+#[derive(Debug, Clone)]
+pub(super) enum Plan<W, T> {
+    /// S = 0: it leaves the world.
+    Escape,
+    /// It scatters into children; `absorbed` is the interface's share.
+    Scatter {
+        absorbed: Option<W>,
+        children: Vec<ChildPlan<W, T>>,
+    },
+}
+
+/// The two plans of a real interface, by direction of travel.
+pub(super) type PlanPair<W, T> = [Plan<W, T>; 2];
+
+/// Everything a run needs.
+pub(super) struct Prepared<A: Arith, T> {
+    pub(super) arith: A,
+    pub(super) quantum: Exact,
+    /// plans[interface][direction of travel]; `None` for virtual interfaces.
+    pub(super) plans: Vec<Option<PlanPair<A::W, T>>>,
+    /// Emission children at level 0, with their start ticks.
+    pub(super) emissions: Vec<(T, ChildPlan<A::W, T>)>,
+    /// The longest hop, in ticks, and the spread of start times (for the ring).
+    pub(super) max_hop: Option<i64>,
+    pub(super) start_spread: Option<i64>,
+    pub(super) horizon: Option<T>,
+}
+
+pub(super) fn dir_index(d: Direction) -> usize {
+    match d {
+        Direction::Left => 0,
+        Direction::Right => 1,
+    }
+}
+
+/// The exact multipliers of a child: `coefficient` times what its hop does.
+pub(super) struct ExactChild {
+    pub(super) target: Option<(u32, u8, Exact)>,
+    pub(super) length: Exact,
+    pub(super) observers: Vec<(usize, Exact, Exact)>,
+    pub(super) media: Vec<(usize, Exact)>,
+    pub(super) escape: Option<(usize, Exact)>,
+}
+
+pub(super) fn exact_child(hop: &ExactHop, coefficient: &Exact) -> ExactChild {
+    let c = |x: &Exact| coefficient.clone() * x.clone();
+    ExactChild {
+        target: hop
+            .target
+            .map(|k| (k as u32, dir_index(hop.direction) as u8, c(&hop.factor))),
+        length: hop.length.clone(),
+        observers: hop
+            .observers
+            .iter()
+            .map(|(o, l, f)| (*o, l.clone(), c(f)))
+            .collect(),
+        media: hop.absorbed.iter().map(|(m, f)| (*m, c(f))).collect(),
+        escape: match hop.target {
+            None => Some((
+                hop.escape_at
+                    .expect("a hop without a target leaves the world"),
+                c(&hop.factor),
+            )),
+            Some(_) => None,
+        },
+    }
+}
+
+pub(super) fn multipliers(child: &ExactChild) -> impl Iterator<Item = &Exact> {
+    child
+        .target
+        .iter()
+        .map(|t| &t.2)
+        .chain(child.observers.iter().map(|o| &o.2))
+        .chain(child.media.iter().map(|m| &m.1))
+        .chain(child.escape.iter().map(|e| &e.1))
+}
+
+pub(super) enum ExactPlan {
+    Escape,
+    Scatter {
+        absorbed: Exact,
+        children: Vec<ExactChild>,
+    },
+}
+
+pub(super) fn exact_plans(
+    world: &World,
+    hops: &[[Option<ExactHop>; 2]],
+) -> Vec<Option<[ExactPlan; 2]>> {
+    world
+        .kernels()
+        .iter()
+        .enumerate()
+        .map(|(j, kernel)| match kernel {
+            ScatteringKernel::Identity => None,
+            ScatteringKernel::Escape => Some([ExactPlan::Escape, ExactPlan::Escape]),
+            ScatteringKernel::Scatter {
+                from_left,
+                from_right,
+            } => {
+                let plan = |d: Direction| {
+                    // Travelling right means arriving from the left.
+                    let side = match d {
+                        Direction::Right => from_left,
+                        Direction::Left => from_right,
+                    };
+                    let mut children = Vec::new();
+                    for (coefficient, out) in
+                        [(&side.reflectance, d.reversed()), (&side.transmittance, d)]
+                    {
+                        if coefficient.is_zero() {
+                            continue;
+                        }
+                        let hop = hops[j][dir_index(out)]
+                            .as_ref()
+                            .expect("real interfaces have hops");
+                        children.push(exact_child(hop, coefficient));
+                    }
+                    ExactPlan::Scatter {
+                        absorbed: side.absorptance(),
+                        children,
+                    }
+                };
+                Some([plan(Direction::Left), plan(Direction::Right)])
+            }
+        })
+        .collect()
+}
+
+pub(super) fn lcm_of_denominators<'a>(values: impl Iterator<Item = &'a Exact>) -> BigUint {
+    let mut l = BigInt::one();
+    for v in values {
+        l = l.lcm(v.denom());
+    }
+    l.to_biguint().expect("positive")
+}
+
+pub(super) fn convert_child<A: Arith, T: Tick>(
+    arith: &A,
+    child: &ExactChild,
+    quantum: &Exact,
+    emission: bool,
+) -> Option<ChildPlan<A::W, T>> {
+    let ticks = |x: &Exact| -> Option<T> { T::from_big(&(x / quantum).to_integer()) };
+    let m = |x: &Exact| {
+        if emission {
+            arith.emission_multiplier(x)
+        } else {
+            arith.event_multiplier(x)
+        }
+    };
+    Some(ChildPlan {
+        target: child.target.as_ref().map(|(k, d, f)| (*k, *d, m(f))),
+        ticks: ticks(&child.length)?,
+        observers: child
+            .observers
+            .iter()
+            .map(|(o, l, f)| Some((*o, ticks(l)?, m(f))))
+            .collect::<Option<Vec<_>>>()?,
+        media: child.media.iter().map(|(k, f)| (*k, m(f))).collect(),
+        escape: child.escape.as_ref().map(|(j, f)| (*j, m(f))),
+    })
+}
+
+/// Builds the plans in exact arithmetic, then converts them to the run's arithmetic.
+pub(super) fn prepare<A: Arith, T: Tick>(
+    world: &World,
+    budget: &Budget,
+    make_arith: impl FnOnce(&BigUint, &BigUint) -> A,
+) -> Option<Prepared<A, T>> {
+    let (hops, emissions) = exact_hops(world);
+    let quantum = time_quantum(&hops, &emissions);
+    let plans = exact_plans(world, &hops);
+    let emission_children: Vec<(Exact, ExactChild)> = emissions
+        .iter()
+        .map(|(_, start, hop, energy)| (start.clone(), exact_child(hop, energy)))
+        .collect();
+    let d0 = lcm_of_denominators(emission_children.iter().flat_map(|(_, c)| multipliers(c)));
+    let d = lcm_of_denominators(plans.iter().flatten().flatten().flat_map(|p| {
+        match p {
+            ExactPlan::Escape => Vec::new(),
+            ExactPlan::Scatter { absorbed, children } => std::iter::once(absorbed)
+                .chain(children.iter().flat_map(multipliers))
+                .collect(),
+        }
+    }));
+    let arith = make_arith(&d0, &d);
+    let mut out_plans = Vec::with_capacity(plans.len());
+    let mut max_hop: i64 = 0;
+    let mut note = |ticks: &T| {
+        if let Some(t) = ticks.as_i64() {
+            max_hop = max_hop.max(t);
+        }
+    };
+    for p in &plans {
+        let Some(pair) = p else {
+            out_plans.push(None);
+            continue;
+        };
+        let mut converted = Vec::with_capacity(2);
+        for plan in pair {
+            converted.push(match plan {
+                ExactPlan::Escape => Plan::Escape,
+                ExactPlan::Scatter { absorbed, children } => {
+                    let mut cs = Vec::new();
+                    for c in children {
+                        let cp: ChildPlan<A::W, T> = convert_child(&arith, c, &quantum, false)?;
+                        note(&cp.ticks);
+                        cs.push(cp);
+                    }
+                    Plan::Scatter {
+                        absorbed: (!absorbed.is_zero()).then(|| arith.event_multiplier(absorbed)),
+                        children: cs,
+                    }
+                }
+            });
+        }
+        let right = converted.pop().expect("two plans");
+        let left = converted.pop().expect("two plans");
+        out_plans.push(Some([left, right]));
+    }
+    let mut out_emissions = Vec::new();
+    let (mut lo, mut hi) = (i64::MAX, i64::MIN);
+    for (start, c) in &emission_children {
+        let start_ticks = T::from_big(&(start / &quantum).to_integer())?;
+        if let Some(s) = start_ticks.as_i64() {
+            lo = lo.min(s);
+            hi = hi.max(s);
+        }
+        let cp: ChildPlan<A::W, T> = convert_child(&arith, c, &quantum, true)?;
+        note(&cp.ticks);
+        out_emissions.push((start_ticks, cp));
+    }
+    let horizon = match &budget.horizon {
+        Some(h) => Some(T::from_big(&(h / &quantum).floor().to_integer())?),
+        None => None,
+    };
+    let is_i64 = T::from_big(&BigInt::zero())
+        .and_then(|t| t.as_i64())
+        .is_some();
+    Some(Prepared {
+        arith,
+        quantum,
+        plans: out_plans,
+        emissions: out_emissions,
+        max_hop: is_i64.then_some(max_hop),
+        start_spread: is_i64.then(|| if lo <= hi { hi - lo } else { 0 }),
+        horizon,
+    })
+}

@@ -1,0 +1,345 @@
+//! The run: the Neumann series in time order, until a budget binds.
+
+use super::arith::{exact_arith, Arith, FloatArith};
+use super::frontier::{Entry, Frontier, MAX_RING};
+use super::plan::{prepare, ChildPlan, Plan, Prepared};
+use super::ticks::{Overflow, Tick};
+use crate::line::world::World;
+use crate::response::{LayeredImpulse, LayeredTrain};
+use crate::scalar::{exact_to_f64, Exact, Scalar};
+use crate::transport::{Budget, EnergyLedger, Render, Stop, StopReason, Tprf};
+use num_bigint::{BigInt, BigUint};
+use rustc_hash::FxHashMap;
+use std::collections::BinaryHeap;
+
+/// Per-level accumulators: acc[element][level].
+struct Levels<W> {
+    pub(super) acc: Vec<Vec<W>>,
+}
+
+impl<W: Clone> Levels<W> {
+    pub(super) fn new(elements: usize) -> Self {
+        Self {
+            acc: vec![Vec::new(); elements],
+        }
+    }
+
+    #[inline]
+    pub(super) fn add<A: Arith<W = W>>(&mut self, arith: &A, element: usize, level: u32, x: &W) {
+        let row = &mut self.acc[element];
+        let level = level as usize;
+        if row.len() <= level {
+            row.resize(level + 1, arith.zero());
+        }
+        arith.add(&mut row[level], x);
+    }
+
+    pub(super) fn values<A: Arith<W = W>, S: Scalar>(&self, arith: &A) -> Vec<S> {
+        self.acc
+            .iter()
+            .map(|row| {
+                let mut total = S::zero();
+                for (level, w) in row.iter().enumerate() {
+                    if !arith.is_zero(w) {
+                        total += &arith.value::<S>(w, level as u32);
+                    }
+                }
+                total
+            })
+            .collect()
+    }
+}
+
+struct Run<'a, A: Arith, T> {
+    pub(super) prep: &'a Prepared<A, T>,
+    pub(super) budget: &'a Budget,
+    pub(super) frontier: Frontier<A::W, T>,
+    pub(super) absorbed_interface: Levels<A::W>,
+    pub(super) absorbed_medium: Levels<A::W>,
+    pub(super) escaped: Levels<A::W>,
+    pub(super) parked: Levels<A::W>,
+    /// Energy absorbed or escaped so far, approximately (only with an energy threshold).
+    pub(super) settled: f64,
+    pub(super) track_settled: bool,
+    pub(super) seen: Vec<FxHashMap<(T, u32), A::W>>,
+    pub(super) terms: usize,
+    pub(super) events: u64,
+    pub(super) peak_live: usize,
+}
+
+impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
+    pub(super) fn new(prep: &'a Prepared<A, T>, budget: &'a Budget, world: &World) -> Self {
+        let frontier = match (prep.max_hop, prep.start_spread) {
+            (Some(h), Some(s)) if h.saturating_add(s) < MAX_RING => Frontier::Ring {
+                buckets: (0..=(h + s)).map(|_| Vec::new()).collect(),
+                base: prep
+                    .emissions
+                    .iter()
+                    .filter_map(|(t, _)| t.as_i64())
+                    .min()
+                    .unwrap_or(0),
+                pending: 0,
+            },
+            _ => Frontier::Heap {
+                heap: BinaryHeap::new(),
+                map: FxHashMap::default(),
+            },
+        };
+        let interfaces = world.interfaces().len();
+        Run {
+            prep,
+            budget,
+            frontier,
+            absorbed_interface: Levels::new(interfaces),
+            absorbed_medium: Levels::new(world.media().len()),
+            escaped: Levels::new(interfaces),
+            parked: Levels::new(1),
+            settled: 0.0,
+            track_settled: budget.energy_threshold.is_some(),
+            seen: vec![FxHashMap::default(); world.observers().len()],
+            terms: 0,
+            events: 0,
+            peak_live: 0,
+        }
+    }
+
+    #[inline]
+    pub(super) fn settle(&mut self, w: &A::W, level: u32) {
+        if self.track_settled {
+            self.settled += self.prep.arith.approx(w, level);
+        }
+    }
+
+    /// `Propagate`: a child of a parent of weight `w` (at `level − 1`, or the emission) leaves
+    /// along its plan at `ticks`; observers read it, media absorb their share, and it arrives
+    /// at the next real interface or leaves the world.
+    pub(super) fn propagate(
+        &mut self,
+        child: &ChildPlan<A::W, T>,
+        ticks: &T,
+        level: u32,
+        w: &A::W,
+    ) -> Result<(), Overflow> {
+        let arith = &self.prep.arith;
+        for (o, offset, m) in &child.observers {
+            let t = ticks.plus(offset).ok_or(Overflow)?;
+            if self.prep.horizon.as_ref().is_some_and(|h| t > *h) {
+                continue;
+            }
+            let x = arith.mul(w, m);
+            let map = &mut self.seen[*o];
+            match map.get_mut(&(t.clone(), level)) {
+                Some(acc) => arith.add(acc, &x),
+                None => {
+                    map.insert((t, level), x);
+                    self.terms += 1;
+                }
+            }
+        }
+        for (k, m) in &child.media {
+            let x = arith.mul(w, m);
+            self.absorbed_medium.add(arith, *k, level, &x);
+            self.settle(&x, level);
+        }
+        if let Some((j, m)) = &child.escape {
+            let x = arith.mul(w, m);
+            self.escaped.add(arith, *j, level, &x);
+            self.settle(&x, level);
+        }
+        if let Some((k, d, m)) = &child.target {
+            let x = arith.mul(w, m);
+            if !arith.is_zero(&x) {
+                let t = ticks.plus(&child.ticks).ok_or(Overflow)?;
+                self.frontier.push(
+                    arith,
+                    t,
+                    Entry {
+                        interface: *k,
+                        direction: *d,
+                        bounces: level,
+                        weight: x,
+                    },
+                );
+            }
+        }
+        Ok(())
+    }
+
+    /// `Scatter`: a merged wavefront arriving at a real interface at `ticks`.
+    pub(super) fn scatter(&mut self, ticks: &T, e: &Entry<A::W>) -> Result<(), Overflow> {
+        let prep = self.prep;
+        let arith = &prep.arith;
+        let j = e.interface as usize;
+        let plan = &prep.plans[j]
+            .as_ref()
+            .expect("only real interfaces are targets")[e.direction as usize];
+        match plan {
+            Plan::Escape => {
+                self.escaped.add(arith, j, e.bounces, &e.weight);
+                self.settle(&e.weight, e.bounces);
+            }
+            Plan::Scatter { absorbed, children } => {
+                if self.budget.max_bounces.is_some_and(|m| e.bounces >= m) {
+                    self.parked.add(arith, 0, e.bounces, &e.weight);
+                    return Ok(());
+                }
+                let level = e.bounces + 1;
+                if let Some(m) = absorbed {
+                    let x = arith.mul(&e.weight, m);
+                    self.absorbed_interface.add(arith, j, level, &x);
+                    self.settle(&x, level);
+                }
+                for child in children {
+                    self.propagate(child, ticks, level, &e.weight)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs until a budget binds.
+    pub(super) fn run(&mut self, emitted: f64) -> Result<StopReason, Overflow> {
+        let prep = self.prep;
+        // Emission multipliers already include the energy: the parent weight is 1.
+        let unit = prep.arith.one();
+        for (start, child) in &prep.emissions {
+            self.propagate(child, start, 0, &unit)?;
+        }
+        self.peak_live = self.frontier.len();
+        let threshold = self.budget.energy_threshold.as_ref().map(exact_to_f64);
+        let mut batch: Vec<Entry<A::W>> = Vec::new();
+        loop {
+            let Some(t) = self.frontier.next_time() else {
+                return Ok(if self.parked.acc[0].is_empty() {
+                    StopReason::Exhausted
+                } else {
+                    StopReason::BounceLimit
+                });
+            };
+            if prep.horizon.as_ref().is_some_and(|h| t > *h) {
+                return Ok(StopReason::Horizon);
+            }
+            self.frontier.take(&prep.arith, &t, &mut batch);
+            let mut stop = None;
+            let mut done = 0;
+            for e in batch.iter() {
+                if let Some(threshold) = threshold {
+                    if emitted - self.settled <= threshold {
+                        stop = Some(StopReason::EnergyThreshold);
+                        break;
+                    }
+                }
+                if self.events >= self.budget.max_events {
+                    stop = Some(StopReason::EventLimit);
+                    break;
+                }
+                if self.budget.max_terms.is_some_and(|m| self.terms >= m) {
+                    stop = Some(StopReason::TermLimit);
+                    break;
+                }
+                self.events += 1;
+                self.scatter(&t, e)?;
+                done += 1;
+            }
+            self.peak_live = self.peak_live.max(self.frontier.len() + batch.len() - done);
+            if let Some(reason) = stop {
+                for e in batch.drain(done..) {
+                    self.frontier.push(&prep.arith, t.clone(), e);
+                }
+                return Ok(reason);
+            }
+        }
+    }
+}
+
+fn run_with<S: Scalar, A: Arith, T: Tick>(
+    world: &World,
+    budget: &Budget,
+    make_arith: impl FnOnce(&BigUint, &BigUint) -> A,
+) -> Option<Render<S>> {
+    let prep: Prepared<A, T> = prepare(world, budget, make_arith)?;
+    let mut run = Run::new(&prep, budget, world);
+    let emitted_f64 = exact_to_f64(&world.emitted_energy());
+    let reason = run.run(emitted_f64).ok()?;
+    let arith = &prep.arith;
+    // In flight: everything still live, plus what the bounce limit held back.
+    // Summed per level in the run's arithmetic first, then converted once per level.
+    let mut live = Levels::new(1);
+    for (level, w) in run.frontier.weights() {
+        live.add(arith, 0, level, &w);
+    }
+    let mut in_flight: S = run.parked.values::<A, S>(arith).remove(0);
+    in_flight += &live.values::<A, S>(arith).remove(0);
+    let ledger = EnergyLedger {
+        emitted: S::from_exact(&world.emitted_energy()),
+        absorbed_by_interface: run.absorbed_interface.values(arith),
+        absorbed_by_medium: run.absorbed_medium.values(arith),
+        escaped_by_interface: run.escaped.values(arith),
+        in_flight,
+    };
+    let q = &prep.quantum;
+    let q_f64 = exact_to_f64(q);
+    let time_of = |t: &T| -> S {
+        if S::EXACT {
+            S::from_exact(&(Exact::from_integer(t.to_big()) * q))
+        } else {
+            S::from_f64(t.to_f64() * q_f64)
+        }
+    };
+    let complete_until = match reason {
+        StopReason::Exhausted | StopReason::BounceLimit => None,
+        StopReason::Horizon => budget.horizon.clone(),
+        _ => run
+            .frontier
+            .next_time()
+            .map(|t| Exact::from_integer(t.to_big()) * q),
+    };
+    let tprfs = world
+        .observers()
+        .iter()
+        .zip(run.seen.iter())
+        .map(|(o, seen)| {
+            let mut terms: Vec<(&T, u32, &A::W)> =
+                seen.iter().map(|((t, b), w)| (t, *b, w)).collect();
+            terms.sort_unstable_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
+            Tprf {
+                observer: o.name.clone(),
+                terms: LayeredTrain::from_terms(
+                    terms
+                        .into_iter()
+                        .map(|(t, b, w)| LayeredImpulse {
+                            time: time_of(t),
+                            bounces: b,
+                            weight: arith.value::<S>(w, b),
+                        })
+                        .collect(),
+                ),
+            }
+        })
+        .collect();
+    Some(Render {
+        mode: S::MODE,
+        tprfs,
+        ledger,
+        stop: Stop {
+            reason,
+            events: run.events,
+            peak_live_wavefronts: run.peak_live,
+            complete_until,
+        },
+        time_quantum: prep.quantum.clone(),
+    })
+}
+
+/// Runs the series for `world` in the scalar `S`: with integer-numerator arithmetic in exact
+/// mode and `f64` otherwise, with `i64` ticks, or `BigInt` ticks if those overflow.
+pub(crate) fn render<S: Scalar>(world: &World, budget: &Budget) -> Render<S> {
+    if S::EXACT {
+        run_with::<S, _, i64>(world, budget, exact_arith)
+            .or_else(|| run_with::<S, _, BigInt>(world, budget, exact_arith))
+    } else {
+        run_with::<S, _, i64>(world, budget, |_, _| FloatArith)
+            .or_else(|| run_with::<S, _, BigInt>(world, budget, |_, _| FloatArith))
+    }
+    .expect("arbitrary-precision ticks cannot overflow")
+}

@@ -1,0 +1,74 @@
+//! Ticks: times as exact integer multiples of the world's time quantum.
+
+use crate::line::propagate::{ExactEmission, ExactHop};
+use crate::scalar::{exact_to_f64, rational_gcd, Exact};
+use num_bigint::BigInt;
+use num_traits::{Signed, ToPrimitive};
+use std::fmt::Debug;
+use std::hash::Hash;
+
+/// Integer tick counts: `i64` with checked arithmetic, or `BigInt`.
+pub(super) trait Tick: Clone + Ord + Hash + Debug + Send + Sync {
+    fn from_big(b: &BigInt) -> Option<Self>;
+    fn to_big(&self) -> BigInt;
+    fn plus(&self, other: &Self) -> Option<Self>;
+    fn to_f64(&self) -> f64;
+    fn as_i64(&self) -> Option<i64>;
+}
+
+impl Tick for i64 {
+    fn from_big(b: &BigInt) -> Option<Self> {
+        b.to_i64()
+    }
+    fn to_big(&self) -> BigInt {
+        BigInt::from(*self)
+    }
+    #[inline]
+    fn plus(&self, other: &Self) -> Option<Self> {
+        self.checked_add(*other)
+    }
+    fn to_f64(&self) -> f64 {
+        *self as f64
+    }
+    #[inline]
+    fn as_i64(&self) -> Option<i64> {
+        Some(*self)
+    }
+}
+
+impl Tick for BigInt {
+    fn from_big(b: &BigInt) -> Option<Self> {
+        Some(b.clone())
+    }
+    fn to_big(&self) -> BigInt {
+        self.clone()
+    }
+    fn plus(&self, other: &Self) -> Option<Self> {
+        Some(self + other)
+    }
+    fn to_f64(&self) -> f64 {
+        exact_to_f64(&Exact::from_integer(self.clone()))
+    }
+    fn as_i64(&self) -> Option<i64> {
+        None
+    }
+}
+
+/// A tick count overflowed `i64`: the run is repeated with `BigInt` ticks.
+pub(super) struct Overflow;
+
+/// The time quantum of a world: the rational gcd of every optical length between
+/// consecutive points (interfaces, emitters, observers) and every start time.
+pub(super) fn time_quantum(hops: &[[Option<ExactHop>; 2]], emissions: &[ExactEmission]) -> Exact {
+    let mut values: Vec<Exact> = Vec::new();
+    for h in hops.iter().flatten().flatten() {
+        values.push(h.length.clone());
+        values.extend(h.observers.iter().map(|o| o.1.clone()));
+    }
+    for (_, start, h, _) in emissions {
+        values.push(start.abs());
+        values.push(h.length.clone());
+        values.extend(h.observers.iter().map(|o| o.1.clone()));
+    }
+    rational_gcd(values.iter())
+}
