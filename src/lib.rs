@@ -16,6 +16,7 @@
 //! | times: rational, float, and (for 2D) certified | [`time`] |
 //! | the response: impulse trains Σ wᵢ δ(t − τᵢ) and bounce layers | [`response`] |
 //! | budgets, stop reasons, the energy ledger, the render result | [`transport`] |
+//! | two-sided elements: which side's coefficients light reads | [`sided`] |
 //! | the 1D model: line worlds, `Propagate`/`Scatter`, the Neumann series, wavefront trees, the steady state, line figures | [`line`] |
 //! | sensors: envelopes, kernels, bins, ambient light, noise | [`sensor`] |
 //! | inverse applications: matching, ranging, peeling, subsurface scattering | [`inverse`] |
@@ -35,6 +36,7 @@ pub mod plot;
 pub mod response;
 pub mod scalar;
 pub mod sensor;
+pub mod sided;
 pub mod time;
 pub mod transport;
 

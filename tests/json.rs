@@ -84,8 +84,8 @@ fn numbers_are_read_exactly_in_every_form() {
         );
         let w = parse_world(&text).unwrap();
         match &w.kernels()[0] {
-            tprf::line::ScatteringKernel::Scatter { from_left, .. } => {
-                assert_eq!(from_left.reflectance, tprf::scalar::ratio(1, 10))
+            tprf::line::ScatteringKernel::Scatter(sides) => {
+                assert_eq!(sides.minus.reflectance, tprf::scalar::ratio(1, 10))
             }
             other => panic!("unexpected kernel {other:?}"),
         }

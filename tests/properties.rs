@@ -164,12 +164,9 @@ fn rho(world: &World) -> Exact {
         .kernels()
         .iter()
         .filter_map(|k| match k {
-            ScatteringKernel::Scatter {
-                from_left,
-                from_right,
-            } => Some(
-                (from_left.reflectance.clone() + from_left.transmittance.clone())
-                    .max(from_right.reflectance.clone() + from_right.transmittance.clone()),
+            ScatteringKernel::Scatter(sides) => Some(
+                (sides.minus.reflectance.clone() + sides.minus.transmittance.clone())
+                    .max(sides.plus.reflectance.clone() + sides.plus.transmittance.clone()),
             ),
             _ => None,
         })

@@ -4,6 +4,7 @@
 
 use crate::line::world::{ScatteringKernel, World};
 use crate::scalar::Exact;
+use crate::sided::Side;
 use num_traits::{One, Signed, Zero};
 use serde::{Deserialize, Serialize};
 
@@ -18,6 +19,37 @@ pub enum Direction {
 }
 
 impl Direction {
+    /// Whether this direction runs along the interfaces' normal, which in 1D points to
+    /// increasing positions: `true` for [`Direction::Right`].
+    pub fn along_normal(self) -> bool {
+        self == Direction::Right
+    }
+
+    /// The side of an interface that light travelling this way arrives from, and so whose
+    /// coefficients it reads ([`Side::of_arrival`]): travelling right, it arrives from the
+    /// left ([`Side::Minus`]).
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::line::Direction;
+    /// use tprf::sided::{Side, TwoSided};
+    /// assert_eq!(Direction::Right.arrival_side(), Side::Minus);
+    /// let sensitivity = TwoSided::new("from_left", "from_right");
+    /// assert_eq!(*sensitivity.side(Direction::Left.arrival_side()), "from_right");
+    /// ```
+    pub fn arrival_side(self) -> Side {
+        Side::of_arrival(self.along_normal())
+    }
+
+    /// 0 for left, 1 for right: the index of per-direction arrays such as the hops of an
+    /// interface.
+    pub(crate) fn index(self) -> usize {
+        match self {
+            Direction::Left => 0,
+            Direction::Right => 1,
+        }
+    }
+
     /// The opposite direction.
     pub fn reversed(self) -> Self {
         match self {
@@ -118,10 +150,7 @@ fn exact_hop(world: &World, from: HopStart, dir: Direction) -> ExactHop {
         });
         for (i, x) in passed {
             let observer = &world.observers()[i];
-            let sensitivity = match dir {
-                Direction::Right => &observer.from_left,
-                Direction::Left => &observer.from_right,
-            };
+            let sensitivity = *observer.sensitivity().side(dir.arrival_side());
             let distance = index.clone() * (x - &position).abs();
             if !sensitivity.is_zero() {
                 hop.observers.push((

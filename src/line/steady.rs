@@ -63,10 +63,7 @@ pub fn steady_state(world: &World) -> Result<SteadyState, SteadyError> {
             n += 2;
         }
     }
-    let dir = |d: Direction| match d {
-        Direction::Left => 0,
-        Direction::Right => 1,
-    };
+    let dir = Direction::index;
     // (Id − M) x = b, with M[target][source]: arrivals caused by arrivals.
     let mut a = vec![vec![Exact::zero(); n]; n];
     let mut b = vec![Exact::zero(); n];
@@ -74,34 +71,32 @@ pub fn steady_state(world: &World) -> Result<SteadyState, SteadyError> {
         row[i] = Exact::one();
     }
     // What fraction of an arrival at j travelling d departs in direction e.
-    let departures = |j: usize, d: usize| -> Vec<(usize, Exact)> {
+    let departures = |j: usize, d: Direction| -> Vec<(Direction, Exact)> {
         match &kernels[j] {
-            ScatteringKernel::Scatter {
-                from_left,
-                from_right,
-            } => {
-                let side = if d == 1 { from_left } else { from_right };
+            ScatteringKernel::Scatter(sides) => {
+                let side = sides.side(d.arrival_side());
                 vec![
-                    (1 - d, side.reflectance.clone()),
+                    (d.reversed(), side.reflectance.clone()),
                     (d, side.transmittance.clone()),
                 ]
             }
             _ => Vec::new(),
         }
     };
+    const BOTH: [Direction; 2] = [Direction::Left, Direction::Right];
     for (j, pair) in hops.iter().enumerate() {
         if slot[j][0] == usize::MAX {
             continue;
         }
-        for d in 0..2 {
+        for d in BOTH {
             for (e, c) in departures(j, d) {
                 if c.is_zero() {
                     continue;
                 }
-                let hop = pair[e].as_ref().expect("real interfaces have hops");
+                let hop = pair[dir(e)].as_ref().expect("real interfaces have hops");
                 if let Some(k) = hop.target {
                     let row = slot[k][dir(hop.direction)];
-                    a[row][slot[j][d]] -= c * hop.factor.clone();
+                    a[row][slot[j][dir(d)]] -= c * hop.factor.clone();
                 }
             }
         }
@@ -143,19 +138,16 @@ pub fn steady_state(world: &World) -> Result<SteadyState, SteadyError> {
         if slot[j][0] == usize::MAX {
             continue;
         }
-        for d in 0..2 {
-            let arrived = &x[slot[j][d]];
+        for d in BOTH {
+            let arrived = &x[slot[j][dir(d)]];
             match k {
                 ScatteringKernel::Escape => ledger.escaped_by_interface[j] += arrived,
-                ScatteringKernel::Scatter {
-                    from_left,
-                    from_right,
-                } => {
-                    let side = if d == 1 { from_left } else { from_right };
+                ScatteringKernel::Scatter(sides) => {
+                    let side = sides.side(d.arrival_side());
                     ledger.absorbed_by_interface[j] += &(arrived.clone() * side.absorptance());
                     for (e, c) in departures(j, d) {
                         if !c.is_zero() {
-                            let hop = hops[j][e].as_ref().expect("real interfaces have hops");
+                            let hop = hops[j][dir(e)].as_ref().expect("real interfaces have hops");
                             depart(hop, arrived.clone() * c, &mut ledger);
                         }
                     }

@@ -9,6 +9,7 @@ use crate::line::propagate::{exact_hops, Direction, ExactHop};
 use crate::line::world::{ScatteringKernel, World};
 use crate::response::{LayeredImpulse, LayeredTrain};
 use crate::scalar::{Exact, Scalar};
+use crate::sided::TwoSided;
 use crate::transport::TransportError;
 use num_traits::Zero;
 use serde::{Deserialize, Serialize};
@@ -202,18 +203,12 @@ pub fn wavefront_tree(
                 push(&mut nodes, leaf(WavefrontEvent::Escaped { interface: k }))?;
             }
             ScatteringKernel::Identity => unreachable!("hops end at real interfaces"),
-            ScatteringKernel::Scatter {
-                from_left,
-                from_right,
-            } => {
+            ScatteringKernel::Scatter(sides) => {
                 if bounces >= max_bounces {
                     push(&mut nodes, leaf(WavefrontEvent::Held { interface: k }))?;
                     continue;
                 }
-                let side = match hop.direction {
-                    Direction::Right => from_left,
-                    Direction::Left => from_right,
-                };
+                let side = sides.side(hop.direction.arrival_side());
                 let children = [
                     (
                         &side.reflectance,
@@ -243,7 +238,7 @@ pub fn wavefront_tree(
                             direction,
                         },
                     )?;
-                    let next = hops[k][direction_index(direction)]
+                    let next = hops[k][direction.index()]
                         .clone()
                         .expect("real interfaces have hops");
                     frontier.push((id, next, time.clone()));
@@ -252,13 +247,6 @@ pub fn wavefront_tree(
         }
     }
     Ok(WavefrontTree { max_bounces, nodes })
-}
-
-fn direction_index(d: Direction) -> usize {
-    match d {
-        Direction::Left => 0,
-        Direction::Right => 1,
-    }
 }
 
 /// What [`unmerged_render`] found.
@@ -300,7 +288,7 @@ pub fn unmerged_render<S: Scalar>(
 ) -> UnmergedRender<S> {
     let (hops, emissions) = exact_hops(world);
     let convert = |h: &ExactHop| SHop::<S> {
-        direction: direction_index(h.direction),
+        travel: h.direction,
         target: h.target,
         length: h.length.clone(),
         factor: S::from_exact(&h.factor),
@@ -314,23 +302,16 @@ pub fn unmerged_render<S: Scalar>(
         .iter()
         .map(|pair| [pair[0].as_ref().map(convert), pair[1].as_ref().map(convert)])
         .collect();
-    let sides: Vec<Option<[(S, S); 2]>> = world
+    let sides: Vec<Option<TwoSided<(S, S)>>> = world
         .kernels()
         .iter()
         .map(|k| match k {
-            ScatteringKernel::Scatter {
-                from_left,
-                from_right,
-            } => Some([
+            ScatteringKernel::Scatter(sides) => Some(sides.as_ref().map(|c| {
                 (
-                    S::from_exact(&from_right.reflectance),
-                    S::from_exact(&from_right.transmittance),
-                ),
-                (
-                    S::from_exact(&from_left.reflectance),
-                    S::from_exact(&from_left.transmittance),
-                ),
-            ]),
+                    S::from_exact(&c.reflectance),
+                    S::from_exact(&c.transmittance),
+                )
+            })),
             _ => None,
         })
         .collect();
@@ -358,7 +339,7 @@ pub fn unmerged_render<S: Scalar>(
 }
 
 struct SHop<S> {
-    direction: usize,
+    travel: Direction,
     target: Option<usize>,
     length: Exact,
     factor: S,
@@ -367,7 +348,7 @@ struct SHop<S> {
 
 struct Walk<'a, S> {
     hops: &'a [[Option<SHop<S>>; 2]],
-    sides: &'a [Option<[(S, S); 2]>],
+    sides: &'a [Option<TwoSided<(S, S)>>],
     max_bounces: u32,
     max_events: u64,
     events: u64,
@@ -396,10 +377,12 @@ impl<S: Scalar> Walk<'_, S> {
         }
         let arriving = weight * hop.factor.clone();
         let arrival = time + hop.length.clone();
-        let (r, t) = &sides[hop.direction];
+        let (r, t) = sides.side(hop.travel.arrival_side());
         let hops = self.hops;
         if !r.is_zero() {
-            let back = hops[k][1 - hop.direction].as_ref().expect("real");
+            let back = hops[k][hop.travel.reversed().index()]
+                .as_ref()
+                .expect("real");
             self.depart(
                 back,
                 arrival.clone(),
@@ -408,7 +391,7 @@ impl<S: Scalar> Walk<'_, S> {
             );
         }
         if !t.is_zero() {
-            let on = hops[k][hop.direction].as_ref().expect("real");
+            let on = hops[k][hop.travel.index()].as_ref().expect("real");
             self.depart(on, arrival, bounces + 1, arriving * t.clone());
         }
     }

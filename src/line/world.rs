@@ -14,6 +14,7 @@
 //! - Light transmitted outward through the first or last interface leaves the world there.
 
 use crate::scalar::{format_exact, in_unit_interval, serde_exact, Exact};
+use crate::sided::TwoSided;
 use num_traits::{One, Signed, Zero};
 use serde::{Deserialize, Serialize};
 
@@ -312,6 +313,11 @@ impl Observer {
             from_right,
         }
     }
+
+    /// The two sensitivities by side: `minus` is `from_left`, `plus` is `from_right`.
+    pub fn sensitivity(&self) -> TwoSided<&Exact> {
+        TwoSided::new(&self.from_left, &self.from_right)
+    }
 }
 
 /// A 1D world as written by a user: the JSON world format.
@@ -514,13 +520,11 @@ pub enum WorldError {
 #[derive(Debug, Clone, PartialEq, Eq)]
 #[allow(clippy::large_enum_variant)] // one per interface, built once: boxing would only add noise
 pub enum ScatteringKernel {
-    /// Light is reflected and transmitted with the given coefficients.
-    Scatter {
-        /// For light arriving from the left.
-        from_left: Coefficients,
-        /// For light arriving from the right.
-        from_right: Coefficients,
-    },
+    /// Light is reflected and transmitted with the coefficients of the side it arrives from:
+    /// `minus` for light arriving from the left (travelling right), `plus` for light
+    /// arriving from the right. [`Direction::arrival_side`](crate::line::Direction::arrival_side)
+    /// says which side a direction of travel reads.
+    Scatter(TwoSided<Coefficients>),
     /// S = identity: light passes unchanged.
     Identity,
     /// S = 0: light leaves the world.
@@ -579,10 +583,7 @@ impl World {
                     let from_right = from_right.clone().unwrap_or_else(|| from_left.clone());
                     check_coefficients(&format!("interfaces[{i}].from_left"), from_left)?;
                     check_coefficients(&format!("interfaces[{i}].from_right"), &from_right)?;
-                    ScatteringKernel::Scatter {
-                        from_left: from_left.clone(),
-                        from_right,
-                    }
+                    ScatteringKernel::Scatter(TwoSided::new(from_left.clone(), from_right))
                 }
                 InterfaceKind::Fresnel => {
                     let n1 = if i == 0 {
@@ -595,11 +596,7 @@ impl World {
                     } else {
                         &media[i].index
                     };
-                    let c = fresnel_normal(n1, n2);
-                    ScatteringKernel::Scatter {
-                        from_left: c.clone(),
-                        from_right: c,
-                    }
+                    ScatteringKernel::Scatter(TwoSided::both(fresnel_normal(n1, n2)))
                 }
                 InterfaceKind::Virtual => ScatteringKernel::Identity,
                 InterfaceKind::Boundary => ScatteringKernel::Escape,

@@ -53,13 +53,6 @@ pub(super) struct Prepared<A: Arith, T> {
     pub(super) horizon: Option<T>,
 }
 
-pub(super) fn dir_index(d: Direction) -> usize {
-    match d {
-        Direction::Left => 0,
-        Direction::Right => 1,
-    }
-}
-
 /// The exact multipliers of a child: `coefficient` times what its hop does.
 pub(super) struct ExactChild {
     pub(super) target: Option<(u32, u8, Exact)>,
@@ -74,7 +67,7 @@ pub(super) fn exact_child(hop: &ExactHop, coefficient: &Exact) -> ExactChild {
     ExactChild {
         target: hop
             .target
-            .map(|k| (k as u32, dir_index(hop.direction) as u8, c(&hop.factor))),
+            .map(|k| (k as u32, hop.direction.index() as u8, c(&hop.factor))),
         length: hop.length.clone(),
         observers: hop
             .observers
@@ -122,16 +115,9 @@ pub(super) fn exact_plans(
         .map(|(j, kernel)| match kernel {
             ScatteringKernel::Identity => None,
             ScatteringKernel::Escape => Some([ExactPlan::Escape, ExactPlan::Escape]),
-            ScatteringKernel::Scatter {
-                from_left,
-                from_right,
-            } => {
+            ScatteringKernel::Scatter(sides) => {
                 let plan = |d: Direction| {
-                    // Travelling right means arriving from the left.
-                    let side = match d {
-                        Direction::Right => from_left,
-                        Direction::Left => from_right,
-                    };
+                    let side = sides.side(d.arrival_side());
                     let mut children = Vec::new();
                     for (coefficient, out) in
                         [(&side.reflectance, d.reversed()), (&side.transmittance, d)]
@@ -139,7 +125,7 @@ pub(super) fn exact_plans(
                         if coefficient.is_zero() {
                             continue;
                         }
-                        let hop = hops[j][dir_index(out)]
+                        let hop = hops[j][out.index()]
                             .as_ref()
                             .expect("real interfaces have hops");
                         children.push(exact_child(hop, coefficient));

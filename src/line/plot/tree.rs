@@ -144,7 +144,7 @@ impl Figure for SpaceTimeFigure<'_> {
         for (i, (f, kernel)) in world.interfaces().iter().zip(world.kernels()).enumerate() {
             let x = f.position.to_f64();
             let style = match kernel {
-                ScatteringKernel::Scatter { .. } => BLACK.mix(0.55).stroke_width(3),
+                ScatteringKernel::Scatter(_) => BLACK.mix(0.55).stroke_width(3),
                 ScatteringKernel::Identity => BLACK.mix(0.3).stroke_width(1),
                 ScatteringKernel::Escape => RGBColor(150, 20, 20).mix(0.6).stroke_width(4),
             };

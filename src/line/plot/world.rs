@@ -49,10 +49,8 @@ pub(crate) fn interface_lines(
 ) -> Vec<String> {
     let mut lines = vec![format!("I{index}")];
     match kernel {
-        ScatteringKernel::Scatter {
-            from_left,
-            from_right,
-        } => {
+        ScatteringKernel::Scatter(sides) => {
+            let (from_left, from_right) = (&sides.minus, &sides.plus);
             if fresnel {
                 lines.push("Fresnel".to_string());
             }
@@ -255,7 +253,7 @@ impl Figure for WorldFigure<'_> {
             };
             previous = Some((x, half, row));
             let (style, color) = match kernel {
-                ScatteringKernel::Scatter { .. } => (BLACK.stroke_width(5), BLACK),
+                ScatteringKernel::Scatter(_) => (BLACK.stroke_width(5), BLACK),
                 ScatteringKernel::Identity => (RGBColor(120, 120, 120).stroke_width(2), BLACK),
                 ScatteringKernel::Escape => (RGBColor(150, 20, 20).stroke_width(7), BLACK),
             };
