@@ -10,7 +10,7 @@ use tprf::line::{
     Observer, ScatteringKernel, World, WorldSpec,
 };
 use tprf::scalar::ratio;
-use tprf::{Budget, Exact, Scalar};
+use tprf::{Budget, Exact, Scalar, StopReason};
 
 fn q(n: i64, d: i64) -> Exact {
     ratio(n, d)
@@ -336,6 +336,34 @@ proptest! {
                 }
                 previous[i] = total;
             }
+        }
+    }
+
+    /// Terms before `complete_until` are final: a run with a larger horizon and no energy
+    /// threshold (the same bounce limit) has exactly the same terms before that time. When
+    /// the run says `exhausted` (or `bounce_limit`, `complete_until` = None) its train is the
+    /// whole train: the horizon-2H run adds nothing.
+    #[test]
+    fn terms_before_complete_until_are_final(g in world(false), budget in budget_strategy()) {
+        let w = build(&g);
+        let r = render::<Exact>(&w, &budget).unwrap();
+        let mut reference = Budget::new();
+        reference.max_bounces = budget.max_bounces;
+        reference.horizon = budget.horizon.as_ref().map(|h| h.clone() * q(2, 1));
+        let z = render::<Exact>(&w, &reference).unwrap();
+        for (a, b) in r.tprfs.iter().zip(&z.tprfs) {
+            match &r.stop.complete_until {
+                None => prop_assert_eq!(&a.terms, &b.terms, "stop {:?}", r.stop.reason),
+                Some(c) => {
+                    let before = |t: &&tprf::LayeredImpulse<Exact>| t.time < *c;
+                    let x: Vec<_> = a.terms.terms().iter().filter(before).collect();
+                    let y: Vec<_> = b.terms.terms().iter().filter(before).collect();
+                    prop_assert_eq!(x, y, "stop {:?} at {}", r.stop.reason, c);
+                }
+            }
+        }
+        if r.stop.reason == StopReason::Exhausted {
+            prop_assert!(r.ledger.in_flight.is_zero());
         }
     }
 

@@ -80,8 +80,9 @@ pub(crate) struct ExactHop {
     pub(crate) length: Exact,
     /// The fraction of the departing energy that arrives (product of media transmittances).
     pub(crate) factor: Exact,
-    /// (medium, fraction of the departing energy it absorbs).
-    pub(crate) absorbed: Vec<(usize, Exact)>,
+    /// (medium, optical length to where the wavefront enters it, fraction of the departing
+    /// energy it absorbs). The absorption is booked when the wavefront enters the medium.
+    pub(crate) absorbed: Vec<(usize, Exact, Exact)>,
     /// (observer, optical length to it, transmittance so far × the observer's sensitivity).
     pub(crate) observers: Vec<(usize, Exact, Exact)>,
 }
@@ -160,13 +161,16 @@ fn exact_hop(world: &World, from: HopStart, dir: Direction) -> ExactHop {
                 ));
             }
         }
-        hop.length += &(index.clone() * (end.clone() - &position).abs());
         let a = &media[medium].transmittance;
         if !a.is_one() {
-            hop.absorbed
-                .push((medium, hop.factor.clone() * (Exact::one() - a.clone())));
+            hop.absorbed.push((
+                medium,
+                hop.length.clone(),
+                hop.factor.clone() * (Exact::one() - a.clone()),
+            ));
             hop.factor *= a;
         }
+        hop.length += &(index.clone() * (end.clone() - &position).abs());
         position = end;
         if is_real(&world.kernels()[k]) {
             hop.target = Some(k);

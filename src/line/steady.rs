@@ -121,7 +121,7 @@ pub fn steady_state(world: &World) -> Result<SteadyState, SteadyError> {
         for (o, _, f) in &hop.observers {
             seen[*o] += energy.clone() * f.clone();
         }
-        for (m, f) in &hop.absorbed {
+        for (m, _, f) in &hop.absorbed {
             ledger.absorbed_by_medium[*m] += energy.clone() * f.clone();
         }
         if hop.target.is_none() {

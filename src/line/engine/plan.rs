@@ -18,9 +18,9 @@ pub(super) struct ChildPlan<W, T> {
     pub(super) ticks: T,
     /// (observer, tick offset, multiplier).
     pub(super) observers: Vec<(usize, T, W)>,
-    /// (medium, multiplier absorbed).
-    pub(super) media: Vec<(usize, W)>,
-    /// (interface, multiplier) that leaves the world.
+    /// (medium, tick offset of its entry, multiplier absorbed).
+    pub(super) media: Vec<(usize, T, W)>,
+    /// (interface, multiplier) that leaves the world, at the end of the hop (`ticks`).
     pub(super) escape: Option<(usize, W)>,
 }
 
@@ -58,7 +58,7 @@ pub(super) struct ExactChild {
     pub(super) target: Option<(u32, u8, Exact)>,
     pub(super) length: Exact,
     pub(super) observers: Vec<(usize, Exact, Exact)>,
-    pub(super) media: Vec<(usize, Exact)>,
+    pub(super) media: Vec<(usize, Exact, Exact)>,
     pub(super) escape: Option<(usize, Exact)>,
 }
 
@@ -74,7 +74,11 @@ pub(super) fn exact_child(hop: &ExactHop, coefficient: &Exact) -> ExactChild {
             .iter()
             .map(|(o, l, f)| (*o, l.clone(), c(f)))
             .collect(),
-        media: hop.absorbed.iter().map(|(m, f)| (*m, c(f))).collect(),
+        media: hop
+            .absorbed
+            .iter()
+            .map(|(m, l, f)| (*m, l.clone(), c(f)))
+            .collect(),
         escape: match hop.target {
             None => Some((
                 hop.escape_at
@@ -92,7 +96,7 @@ pub(super) fn multipliers(child: &ExactChild) -> impl Iterator<Item = &Exact> {
         .iter()
         .map(|t| &t.2)
         .chain(child.observers.iter().map(|o| &o.2))
-        .chain(child.media.iter().map(|m| &m.1))
+        .chain(child.media.iter().map(|m| &m.2))
         .chain(child.escape.iter().map(|e| &e.1))
 }
 
@@ -155,7 +159,11 @@ pub(super) fn convert_child<A: Arith, T: Tick>(
     quantum: &Exact,
     emission: bool,
 ) -> Option<ChildPlan<A::W, T>> {
-    let ticks = |x: &Exact| -> Option<T> { T::from_big(&(x / quantum).to_integer()) };
+    let ticks = |x: &Exact| -> Option<T> {
+        let t = x / quantum;
+        debug_assert!(t.is_integer(), "every length is a multiple of the quantum");
+        T::from_big(&t.to_integer())
+    };
     let m = |x: &Exact| {
         if emission {
             arith.emission_multiplier(x)
@@ -171,7 +179,11 @@ pub(super) fn convert_child<A: Arith, T: Tick>(
             .iter()
             .map(|(o, l, f)| Some((*o, ticks(l)?, m(f))))
             .collect::<Option<Vec<_>>>()?,
-        media: child.media.iter().map(|(k, f)| (*k, m(f))).collect(),
+        media: child
+            .media
+            .iter()
+            .map(|(k, l, f)| Some((*k, ticks(l)?, m(f))))
+            .collect::<Option<Vec<_>>>()?,
         escape: child.escape.as_ref().map(|(j, f)| (*j, m(f))),
     })
 }

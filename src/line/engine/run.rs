@@ -1,7 +1,7 @@
 //! The run: the Neumann series in time order, until a budget binds.
 
 use super::arith::{exact_arith, Arith, FloatArith};
-use super::frontier::{Entry, Frontier, MAX_RING};
+use super::frontier::{Entry, Frontier, Kind, MAX_RING};
 use super::plan::{prepare, ChildPlan, Plan, Prepared};
 use super::ticks::{Overflow, Tick};
 use crate::line::world::World;
@@ -10,7 +10,6 @@ use crate::scalar::{exact_to_f64, Exact, Scalar};
 use crate::transport::{Budget, EnergyLedger, Render, Stop, StopReason, Tprf};
 use num_bigint::{BigInt, BigUint};
 use rustc_hash::FxHashMap;
-use std::collections::BinaryHeap;
 
 /// Per-level accumulators: acc[element][level].
 struct Levels<W> {
@@ -65,25 +64,24 @@ struct Run<'a, A: Arith, T> {
     pub(super) terms: usize,
     pub(super) events: u64,
     pub(super) peak_live: usize,
+    /// Whether a reading was dropped because it is after the horizon.
+    pub(super) beyond_horizon: bool,
+    /// The time of the batch a budget stopped the run in (event, term and energy limits).
+    pub(super) stopped_at: Option<T>,
 }
 
 impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
     pub(super) fn new(prep: &'a Prepared<A, T>, budget: &'a Budget, world: &World) -> Self {
         let frontier = match (prep.max_hop, prep.start_spread) {
-            (Some(h), Some(s)) if h.saturating_add(s) < MAX_RING => Frontier::Ring {
-                buckets: (0..=(h + s)).map(|_| Vec::new()).collect(),
-                base: prep
-                    .emissions
+            (Some(h), Some(s)) if h.saturating_add(s) < MAX_RING => Frontier::ring(
+                (h + s + 1) as usize,
+                prep.emissions
                     .iter()
                     .filter_map(|(t, _)| t.as_i64())
                     .min()
                     .unwrap_or(0),
-                pending: 0,
-            },
-            _ => Frontier::Heap {
-                heap: BinaryHeap::new(),
-                map: FxHashMap::default(),
-            },
+            ),
+            _ => Frontier::heap(),
         };
         let interfaces = world.interfaces().len();
         Run {
@@ -100,6 +98,8 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
             terms: 0,
             events: 0,
             peak_live: 0,
+            beyond_horizon: false,
+            stopped_at: None,
         }
     }
 
@@ -110,9 +110,51 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
         }
     }
 
+    /// Books energy that reaches medium or interface `site` at `ticks`: now when that is
+    /// now (`offset` zero), else as a settlement entry of the frontier, booked when the run's
+    /// time reaches it.
+    #[allow(clippy::too_many_arguments)]
+    fn settle_at(
+        &mut self,
+        kind: Kind,
+        site: usize,
+        ticks: &T,
+        offset: &T,
+        level: u32,
+        x: A::W,
+    ) -> Result<(), Overflow> {
+        if offset.is_zero() {
+            self.book(kind, site, level, &x);
+        } else {
+            let t = ticks.plus(offset).ok_or(Overflow)?;
+            self.frontier.push(
+                &self.prep.arith,
+                t,
+                Entry {
+                    site: site as u32,
+                    kind,
+                    bounces: level,
+                    weight: x,
+                },
+            );
+        }
+        Ok(())
+    }
+
+    /// Books absorbed or escaped energy in the ledger.
+    fn book(&mut self, kind: Kind, site: usize, level: u32, x: &A::W) {
+        let arith = &self.prep.arith;
+        match kind {
+            Kind::Absorbed => self.absorbed_medium.add(arith, site, level, x),
+            Kind::Escaped => self.escaped.add(arith, site, level, x),
+            Kind::Arrival(_) => unreachable!("arrivals are scattered, not booked"),
+        }
+        self.settle(x, level);
+    }
+
     /// `Propagate`: a child of a parent of weight `w` (at `level − 1`, or the emission) leaves
-    /// along its plan at `ticks`; observers read it, media absorb their share, and it arrives
-    /// at the next real interface or leaves the world.
+    /// along its plan at `ticks`; observers read it, media absorb their share when it enters
+    /// them, and it arrives at the next real interface or leaves the world.
     pub(super) fn propagate(
         &mut self,
         child: &ChildPlan<A::W, T>,
@@ -124,6 +166,7 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
         for (o, offset, m) in &child.observers {
             let t = ticks.plus(offset).ok_or(Overflow)?;
             if self.prep.horizon.as_ref().is_some_and(|h| t > *h) {
+                self.beyond_horizon = true;
                 continue;
             }
             let x = arith.mul(w, m);
@@ -136,17 +179,16 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
                 }
             }
         }
-        for (k, m) in &child.media {
+        for (k, offset, m) in &child.media {
             let x = arith.mul(w, m);
-            self.absorbed_medium.add(arith, *k, level, &x);
-            self.settle(&x, level);
+            self.settle_at(Kind::Absorbed, *k, ticks, offset, level, x)?;
         }
         if let Some((j, m)) = &child.escape {
-            let x = arith.mul(w, m);
-            self.escaped.add(arith, *j, level, &x);
-            self.settle(&x, level);
+            let x = self.prep.arith.mul(w, m);
+            self.settle_at(Kind::Escaped, *j, ticks, &child.ticks, level, x)?;
         }
         if let Some((k, d, m)) = &child.target {
+            let arith = &self.prep.arith;
             let x = arith.mul(w, m);
             if !arith.is_zero(&x) {
                 let t = ticks.plus(&child.ticks).ok_or(Overflow)?;
@@ -154,8 +196,8 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
                     arith,
                     t,
                     Entry {
-                        interface: *k,
-                        direction: *d,
+                        site: *k,
+                        kind: Kind::Arrival(*d),
                         bounces: level,
                         weight: x,
                     },
@@ -169,10 +211,14 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
     pub(super) fn scatter(&mut self, ticks: &T, e: &Entry<A::W>) -> Result<(), Overflow> {
         let prep = self.prep;
         let arith = &prep.arith;
-        let j = e.interface as usize;
+        let j = e.site as usize;
+        let Kind::Arrival(d) = e.kind else {
+            self.book(e.kind, j, e.bounces, &e.weight);
+            return Ok(());
+        };
         let plan = &prep.plans[j]
             .as_ref()
-            .expect("only real interfaces are targets")[e.direction as usize];
+            .expect("only real interfaces are targets")[d as usize];
         match plan {
             Plan::Escape => {
                 self.escaped.add(arith, j, e.bounces, &e.weight);
@@ -205,12 +251,16 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
         for (start, child) in &prep.emissions {
             self.propagate(child, start, 0, &unit)?;
         }
-        self.peak_live = self.frontier.len();
+        self.peak_live = self.frontier.wavefronts();
         let threshold = self.budget.energy_threshold.as_ref().map(exact_to_f64);
         let mut batch: Vec<Entry<A::W>> = Vec::new();
         loop {
             let Some(t) = self.frontier.next_time() else {
-                return Ok(if self.parked.acc[0].is_empty() {
+                // Nothing left to process. Readings dropped past the horizon mean the train
+                // is not complete: the horizon stopped it.
+                return Ok(if self.beyond_horizon {
+                    StopReason::Horizon
+                } else if self.parked.acc[0].is_empty() {
                     StopReason::Exhausted
                 } else {
                     StopReason::BounceLimit
@@ -220,6 +270,15 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
                 return Ok(StopReason::Horizon);
             }
             self.frontier.take(&prep.arith, &t, &mut batch);
+            // Settlements first: they are booked whatever budget binds at this time.
+            batch.retain(|e| {
+                if e.is_settlement() {
+                    self.book(e.kind, e.site as usize, e.bounces, &e.weight);
+                    false
+                } else {
+                    true
+                }
+            });
             let mut stop = None;
             let mut done = 0;
             for e in batch.iter() {
@@ -241,11 +300,14 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
                 self.scatter(&t, e)?;
                 done += 1;
             }
-            self.peak_live = self.peak_live.max(self.frontier.len() + batch.len() - done);
+            self.peak_live = self
+                .peak_live
+                .max(self.frontier.wavefronts() + batch.len() - done);
             if let Some(reason) = stop {
                 for e in batch.drain(done..) {
                     self.frontier.push(&prep.arith, t.clone(), e);
                 }
+                self.stopped_at = Some(t);
                 return Ok(reason);
             }
         }
@@ -290,8 +352,8 @@ fn run_with<S: Scalar, A: Arith, T: Tick>(
         StopReason::Exhausted | StopReason::BounceLimit => None,
         StopReason::Horizon => budget.horizon.clone(),
         _ => run
-            .frontier
-            .next_time()
+            .stopped_at
+            .as_ref()
             .map(|t| Exact::from_integer(t.to_big()) * q),
     };
     let tprfs = world

@@ -14,6 +14,7 @@ pub(super) trait Tick: Clone + Ord + Hash + Debug + Send + Sync {
     fn plus(&self, other: &Self) -> Option<Self>;
     fn to_f64(&self) -> f64;
     fn as_i64(&self) -> Option<i64>;
+    fn is_zero(&self) -> bool;
 }
 
 impl Tick for i64 {
@@ -34,6 +35,10 @@ impl Tick for i64 {
     fn as_i64(&self) -> Option<i64> {
         Some(*self)
     }
+    #[inline]
+    fn is_zero(&self) -> bool {
+        *self == 0
+    }
 }
 
 impl Tick for BigInt {
@@ -52,23 +57,28 @@ impl Tick for BigInt {
     fn as_i64(&self) -> Option<i64> {
         None
     }
+    fn is_zero(&self) -> bool {
+        num_traits::Zero::is_zero(self)
+    }
 }
 
 /// A tick count overflowed `i64`: the run is repeated with `BigInt` ticks.
 pub(super) struct Overflow;
 
-/// The time quantum of a world: the rational gcd of every optical length between
-/// consecutive points (interfaces, emitters, observers) and every start time.
+/// The time quantum of a world: the rational gcd of every start time, every hop's optical
+/// length, and the optical lengths from a hop's start to every observer it passes and every
+/// absorbing medium it enters (where readings and absorptions happen).
 pub(super) fn time_quantum(hops: &[[Option<ExactHop>; 2]], emissions: &[ExactEmission]) -> Exact {
-    let mut values: Vec<Exact> = Vec::new();
-    for h in hops.iter().flatten().flatten() {
+    let mut values: Vec<Exact> = emissions.iter().map(|e| e.1.abs()).collect();
+    let all_hops = hops
+        .iter()
+        .flatten()
+        .flatten()
+        .chain(emissions.iter().map(|e| &e.2));
+    for h in all_hops {
         values.push(h.length.clone());
         values.extend(h.observers.iter().map(|o| o.1.clone()));
-    }
-    for (_, start, h, _) in emissions {
-        values.push(start.abs());
-        values.push(h.length.clone());
-        values.extend(h.observers.iter().map(|o| o.1.clone()));
+        values.extend(h.absorbed.iter().map(|m| m.1.clone()));
     }
     rational_gcd(values.iter())
 }
