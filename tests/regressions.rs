@@ -114,3 +114,98 @@ fn medium_absorption_is_booked_when_the_wavefront_enters_the_medium() {
     assert!(r.ledger.in_flight.is_zero());
     assert!(r.ledger.imbalance().is_zero());
 }
+
+/// A cavity whose numerators outgrow `u128` within a few bounces, behind which lies a medium
+/// of transmittance 0: interfaces at 0 and 1 with R = 1 − 2⁻⁴⁰, T = 2⁻⁴⁰ (the implicit
+/// denominator grows by 2⁴⁰ per bounce, so from the fourth bounce on the numerators need more
+/// than 128 bits), medium (1, 2) with transmittance 0, a partial interface (R = T = 1/2) at 2,
+/// clear vacuum to a virtual end at 3. An emitter at 1/2 sends 1 to the right; an observer
+/// "front" at 1/4 reads left-travelling light and "behind" at 5/2 right-travelling light.
+///
+/// By hand: the pulse bounces in the cavity, arriving at 1 at t = 1/2 + 2m and at 0 at
+/// t = 3/2 + 2m (m = 0, 1, …), with R^(2m) and R^(2m+1) respectively. Whatever enters the
+/// medium is absorbed there, so nothing ever reaches 2: the only events are the cavity's
+/// arrivals, and "behind" sees nothing. "front" reads R^(2m+1) at 5/4 + 2m (bounces 2m + 1).
+fn zero_behind_a_deep_cavity() -> World {
+    let big = Exact::from_integer(num_bigint::BigInt::from(1u64 << 40));
+    let t = Exact::from_integer(1.into()) / big;
+    let r = Exact::from_integer(1.into()) - t.clone();
+    WorldSpec::new("a transmittance-0 medium behind a deep cavity")
+        .interface(Interface::partial(q(0, 1), r.clone(), t.clone()))
+        .interface(Interface::partial(q(1, 1), r, t))
+        .interface(Interface::partial(q(2, 1), q(1, 2), q(1, 2)))
+        .interface(Interface::virtual_at(q(3, 1)))
+        .medium(Medium::vacuum())
+        .medium(Medium {
+            index: q(1, 1),
+            transmittance: q(0, 1),
+        })
+        .medium(Medium::vacuum())
+        .emitter(Emitter::new(q(1, 2), q(0, 1), q(1, 1)))
+        .observer(Observer::new("front", q(1, 4), q(0, 1), q(1, 1)))
+        .observer(Observer::new("behind", q(5, 2), q(1, 1), q(0, 1)))
+        .build()
+        .unwrap()
+}
+
+fn cavity_r() -> Exact {
+    let t = Exact::new(1.into(), num_bigint::BigInt::from(1u64 << 40));
+    Exact::from_integer(1.into()) - t
+}
+
+fn power(x: &Exact, k: u32) -> Exact {
+    (0..k).fold(Exact::from_integer(1.into()), |acc, _| acc * x.clone())
+}
+
+#[test]
+fn zero_weights_past_u128_do_not_propagate() {
+    let w = zero_behind_a_deep_cavity();
+    let r = cavity_r();
+    let t = Exact::from_integer(1.into()) - r.clone();
+    let run = render::<Exact>(&w, &Budget::new().with_horizon(q(20, 1))).unwrap();
+    // Arrivals at 1 at 1/2, 5/2, …, 37/2 and at 0 at 3/2, 7/2, …, 39/2: ten each up to
+    // t = 20 (the next, at 1, is at 41/2).
+    assert_eq!(run.stop.events, 20);
+    assert_eq!(run.stop.reason, StopReason::Horizon);
+    assert_eq!(run.stop.complete_until, Some(q(20, 1)));
+    assert!(run.tprfs[1].terms.is_empty());
+    let front = run.tprfs[0].terms.terms();
+    assert_eq!(front.len(), 10);
+    for (m, term) in front.iter().enumerate() {
+        let m = m as u32;
+        assert_eq!(term.time, q(5, 4) + q(2 * m as i64, 1));
+        assert_eq!(term.bounces, 2 * m + 1);
+        assert_eq!(term.weight, power(&r, 2 * m + 1));
+    }
+    // Twenty reflections so far; the medium took T·R^(2m) at each arrival at 1 and T·R^(2m+1)
+    // left through 0 at each arrival there.
+    assert_eq!(run.ledger.in_flight, power(&r, 20));
+    let into_medium: Exact = (0..10).map(|m| t.clone() * power(&r, 2 * m)).sum();
+    let out_left: Exact = (0..10).map(|m| t.clone() * power(&r, 2 * m + 1)).sum();
+    assert_eq!(run.ledger.absorbed_by_medium[1], into_medium);
+    assert_eq!(run.ledger.escaped_by_interface[0], out_left);
+    assert!(run.ledger.imbalance().is_zero());
+}
+
+#[test]
+fn zero_weight_readings_do_not_count_towards_max_terms() {
+    let w = zero_behind_a_deep_cavity();
+    let r = cavity_r();
+    // Five terms: front's readings m = 0..4, the fifth sent by the arrival at 1 at 17/2. The
+    // budget binds before the next event (the arrival at 0 at 19/2), after 5 arrivals at 1
+    // and 4 at 0; still in flight is the wavefront reflected nine times.
+    let run =
+        render::<Exact>(&w, &Budget::new().with_horizon(q(100, 1)).with_max_terms(5)).unwrap();
+    assert_eq!(run.stop.reason, StopReason::TermLimit);
+    assert_eq!(run.stop.events, 9);
+    assert_eq!(run.stop.complete_until, Some(q(19, 2)));
+    assert_eq!(run.tprfs[0].terms.len(), 5);
+    assert!(run.tprfs[1].terms.is_empty());
+    assert_eq!(run.ledger.in_flight, power(&r, 9));
+    // The f64 path stops at the same place.
+    let fast = render::<f64>(&w, &Budget::new().with_horizon(q(100, 1)).with_max_terms(5)).unwrap();
+    assert_eq!(
+        (fast.stop.reason, fast.stop.events),
+        (StopReason::TermLimit, 9)
+    );
+}

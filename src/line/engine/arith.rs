@@ -152,6 +152,15 @@ impl Wide {
 }
 
 impl Num {
+    /// Whether the value is zero, in whichever representation it is held.
+    pub(super) fn is_zero(&self) -> bool {
+        match self {
+            Num::Small(v) => *v == 0,
+            Num::Wide(w) => w.limbs[..w.len].iter().all(|l| *l == 0),
+            Num::Big(b) => b.is_zero(),
+        }
+    }
+
     pub(super) fn to_biguint(&self) -> BigUint {
         match self {
             Num::Small(v) => BigUint::from(*v),
@@ -212,7 +221,7 @@ impl Arith for ExactArith {
     }
     #[inline]
     fn is_zero(&self, w: &Num) -> bool {
-        matches!(w, Num::Small(0))
+        w.is_zero()
     }
     #[inline]
     fn mul(&self, w: &Num, m: &Num) -> Num {
@@ -220,6 +229,9 @@ impl Arith for ExactArith {
             if let Some(v) = a.checked_mul(*b) {
                 return Num::Small(v);
             }
+        }
+        if w.is_zero() || m.is_zero() {
+            return Num::Small(0);
         }
         if let (Some(a), Num::Small(b)) = (w.as_wide(), m) {
             if let Ok(b) = u64::try_from(*b) {
@@ -336,6 +348,26 @@ mod tests {
             x.add(&mut s, &b);
             prop_assert_eq!(s.to_biguint(), &va + &vb);
         }
+    }
+
+    /// Zero is zero in every representation, and a product with zero is held small.
+    #[test]
+    fn zero_is_recognised_in_every_representation() {
+        let x = arith();
+        let wide = Num::Wide(Wide::from_u128(u128::MAX).mul_u64(u64::MAX).unwrap());
+        let big = Num::Big(BigUint::from(u128::MAX) * BigUint::from(u128::MAX));
+        for n in [&wide, &big] {
+            assert!(!x.is_zero(n));
+            assert_eq!(x.mul(n, &Num::Small(0)), Num::Small(0));
+            assert_eq!(x.mul(&Num::Small(0), n), Num::Small(0));
+        }
+        let wide_zero = Num::Wide(Wide {
+            len: 3,
+            limbs: [0; LIMBS],
+        });
+        assert!(x.is_zero(&wide_zero));
+        assert!(x.is_zero(&Num::Big(BigUint::zero())));
+        assert!(x.is_zero(&Num::Small(0)));
     }
 
     #[test]

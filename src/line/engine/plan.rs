@@ -62,31 +62,42 @@ pub(super) struct ExactChild {
     pub(super) escape: Option<(usize, Exact)>,
 }
 
+/// The exact child of `hop` sent with `coefficient`. Parts with a zero multiplier (behind a
+/// medium of transmittance 0) are left out: they would only carry zeros.
 pub(super) fn exact_child(hop: &ExactHop, coefficient: &Exact) -> ExactChild {
     let c = |x: &Exact| coefficient.clone() * x.clone();
+    let arriving = c(&hop.factor);
+    let (target, escape) = match hop.target {
+        _ if arriving.is_zero() => (None, None),
+        Some(k) => (
+            Some((k as u32, hop.direction.index() as u8, arriving)),
+            None,
+        ),
+        None => (
+            None,
+            Some((
+                hop.escape_at
+                    .expect("a hop without a target leaves the world"),
+                arriving,
+            )),
+        ),
+    };
     ExactChild {
-        target: hop
-            .target
-            .map(|k| (k as u32, hop.direction.index() as u8, c(&hop.factor))),
+        target,
         length: hop.length.clone(),
         observers: hop
             .observers
             .iter()
             .map(|(o, l, f)| (*o, l.clone(), c(f)))
+            .filter(|o| !o.2.is_zero())
             .collect(),
         media: hop
             .absorbed
             .iter()
             .map(|(m, l, f)| (*m, l.clone(), c(f)))
+            .filter(|m| !m.2.is_zero())
             .collect(),
-        escape: match hop.target {
-            None => Some((
-                hop.escape_at
-                    .expect("a hop without a target leaves the world"),
-                c(&hop.factor),
-            )),
-            Some(_) => None,
-        },
+        escape,
     }
 }
 

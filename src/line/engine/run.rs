@@ -123,6 +123,9 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
         level: u32,
         x: A::W,
     ) -> Result<(), Overflow> {
+        if self.prep.arith.is_zero(&x) {
+            return Ok(());
+        }
         if offset.is_zero() {
             self.book(kind, site, level, &x);
         } else {
@@ -170,6 +173,10 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
                 continue;
             }
             let x = arith.mul(w, m);
+            if arith.is_zero(&x) {
+                // Nothing to read (an f64 underflow): no term.
+                continue;
+            }
             let map = &mut self.seen[*o];
             match map.get_mut(&(t.clone(), level)) {
                 Some(acc) => arith.add(acc, &x),
