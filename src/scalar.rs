@@ -109,31 +109,25 @@ impl Scalar for f64 {
     }
 }
 
-/// The `f64` nearest to an exact rational, also when numerator and denominator are too large
-/// for `f64` on their own.
+/// The `f64` nearest to an exact rational (correctly rounded: to nearest, ties to even),
+/// also when numerator and denominator are too large for `f64` on their own, and for
+/// subnormal results. Beyond the `f64` range it is ±infinity, below half the smallest
+/// subnormal ±0.
+///
+/// This is num-rational's conversion, which divides exactly in integers with two guard bits
+/// and the remainder as sticky bit (tested against neighbouring `f64`s in exact arithmetic).
 ///
 /// # Example
 /// ```
 /// let x = tprf::parse_exact("1/3").unwrap();
 /// assert_eq!(tprf::scalar::exact_to_f64(&x), 1.0 / 3.0);
+/// // 2^-1075 · 3 lies halfway between the subnormals 2^-1074 and 2^-1073: to the even one.
+/// let tie = tprf::parse_exact("3").unwrap() / num_traits::pow(tprf::parse_exact("2").unwrap(), 1075);
+/// assert_eq!(tprf::scalar::exact_to_f64(&tie), 2f64.powi(-1073));
 /// ```
 pub fn exact_to_f64(x: &Exact) -> f64 {
-    if let (Some(n), Some(d)) = (x.numer().to_f64(), x.denom().to_f64()) {
-        if n.is_finite() && d.is_finite() && n.abs() < 9.0e15 && d < 9.0e15 {
-            return n / d;
-        }
-    }
-    // Scale to keep 64 significant bits of the quotient, then divide exactly in integers.
-    let n_bits = x.numer().bits() as i64;
-    let d_bits = x.denom().bits() as i64;
-    let shift = 64 - (n_bits - d_bits);
-    let (num, den) = if shift >= 0 {
-        (x.numer().clone() << (shift as usize), x.denom().clone())
-    } else {
-        (x.numer().clone(), x.denom().clone() << ((-shift) as usize))
-    };
-    let q = (num / den).to_f64().unwrap_or(f64::NAN);
-    q * 2f64.powi(-(shift.clamp(i32::MIN as i64, i32::MAX as i64) as i32))
+    // `None` only for NaN, which a rational with a non-zero denominator never is.
+    ToPrimitive::to_f64(x).unwrap_or(f64::NAN)
 }
 
 /// Why a piece of text is not a rational number.

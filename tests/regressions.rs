@@ -209,3 +209,125 @@ fn zero_weight_readings_do_not_count_towards_max_terms() {
         (StopReason::TermLimit, 9)
     );
 }
+
+/// Whether `f` is the correctly rounded (to nearest, ties to even) `f64` of `x`, decided in
+/// exact rational arithmetic independently of the conversion: no neighbour of `f` is closer
+/// to `x`, and on a tie `f` has an even significand. Infinity is right only beyond
+/// f64::MAX + ½ ulp.
+fn is_correctly_rounded(x: &Exact, f: f64) -> Result<(), String> {
+    let exact = |v: f64| Exact::from_float(v).expect("finite");
+    if f.is_infinite() {
+        let half_ulp = exact(f64::MAX) - exact(f64::MAX.next_down());
+        let limit = exact(f64::MAX) + half_ulp / Exact::from_integer(2.into());
+        return if (f > 0.0 && *x >= limit) || (f < 0.0 && *x <= -limit) {
+            Ok(())
+        } else {
+            Err(format!("{f} for {x}"))
+        };
+    }
+    let d = (x - exact(f)).abs();
+    for n in [f.next_up(), f.next_down()] {
+        if n.is_infinite() {
+            continue;
+        }
+        let dn = (x - exact(n)).abs();
+        if dn < d || (dn == d && f.to_bits() & 1 == 1) {
+            return Err(format!(
+                "{f:e} for {x}: its neighbour {n:e} is nearer or even"
+            ));
+        }
+    }
+    Ok(())
+}
+
+use num_traits::Signed;
+use proptest::prelude::*;
+use tprf::scalar::exact_to_f64;
+
+/// A rational of random numerator and denominator (up to 320 bits each) times 2^e,
+/// e ∈ [−1200, 1100]: huge, tiny (subnormal and below) and ordinary values.
+fn rational() -> impl Strategy<Value = Exact> {
+    (
+        prop::collection::vec(any::<u32>(), 1..=10),
+        prop::collection::vec(any::<u32>(), 1..=10),
+        -1200i32..=1100,
+        any::<bool>(),
+    )
+        .prop_filter_map("non-zero denominator", |(n, d, e, negative)| {
+            let n = num_bigint::BigInt::from(num_bigint::BigUint::new(n));
+            let d = num_bigint::BigInt::from(num_bigint::BigUint::new(d));
+            if d.is_zero() {
+                return None;
+            }
+            let two = Exact::from_integer(2.into());
+            let scale = if e >= 0 {
+                num_traits::pow(two, e as usize)
+            } else {
+                Exact::from_integer(1.into()) / num_traits::pow(two, (-e) as usize)
+            };
+            let x = Exact::new(n, d) * scale;
+            Some(if negative { -x } else { x })
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 2000,
+        failure_persistence: Some(Box::new(proptest::test_runner::FileFailurePersistence::Direct(
+            "proptest-regressions/regressions.txt",
+        ))),
+        ..ProptestConfig::default()
+    })]
+
+    /// exact_to_f64 is correctly rounded for every magnitude, subnormals included.
+    #[test]
+    fn exact_to_f64_is_correctly_rounded(x in rational()) {
+        let f = exact_to_f64(&x);
+        prop_assert!(is_correctly_rounded(&x, f).is_ok(), "{}", is_correctly_rounded(&x, f).unwrap_err());
+    }
+}
+
+#[test]
+fn exact_to_f64_rounds_ties_and_the_extremes_correctly() {
+    let two = Exact::from_integer(2.into());
+    let p = |e: i32| -> Exact {
+        if e >= 0 {
+            num_traits::pow(two.clone(), e as usize)
+        } else {
+            Exact::from_integer(1.into()) / num_traits::pow(two.clone(), (-e) as usize)
+        }
+    };
+    let int = |v: i64| Exact::from_integer(v.into());
+    // By hand, with m = 2^-1074 the smallest subnormal:
+    let cases: Vec<(Exact, f64)> = vec![
+        // m/2 is a tie between 0 and m: to the even one, 0.
+        (p(-1075), 0.0),
+        // 3m/2 is a tie between m and 2m: to the even significand, 2m.
+        (int(3) * p(-1075), 2.0 * 2f64.powi(-1074)),
+        // Just above m/2 rounds up to m.
+        (p(-1075) + p(-1200), 2f64.powi(-1074)),
+        // 2^-1010 and 2^-1073 are exact (normal and subnormal).
+        (p(-1010), 2f64.powi(-1010)),
+        (p(-1073), 2f64.powi(-1073)),
+        // (1/3)·2^-1030 = (2^44/3)·m = 5864062014805.33…·m: a subnormal, to the nearest
+        // integer multiple of m, the floor (the remainder 1/3 is below 1/2).
+        (p(-1030) / int(3), f64::from_bits((1u64 << 44) / 3)),
+        // 1 + 2^-53 is a tie between 1 and 1 + 2^-52: to the even one, 1.
+        (int(1) + p(-53), 1.0),
+        // 1 + 3·2^-53 is a tie between 1 + 2^-52 and 1 + 2^-51: to 1 + 2^-51.
+        (int(1) + int(3) * p(-53), 1.0 + 2f64.powi(-51)),
+        // f64::MAX exactly, and beyond MAX + ½ ulp: infinity.
+        (Exact::from_float(f64::MAX).unwrap(), f64::MAX),
+        (p(1024), f64::INFINITY),
+        (-p(1024), f64::NEG_INFINITY),
+    ];
+    for (x, expected) in cases {
+        let f = exact_to_f64(&x);
+        assert_eq!(
+            f.to_bits(),
+            expected.to_bits(),
+            "{x}: {f:e} != {expected:e}"
+        );
+        is_correctly_rounded(&x, f).unwrap();
+    }
+}
