@@ -288,7 +288,8 @@ proptest! {
     }
 
     /// The f64 path agrees with the exact one to 1e-12 relative, term by term, and merges
-    /// the same times (the same number of terms).
+    /// the same times (the same number of terms). Its times are the exact times correctly
+    /// rounded (they are exact ticks of the quantum in both paths).
     #[test]
     fn f64_agrees_with_exact(g in world(false), budget in budget_strategy()) {
         let w = build(&g);
@@ -300,7 +301,7 @@ proptest! {
             for (a, b) in x.terms.terms().iter().zip(y.terms.terms()) {
                 prop_assert_eq!(a.bounces, b.bounces);
                 let (ta, wa) = (a.time.to_f64(), a.weight.to_f64());
-                prop_assert!((ta - b.time).abs() <= 1e-12 * ta.abs().max(1e-300));
+                prop_assert_eq!(ta.to_bits(), b.time.to_bits(), "{} is not {:e}", a.time, b.time);
                 prop_assert!((wa - b.weight).abs() <= 1e-12 * wa.abs());
             }
         }

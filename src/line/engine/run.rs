@@ -9,6 +9,7 @@ use crate::response::{LayeredImpulse, LayeredTrain};
 use crate::scalar::{exact_to_f64, Exact, Scalar};
 use crate::transport::{Budget, EnergyLedger, Render, Stop, StopReason, Tprf};
 use num_bigint::{BigInt, BigUint};
+use num_traits::ToPrimitive;
 use rustc_hash::FxHashMap;
 
 /// Per-level accumulators: acc[element][level].
@@ -321,6 +322,40 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
     }
 }
 
+/// The `f64` nearest to a time of `ticks` × quantum: the exact product, correctly rounded.
+struct TimeToF64<'a> {
+    quantum: &'a Exact,
+    /// The quantum's numerator and denominator when both are at most 2⁵³.
+    small: Option<(i64, i64)>,
+}
+
+impl<'a> TimeToF64<'a> {
+    const EXACT_INT: u64 = 1 << 53;
+
+    fn new(quantum: &'a Exact) -> Self {
+        let small = match (quantum.numer().to_i64(), quantum.denom().to_i64()) {
+            (Some(p), Some(q)) if p.unsigned_abs() <= Self::EXACT_INT && q <= 1 << 53 => {
+                Some((p, q))
+            }
+            _ => None,
+        };
+        Self { quantum, small }
+    }
+
+    fn convert<T: Tick>(&self, ticks: &T) -> f64 {
+        // With ticks·p and q both exact in f64 (at most 2⁵³), one IEEE division rounds the
+        // exact quotient correctly.
+        if let (Some((p, q)), Some(t)) = (self.small, ticks.as_i64()) {
+            if let Some(n) = t.checked_mul(p) {
+                if n.unsigned_abs() <= Self::EXACT_INT {
+                    return n as f64 / q as f64;
+                }
+            }
+        }
+        exact_to_f64(&(Exact::from_integer(ticks.to_big()) * self.quantum))
+    }
+}
+
 fn run_with<S: Scalar, A: Arith, T: Tick>(
     world: &World,
     budget: &Budget,
@@ -347,12 +382,12 @@ fn run_with<S: Scalar, A: Arith, T: Tick>(
         in_flight,
     };
     let q = &prep.quantum;
-    let q_f64 = exact_to_f64(q);
+    let to_f64 = TimeToF64::new(q);
     let time_of = |t: &T| -> S {
         if S::EXACT {
             S::from_exact(&(Exact::from_integer(t.to_big()) * q))
         } else {
-            S::from_f64(t.to_f64() * q_f64)
+            S::from_f64(to_f64.convert(t))
         }
     };
     let complete_until = match reason {

@@ -1,7 +1,7 @@
 //! Ticks: times as exact integer multiples of the world's time quantum.
 
 use crate::line::propagate::{ExactEmission, ExactHop};
-use crate::scalar::{exact_to_f64, rational_gcd, Exact};
+use crate::scalar::{rational_gcd, Exact};
 use num_bigint::BigInt;
 use num_traits::{Signed, ToPrimitive};
 use std::fmt::Debug;
@@ -12,7 +12,6 @@ pub(super) trait Tick: Clone + Ord + Hash + Debug + Send + Sync {
     fn from_big(b: &BigInt) -> Option<Self>;
     fn to_big(&self) -> BigInt;
     fn plus(&self, other: &Self) -> Option<Self>;
-    fn to_f64(&self) -> f64;
     fn as_i64(&self) -> Option<i64>;
     fn is_zero(&self) -> bool;
 }
@@ -27,9 +26,6 @@ impl Tick for i64 {
     #[inline]
     fn plus(&self, other: &Self) -> Option<Self> {
         self.checked_add(*other)
-    }
-    fn to_f64(&self) -> f64 {
-        *self as f64
     }
     #[inline]
     fn as_i64(&self) -> Option<i64> {
@@ -50,9 +46,6 @@ impl Tick for BigInt {
     }
     fn plus(&self, other: &Self) -> Option<Self> {
         Some(self + other)
-    }
-    fn to_f64(&self) -> f64 {
-        exact_to_f64(&Exact::from_integer(self.clone()))
     }
     fn as_i64(&self) -> Option<i64> {
         None
