@@ -12,7 +12,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let world = tprf::builtin::world("glass-slab").ok_or("no built-in glass-slab world")?;
     let budget = Budget::new().with_horizon(parse_exact("20")?);
     let r = render::<Exact>(&world, &budget)?;
-    let report = RenderReport::new(&world, &budget, &r, steady_state(&world).ok().as_ref());
+    let report = RenderReport::new(&world, &budget, &r, steady_state(&world).ok().as_ref())?;
 
     std::fs::create_dir_all("out")?;
     let path = std::path::Path::new("out/glass-slab.example.render.json");

@@ -300,17 +300,82 @@ pub enum ReportError {
         /// What.
         message: String,
     },
+    /// The steady state given with a render is not of the rendered world.
+    #[error("{field}: {value} does not match the rendered world \"{world}\", which has {expected}; pass the steady state of the same world")]
+    SteadyOfAnotherWorld {
+        /// The field of the steady state that differs.
+        field: &'static str,
+        /// Its value.
+        value: String,
+        /// The rendered world's name.
+        world: String,
+        /// What the rendered world has instead.
+        expected: String,
+    },
+}
+
+/// Checks that `steady` is the steady state of the world that `render` rendered: the same
+/// observers (by name, in order), the same number of interfaces and media, the same
+/// emitted energy.
+fn check_steady<S: Scalar>(
+    world: &World,
+    render: &Render<S>,
+    steady: &SteadyState,
+) -> Result<(), ReportError> {
+    let mismatch = |field, value: String, expected: String| ReportError::SteadyOfAnotherWorld {
+        field,
+        value,
+        world: world.name().to_string(),
+        expected,
+    };
+    let names: Vec<&str> = steady.observers.iter().map(|(n, _)| n.as_str()).collect();
+    let rendered: Vec<&str> = render.tprfs.iter().map(|t| t.observer.as_str()).collect();
+    if names != rendered {
+        return Err(mismatch(
+            "steady.observers",
+            format!("{names:?}"),
+            format!("observers {rendered:?}"),
+        ));
+    }
+    let ledger = &steady.ledger;
+    let (interfaces, media) = (world.interfaces().len(), world.media().len());
+    if ledger.absorbed_by_interface.len() != interfaces || ledger.absorbed_by_medium.len() != media
+    {
+        return Err(mismatch(
+            "steady.ledger",
+            format!(
+                "a ledger over {} interfaces and {} media",
+                ledger.absorbed_by_interface.len(),
+                ledger.absorbed_by_medium.len()
+            ),
+            format!("{interfaces} interfaces and {media} media"),
+        ));
+    }
+    if ledger.emitted != world.emitted_energy() {
+        return Err(mismatch(
+            "steady.ledger.emitted",
+            format_exact(&ledger.emitted),
+            format!("emitted = {}", format_exact(&world.emitted_energy())),
+        ));
+    }
+    Ok(())
 }
 
 impl RenderReport {
     /// The report of a render of `world` under `budget`; with `steady`, each observer also
     /// gets its steady-state total and the fraction of it the train holds.
+    ///
+    /// Errors: [`ReportError::SteadyOfAnotherWorld`] when `steady` is not the steady state
+    /// of `world` (other observers, interfaces, media or emitted energy).
     pub fn new<S: Scalar>(
         world: &World,
         budget: &Budget,
         render: &Render<S>,
         steady: Option<&SteadyState>,
-    ) -> Self {
+    ) -> Result<Self, ReportError> {
+        if let Some(s) = steady {
+            check_steady(world, render, s)?;
+        }
         let observers = render
             .tprfs
             .iter()
@@ -341,7 +406,7 @@ impl RenderReport {
                 }
             })
             .collect();
-        Self {
+        Ok(Self {
             format: RENDER_FORMAT.to_string(),
             world: world.name().to_string(),
             mode: S::MODE.to_string(),
@@ -351,7 +416,7 @@ impl RenderReport {
             stop: render.stop.clone(),
             observers,
             ledger: LedgerReport::of(&render.ledger),
-        }
+        })
     }
 
     /// Parses a report from JSON.

@@ -25,7 +25,9 @@ fn render_report_round_trips_exactly() {
         let budget = Budget::new().with_horizon(tprf::parse_exact("15").unwrap());
         let r = render::<Exact>(&world, &budget).unwrap();
         let s = steady_state(&world).ok();
-        let text = RenderReport::new(&world, &budget, &r, s.as_ref()).to_json();
+        let text = RenderReport::new(&world, &budget, &r, s.as_ref())
+            .unwrap()
+            .to_json();
         let back = RenderReport::from_json(&text)
             .unwrap()
             .to_render::<Exact>()
@@ -33,7 +35,9 @@ fn render_report_round_trips_exactly() {
         assert_eq!(back, r, "{}", world.name());
         // And in f64 mode, where the f64 values are written in round-trip form.
         let f = render::<f64>(&world, &budget).unwrap();
-        let text = RenderReport::new(&world, &budget, &f, None).to_json();
+        let text = RenderReport::new(&world, &budget, &f, None)
+            .unwrap()
+            .to_json();
         let back = RenderReport::from_json(&text)
             .unwrap()
             .to_render::<f64>()
@@ -52,8 +56,12 @@ fn report_holds_exact_strings_beside_floats() {
     let world = parse_world(TWO_WALLS).unwrap();
     let budget = Budget::new().with_horizon(tprf::parse_exact("3").unwrap());
     let r = render::<Exact>(&world, &budget).unwrap();
-    let v: serde_json::Value =
-        serde_json::from_str(&RenderReport::new(&world, &budget, &r, None).to_json()).unwrap();
+    let v: serde_json::Value = serde_json::from_str(
+        &RenderReport::new(&world, &budget, &r, None)
+            .unwrap()
+            .to_json(),
+    )
+    .unwrap();
     // REFERENCE.md §2: the second term is 1/2 at 5/2 after one bounce.
     let t = &v["observers"][0]["terms"][1];
     assert_eq!(t["time"], "5/2");

@@ -331,3 +331,56 @@ fn exact_to_f64_rounds_ties_and_the_extremes_correctly() {
         is_correctly_rounded(&x, f).unwrap();
     }
 }
+
+/// A render report given the steady state of another world is an error naming what differs
+/// (it used to index the other world's observers: a panic when it had fewer, silently wrong
+/// totals otherwise).
+#[test]
+fn a_steady_state_of_another_world_is_an_error() {
+    use tprf::io::{RenderReport, ReportError};
+    let a = reproducer();
+    let b = WorldSpec::new("other")
+        .interface(Interface::partial(q(0, 1), q(1, 2), q(0, 1)))
+        .interface(Interface::partial(q(1, 1), q(1, 2), q(0, 1)))
+        .emitter(Emitter::new(q(1, 2), q(1, 1), q(0, 1)))
+        .observer(Observer::new("p", q(1, 4), q(1, 1), q(0, 1)))
+        .observer(Observer::new("r", q(3, 4), q(1, 1), q(0, 1)))
+        .build()
+        .unwrap();
+    let budget = Budget::new().with_horizon(q(3, 1));
+    let r = render::<Exact>(&a, &budget).unwrap();
+    let other = tprf::line::steady_state(&b).unwrap();
+    let e = RenderReport::new(&a, &budget, &r, Some(&other)).unwrap_err();
+    assert!(matches!(
+        e,
+        ReportError::SteadyOfAnotherWorld {
+            field: "steady.observers",
+            ..
+        }
+    ));
+    let text = e.to_string();
+    assert!(
+        text.contains(r#"["p", "r"]"#) && text.contains(r#"["o"]"#),
+        "{text}"
+    );
+    // A world with the same observer names but other interfaces is caught by its ledger.
+    let mut spec = a.spec().clone();
+    spec.interfaces.insert(1, Interface::virtual_at(q(3, 2)));
+    let c = spec.build().unwrap();
+    let e = RenderReport::new(
+        &a,
+        &budget,
+        &r,
+        Some(&tprf::line::steady_state(&c).unwrap()),
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("steady.ledger: a ledger over 3 interfaces"),
+        "{e}"
+    );
+    // Its own steady state is accepted.
+    let own = tprf::line::steady_state(&a).unwrap();
+    assert!(RenderReport::new(&a, &budget, &r, Some(&own)).is_ok());
+}
+

@@ -91,7 +91,8 @@ pub fn demo(out: &Path) -> Result<(), String> {
         let budget = Budget::new().with_horizon(exact("40")).with_max_bounces(64);
         let r = render::<Exact>(&world, &budget).map_err(|e| e.to_string())?;
         let steady = steady_state(&world).ok();
-        let report = RenderReport::new(&world, &budget, &r, steady.as_ref());
+        let report =
+            RenderReport::new(&world, &budget, &r, steady.as_ref()).map_err(|e| e.to_string())?;
         write(format!("{stem}.render.json"), &report.to_json())?;
         if let Some(s) = &steady {
             write(format!("{stem}.steady.json"), &steady_json(&world, s))?;

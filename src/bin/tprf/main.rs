@@ -140,7 +140,9 @@ fn render_report<S: Scalar>(
     } else {
         None
     };
-    Ok(RenderReport::new(world, budget, &r, s.as_ref()).to_json())
+    Ok(RenderReport::new(world, budget, &r, s.as_ref())
+        .map_err(|e| e.to_string())?
+        .to_json())
 }
 
 fn run(cli: Cli) -> Result<(), String> {
