@@ -384,3 +384,27 @@ fn a_steady_state_of_another_world_is_an_error() {
     assert!(RenderReport::new(&a, &budget, &r, Some(&own)).is_ok());
 }
 
+/// The noisy layer recovery's world family has at most 8 interfaces; asking for more is an
+/// error naming the value (it used to be capped at 8 silently), and so is a horizon that is
+/// not a finite number (NaN used to become 1).
+#[test]
+fn layers_family_rejects_what_it_cannot_do() {
+    use tprf::inverse::layers::layers_family;
+    use tprf::inverse::ranging::range_sensor;
+    let sensor = range_sensor(0.05, "0,0.01,100".parse().unwrap(), 0.0).unwrap();
+    let e = layers_family(9, sensor.clone(), 2.0).err().expect("9 > 8");
+    assert_eq!(
+        e.to_string(),
+        "invalid `interfaces` = 9: between 1 and 8 interfaces are supported"
+    );
+    let e = layers_family(2, sensor.clone(), f64::NAN)
+        .err()
+        .expect("NaN");
+    assert!(e.to_string().starts_with("invalid `horizon` = NaN"), "{e}");
+    let e = layers_family(2, sensor.clone(), f64::INFINITY)
+        .err()
+        .expect("inf");
+    assert!(e.to_string().starts_with("invalid `horizon` = inf"), "{e}");
+    assert!(layers_family(8, sensor, 2.0).is_ok());
+}
+

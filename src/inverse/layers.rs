@@ -26,7 +26,7 @@ use crate::inverse::matching::{Likelihood, MatchReport, Matcher, ParameterRange,
 use crate::inverse::peel::{peel, PeelOptions};
 use crate::inverse::range::{BinGrid, GaussianFitConfig};
 use crate::inverse::ranging::{exact_reflectance, quantize};
-use crate::inverse::InverseError;
+use crate::inverse::{check_nonnegative, InverseError};
 use crate::line::world::{Emitter, Interface, Observer, World, WorldSpec};
 use crate::scalar::{exact_to_f64, Exact};
 use crate::sensor::Sensor;
@@ -160,16 +160,21 @@ pub struct LayersEstimate {
 
 /// The world family of the noisy recovery: θ = (p_0..p_{m−1}, R_0..R_{m−1}), rendered up to
 /// `horizon` with at most 16 scatterings per path.
+///
+/// Errors: `interfaces` outside 1 to [`MAX_INTERFACES`], a horizon that is negative or not
+/// finite.
 pub fn layers_family(
     interfaces: usize,
     sensor: Sensor,
     horizon: f64,
-) -> WorldFamily<impl Fn(&[f64]) -> Result<World, InverseError> + Sync> {
-    const NAMES: [&str; 16] = [
+) -> Result<WorldFamily<impl Fn(&[f64]) -> Result<World, InverseError> + Sync>, InverseError> {
+    const NAMES: [&str; 2 * MAX_INTERFACES] = [
         "p0", "p1", "p2", "p3", "p4", "p5", "p6", "p7", "R0", "R1", "R2", "R3", "R4", "R5", "R6",
         "R7",
     ];
-    let m = interfaces.min(8);
+    check_interfaces(interfaces)?;
+    let horizon = exact_horizon(horizon)?;
+    let m = interfaces;
     let names: Vec<&'static str> = NAMES[..m].iter().chain(&NAMES[8..8 + m]).cloned().collect();
     let build = move |th: &[f64]| -> Result<World, InverseError> {
         let ps: Vec<Exact> = th[..m].iter().map(|&p| quantize(p)).collect();
@@ -184,14 +189,37 @@ pub fn layers_family(
                 why: e.to_string(),
             })
     };
-    WorldFamily::new(
+    Ok(WorldFamily::new(
         names,
         build,
         sensor,
-        Budget::new()
-            .with_horizon(Exact::from_float(horizon).unwrap_or_else(Exact::one))
-            .with_max_bounces(16),
-    )
+        Budget::new().with_horizon(horizon).with_max_bounces(16),
+    ))
+}
+
+/// The most interfaces the noisy recovery handles.
+pub const MAX_INTERFACES: usize = 8;
+
+fn check_interfaces(interfaces: usize) -> Result<(), InverseError> {
+    if !(1..=MAX_INTERFACES).contains(&interfaces) {
+        return Err(InverseError::InvalidParameter {
+            name: "interfaces",
+            value: interfaces.to_string(),
+            why: "between 1 and 8 interfaces are supported",
+        });
+    }
+    Ok(())
+}
+
+/// A render horizon from an `f64`: its exact value; an error if it is negative or not
+/// finite.
+fn exact_horizon(horizon: f64) -> Result<Exact, InverseError> {
+    let h = check_nonnegative("horizon", horizon)?;
+    Exact::from_float(h).ok_or(InverseError::InvalidParameter {
+        name: "horizon",
+        value: horizon.to_string(),
+        why: "it must be a finite number",
+    })
 }
 
 /// Noisy recovery (module docs) of `interfaces` (1 to 8) interfaces from `measured`, taken by
@@ -203,13 +231,7 @@ pub fn recover_noisy(
     noise_sigma: f64,
     interfaces: usize,
 ) -> Result<LayersEstimate, InverseError> {
-    if !(1..=8).contains(&interfaces) {
-        return Err(InverseError::InvalidParameter {
-            name: "interfaces",
-            value: interfaces.to_string(),
-            why: "between 1 and 8 interfaces are supported",
-        });
-    }
+    check_interfaces(interfaces)?;
     let windows = sensor.sampling().windows_f64();
     if measured.is_empty() {
         return Err(InverseError::EmptyMeasurement {
@@ -283,7 +305,7 @@ pub fn recover_noisy(
     // Render up to where the kernel of the last bin reaches, so that no term that touches a
     // bin is cut by the horizon (a cut would make the NLL jump as a term crosses it).
     let reach = end + sensor.kernel().support().1.max(0.0);
-    let family = layers_family(interfaces, sensor.clone(), reach);
+    let family = layers_family(interfaces, sensor.clone(), reach)?;
     let mut ranges = Vec::new();
     let names = crate::inverse::matching::ForwardModel::parameter_names(&family);
     for (j, &p) in pos.iter().enumerate() {
@@ -332,7 +354,7 @@ fn predicted_weight(
             why: e.to_string(),
         })?;
     let budget = Budget::new()
-        .with_horizon(Exact::from_float(t + window).unwrap_or_else(Exact::one))
+        .with_horizon(exact_horizon(t + window)?)
         .with_max_bounces(16);
     let r = crate::line::render::<f64>(&world, &budget).map_err(|e| InverseError::Forward {
         what: "render",

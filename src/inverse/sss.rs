@@ -205,7 +205,11 @@ pub fn microgeometry_render(
     let dx = 1.0 / m.max(1) as f64;
     let n = (horizon / (2.0 * dx)).floor() as usize + 1;
     let world = microgeometry_world(rod, m, n)?;
-    let h = Exact::from_float(MICRO_DELAY + horizon).unwrap_or_else(Exact::zero);
+    let h = Exact::from_float(MICRO_DELAY + horizon).ok_or(InverseError::InvalidParameter {
+        name: "horizon",
+        value: horizon.to_string(),
+        why: "the delay plus the horizon must be a finite number",
+    })?;
     let r = crate::line::render::<f64>(
         &world,
         &Budget::new().with_horizon(h).with_max_events(u64::MAX),
