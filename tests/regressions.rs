@@ -408,3 +408,22 @@ fn layers_family_rejects_what_it_cannot_do() {
     assert!(layers_family(8, sensor, 2.0).is_ok());
 }
 
+/// `tprf solve` on a simulated measurement whose bins end beyond the `f64` range has no
+/// finite render horizon: an error naming it (it used to render up to 0, an empty train).
+#[test]
+fn solve_with_a_non_finite_horizon_is_an_error() {
+    let w = tprf::inverse::ranging::first_surface_world(0.75, 0.3, None).unwrap();
+    let dir = std::env::temp_dir().join(format!("tprf-regressions-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("range-world.json");
+    std::fs::write(&path, serde_json::to_string(w.spec()).unwrap()).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_tprf"))
+        .args(["solve", "range", "--simulate"])
+        .arg(&path)
+        .args(["--bins", "0,1e308,3", "--sigma", "0.01"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("horizon") && err.contains("inf"), "{err}");
+}

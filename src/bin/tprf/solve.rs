@@ -234,8 +234,13 @@ fn simulate_train(world: &World, sensor: &Sensor) -> Result<tprf::ImpulseTrain<f
         .map(|w| w.1)
         .fold(0.0, f64::max);
     let (_, hi) = sensor.kernel().support();
-    let horizon =
-        Exact::from_float(end + hi.max(0.0)).unwrap_or_else(|| Exact::from_integer(0.into()));
+    let reach = end + hi.max(0.0);
+    let horizon = Exact::from_float(reach).ok_or_else(|| {
+        format!(
+            "the simulation horizon (the end of the last bin {end} plus the kernel's reach {hi}) \
+             is {reach}, not a finite number; use a pulse of finite reach (gaussian or box)"
+        )
+    })?;
     let r = render::<f64>(
         world,
         &Budget::new().with_horizon(horizon).with_max_bounces(256),
