@@ -73,7 +73,11 @@ fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
 fn throughput<S: Scalar>(name: &str, world: &World, events: u64, runs: usize) {
     let budget = Budget::new().with_max_events(events);
     let (t, r) = best_of(runs, || render::<S>(world, &budget).expect("renders"));
-    let quantum = format_exact(&r.time_quantum);
+    let quantum = r
+        .time_quantum
+        .as_ref()
+        .map(format_exact)
+        .unwrap_or_default();
     let quantum = if quantum.len() > 24 {
         format!("1/{}…({} chars)", &quantum[2..8], quantum.len())
     } else {
@@ -147,7 +151,10 @@ fn main() {
         println!(
             "| {:<15} | {:<14} | {:>6} | {:>5} | {:>13.3} |",
             label,
-            format_exact(&r.time_quantum),
+            r.time_quantum
+                .as_ref()
+                .map(format_exact)
+                .unwrap_or_default(),
             r.stop.events,
             r.tprfs[0].terms.len(),
             t.as_secs_f64() * 1e3

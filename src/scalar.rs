@@ -123,7 +123,7 @@ impl Scalar for f64 {
 /// assert_eq!(tprf::scalar::exact_to_f64(&x), 1.0 / 3.0);
 /// // 2^-1075 · 3 lies halfway between the subnormals 2^-1074 and 2^-1073: to the even one.
 /// let tie = tprf::parse_exact("3").unwrap() / num_traits::pow(tprf::parse_exact("2").unwrap(), 1075);
-/// assert_eq!(tprf::scalar::exact_to_f64(&tie), 2f64.powi(-1073));
+/// assert_eq!(tprf::scalar::exact_to_f64(&tie), f64::from_bits(2)); // 2^-1073
 /// ```
 pub fn exact_to_f64(x: &Exact) -> f64 {
     // `None` only for NaN, which a rational with a non-zero denominator never is.

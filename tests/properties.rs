@@ -288,8 +288,7 @@ proptest! {
     }
 
     /// The f64 path agrees with the exact one to 1e-12 relative, term by term, and merges
-    /// the same times (the same number of terms). Its times are the exact times correctly
-    /// rounded (they are exact ticks of the quantum in both paths).
+    /// the same times (the same number of terms).
     #[test]
     fn f64_agrees_with_exact(g in world(false), budget in budget_strategy()) {
         let w = build(&g);
@@ -300,8 +299,9 @@ proptest! {
             prop_assert_eq!(x.terms.len(), y.terms.len());
             for (a, b) in x.terms.terms().iter().zip(y.terms.terms()) {
                 prop_assert_eq!(a.bounces, b.bounces);
-                let (ta, wa) = (a.time.to_f64(), a.weight.to_f64());
-                prop_assert_eq!(ta.to_bits(), b.time.to_bits(), "{} is not {:e}", a.time, b.time);
+                // Times are exact in both modes, so they agree exactly.
+                prop_assert_eq!(&a.time, &b.time);
+                let wa = a.weight.to_f64();
                 prop_assert!((wa - b.weight).abs() <= 1e-12 * wa.abs());
             }
         }

@@ -4,7 +4,18 @@
 use num_traits::Zero;
 use tprf::line::{render, Emitter, Interface, Medium, Observer, World, WorldSpec};
 use tprf::scalar::ratio;
+use tprf::transport::{Element, EnergyLedger};
 use tprf::{Budget, Exact, StopReason};
+
+/// The escapes per interface, in order.
+fn escaped_by_interface<S: tprf::Scalar>(l: &EnergyLedger<S>) -> Vec<S> {
+    l.by_kind_escaped(|e| matches!(e, Element::Interface(_)))
+}
+
+/// The absorption per medium, in order.
+fn absorbed_by_medium<S: tprf::Scalar>(l: &EnergyLedger<S>) -> Vec<S> {
+    l.by_kind_absorbed(|e| matches!(e, Element::Medium(_)))
+}
 
 fn q(n: i64, d: i64) -> Exact {
     ratio(n, d)
@@ -37,7 +48,7 @@ fn escape_through_a_virtual_end_is_booked_when_it_arrives() {
     assert_eq!(r.stop.complete_until, Some(q(2, 1)));
     assert_eq!(r.stop.events, 1);
     assert_eq!(r.ledger.escaped(), q(1, 2));
-    assert_eq!(r.ledger.escaped_by_interface, vec![q(0, 1), q(1, 2)]);
+    assert_eq!(escaped_by_interface(&r.ledger), vec![q(0, 1), q(1, 2)]);
     assert_eq!(r.ledger.in_flight, q(1, 2));
     assert!(r.tprfs[0].terms.is_empty());
     assert!(r.ledger.imbalance().is_zero());
@@ -56,7 +67,7 @@ fn escape_through_a_virtual_end_is_booked_when_it_arrives() {
     let r = render::<Exact>(&w, &Budget::new().with_horizon(q(3, 1))).unwrap();
     assert_eq!(r.stop.reason, StopReason::Exhausted);
     assert_eq!(r.stop.complete_until, None);
-    assert_eq!(r.ledger.escaped_by_interface, vec![q(1, 2), q(1, 2)]);
+    assert_eq!(escaped_by_interface(&r.ledger), vec![q(1, 2), q(1, 2)]);
     assert!(r.ledger.in_flight.is_zero());
 
     // f64 mode books the same way.
@@ -92,23 +103,23 @@ fn medium_absorption_is_booked_when_the_wavefront_enters_the_medium() {
     // t ≤ 2: nothing has reached the medium yet.
     let r = run(q(2, 1));
     assert_eq!(r.stop.reason, StopReason::Horizon);
-    assert_eq!(r.ledger.absorbed_by_medium, vec![q(0, 1), q(0, 1)]);
+    assert_eq!(absorbed_by_medium(&r.ledger), vec![q(0, 1), q(0, 1)]);
     assert_eq!(r.ledger.escaped(), q(1, 2));
     assert_eq!(r.ledger.in_flight, q(1, 2));
 
     // t ≤ 3: the medium has taken its quarter on entry; a quarter is still on its way out.
     let r = run(q(3, 1));
     assert_eq!(r.stop.reason, StopReason::Horizon);
-    assert_eq!(r.ledger.absorbed_by_medium, vec![q(1, 4), q(0, 1)]);
+    assert_eq!(absorbed_by_medium(&r.ledger), vec![q(1, 4), q(0, 1)]);
     assert_eq!(r.ledger.escaped(), q(1, 2));
     assert_eq!(r.ledger.in_flight, q(1, 4));
 
     // t ≤ 4: all settled.
     let r = run(q(4, 1));
     assert_eq!(r.stop.reason, StopReason::Exhausted);
-    assert_eq!(r.ledger.absorbed_by_medium, vec![q(1, 4), q(0, 1)]);
+    assert_eq!(absorbed_by_medium(&r.ledger), vec![q(1, 4), q(0, 1)]);
     assert_eq!(
-        r.ledger.escaped_by_interface,
+        escaped_by_interface(&r.ledger),
         vec![q(1, 4), q(0, 1), q(1, 2)]
     );
     assert!(r.ledger.in_flight.is_zero());
@@ -182,8 +193,8 @@ fn zero_weights_past_u128_do_not_propagate() {
     assert_eq!(run.ledger.in_flight, power(&r, 20));
     let into_medium: Exact = (0..10).map(|m| t.clone() * power(&r, 2 * m)).sum();
     let out_left: Exact = (0..10).map(|m| t.clone() * power(&r, 2 * m + 1)).sum();
-    assert_eq!(run.ledger.absorbed_by_medium[1], into_medium);
-    assert_eq!(run.ledger.escaped_by_interface[0], out_left);
+    assert_eq!(run.ledger.absorbed_by(Element::Medium(1)), into_medium);
+    assert_eq!(run.ledger.escaped_by(Element::Interface(0)), out_left);
     assert!(run.ledger.imbalance().is_zero());
 }
 
@@ -298,24 +309,25 @@ fn exact_to_f64_rounds_ties_and_the_extremes_correctly() {
         }
     };
     let int = |v: i64| Exact::from_integer(v.into());
-    // By hand, with m = 2^-1074 the smallest subnormal:
+    // By hand, with m = 2^-1074 the smallest subnormal (bit pattern 1; subnormal k·m has
+    // bits k, and the normal 2^e has exponent bits e + 1023):
     let cases: Vec<(Exact, f64)> = vec![
         // m/2 is a tie between 0 and m: to the even one, 0.
         (p(-1075), 0.0),
         // 3m/2 is a tie between m and 2m: to the even significand, 2m.
-        (int(3) * p(-1075), 2.0 * 2f64.powi(-1074)),
+        (int(3) * p(-1075), f64::from_bits(2)),
         // Just above m/2 rounds up to m.
-        (p(-1075) + p(-1200), 2f64.powi(-1074)),
+        (p(-1075) + p(-1200), f64::from_bits(1)),
         // 2^-1010 and 2^-1073 are exact (normal and subnormal).
-        (p(-1010), 2f64.powi(-1010)),
-        (p(-1073), 2f64.powi(-1073)),
+        (p(-1010), f64::from_bits(13 << 52)),
+        (p(-1073), f64::from_bits(2)),
         // (1/3)·2^-1030 = (2^44/3)·m = 5864062014805.33…·m: a subnormal, to the nearest
         // integer multiple of m, the floor (the remainder 1/3 is below 1/2).
         (p(-1030) / int(3), f64::from_bits((1u64 << 44) / 3)),
         // 1 + 2^-53 is a tie between 1 and 1 + 2^-52: to the even one, 1.
         (int(1) + p(-53), 1.0),
         // 1 + 3·2^-53 is a tie between 1 + 2^-52 and 1 + 2^-51: to 1 + 2^-51.
-        (int(1) + int(3) * p(-53), 1.0 + 2f64.powi(-51)),
+        (int(1) + int(3) * p(-53), 1.0 + f64::EPSILON * 2.0),
         // f64::MAX exactly, and beyond MAX + ½ ulp: infinity.
         (Exact::from_float(f64::MAX).unwrap(), f64::MAX),
         (p(1024), f64::INFINITY),
@@ -332,56 +344,35 @@ fn exact_to_f64_rounds_ties_and_the_extremes_correctly() {
     }
 }
 
-/// A render report given the steady state of another world is an error naming what differs
-/// (it used to index the other world's observers: a panic when it had fewer, silently wrong
-/// totals otherwise).
+/// In `--f64` mode a report's `time_f64` is the exact time (ticks × quantum) correctly
+/// rounded. Two walls (R = 1/2) at 0 and 1 around a medium of index 4/3, a pulse at 1/3 to
+/// the right, an observer at 3/4 reading right-travelling light: times 5/9 + 8k/3, on the
+/// quantum 1/9, which f64 does not hold (the product ticks × fl(1/9) was up to an ulp off).
 #[test]
-fn a_steady_state_of_another_world_is_an_error() {
-    use tprf::io::{RenderReport, ReportError};
-    let a = reproducer();
-    let b = WorldSpec::new("other")
+fn f64_report_times_are_the_exact_times_correctly_rounded() {
+    let w = WorldSpec::new("two walls in glass")
         .interface(Interface::partial(q(0, 1), q(1, 2), q(0, 1)))
         .interface(Interface::partial(q(1, 1), q(1, 2), q(0, 1)))
-        .emitter(Emitter::new(q(1, 2), q(1, 1), q(0, 1)))
-        .observer(Observer::new("p", q(1, 4), q(1, 1), q(0, 1)))
-        .observer(Observer::new("r", q(3, 4), q(1, 1), q(0, 1)))
+        .medium(Medium::with_index(q(4, 3)))
+        .emitter(Emitter::new(q(1, 3), q(0, 1), q(1, 1)))
+        .observer(Observer::new("o", q(3, 4), q(1, 1), q(0, 1)))
         .build()
         .unwrap();
-    let budget = Budget::new().with_horizon(q(3, 1));
-    let r = render::<Exact>(&a, &budget).unwrap();
-    let other = tprf::line::steady_state(&b).unwrap();
-    let e = RenderReport::new(&a, &budget, &r, Some(&other)).unwrap_err();
-    assert!(matches!(
-        e,
-        ReportError::SteadyOfAnotherWorld {
-            field: "steady.observers",
-            ..
-        }
-    ));
-    let text = e.to_string();
-    assert!(
-        text.contains(r#"["p", "r"]"#) && text.contains(r#"["o"]"#),
-        "{text}"
-    );
-    // A world with the same observer names but other interfaces is caught by its ledger.
-    let mut spec = a.spec().clone();
-    spec.interfaces.insert(1, Interface::virtual_at(q(3, 2)));
-    let c = spec.build().unwrap();
-    let e = RenderReport::new(
-        &a,
-        &budget,
-        &r,
-        Some(&tprf::line::steady_state(&c).unwrap()),
-    )
-    .unwrap_err();
-    assert!(
-        e.to_string()
-            .starts_with("steady.ledger: a ledger over 3 interfaces"),
-        "{e}"
-    );
-    // Its own steady state is accepted.
-    let own = tprf::line::steady_state(&a).unwrap();
-    assert!(RenderReport::new(&a, &budget, &r, Some(&own)).is_ok());
+    let budget = Budget::new().with_horizon(q(300, 1));
+    let exact = render::<Exact>(&w, &budget).unwrap();
+    let fast = render::<f64>(&w, &budget).unwrap();
+    let report = tprf::io::RenderReportV1::new(&w, &budget, &fast, None).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&report.to_json()).unwrap();
+    let terms = v["observers"][0]["terms"].as_array().unwrap();
+    let times = exact.tprfs[0].terms.terms();
+    // (300 − 5/9)·3/8 = 112.29…: the terms k = 0..=112.
+    assert_eq!(terms.len(), 113);
+    assert_eq!(times.len(), 113);
+    for (k, (term, t)) in terms.iter().zip(times).enumerate() {
+        assert_eq!(t.time, q(5, 9) + q(8 * k as i64, 3));
+        let f = term["time_f64"].as_f64().unwrap();
+        is_correctly_rounded(&t.time, f).unwrap();
+    }
 }
 
 /// The noisy layer recovery's world family has at most 8 interfaces; asking for more is an

@@ -163,6 +163,7 @@ pub struct LayersEstimate {
 ///
 /// Errors: `interfaces` outside 1 to [`MAX_INTERFACES`], a horizon that is negative or not
 /// finite.
+#[allow(clippy::type_complexity)] // an `impl Fn` return type cannot be named by an alias
 pub fn layers_family(
     interfaces: usize,
     sensor: Sensor,
@@ -363,6 +364,7 @@ fn predicted_weight(
     Ok(r.tprfs[0]
         .terms
         .train()
+        .to_f64()
         .terms()
         .iter()
         .filter(|i| (i.time - t).abs() <= window)

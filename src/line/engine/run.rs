@@ -9,7 +9,6 @@ use crate::response::{LayeredImpulse, LayeredTrain};
 use crate::scalar::{exact_to_f64, Exact, Scalar};
 use crate::transport::{Budget, EnergyLedger, Render, Stop, StopReason, Tprf};
 use num_bigint::{BigInt, BigUint};
-use num_traits::ToPrimitive;
 use rustc_hash::FxHashMap;
 
 /// Per-level accumulators: acc[element][level].
@@ -322,45 +321,11 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
     }
 }
 
-/// The `f64` nearest to a time of `ticks` × quantum: the exact product, correctly rounded.
-struct TimeToF64<'a> {
-    quantum: &'a Exact,
-    /// The quantum's numerator and denominator when both are at most 2⁵³.
-    small: Option<(i64, i64)>,
-}
-
-impl<'a> TimeToF64<'a> {
-    const EXACT_INT: u64 = 1 << 53;
-
-    fn new(quantum: &'a Exact) -> Self {
-        let small = match (quantum.numer().to_i64(), quantum.denom().to_i64()) {
-            (Some(p), Some(q)) if p.unsigned_abs() <= Self::EXACT_INT && q <= 1 << 53 => {
-                Some((p, q))
-            }
-            _ => None,
-        };
-        Self { quantum, small }
-    }
-
-    fn convert<T: Tick>(&self, ticks: &T) -> f64 {
-        // With ticks·p and q both exact in f64 (at most 2⁵³), one IEEE division rounds the
-        // exact quotient correctly.
-        if let (Some((p, q)), Some(t)) = (self.small, ticks.as_i64()) {
-            if let Some(n) = t.checked_mul(p) {
-                if n.unsigned_abs() <= Self::EXACT_INT {
-                    return n as f64 / q as f64;
-                }
-            }
-        }
-        exact_to_f64(&(Exact::from_integer(ticks.to_big()) * self.quantum))
-    }
-}
-
 fn run_with<S: Scalar, A: Arith, T: Tick>(
     world: &World,
     budget: &Budget,
     make_arith: impl FnOnce(&BigUint, &BigUint) -> A,
-) -> Option<Render<S>> {
+) -> Option<Render<Exact, S>> {
     let prep: Prepared<A, T> = prepare(world, budget, make_arith)?;
     let mut run = Run::new(&prep, budget, world);
     let emitted_f64 = exact_to_f64(&world.emitted_energy());
@@ -374,22 +339,16 @@ fn run_with<S: Scalar, A: Arith, T: Tick>(
     }
     let mut in_flight: S = run.parked.values::<A, S>(arith).remove(0);
     in_flight += &live.values::<A, S>(arith).remove(0);
-    let ledger = EnergyLedger {
-        emitted: S::from_exact(&world.emitted_energy()),
-        absorbed_by_interface: run.absorbed_interface.values(arith),
-        absorbed_by_medium: run.absorbed_medium.values(arith),
-        escaped_by_interface: run.escaped.values(arith),
+    let ledger = EnergyLedger::line(
+        S::from_exact(&world.emitted_energy()),
+        run.absorbed_interface.values(arith),
+        run.absorbed_medium.values(arith),
+        run.escaped.values(arith),
         in_flight,
-    };
+    );
     let q = &prep.quantum;
-    let to_f64 = TimeToF64::new(q);
-    let time_of = |t: &T| -> S {
-        if S::EXACT {
-            S::from_exact(&(Exact::from_integer(t.to_big()) * q))
-        } else {
-            S::from_f64(to_f64.convert(t))
-        }
-    };
+    // Times are exact in both modes: ticks × quantum.
+    let time_of = |t: &T| -> Exact { Exact::from_integer(t.to_big()) * q };
     let complete_until = match reason {
         StopReason::Exhausted | StopReason::BounceLimit => None,
         StopReason::Horizon => budget.horizon.clone(),
@@ -406,9 +365,9 @@ fn run_with<S: Scalar, A: Arith, T: Tick>(
             let mut terms: Vec<(&T, u32, &A::W)> =
                 seen.iter().map(|((t, b), w)| (t, *b, w)).collect();
             terms.sort_unstable_by(|a, b| (a.0, a.1).cmp(&(b.0, b.1)));
-            Tprf {
-                observer: o.name.clone(),
-                terms: LayeredTrain::from_terms(
+            Tprf::impulses(
+                &o.name,
+                LayeredTrain::from_terms(
                     terms
                         .into_iter()
                         .map(|(t, b, w)| LayeredImpulse {
@@ -418,11 +377,12 @@ fn run_with<S: Scalar, A: Arith, T: Tick>(
                         })
                         .collect(),
                 ),
-            }
+            )
         })
         .collect();
     Some(Render {
         mode: S::MODE,
+        dimension: 1,
         tprfs,
         ledger,
         stop: Stop {
@@ -431,13 +391,13 @@ fn run_with<S: Scalar, A: Arith, T: Tick>(
             peak_live_wavefronts: run.peak_live,
             complete_until,
         },
-        time_quantum: prep.quantum.clone(),
+        time_quantum: Some(prep.quantum.clone()),
     })
 }
 
 /// Runs the series for `world` in the scalar `S`: with integer-numerator arithmetic in exact
 /// mode and `f64` otherwise, with `i64` ticks, or `BigInt` ticks if those overflow.
-pub(crate) fn render<S: Scalar>(world: &World, budget: &Budget) -> Render<S> {
+pub(crate) fn render<S: Scalar>(world: &World, budget: &Budget) -> Render<Exact, S> {
     if S::EXACT {
         run_with::<S, _, i64>(world, budget, exact_arith)
             .or_else(|| run_with::<S, _, BigInt>(world, budget, exact_arith))
