@@ -418,3 +418,69 @@ fn solve_with_a_non_finite_horizon_is_an_error() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("horizon") && err.contains("inf"), "{err}");
 }
+
+/// Worlds on fine quanta (positions written as long decimals) run on wider ticks (`i128`,
+/// then arbitrary precision) and give the same exact trains as the path-by-path walk, which
+/// does not use ticks at all.
+#[test]
+fn fine_quanta_give_the_same_trains_as_the_unmerged_walk() {
+    use tprf::line::unmerged_render;
+    for (digits, positions) in [
+        // 16 digits: the quantum is 10⁻¹⁶ and the reach over 2³² hops needs i128.
+        (
+            16,
+            [
+                "0.7727916100381888",
+                "1.3141592653589793",
+                "2.0000000000000001",
+            ],
+        ),
+        // 40 digits: the quantum is 10⁻⁴⁰, beyond i128 with any horizon: BigInt ticks.
+        (
+            40,
+            [
+                "0.7727916100381887123456789012345678901234",
+                "1.3141592653589793238462643383279502884197",
+                "2.0000000000000000000000000000000000000001",
+            ],
+        ),
+    ] {
+        let p = |s: &str| tprf::parse_exact(s).unwrap();
+        let w = WorldSpec::new("fine")
+            .interface(Interface::virtual_at(q(0, 1)))
+            .interface(Interface::partial(p(positions[0]), q(1, 4), q(3, 4)))
+            .interface(Interface::partial(p(positions[1]), q(1, 2), q(1, 2)))
+            .interface(Interface::partial(p(positions[2]), q(1, 3), q(1, 3)))
+            .medium(Medium::vacuum())
+            .medium(Medium::with_index(q(3, 2)))
+            .medium(Medium::vacuum())
+            .emitter(Emitter::new(q(1, 4), q(0, 1), q(1, 1)))
+            .observer(Observer::new("o", q(1, 2), q(0, 1), q(1, 1)))
+            .build()
+            .unwrap();
+        let bounces = 7;
+        let merged = render::<Exact>(&w, &Budget::new().with_max_bounces(bounces)).unwrap();
+        let fast = render::<f64>(&w, &Budget::new().with_max_bounces(bounces)).unwrap();
+        let naive = unmerged_render::<Exact>(&w, bounces, 1_000_000);
+        assert_eq!(merged.tprfs[0].terms, naive.trains[0], "{digits} digits");
+        assert_eq!(merged.stop.reason, StopReason::BounceLimit);
+        // The quantum: 1/(2·10^digits), from the glass layer: its thickness has an odd last
+        // digit, so 3/2 of it needs one more halving.
+        let ten = num_bigint::BigInt::from(10);
+        let expected = Exact::new(1.into(), num_traits::pow(ten, digits) * 2);
+        assert_eq!(merged.time_quantum, Some(expected), "{digits} digits");
+        let times: Vec<_> = fast.tprfs[0]
+            .terms
+            .terms()
+            .iter()
+            .map(|t| &t.time)
+            .collect();
+        let exact: Vec<_> = merged.tprfs[0]
+            .terms
+            .terms()
+            .iter()
+            .map(|t| &t.time)
+            .collect();
+        assert_eq!(times, exact);
+    }
+}

@@ -8,7 +8,7 @@ use crate::scalar::Exact;
 use crate::transport::Budget;
 use num_bigint::{BigInt, BigUint};
 use num_integer::Integer;
-use num_traits::{One, Zero};
+use num_traits::{One, Signed, Zero};
 
 /// One `Propagate` step of a child, with every multiplier relative to its parent's weight.
 #[derive(Debug, Clone)]
@@ -199,89 +199,137 @@ pub(super) fn convert_child<A: Arith, T: Tick>(
     })
 }
 
-/// Builds the plans in exact arithmetic, then converts them to the run's arithmetic.
-pub(super) fn prepare<A: Arith, T: Tick>(
-    world: &World,
-    budget: &Budget,
-    make_arith: impl FnOnce(&BigUint, &BigUint) -> A,
-) -> Option<Prepared<A, T>> {
-    let (hops, emissions) = exact_hops(world);
-    let quantum = time_quantum(&hops, &emissions);
-    let plans = exact_plans(world, &hops);
-    let emission_children: Vec<(Exact, ExactChild)> = emissions
-        .iter()
-        .map(|(_, start, hop, energy)| (start.clone(), exact_child(hop, energy)))
-        .collect();
-    let d0 = lcm_of_denominators(emission_children.iter().flat_map(|(_, c)| multipliers(c)));
-    let d = lcm_of_denominators(plans.iter().flatten().flatten().flat_map(|p| {
-        match p {
-            ExactPlan::Escape => Vec::new(),
-            ExactPlan::Scatter { absorbed, children } => std::iter::once(absorbed)
-                .chain(children.iter().flat_map(multipliers))
-                .collect(),
-        }
-    }));
-    let arith = make_arith(&d0, &d);
-    let mut out_plans = Vec::with_capacity(plans.len());
-    let mut max_hop: i64 = 0;
-    let mut note = |ticks: &T| {
-        if let Some(t) = ticks.as_i64() {
-            max_hop = max_hop.max(t);
-        }
-    };
-    for p in &plans {
-        let Some(pair) = p else {
-            out_plans.push(None);
-            continue;
+/// The exact part of a run's preparation, shared by every tick width and arithmetic: the
+/// hops, the quantum, the exact plans and the common denominators.
+pub(super) struct ExactPrep {
+    quantum: Exact,
+    plans: Vec<Option<[ExactPlan; 2]>>,
+    emissions: Vec<(Exact, ExactChild)>,
+    d0: BigUint,
+    d: BigUint,
+    /// The largest tick count the run can reach in `budget.horizon` (plus one hop), or, with
+    /// no horizon, in 2³² of its longest hops: what chooses the tick width.
+    pub(super) reach: BigInt,
+    horizon: Option<Exact>,
+}
+
+impl ExactPrep {
+    /// Builds the plans of `world` in exact arithmetic.
+    pub(super) fn new(world: &World, budget: &Budget) -> ExactPrep {
+        let (hops, emissions) = exact_hops(world);
+        let quantum = time_quantum(&hops, &emissions);
+        let plans = exact_plans(world, &hops);
+        let emissions: Vec<(Exact, ExactChild)> = emissions
+            .iter()
+            .map(|(_, start, hop, energy)| (start.clone(), exact_child(hop, energy)))
+            .collect();
+        let d0 = lcm_of_denominators(emissions.iter().flat_map(|(_, c)| multipliers(c)));
+        let d = lcm_of_denominators(plans.iter().flatten().flatten().flat_map(|p| {
+            match p {
+                ExactPlan::Escape => Vec::new(),
+                ExactPlan::Scatter { absorbed, children } => std::iter::once(absorbed)
+                    .chain(children.iter().flat_map(multipliers))
+                    .collect(),
+            }
+        }));
+        let ticks = |x: &Exact| (x / &quantum).ceil().to_integer().abs();
+        let children = plans
+            .iter()
+            .flatten()
+            .flatten()
+            .flat_map(|p| match p {
+                ExactPlan::Escape => &[][..],
+                ExactPlan::Scatter { children, .. } => &children[..],
+            })
+            .chain(emissions.iter().map(|e| &e.1));
+        let longest = children.map(|c| ticks(&c.length)).max().unwrap_or_default();
+        let latest_start = emissions
+            .iter()
+            .map(|e| ticks(&e.0))
+            .max()
+            .unwrap_or_default();
+        let reach = match &budget.horizon {
+            Some(h) => latest_start.max(ticks(h)) + &longest,
+            None => latest_start + longest * BigInt::from(1u64 << 32),
         };
-        let mut converted = Vec::with_capacity(2);
-        for plan in pair {
-            converted.push(match plan {
-                ExactPlan::Escape => Plan::Escape,
-                ExactPlan::Scatter { absorbed, children } => {
-                    let mut cs = Vec::new();
-                    for c in children {
-                        let cp: ChildPlan<A::W, T> = convert_child(&arith, c, &quantum, false)?;
-                        note(&cp.ticks);
-                        cs.push(cp);
-                    }
-                    Plan::Scatter {
-                        absorbed: (!absorbed.is_zero()).then(|| arith.event_multiplier(absorbed)),
-                        children: cs,
-                    }
-                }
-            });
+        ExactPrep {
+            quantum,
+            plans,
+            emissions,
+            d0,
+            d,
+            reach,
+            horizon: budget.horizon.clone(),
         }
-        let right = converted.pop().expect("two plans");
-        let left = converted.pop().expect("two plans");
-        out_plans.push(Some([left, right]));
     }
-    let mut out_emissions = Vec::new();
-    let (mut lo, mut hi) = (i64::MAX, i64::MIN);
-    for (start, c) in &emission_children {
-        let start_ticks = T::from_big(&(start / &quantum).to_integer())?;
-        if let Some(s) = start_ticks.as_i64() {
-            lo = lo.min(s);
-            hi = hi.max(s);
+
+    /// The plans in the run's arithmetic and tick width, or `None` if a tick count does not
+    /// fit `T`.
+    pub(super) fn convert<A: Arith, T: Tick>(
+        &self,
+        make_arith: impl Fn(&BigUint, &BigUint) -> A,
+    ) -> Option<Prepared<A, T>> {
+        let quantum = &self.quantum;
+        let arith = make_arith(&self.d0, &self.d);
+        let mut out_plans = Vec::with_capacity(self.plans.len());
+        let mut max_hop: i64 = 0;
+        let mut note = |ticks: &T| {
+            if let Some(t) = ticks.as_i64() {
+                max_hop = max_hop.max(t);
+            }
+        };
+        for p in &self.plans {
+            let Some(pair) = p else {
+                out_plans.push(None);
+                continue;
+            };
+            let mut converted = Vec::with_capacity(2);
+            for plan in pair {
+                converted.push(match plan {
+                    ExactPlan::Escape => Plan::Escape,
+                    ExactPlan::Scatter { absorbed, children } => {
+                        let mut cs = Vec::new();
+                        for c in children {
+                            let cp: ChildPlan<A::W, T> = convert_child(&arith, c, quantum, false)?;
+                            note(&cp.ticks);
+                            cs.push(cp);
+                        }
+                        Plan::Scatter {
+                            absorbed: (!absorbed.is_zero())
+                                .then(|| arith.event_multiplier(absorbed)),
+                            children: cs,
+                        }
+                    }
+                });
+            }
+            let right = converted.pop().expect("two plans");
+            let left = converted.pop().expect("two plans");
+            out_plans.push(Some([left, right]));
         }
-        let cp: ChildPlan<A::W, T> = convert_child(&arith, c, &quantum, true)?;
-        note(&cp.ticks);
-        out_emissions.push((start_ticks, cp));
+        let mut out_emissions = Vec::new();
+        let (mut lo, mut hi) = (i64::MAX, i64::MIN);
+        for (start, c) in &self.emissions {
+            let start_ticks = T::from_big(&(start / quantum).to_integer())?;
+            if let Some(s) = start_ticks.as_i64() {
+                lo = lo.min(s);
+                hi = hi.max(s);
+            }
+            let cp: ChildPlan<A::W, T> = convert_child(&arith, c, quantum, true)?;
+            note(&cp.ticks);
+            out_emissions.push((start_ticks, cp));
+        }
+        let horizon = match &self.horizon {
+            Some(h) => Some(T::from_big(&(h / quantum).floor().to_integer())?),
+            None => None,
+        };
+        Some(Prepared {
+            arith,
+            quantum: quantum.clone(),
+            plans: out_plans,
+            emissions: out_emissions,
+            max_hop: T::RING.then_some(max_hop),
+            start_spread: T::RING.then(|| if lo <= hi { hi - lo } else { 0 }),
+            horizon,
+        })
     }
-    let horizon = match &budget.horizon {
-        Some(h) => Some(T::from_big(&(h / &quantum).floor().to_integer())?),
-        None => None,
-    };
-    let is_i64 = T::from_big(&BigInt::zero())
-        .and_then(|t| t.as_i64())
-        .is_some();
-    Some(Prepared {
-        arith,
-        quantum,
-        plans: out_plans,
-        emissions: out_emissions,
-        max_hop: is_i64.then_some(max_hop),
-        start_spread: is_i64.then(|| if lo <= hi { hi - lo } else { 0 }),
-        horizon,
-    })
 }

@@ -2,7 +2,7 @@
 
 use super::arith::{exact_arith, Arith, FloatArith};
 use super::frontier::{Entry, Frontier, Kind, MAX_RING};
-use super::plan::{prepare, ChildPlan, Plan, Prepared};
+use super::plan::{ChildPlan, ExactPrep, Plan, Prepared};
 use super::ticks::{Overflow, Tick};
 use crate::line::world::World;
 use crate::response::{LayeredImpulse, LayeredTrain};
@@ -324,9 +324,10 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
 fn run_with<S: Scalar, A: Arith, T: Tick>(
     world: &World,
     budget: &Budget,
-    make_arith: impl FnOnce(&BigUint, &BigUint) -> A,
+    exact: &ExactPrep,
+    make_arith: impl Fn(&BigUint, &BigUint) -> A,
 ) -> Option<Render<Exact, S>> {
-    let prep: Prepared<A, T> = prepare(world, budget, make_arith)?;
+    let prep: Prepared<A, T> = exact.convert(make_arith)?;
     let mut run = Run::new(&prep, budget, world);
     let emitted_f64 = exact_to_f64(&world.emitted_energy());
     let reason = run.run(emitted_f64).ok()?;
@@ -396,14 +397,31 @@ fn run_with<S: Scalar, A: Arith, T: Tick>(
 }
 
 /// Runs the series for `world` in the scalar `S`: with integer-numerator arithmetic in exact
-/// mode and `f64` otherwise, with `i64` ticks, or `BigInt` ticks if those overflow.
+/// mode and `f64` otherwise.
+///
+/// Ticks are `i64` when the run's reach (the horizon plus a hop, or 2³² of the longest hops
+/// without a horizon) fits, else `i128`, else `BigInt`; if a tick count overflows anyway the
+/// run is repeated with the next wider ticks (the result is the same). So a fine quantum
+/// (positions written as long decimals) costs only wider integers, never arbitrary precision
+/// in practice.
 pub(crate) fn render<S: Scalar>(world: &World, budget: &Budget) -> Render<Exact, S> {
-    if S::EXACT {
-        run_with::<S, _, i64>(world, budget, exact_arith)
-            .or_else(|| run_with::<S, _, BigInt>(world, budget, exact_arith))
-    } else {
-        run_with::<S, _, i64>(world, budget, |_, _| FloatArith)
-            .or_else(|| run_with::<S, _, BigInt>(world, budget, |_, _| FloatArith))
-    }
-    .expect("arbitrary-precision ticks cannot overflow")
+    let exact = ExactPrep::new(world, budget);
+    let widths = [i64::MAX.into(), i128::MAX.into()];
+    let first = widths
+        .iter()
+        .take_while(|max: &&BigInt| exact.reach > **max)
+        .count();
+    let run = |width: usize| -> Option<Render<Exact, S>> {
+        match (S::EXACT, width) {
+            (true, 0) => run_with::<S, _, i64>(world, budget, &exact, exact_arith),
+            (true, 1) => run_with::<S, _, i128>(world, budget, &exact, exact_arith),
+            (true, _) => run_with::<S, _, BigInt>(world, budget, &exact, exact_arith),
+            (false, 0) => run_with::<S, _, i64>(world, budget, &exact, |_, _| FloatArith),
+            (false, 1) => run_with::<S, _, i128>(world, budget, &exact, |_, _| FloatArith),
+            (false, _) => run_with::<S, _, BigInt>(world, budget, &exact, |_, _| FloatArith),
+        }
+    };
+    (first..=2)
+        .find_map(run)
+        .expect("arbitrary-precision ticks cannot overflow")
 }

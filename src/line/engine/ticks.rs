@@ -7,8 +7,11 @@ use num_traits::{Signed, ToPrimitive};
 use std::fmt::Debug;
 use std::hash::Hash;
 
-/// Integer tick counts: `i64` with checked arithmetic, or `BigInt`.
+/// Integer tick counts: `i64` or `i128` with checked arithmetic, or `BigInt`.
 pub(super) trait Tick: Clone + Ord + Hash + Debug + Send + Sync {
+    /// Whether a run on these ticks may use the calendar ring (only `i64`: the ring is for
+    /// coarse quanta, whose tick counts stay small).
+    const RING: bool;
     fn from_big(b: &BigInt) -> Option<Self>;
     fn to_big(&self) -> BigInt;
     fn plus(&self, other: &Self) -> Option<Self>;
@@ -17,6 +20,7 @@ pub(super) trait Tick: Clone + Ord + Hash + Debug + Send + Sync {
 }
 
 impl Tick for i64 {
+    const RING: bool = true;
     fn from_big(b: &BigInt) -> Option<Self> {
         b.to_i64()
     }
@@ -37,7 +41,30 @@ impl Tick for i64 {
     }
 }
 
+impl Tick for i128 {
+    const RING: bool = false;
+    fn from_big(b: &BigInt) -> Option<Self> {
+        b.to_i128()
+    }
+    fn to_big(&self) -> BigInt {
+        BigInt::from(*self)
+    }
+    #[inline]
+    fn plus(&self, other: &Self) -> Option<Self> {
+        self.checked_add(*other)
+    }
+    #[inline]
+    fn as_i64(&self) -> Option<i64> {
+        None
+    }
+    #[inline]
+    fn is_zero(&self) -> bool {
+        *self == 0
+    }
+}
+
 impl Tick for BigInt {
+    const RING: bool = false;
     fn from_big(b: &BigInt) -> Option<Self> {
         Some(b.clone())
     }
@@ -55,7 +82,7 @@ impl Tick for BigInt {
     }
 }
 
-/// A tick count overflowed `i64`: the run is repeated with `BigInt` ticks.
+/// A tick count overflowed its integer type: the run is repeated with wider ticks.
 pub(super) struct Overflow;
 
 /// The time quantum of a world: the rational gcd of every start time, every hop's optical
