@@ -19,11 +19,12 @@ use rand::{Rng, SeedableRng};
 use std::time::{Duration, Instant};
 use tprf::line::{render, Emitter, Interface, Observer, World, WorldSpec};
 use tprf::scalar::ratio;
-use tprf::{format_exact, Budget, Exact, Scalar};
+use tprf::{format_exact, parse_exact, Budget, Exact, Scalar};
 
 /// A stack of `n` side-symmetric lossless interfaces with dyadic reflectances k/256, the first
-/// at 4 and then gaps drawn by `gap`, with an emitter and an observer in front of it.
-fn stack(n: usize, seed: u64, gap: impl Fn(&mut StdRng) -> Exact) -> World {
+/// at 4 and then gaps drawn by `gap`, with an emitter at 1 and an observer at `observer` in
+/// front of it.
+fn stack(n: usize, seed: u64, gap: impl Fn(&mut StdRng) -> Exact, observer: &Exact) -> World {
     let mut rng = StdRng::seed_from_u64(seed);
     let mut spec = WorldSpec::new("random stack").interface(Interface::virtual_at(ratio(0, 1)));
     let mut x = ratio(4, 1);
@@ -39,7 +40,7 @@ fn stack(n: usize, seed: u64, gap: impl Fn(&mut StdRng) -> Exact) -> World {
     spec.emitter(Emitter::new(ratio(1, 1), ratio(0, 1), ratio(1, 1)))
         .observer(Observer::new(
             "front",
-            ratio(2, 1),
+            observer.clone(),
             ratio(0, 1),
             ratio(1, 1),
         ))
@@ -84,12 +85,13 @@ fn throughput<S: Scalar>(name: &str, world: &World, events: u64, runs: usize) {
         quantum
     };
     println!(
-        "| {:<9} | {:<5} | {:<22} | {:>9} | {:>9} | {:>8.3} | {:>12.0} |",
+        "| {:<10} | {:<5} | {:<22} | {:>9} | {:>9} | {:>9} | {:>8.3} | {:>12.0} |",
         name,
         S::MODE,
         quantum,
         r.stop.events,
         r.tprfs[0].terms.len(),
+        r.stop.peak_live_wavefronts,
         t.as_secs_f64(),
         r.stop.events as f64 / t.as_secs_f64(),
     );
@@ -125,14 +127,28 @@ fn matcher_stack(d0: Exact) -> World {
 fn main() {
     // cargo bench passes --bench; ignore arguments.
     println!("## The same 100-interface stack on a coarse and on a fine quantum (one core)\n");
-    println!("| positions | mode  | quantum                | events    | terms     | seconds  | events/s     |");
-    println!("|-----------|-------|------------------------|-----------|-----------|----------|--------------|");
-    let dyadic = stack(100, 1, dyadic_gap);
-    let decimal = stack(100, 1, decimal_gap);
-    for (name, world) in [("dyadic", &dyadic), ("decimal", &decimal)] {
+    println!("| positions  | mode  | quantum                | events    | terms     | peak live | seconds  | events/s     |");
+    println!("|------------|-------|------------------------|-----------|-----------|-----------|----------|--------------|");
+    let two = ratio(2, 1);
+    let dyadic = stack(100, 1, dyadic_gap, &two);
+    let decimal = stack(100, 1, decimal_gap, &two);
+    // The dyadic stack with its observer moved by 10⁻¹⁶ or 10⁻⁴⁰: the same merges, events
+    // and terms as the dyadic stack (every reading moves by the same amount), on a quantum of
+    // 10⁻¹⁶ (ticks in i128) or 10⁻⁴⁰ (arbitrary-precision ticks).
+    let o16 = parse_exact("2.0000000000000001").expect("decimal");
+    let o40 = parse_exact("2.0000000000000000000000000000000000000001").expect("decimal");
+    let fine16 = stack(100, 1, dyadic_gap, &o16);
+    let fine40 = stack(100, 1, dyadic_gap, &o40);
+    let worlds = [
+        ("dyadic", &dyadic),
+        ("decimal", &decimal),
+        ("dyadic+16", &fine16),
+        ("dyadic+40", &fine40),
+    ];
+    for (name, world) in worlds {
         throughput::<f64>(name, world, 2_000_000, 2);
     }
-    for (name, world) in [("dyadic", &dyadic), ("decimal", &decimal)] {
+    for (name, world) in worlds {
         throughput::<Exact>(name, world, 200_000, 2);
     }
 

@@ -61,11 +61,80 @@ enum Queue<W, T> {
         base: i64,
         pending: usize,
     },
-    /// A heap of keys and a map of merged weights.
+    /// A radix heap of unmerged entries keyed by their tick offset from `origin`, for
+    /// fixed-width ticks on fine quanta: entries that meet are merged when their time comes,
+    /// as in the ring.
+    Radix {
+        heap: RadixHeap<Entry<W>>,
+        origin: T,
+    },
+    /// A heap of keys and a map of merged weights (arbitrary-precision ticks).
     Heap {
         heap: BinaryHeap<Reverse<Key<T>>>,
         map: FxHashMap<Key<T>, W>,
     },
+}
+
+/// A monotone priority queue on `u128` keys (a radix heap): every key pushed is at least the
+/// last minimum taken, which holds for times since hops have positive lengths. Bucket 0
+/// holds the keys equal to the last minimum, bucket i the keys whose highest bit differing
+/// from it is bit i − 1. Finding the next minimum empties the lowest non-empty bucket into
+/// lower ones, so each entry moves at most 128 times, and in practice a few: the cost of an
+/// entry does not grow with the number of entries, nor with the quantum's resolution beyond
+/// the logarithm of a hop's length in ticks.
+pub(super) struct RadixHeap<E> {
+    last: u128,
+    buckets: Vec<Vec<(u128, E)>>,
+    len: usize,
+    spare: Vec<(u128, E)>,
+}
+
+impl<E> RadixHeap<E> {
+    fn new(origin: u128) -> Self {
+        Self {
+            last: origin,
+            buckets: (0..=128).map(|_| Vec::new()).collect(),
+            len: 0,
+            spare: Vec::new(),
+        }
+    }
+
+    #[inline]
+    fn bucket(&self, key: u128) -> usize {
+        (128 - (key ^ self.last).leading_zeros()) as usize
+    }
+
+    #[inline]
+    fn push(&mut self, key: u128, e: E) {
+        debug_assert!(key >= self.last, "radix heap keys are monotone");
+        let b = self.bucket(key);
+        self.buckets[b].push((key, e));
+        self.len += 1;
+    }
+
+    /// The smallest key, after moving its entries to bucket 0.
+    fn min_key(&mut self) -> Option<u128> {
+        if self.len == 0 {
+            return None;
+        }
+        if self.buckets[0].is_empty() {
+            let i = self.buckets.iter().position(|b| !b.is_empty())?;
+            let min = self.buckets[i].iter().map(|(k, _)| *k).min()?;
+            self.last = min;
+            std::mem::swap(&mut self.spare, &mut self.buckets[i]);
+            let mut moved = std::mem::take(&mut self.spare);
+            for (k, e) in moved.drain(..) {
+                let b = self.bucket(k);
+                self.buckets[b].push((k, e));
+            }
+            self.spare = moved;
+        }
+        Some(self.last)
+    }
+
+    fn iter(&self) -> impl Iterator<Item = &E> {
+        self.buckets.iter().flatten().map(|(_, e)| e)
+    }
 }
 
 impl<W: Clone, T: Tick> Frontier<W, T> {
@@ -76,6 +145,17 @@ impl<W: Clone, T: Tick> Frontier<W, T> {
                 buckets: (0..buckets).map(|_| Vec::new()).collect(),
                 base,
                 pending: 0,
+            },
+            settlements: 0,
+        }
+    }
+
+    /// A radix heap of tick offsets from `origin` (the earliest start).
+    pub(super) fn radix(origin: T) -> Self {
+        Frontier {
+            queue: Queue::Radix {
+                heap: RadixHeap::new(0),
+                origin,
             },
             settlements: 0,
         }
@@ -102,6 +182,13 @@ impl<W: Clone, T: Tick> Frontier<W, T> {
                 self.settlements += e.is_settlement() as usize;
                 buckets[t.rem_euclid(n) as usize].push(e);
                 *pending += 1;
+            }
+            Queue::Radix { heap, origin } => {
+                let key = ticks
+                    .radix_key(origin)
+                    .expect("radix frontiers use fixed-width ticks after their origin");
+                self.settlements += e.is_settlement() as usize;
+                heap.push(key, e);
             }
             Queue::Heap { heap, map } => {
                 let key = (ticks, e.site, e.kind, e.bounces);
@@ -134,6 +221,9 @@ impl<W: Clone, T: Tick> Frontier<W, T> {
                 }
                 T::from_big(&BigInt::from(*base))
             }
+            Queue::Radix { heap, origin } => {
+                heap.min_key().and_then(|k| T::from_radix_key(origin, k))
+            }
             Queue::Heap { heap, .. } => heap.peek().map(|Reverse(k)| k.0.clone()),
         }
     }
@@ -151,19 +241,14 @@ impl<W: Clone, T: Tick> Frontier<W, T> {
                 let bucket = &mut buckets[t.rem_euclid(n) as usize];
                 *pending -= bucket.len();
                 self.settlements -= bucket.iter().filter(|e| e.is_settlement()).count();
-                bucket.sort_unstable_by_key(|e| (e.site, e.kind, e.bounces));
-                for e in bucket.drain(..) {
-                    match out.last_mut() {
-                        Some(last)
-                            if last.site == e.site
-                                && last.kind == e.kind
-                                && last.bounces == e.bounces =>
-                        {
-                            arith.add(&mut last.weight, &e.weight)
-                        }
-                        _ => out.push(e),
-                    }
-                }
+                merge_sorted(arith, bucket.drain(..), out);
+            }
+            Queue::Radix { heap, origin } => {
+                debug_assert_eq!(Some(heap.last), ticks.radix_key(origin));
+                let bucket = &mut heap.buckets[0];
+                heap.len -= bucket.len();
+                self.settlements -= bucket.iter().filter(|e| e.1.is_settlement()).count();
+                merge_sorted(arith, bucket.drain(..).map(|(_, e)| e), out);
             }
             Queue::Heap { heap, map } => {
                 while let Some(Reverse(k)) = heap.peek() {
@@ -189,6 +274,7 @@ impl<W: Clone, T: Tick> Frontier<W, T> {
     pub(super) fn wavefronts(&self) -> usize {
         let entries = match &self.queue {
             Queue::Ring { pending, .. } => *pending,
+            Queue::Radix { heap, .. } => heap.len,
             Queue::Heap { map, .. } => map.len(),
         };
         entries - self.settlements
@@ -202,7 +288,38 @@ impl<W: Clone, T: Tick> Frontier<W, T> {
                 .flatten()
                 .map(|e| (e.bounces, e.weight.clone()))
                 .collect(),
+            Queue::Radix { heap, .. } => heap
+                .iter()
+                .map(|e| (e.bounces, e.weight.clone()))
+                .collect(),
             Queue::Heap { map, .. } => map.iter().map(|(k, w)| (k.3, w.clone())).collect(),
         }
     }
+}
+
+/// Sorts `entries` (all of one time) by (site, kind, bounces) into `out`, merging those
+/// that meet: the same site, kind and bounce count.
+fn merge_sorted<W, A: Arith<W = W>>(
+    arith: &A,
+    entries: impl Iterator<Item = Entry<W>>,
+    out: &mut Vec<Entry<W>>,
+) {
+    let start = out.len();
+    out.extend(entries);
+    out[start..].sort_unstable_by_key(|e| (e.site, e.kind, e.bounces));
+    let mut kept = start;
+    for i in start..out.len() {
+        if kept > start {
+            let (done, rest) = out.split_at_mut(i);
+            let last = &mut done[kept - 1];
+            let e = &rest[0];
+            if last.site == e.site && last.kind == e.kind && last.bounces == e.bounces {
+                arith.add(&mut last.weight, &e.weight);
+                continue;
+            }
+        }
+        out.swap(kept, i);
+        kept += 1;
+    }
+    out.truncate(kept);
 }

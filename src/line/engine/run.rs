@@ -81,6 +81,14 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
                     .min()
                     .unwrap_or(0),
             ),
+            _ if T::RADIX => Frontier::radix(
+                prep.emissions
+                    .iter()
+                    .map(|(t, _)| t)
+                    .min()
+                    .cloned()
+                    .unwrap_or_else(|| T::from_big(&BigInt::from(0)).expect("0 fits")),
+            ),
             _ => Frontier::heap(),
         };
         let interfaces = world.interfaces().len();

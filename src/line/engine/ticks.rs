@@ -12,15 +12,23 @@ pub(super) trait Tick: Clone + Ord + Hash + Debug + Send + Sync {
     /// Whether a run on these ticks may use the calendar ring (only `i64`: the ring is for
     /// coarse quanta, whose tick counts stay small).
     const RING: bool;
+    /// Whether these ticks have a fixed width, so that a run may use the radix heap.
+    const RADIX: bool;
     fn from_big(b: &BigInt) -> Option<Self>;
     fn to_big(&self) -> BigInt;
     fn plus(&self, other: &Self) -> Option<Self>;
     fn as_i64(&self) -> Option<i64>;
     fn is_zero(&self) -> bool;
+    /// `self − origin` as a radix-heap key, for fixed-width ticks (`None` for `BigInt`, or
+    /// before the origin).
+    fn radix_key(&self, origin: &Self) -> Option<u128>;
+    /// The tick `origin + key`.
+    fn from_radix_key(origin: &Self, key: u128) -> Option<Self>;
 }
 
 impl Tick for i64 {
     const RING: bool = true;
+    const RADIX: bool = true;
     fn from_big(b: &BigInt) -> Option<Self> {
         b.to_i64()
     }
@@ -39,10 +47,19 @@ impl Tick for i64 {
     fn is_zero(&self) -> bool {
         *self == 0
     }
+    #[inline]
+    fn radix_key(&self, origin: &Self) -> Option<u128> {
+        (*self >= *origin).then(|| (*self as i128 - *origin as i128) as u128)
+    }
+    #[inline]
+    fn from_radix_key(origin: &Self, key: u128) -> Option<Self> {
+        i64::try_from(*origin as i128 + i128::try_from(key).ok()?).ok()
+    }
 }
 
 impl Tick for i128 {
     const RING: bool = false;
+    const RADIX: bool = true;
     fn from_big(b: &BigInt) -> Option<Self> {
         b.to_i128()
     }
@@ -61,10 +78,19 @@ impl Tick for i128 {
     fn is_zero(&self) -> bool {
         *self == 0
     }
+    #[inline]
+    fn radix_key(&self, origin: &Self) -> Option<u128> {
+        (*self >= *origin).then(|| self.wrapping_sub(*origin) as u128)
+    }
+    #[inline]
+    fn from_radix_key(origin: &Self, key: u128) -> Option<Self> {
+        origin.checked_add_unsigned(key)
+    }
 }
 
 impl Tick for BigInt {
     const RING: bool = false;
+    const RADIX: bool = false;
     fn from_big(b: &BigInt) -> Option<Self> {
         Some(b.clone())
     }
@@ -79,6 +105,12 @@ impl Tick for BigInt {
     }
     fn is_zero(&self) -> bool {
         num_traits::Zero::is_zero(self)
+    }
+    fn radix_key(&self, _origin: &Self) -> Option<u128> {
+        None
+    }
+    fn from_radix_key(_origin: &Self, _key: u128) -> Option<Self> {
+        None
     }
 }
 
