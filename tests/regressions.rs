@@ -399,11 +399,30 @@ fn layers_family_rejects_what_it_cannot_do() {
     assert!(layers_family(8, sensor, 2.0).is_ok());
 }
 
-/// `tprf solve` on a simulated measurement whose bins end beyond the `f64` range has no
-/// finite render horizon: an error naming it (it used to render up to 0, an empty train).
+/// A sensor whose bins end beyond the `f64` range still has a finite, exact render horizon
+/// (the bins' exact end plus the kernel's reach, `Sensor::horizon`): the solve paths render
+/// the whole train up to it. They used to compute the horizon in `f64`, get infinity and
+/// render up to 0, an empty train. By hand: bins `0,1e308,3` end at 3·10³⁰⁸; a Gaussian of
+/// σ = 0.01 reaches 8σ = 0.08 before its centre, rounded up to 1. The first-surface world
+/// (depth 3/4, R = 3/10) gives its first return at 2·3/4 + 1/1024 (emitter at 0, observer
+/// at −1/1024), and the render to the horizon equals the render with no horizon at all (the
+/// same bounce limit): nothing is cut.
 #[test]
-fn solve_with_a_non_finite_horizon_is_an_error() {
+fn a_horizon_beyond_the_f64_range_is_exact_and_renders_the_whole_train() {
+    use tprf::sensor::{Bins, Envelope, Sensor};
+    let bins: Bins = "0,1e308,3".parse().unwrap();
+    let sensor = Sensor::new("gaussian:0.01".parse().unwrap(), Envelope::Dirac, bins.into())
+        .unwrap();
+    let end = tprf::parse_exact("3e308").unwrap();
+    assert_eq!(sensor.horizon(), end + ratio(1, 1));
     let w = tprf::inverse::ranging::first_surface_world(0.75, 0.3, None).unwrap();
+    let bounded = Budget::new().with_max_bounces(16);
+    let to_horizon = render::<f64>(&w, &bounded.clone().with_horizon(sensor.horizon())).unwrap();
+    let whole = render::<f64>(&w, &bounded).unwrap();
+    assert_eq!(to_horizon.tprfs[0].terms, whole.tprfs[0].terms);
+    let first = &to_horizon.tprfs[0].terms.terms()[0];
+    assert_eq!(first.time, ratio(3, 2) + ratio(1, 1024));
+    // And `tprf solve` on such a measurement runs (it used to fit an empty simulation).
     let dir = std::env::temp_dir().join(format!("tprf-regressions-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("range-world.json");
@@ -415,8 +434,7 @@ fn solve_with_a_non_finite_horizon_is_an_error() {
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{err}");
-    assert!(err.contains("horizon") && err.contains("inf"), "{err}");
+    assert!(out.status.success(), "{err}");
 }
 
 /// Worlds on fine quanta (positions written as long decimals) run on wider ticks (`i128`,
