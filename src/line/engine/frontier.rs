@@ -1,8 +1,10 @@
-//! The frontier of live wavefronts: a calendar ring on coarse quanta, a heap otherwise.
+//! The frontier of live wavefronts: a calendar ring for fixed-width ticks, a heap for
+//! arbitrary-precision ones.
 
 use super::arith::Arith;
 use super::ticks::Tick;
 use num_bigint::BigInt;
+use num_traits::ToPrimitive;
 use rustc_hash::FxHashMap;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -21,9 +23,9 @@ pub(super) enum Kind {
 
 /// A frontier entry: a live wavefront (where it arrives, from which side, with how many
 /// bounces, and its weight), or a settlement, energy that reaches a medium or the outside
-/// at a later time than the event that sent it (behind virtual interfaces). Its time is its
-/// bucket's. Settlements are booked when the run's time reaches them, so at a stop the
-/// energy still on its way to them is in flight.
+/// at a later time than the event that sent it (behind virtual interfaces). Settlements are
+/// booked when the run's time reaches them, so at a stop the energy still on its way to
+/// them is in flight.
 #[derive(Debug, Clone)]
 pub(super) struct Entry<W> {
     pub(super) site: u32,
@@ -39,10 +41,12 @@ impl<W> Entry<W> {
     }
 }
 
-/// The largest ring the calendar queue may use (buckets). Finding the next live bucket scans
-/// the empty ones, so a ring pays off only when hops span few ticks (a coarse time quantum);
-/// worlds on fine quanta use the heap, whose cost does not depend on the quantum.
-pub(super) const MAX_RING: i64 = 1 << 16;
+/// The most slots the calendar ring spans per hop: the slot width (a power of two of ticks)
+/// is chosen so that the longest hop plus the spread of start times covers at most this
+/// many slots. On a coarse quantum a slot is one tick; on a fine one (positions written as
+/// long decimals) a slot holds 2^shift ticks, so the ring's size, and the number of slots a
+/// run scans, depend on the world's times and not on the quantum's resolution.
+pub(super) const RING_SLOTS: u32 = 12;
 
 /// The key of an entry in the heap: (time, site, kind, bounces).
 type Key<T> = (T, u32, Kind, u32);
@@ -54,19 +58,24 @@ pub(super) struct Frontier<W, T> {
     settlements: usize,
 }
 
+/// One slot of the ring: its entries with their ticks, and whether they are sorted by
+/// decreasing (time, site, kind, bounces) (so the earliest are at the end).
+struct Slot<W, T> {
+    entries: Vec<(T, Entry<W>)>,
+    sorted: bool,
+}
+
 enum Queue<W, T> {
-    /// Per-tick buckets covering [base, base + len): every entry is in the window.
+    /// A calendar ring of slots of 2^`shift` ticks each: the entry of tick t is in slot
+    /// ⌊t / 2^shift⌋ mod len. Every entry is less than `len` slots after the current slot
+    /// `current`, so a slot holds the entries of one stretch of 2^shift ticks. Entries that
+    /// meet (same time, site, kind and bounce count) are merged when their time comes.
     Ring {
-        buckets: Vec<Vec<Entry<W>>>,
-        base: i64,
+        slots: Vec<Slot<W, T>>,
+        mask: u64,
+        shift: u32,
+        current: u64,
         pending: usize,
-    },
-    /// A radix heap of unmerged entries keyed by their tick offset from `origin`, for
-    /// fixed-width ticks on fine quanta: entries that meet are merged when their time comes,
-    /// as in the ring.
-    Radix {
-        heap: RadixHeap<Entry<W>>,
-        origin: T,
     },
     /// A heap of keys and a map of merged weights (arbitrary-precision ticks).
     Heap {
@@ -75,87 +84,37 @@ enum Queue<W, T> {
     },
 }
 
-/// A monotone priority queue on `u128` keys (a radix heap): every key pushed is at least the
-/// last minimum taken, which holds for times since hops have positive lengths. Bucket 0
-/// holds the keys equal to the last minimum, bucket i the keys whose highest bit differing
-/// from it is bit i − 1. Finding the next minimum empties the lowest non-empty bucket into
-/// lower ones, so each entry moves at most 128 times, and in practice a few: the cost of an
-/// entry does not grow with the number of entries, nor with the quantum's resolution beyond
-/// the logarithm of a hop's length in ticks.
-pub(super) struct RadixHeap<E> {
-    last: u128,
-    buckets: Vec<Vec<(u128, E)>>,
-    len: usize,
-    spare: Vec<(u128, E)>,
-}
-
-impl<E> RadixHeap<E> {
-    fn new(origin: u128) -> Self {
-        Self {
-            last: origin,
-            buckets: (0..=128).map(|_| Vec::new()).collect(),
-            len: 0,
-            spare: Vec::new(),
-        }
-    }
-
-    #[inline]
-    fn bucket(&self, key: u128) -> usize {
-        (128 - (key ^ self.last).leading_zeros()) as usize
-    }
-
-    #[inline]
-    fn push(&mut self, key: u128, e: E) {
-        debug_assert!(key >= self.last, "radix heap keys are monotone");
-        let b = self.bucket(key);
-        self.buckets[b].push((key, e));
-        self.len += 1;
-    }
-
-    /// The smallest key, after moving its entries to bucket 0.
-    fn min_key(&mut self) -> Option<u128> {
-        if self.len == 0 {
-            return None;
-        }
-        if self.buckets[0].is_empty() {
-            let i = self.buckets.iter().position(|b| !b.is_empty())?;
-            let min = self.buckets[i].iter().map(|(k, _)| *k).min()?;
-            self.last = min;
-            std::mem::swap(&mut self.spare, &mut self.buckets[i]);
-            let mut moved = std::mem::take(&mut self.spare);
-            for (k, e) in moved.drain(..) {
-                let b = self.bucket(k);
-                self.buckets[b].push((k, e));
-            }
-            self.spare = moved;
-        }
-        Some(self.last)
-    }
-
-    fn iter(&self) -> impl Iterator<Item = &E> {
-        self.buckets.iter().flatten().map(|(_, e)| e)
-    }
+/// The ring's layout for a run whose longest hop plus spread of start times is `span` ticks:
+/// (shift, number of slots). The slot width 2^shift is the smallest that puts the span in at
+/// most 2^[`RING_SLOTS`] slots, and the ring has two slots more than the span covers (an
+/// entry is at most a span after the current slot's start), rounded up to a power of two.
+pub(super) fn ring_layout(span: &BigInt) -> (u32, usize) {
+    let bits = span.bits() as u32;
+    let shift = bits.saturating_sub(RING_SLOTS);
+    let covered: BigInt = span >> shift as usize;
+    // Below 2^RING_SLOTS by the choice of the shift.
+    let covered = covered.to_usize().unwrap_or(1 << RING_SLOTS);
+    let slots = (covered + 2).next_power_of_two();
+    (shift, slots)
 }
 
 impl<W: Clone, T: Tick> Frontier<W, T> {
-    /// A calendar ring of `buckets` per-tick buckets starting at tick `base`.
-    pub(super) fn ring(buckets: usize, base: i64) -> Self {
+    /// A calendar ring of `slots` slots (a power of two) of 2^`shift` ticks, starting at the
+    /// slot of tick `start` (the earliest start).
+    pub(super) fn ring(shift: u32, slots: usize, start: &T) -> Self {
+        debug_assert!(slots.is_power_of_two());
         Frontier {
             queue: Queue::Ring {
-                buckets: (0..buckets).map(|_| Vec::new()).collect(),
-                base,
+                slots: (0..slots)
+                    .map(|_| Slot {
+                        entries: Vec::new(),
+                        sorted: true,
+                    })
+                    .collect(),
+                mask: slots as u64 - 1,
+                shift,
+                current: start.slot(shift),
                 pending: 0,
-            },
-            settlements: 0,
-        }
-    }
-
-    /// A radix heap of tick offsets from `origin` (the earliest start).
-    pub(super) fn radix(origin: T) -> Self {
-        Frontier {
-            queue: Queue::Radix {
-                heap: RadixHeap::new(0),
-                origin,
             },
             settlements: 0,
         }
@@ -175,20 +134,17 @@ impl<W: Clone, T: Tick> Frontier<W, T> {
     pub(super) fn push<A: Arith<W = W>>(&mut self, arith: &A, ticks: T, e: Entry<W>) {
         match &mut self.queue {
             Queue::Ring {
-                buckets, pending, ..
+                slots,
+                mask,
+                shift,
+                pending,
+                ..
             } => {
-                let t = ticks.as_i64().expect("ring frontiers use i64 ticks");
-                let n = buckets.len() as i64;
+                let slot = &mut slots[(ticks.slot(*shift) & *mask) as usize];
                 self.settlements += e.is_settlement() as usize;
-                buckets[t.rem_euclid(n) as usize].push(e);
+                slot.sorted = slot.entries.is_empty();
+                slot.entries.push((ticks, e));
                 *pending += 1;
-            }
-            Queue::Radix { heap, origin } => {
-                let key = ticks
-                    .radix_key(origin)
-                    .expect("radix frontiers use fixed-width ticks after their origin");
-                self.settlements += e.is_settlement() as usize;
-                heap.push(key, e);
             }
             Queue::Heap { heap, map } => {
                 let key = (ticks, e.site, e.kind, e.bounces);
@@ -208,55 +164,76 @@ impl<W: Clone, T: Tick> Frontier<W, T> {
     pub(super) fn next_time(&mut self) -> Option<T> {
         match &mut self.queue {
             Queue::Ring {
-                buckets,
-                base,
+                slots,
+                mask,
+                current,
                 pending,
+                ..
             } => {
                 if *pending == 0 {
                     return None;
                 }
-                let n = buckets.len() as i64;
-                while buckets[base.rem_euclid(n) as usize].is_empty() {
-                    *base += 1;
+                while slots[(*current & *mask) as usize].entries.is_empty() {
+                    *current = current.wrapping_add(1);
                 }
-                T::from_big(&BigInt::from(*base))
-            }
-            Queue::Radix { heap, origin } => {
-                heap.min_key().and_then(|k| T::from_radix_key(origin, k))
+                let slot = &mut slots[(*current & *mask) as usize];
+                if !slot.sorted {
+                    slot.entries.sort_unstable_by(|a, b| {
+                        (&b.0, b.1.site, b.1.kind, b.1.bounces).cmp(&(
+                            &a.0, a.1.site, a.1.kind, a.1.bounces,
+                        ))
+                    });
+                    slot.sorted = true;
+                }
+                slot.entries.last().map(|e| e.0.clone())
             }
             Queue::Heap { heap, .. } => heap.peek().map(|Reverse(k)| k.0.clone()),
         }
     }
 
-    /// Removes every entry at `ticks` (the earliest time), merged and sorted by (site, kind,
-    /// bounces).
+    /// Removes every entry at `ticks` (the earliest time, as [`Frontier::next_time`] just
+    /// said), merged and sorted by (site, kind, bounces).
     pub(super) fn take<A: Arith<W = W>>(&mut self, arith: &A, ticks: &T, out: &mut Vec<Entry<W>>) {
         out.clear();
         match &mut self.queue {
             Queue::Ring {
-                buckets, pending, ..
+                slots,
+                mask,
+                current,
+                pending,
+                ..
             } => {
-                let t = ticks.as_i64().expect("ring frontiers use i64 ticks");
-                let n = buckets.len() as i64;
-                let bucket = &mut buckets[t.rem_euclid(n) as usize];
-                *pending -= bucket.len();
-                self.settlements -= bucket.iter().filter(|e| e.is_settlement()).count();
-                merge_sorted(arith, bucket.drain(..), out);
-            }
-            Queue::Radix { heap, origin } => {
-                debug_assert_eq!(Some(heap.last), ticks.radix_key(origin));
-                let bucket = &mut heap.buckets[0];
-                heap.len -= bucket.len();
-                self.settlements -= bucket.iter().filter(|e| e.1.is_settlement()).count();
-                merge_sorted(arith, bucket.drain(..).map(|(_, e)| e), out);
+                let slot = &mut slots[(*current & *mask) as usize];
+                debug_assert!(slot.sorted, "next_time sorts the slot");
+                while slot.entries.last().is_some_and(|e| e.0 == *ticks) {
+                    let Some((_, e)) = slot.entries.pop() else {
+                        break;
+                    };
+                    *pending -= 1;
+                    self.settlements -= e.is_settlement() as usize;
+                    match out.last_mut() {
+                        Some(last)
+                            if last.site == e.site
+                                && last.kind == e.kind
+                                && last.bounces == e.bounces =>
+                        {
+                            arith.add(&mut last.weight, &e.weight)
+                        }
+                        _ => out.push(e),
+                    }
+                }
             }
             Queue::Heap { heap, map } => {
                 while let Some(Reverse(k)) = heap.peek() {
                     if k.0 != *ticks {
                         break;
                     }
-                    let Reverse(k) = heap.pop().expect("peeked");
-                    let weight = map.remove(&k).expect("queued keys are live");
+                    let Some(Reverse(k)) = heap.pop() else {
+                        break;
+                    };
+                    let Some(weight) = map.remove(&k) else {
+                        continue;
+                    };
                     let e = Entry {
                         site: k.1,
                         kind: k.2,
@@ -274,7 +251,6 @@ impl<W: Clone, T: Tick> Frontier<W, T> {
     pub(super) fn wavefronts(&self) -> usize {
         let entries = match &self.queue {
             Queue::Ring { pending, .. } => *pending,
-            Queue::Radix { heap, .. } => heap.len,
             Queue::Heap { map, .. } => map.len(),
         };
         entries - self.settlements
@@ -283,43 +259,33 @@ impl<W: Clone, T: Tick> Frontier<W, T> {
     /// Every entry's (bounces, weight): the energy in flight.
     pub(super) fn weights(&self) -> Vec<(u32, W)> {
         match &self.queue {
-            Queue::Ring { buckets, .. } => buckets
+            Queue::Ring { slots, .. } => slots
                 .iter()
-                .flatten()
-                .map(|e| (e.bounces, e.weight.clone()))
-                .collect(),
-            Queue::Radix { heap, .. } => heap
-                .iter()
-                .map(|e| (e.bounces, e.weight.clone()))
+                .flat_map(|s| &s.entries)
+                .map(|(_, e)| (e.bounces, e.weight.clone()))
                 .collect(),
             Queue::Heap { map, .. } => map.iter().map(|(k, w)| (k.3, w.clone())).collect(),
         }
     }
 }
 
-/// Sorts `entries` (all of one time) by (site, kind, bounces) into `out`, merging those
-/// that meet: the same site, kind and bounce count.
-fn merge_sorted<W, A: Arith<W = W>>(
-    arith: &A,
-    entries: impl Iterator<Item = Entry<W>>,
-    out: &mut Vec<Entry<W>>,
-) {
-    let start = out.len();
-    out.extend(entries);
-    out[start..].sort_unstable_by_key(|e| (e.site, e.kind, e.bounces));
-    let mut kept = start;
-    for i in start..out.len() {
-        if kept > start {
-            let (done, rest) = out.split_at_mut(i);
-            let last = &mut done[kept - 1];
-            let e = &rest[0];
-            if last.site == e.site && last.kind == e.kind && last.bounces == e.bounces {
-                arith.add(&mut last.weight, &e.weight);
-                continue;
-            }
-        }
-        out.swap(kept, i);
-        kept += 1;
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_ring_spans_a_hop_in_at_most_2_to_the_12_slots() {
+        // A span of 10 ticks: one tick per slot, 12 slots rounded up to 16.
+        assert_eq!(ring_layout(&BigInt::from(10)), (0, 16));
+        // 2^12 − 1 ticks still fit one tick per slot: 4097 slots, rounded up to 2^13.
+        assert_eq!(ring_layout(&BigInt::from((1 << 12) - 1)), (0, 1 << 13));
+        // 10^16 ticks (a hop of 1 on the quantum 10⁻¹⁶) have 54 bits (2^53 < 10^16 < 2^54):
+        // slots of 2^42 ticks, ⌊10^16 / 2^42⌋ = 2273 of them, plus two, rounded up to 2^12.
+        let (shift, slots) = ring_layout(&BigInt::from(10u64.pow(16)));
+        assert_eq!((shift, slots), (42, 1 << 12));
+        assert_eq!(10u64.pow(16) >> 42, 2273);
+        // The same hop on the quantum 10⁻⁴⁰: 133 bits, the same number of slots.
+        let (shift, slots) = ring_layout(&num_traits::pow(BigInt::from(10), 40));
+        assert_eq!((shift, slots), (121, 1 << 12));
     }
-    out.truncate(kept);
 }

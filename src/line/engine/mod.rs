@@ -9,11 +9,14 @@
 //!   scattering multiplier. Scattering multiplies N by an integer and merging adds integers:
 //!   no gcd, and `u128` with checked arithmetic that promotes to arbitrary precision. The
 //!   result is converted to reduced rationals once, at the end.
-//! - **Frontier.** Times are integer ticks. When every hop is short (in ticks) the live
-//!   wavefronts sit in a ring of per-tick buckets (a calendar queue): O(1) insertion, and
-//!   wavefronts that meet are merged when their bucket is processed (sorted by interface,
-//!   side and bounce count). Otherwise (hops longer than `MAX_RING` ticks, on a fine time
-//!   quantum) a binary heap with a hash map does the same.
+//! - **Frontier.** Times are integer ticks. With fixed-width ticks (`i64`, `i128`) the live
+//!   wavefronts sit in a calendar ring: O(1) insertion into the slot of their time, and
+//!   wavefronts that meet are merged when their time comes (sorted by time, interface, side
+//!   and bounce count). A slot holds 2^shift ticks, the shift chosen so that the longest hop
+//!   spans at most 2^[`frontier::RING_SLOTS`] slots: on a coarse quantum a slot is one tick, on
+//!   a fine one (positions written as long decimals) it holds many, so the ring's size and
+//!   the slots a run scans follow the world's times, not the quantum's resolution. With
+//!   arbitrary-precision ticks a binary heap with a hash map does the same.
 //!
 //! The sections: [`ticks`] (times on the quantum), [`arith`] (weights), [`plan`]
 //! (`Propagate`/`Scatter` precomputed), [`frontier`] (live wavefronts) and [`run`] (the series

@@ -1,6 +1,7 @@
 //! Plans: `Propagate` and `Scatter`, precomputed per (real interface, side of arrival).
 
 use super::arith::Arith;
+use super::frontier::ring_layout;
 use super::ticks::{time_quantum, Tick};
 use crate::line::propagate::{exact_hops, Direction, ExactHop};
 use crate::line::world::{ScatteringKernel, World};
@@ -47,9 +48,11 @@ pub(super) struct Prepared<A: Arith, T> {
     pub(super) plans: Vec<Option<PlanPair<A::W, T>>>,
     /// Emission children at level 0, with their start ticks.
     pub(super) emissions: Vec<(T, ChildPlan<A::W, T>)>,
-    /// The longest hop, in ticks, and the spread of start times (for the ring).
-    pub(super) max_hop: Option<i64>,
-    pub(super) start_spread: Option<i64>,
+    /// The calendar ring's layout (shift, slots) for fixed-width ticks, from the longest hop
+    /// plus the spread of start times; `None` for arbitrary-precision ticks (the heap).
+    pub(super) ring: Option<(u32, usize)>,
+    /// The earliest start tick (where the ring starts).
+    pub(super) first_start: Option<T>,
     pub(super) horizon: Option<T>,
 }
 
@@ -210,6 +213,8 @@ pub(super) struct ExactPrep {
     /// The largest tick count the run can reach in `budget.horizon` (plus one hop), or, with
     /// no horizon, in 2³² of its longest hops: what chooses the tick width.
     pub(super) reach: BigInt,
+    /// The longest hop plus the spread of start times, in ticks: what lays out the ring.
+    span: BigInt,
     horizon: Option<Exact>,
 }
 
@@ -248,6 +253,18 @@ impl ExactPrep {
             .map(|e| ticks(&e.0))
             .max()
             .unwrap_or_default();
+        let starts = emissions.iter().map(|e| (&e.0 / &quantum).floor().to_integer());
+        let (lo, hi) = starts.fold((None, None), |(lo, hi): (Option<BigInt>, Option<BigInt>), s| {
+            (
+                Some(lo.map_or(s.clone(), |l| l.min(s.clone()))),
+                Some(hi.map_or(s.clone(), |h| h.max(s))),
+            )
+        });
+        let spread = match (lo, hi) {
+            (Some(lo), Some(hi)) => hi - lo,
+            _ => BigInt::zero(),
+        };
+        let span = &longest + spread;
         let reach = match &budget.horizon {
             Some(h) => latest_start.max(ticks(h)) + &longest,
             None => latest_start + longest * BigInt::from(1u64 << 32),
@@ -259,6 +276,7 @@ impl ExactPrep {
             d0,
             d,
             reach,
+            span,
             horizon: budget.horizon.clone(),
         }
     }
@@ -272,12 +290,6 @@ impl ExactPrep {
         let quantum = &self.quantum;
         let arith = make_arith(&self.d0, &self.d);
         let mut out_plans = Vec::with_capacity(self.plans.len());
-        let mut max_hop: i64 = 0;
-        let mut note = |ticks: &T| {
-            if let Some(t) = ticks.as_i64() {
-                max_hop = max_hop.max(t);
-            }
-        };
         for p in &self.plans {
             let Some(pair) = p else {
                 out_plans.push(None);
@@ -290,9 +302,7 @@ impl ExactPrep {
                     ExactPlan::Scatter { absorbed, children } => {
                         let mut cs = Vec::new();
                         for c in children {
-                            let cp: ChildPlan<A::W, T> = convert_child(&arith, c, quantum, false)?;
-                            note(&cp.ticks);
-                            cs.push(cp);
+                            cs.push(convert_child(&arith, c, quantum, false)?);
                         }
                         Plan::Scatter {
                             absorbed: (!absorbed.is_zero())
@@ -306,18 +316,12 @@ impl ExactPrep {
             let left = converted.pop().expect("two plans");
             out_plans.push(Some([left, right]));
         }
-        let mut out_emissions = Vec::new();
-        let (mut lo, mut hi) = (i64::MAX, i64::MIN);
+        let mut out_emissions: Vec<(T, ChildPlan<A::W, T>)> = Vec::new();
         for (start, c) in &self.emissions {
             let start_ticks = T::from_big(&(start / quantum).to_integer())?;
-            if let Some(s) = start_ticks.as_i64() {
-                lo = lo.min(s);
-                hi = hi.max(s);
-            }
-            let cp: ChildPlan<A::W, T> = convert_child(&arith, c, quantum, true)?;
-            note(&cp.ticks);
-            out_emissions.push((start_ticks, cp));
+            out_emissions.push((start_ticks, convert_child(&arith, c, quantum, true)?));
         }
+        let first_start = out_emissions.iter().map(|e| &e.0).min().cloned();
         let horizon = match &self.horizon {
             Some(h) => Some(T::from_big(&(h / quantum).floor().to_integer())?),
             None => None,
@@ -327,8 +331,8 @@ impl ExactPrep {
             quantum: quantum.clone(),
             plans: out_plans,
             emissions: out_emissions,
-            max_hop: T::RING.then_some(max_hop),
-            start_spread: T::RING.then(|| if lo <= hi { hi - lo } else { 0 }),
+            ring: T::FIXED.then(|| ring_layout(&self.span)),
+            first_start,
             horizon,
         })
     }

@@ -1,7 +1,7 @@
 //! The run: the Neumann series in time order, until a budget binds.
 
 use super::arith::{exact_arith, Arith, FloatArith};
-use super::frontier::{Entry, Frontier, Kind, MAX_RING};
+use super::frontier::{Entry, Frontier, Kind};
 use super::plan::{ChildPlan, ExactPrep, Plan, Prepared};
 use super::ticks::{Overflow, Tick};
 use crate::line::world::World;
@@ -72,23 +72,8 @@ struct Run<'a, A: Arith, T> {
 
 impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
     pub(super) fn new(prep: &'a Prepared<A, T>, budget: &'a Budget, world: &World) -> Self {
-        let frontier = match (prep.max_hop, prep.start_spread) {
-            (Some(h), Some(s)) if h.saturating_add(s) < MAX_RING => Frontier::ring(
-                (h + s + 1) as usize,
-                prep.emissions
-                    .iter()
-                    .filter_map(|(t, _)| t.as_i64())
-                    .min()
-                    .unwrap_or(0),
-            ),
-            _ if T::RADIX => Frontier::radix(
-                prep.emissions
-                    .iter()
-                    .map(|(t, _)| t)
-                    .min()
-                    .cloned()
-                    .unwrap_or_else(|| T::from_big(&BigInt::from(0)).expect("0 fits")),
-            ),
+        let frontier = match (prep.ring, &prep.first_start) {
+            (Some((shift, slots)), Some(start)) => Frontier::ring(shift, slots, start),
             _ => Frontier::heap(),
         };
         let interfaces = world.interfaces().len();

@@ -9,26 +9,20 @@ use std::hash::Hash;
 
 /// Integer tick counts: `i64` or `i128` with checked arithmetic, or `BigInt`.
 pub(super) trait Tick: Clone + Ord + Hash + Debug + Send + Sync {
-    /// Whether a run on these ticks may use the calendar ring (only `i64`: the ring is for
-    /// coarse quanta, whose tick counts stay small).
-    const RING: bool;
-    /// Whether these ticks have a fixed width, so that a run may use the radix heap.
-    const RADIX: bool;
+    /// Whether these ticks have a fixed width, so that a run may use the calendar ring (whose
+    /// slots are found by a shift).
+    const FIXED: bool;
     fn from_big(b: &BigInt) -> Option<Self>;
     fn to_big(&self) -> BigInt;
     fn plus(&self, other: &Self) -> Option<Self>;
-    fn as_i64(&self) -> Option<i64>;
     fn is_zero(&self) -> bool;
-    /// `self − origin` as a radix-heap key, for fixed-width ticks (`None` for `BigInt`, or
-    /// before the origin).
-    fn radix_key(&self, origin: &Self) -> Option<u128>;
-    /// The tick `origin + key`.
-    fn from_radix_key(origin: &Self, key: u128) -> Option<Self>;
+    /// The calendar slot of this tick: ⌊self / 2^shift⌋ modulo 2⁶⁴ (only used for
+    /// fixed-width ticks).
+    fn slot(&self, shift: u32) -> u64;
 }
 
 impl Tick for i64 {
-    const RING: bool = true;
-    const RADIX: bool = true;
+    const FIXED: bool = true;
     fn from_big(b: &BigInt) -> Option<Self> {
         b.to_i64()
     }
@@ -40,26 +34,17 @@ impl Tick for i64 {
         self.checked_add(*other)
     }
     #[inline]
-    fn as_i64(&self) -> Option<i64> {
-        Some(*self)
-    }
-    #[inline]
     fn is_zero(&self) -> bool {
         *self == 0
     }
     #[inline]
-    fn radix_key(&self, origin: &Self) -> Option<u128> {
-        (*self >= *origin).then(|| (*self as i128 - *origin as i128) as u128)
-    }
-    #[inline]
-    fn from_radix_key(origin: &Self, key: u128) -> Option<Self> {
-        i64::try_from(*origin as i128 + i128::try_from(key).ok()?).ok()
+    fn slot(&self, shift: u32) -> u64 {
+        (*self >> shift.min(63)) as u64
     }
 }
 
 impl Tick for i128 {
-    const RING: bool = false;
-    const RADIX: bool = true;
+    const FIXED: bool = true;
     fn from_big(b: &BigInt) -> Option<Self> {
         b.to_i128()
     }
@@ -71,26 +56,17 @@ impl Tick for i128 {
         self.checked_add(*other)
     }
     #[inline]
-    fn as_i64(&self) -> Option<i64> {
-        None
-    }
-    #[inline]
     fn is_zero(&self) -> bool {
         *self == 0
     }
     #[inline]
-    fn radix_key(&self, origin: &Self) -> Option<u128> {
-        (*self >= *origin).then(|| self.wrapping_sub(*origin) as u128)
-    }
-    #[inline]
-    fn from_radix_key(origin: &Self, key: u128) -> Option<Self> {
-        origin.checked_add_unsigned(key)
+    fn slot(&self, shift: u32) -> u64 {
+        (*self >> shift.min(127)) as u64
     }
 }
 
 impl Tick for BigInt {
-    const RING: bool = false;
-    const RADIX: bool = false;
+    const FIXED: bool = false;
     fn from_big(b: &BigInt) -> Option<Self> {
         Some(b.clone())
     }
@@ -100,17 +76,13 @@ impl Tick for BigInt {
     fn plus(&self, other: &Self) -> Option<Self> {
         Some(self + other)
     }
-    fn as_i64(&self) -> Option<i64> {
-        None
-    }
     fn is_zero(&self) -> bool {
         num_traits::Zero::is_zero(self)
     }
-    fn radix_key(&self, _origin: &Self) -> Option<u128> {
-        None
-    }
-    fn from_radix_key(_origin: &Self, _key: u128) -> Option<Self> {
-        None
+    fn slot(&self, shift: u32) -> u64 {
+        let s: BigInt = self >> shift as usize;
+        let m: BigInt = s & BigInt::from(u64::MAX);
+        m.to_u64().unwrap_or(0)
     }
 }
 
