@@ -502,3 +502,65 @@ fn fine_quanta_give_the_same_trains_as_the_unmerged_walk() {
         assert_eq!(times, exact);
     }
 }
+
+/// The f64 path does not depend on the resolution of the time quantum: a 12-interface stack
+/// on gaps k/1024, and the same stack with its observer moved by 10⁻¹⁶ or 10⁻⁴⁰ (a quantum
+/// of 10⁻¹⁶ or 10⁻⁴⁰ instead of 2⁻⁹, whose ticks need `i128` or 256 bits), run the same
+/// series: the moved observer only shifts every reading by the same amount. So the three
+/// renders must have the same events, peak live wavefronts and stop, bit-identical `f64`
+/// weights, and times shifted by exactly the move. (They used to differ: fine quanta ran on a
+/// heap that merged wavefronts as they were queued, which changed the peak count and the
+/// order of the `f64` sums.) Exact mode likewise has the same events and exact weights.
+#[test]
+fn the_f64_path_does_not_depend_on_the_quantum_resolution() {
+    const GAPS: [i64; 11] = [700, 1100, 900, 1300, 600, 1000, 800, 1200, 1500, 650, 950];
+    let stack = |observer: Exact| {
+        let mut spec = WorldSpec::new("stack").interface(Interface::virtual_at(q(0, 1)));
+        let mut x = q(4, 1);
+        for (i, r) in [20i64, 64, 33, 90, 41, 128, 17, 77, 50, 101, 60, 12]
+            .iter()
+            .enumerate()
+        {
+            spec = spec.interface(Interface::partial(x.clone(), q(*r, 256), q(256 - r, 256)));
+            if let Some(g) = GAPS.get(i) {
+                x += q(*g, 1024);
+            }
+        }
+        spec.emitter(Emitter::new(q(1, 1), q(0, 1), q(1, 1)))
+            .observer(Observer::new("front", observer, q(0, 1), q(1, 1)))
+            .build()
+            .unwrap()
+    };
+    let p = |s: &str| tprf::parse_exact(s).unwrap();
+    let coarse = stack(q(2, 1));
+    let budget = Budget::new().with_max_events(30_000);
+    let reference = render::<f64>(&coarse, &budget).unwrap();
+    let exact_reference = render::<Exact>(&coarse, &budget).unwrap();
+    // The gaps are multiples of 50/1024 = 25/512 and the other lengths integers: 1/512.
+    assert_eq!(reference.time_quantum, Some(q(1, 512)));
+    assert_eq!(reference.stop.reason, StopReason::EventLimit);
+    for moved in [
+        "0.0000000000000001",
+        "0.0000000000000000000000000000000000000001",
+    ] {
+        let moved = p(moved);
+        let world = stack(q(2, 1) + moved.clone());
+        let r = render::<f64>(&world, &budget).unwrap();
+        assert!(r.time_quantum.as_ref().unwrap() <= &moved, "{moved}");
+        assert_eq!(r.stop, reference.stop, "{moved}");
+        let (a, b) = (reference.tprfs[0].terms.terms(), r.tprfs[0].terms.terms());
+        assert_eq!(a.len(), b.len(), "{moved}");
+        for (x, y) in a.iter().zip(b) {
+            // Light read from the right arrives earlier when the observer moves right.
+            assert_eq!(y.time.clone() + moved.clone(), x.time, "{moved}");
+            assert_eq!(x.bounces, y.bounces);
+            assert_eq!(x.weight.to_bits(), y.weight.to_bits(), "{moved}");
+        }
+        let e = render::<Exact>(&world, &budget).unwrap();
+        assert_eq!(e.stop, exact_reference.stop, "{moved}");
+        let weights = |r: &tprf::Render<Exact, Exact>| -> Vec<Exact> {
+            r.tprfs[0].terms.terms().iter().map(|t| t.weight.clone()).collect()
+        };
+        assert_eq!(weights(&e), weights(&exact_reference), "{moved}");
+    }
+}

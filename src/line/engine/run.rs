@@ -3,7 +3,7 @@
 use super::arith::{exact_arith, Arith, FloatArith};
 use super::frontier::{Entry, Frontier, Kind};
 use super::plan::{ChildPlan, ExactPrep, Plan, Prepared};
-use super::ticks::{Overflow, Tick};
+use super::ticks::{Overflow, Tick, I256};
 use crate::line::world::World;
 use crate::response::{LayeredImpulse, LayeredTrain};
 use crate::scalar::{exact_to_f64, Exact, Scalar};
@@ -393,13 +393,14 @@ fn run_with<S: Scalar, A: Arith, T: Tick>(
 /// mode and `f64` otherwise.
 ///
 /// Ticks are `i64` when the run's reach (the horizon plus a hop, or 2³² of the longest hops
-/// without a horizon) fits, else `i128`, else `BigInt`; if a tick count overflows anyway the
-/// run is repeated with the next wider ticks (the result is the same). So a fine quantum
-/// (positions written as long decimals) costs only wider integers, never arbitrary precision
-/// in practice.
+/// without a horizon) fits, else `i128`, else 256 bits inline, else `BigInt`; if a tick count
+/// overflows anyway the run is repeated with the next wider ticks (the result is the same).
+/// So a fine quantum (positions written as long decimals) costs only wider inline integers
+/// on the same calendar ring (up to quanta about 2⁻²⁰⁰ of the world's times), and arbitrary
+/// precision beyond.
 pub(crate) fn render<S: Scalar>(world: &World, budget: &Budget) -> Render<Exact, S> {
     let exact = ExactPrep::new(world, budget);
-    let widths = [i64::MAX.into(), i128::MAX.into()];
+    let widths = [i64::MAX.into(), i128::MAX.into(), I256::max_big()];
     let first = widths
         .iter()
         .take_while(|max: &&BigInt| exact.reach > **max)
@@ -408,13 +409,15 @@ pub(crate) fn render<S: Scalar>(world: &World, budget: &Budget) -> Render<Exact,
         match (S::EXACT, width) {
             (true, 0) => run_with::<S, _, i64>(world, budget, &exact, exact_arith),
             (true, 1) => run_with::<S, _, i128>(world, budget, &exact, exact_arith),
+            (true, 2) => run_with::<S, _, I256>(world, budget, &exact, exact_arith),
             (true, _) => run_with::<S, _, BigInt>(world, budget, &exact, exact_arith),
             (false, 0) => run_with::<S, _, i64>(world, budget, &exact, |_, _| FloatArith),
             (false, 1) => run_with::<S, _, i128>(world, budget, &exact, |_, _| FloatArith),
+            (false, 2) => run_with::<S, _, I256>(world, budget, &exact, |_, _| FloatArith),
             (false, _) => run_with::<S, _, BigInt>(world, budget, &exact, |_, _| FloatArith),
         }
     };
-    (first..=2)
+    (first..=3)
         .find_map(run)
         .expect("arbitrary-precision ticks cannot overflow")
 }
