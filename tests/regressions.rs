@@ -411,8 +411,12 @@ fn layers_family_rejects_what_it_cannot_do() {
 fn a_horizon_beyond_the_f64_range_is_exact_and_renders_the_whole_train() {
     use tprf::sensor::{Bins, Envelope, Sensor};
     let bins: Bins = "0,1e308,3".parse().unwrap();
-    let sensor = Sensor::new("gaussian:0.01".parse().unwrap(), Envelope::Dirac, bins.into())
-        .unwrap();
+    let sensor = Sensor::new(
+        "gaussian:0.01".parse().unwrap(),
+        Envelope::Dirac,
+        bins.into(),
+    )
+    .unwrap();
     let end = tprf::parse_exact("3e308").unwrap();
     assert_eq!(sensor.horizon(), end + ratio(1, 1));
     let w = tprf::inverse::ranging::first_surface_world(0.75, 0.3, None).unwrap();
@@ -559,7 +563,12 @@ fn the_f64_path_does_not_depend_on_the_quantum_resolution() {
         let e = render::<Exact>(&world, &budget).unwrap();
         assert_eq!(e.stop, exact_reference.stop, "{moved}");
         let weights = |r: &tprf::Render<Exact, Exact>| -> Vec<Exact> {
-            r.tprfs[0].terms.terms().iter().map(|t| t.weight.clone()).collect()
+            r.tprfs[0]
+                .terms
+                .terms()
+                .iter()
+                .map(|t| t.weight.clone())
+                .collect()
         };
         assert_eq!(weights(&e), weights(&exact_reference), "{moved}");
     }

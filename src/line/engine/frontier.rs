@@ -180,7 +180,10 @@ impl<W: Clone, T: Tick> Frontier<W, T> {
                 if !slot.sorted {
                     slot.entries.sort_unstable_by(|a, b| {
                         (&b.0, b.1.site, b.1.kind, b.1.bounces).cmp(&(
-                            &a.0, a.1.site, a.1.kind, a.1.bounces,
+                            &a.0,
+                            a.1.site,
+                            a.1.kind,
+                            a.1.bounces,
                         ))
                     });
                     slot.sorted = true;

@@ -253,13 +253,18 @@ impl ExactPrep {
             .map(|e| ticks(&e.0))
             .max()
             .unwrap_or_default();
-        let starts = emissions.iter().map(|e| (&e.0 / &quantum).floor().to_integer());
-        let (lo, hi) = starts.fold((None, None), |(lo, hi): (Option<BigInt>, Option<BigInt>), s| {
-            (
-                Some(lo.map_or(s.clone(), |l| l.min(s.clone()))),
-                Some(hi.map_or(s.clone(), |h| h.max(s))),
-            )
-        });
+        let starts = emissions
+            .iter()
+            .map(|e| (&e.0 / &quantum).floor().to_integer());
+        let (lo, hi) = starts.fold(
+            (None, None),
+            |(lo, hi): (Option<BigInt>, Option<BigInt>), s| {
+                (
+                    Some(lo.map_or(s.clone(), |l| l.min(s.clone()))),
+                    Some(hi.map_or(s.clone(), |h| h.max(s))),
+                )
+            },
+        );
         let spread = match (lo, hi) {
             (Some(lo), Some(hi)) => hi - lo,
             _ => BigInt::zero(),

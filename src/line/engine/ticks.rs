@@ -210,7 +210,11 @@ mod tests {
                 let q: BigInt = &a >> shift as usize; // floor
                 let expected = ((q % &m) + &m) % &m;
                 assert_eq!(BigInt::from(t.slot(shift)), expected, "{a} >> {shift}");
-                assert_eq!(BigInt::from(a.slot(shift)), expected, "BigInt {a} >> {shift}");
+                assert_eq!(
+                    BigInt::from(a.slot(shift)),
+                    expected,
+                    "BigInt {a} >> {shift}"
+                );
             }
         }
     }
