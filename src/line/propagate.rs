@@ -4,6 +4,7 @@
 
 use crate::line::world::{ScatteringKernel, World};
 use crate::scalar::Exact;
+use crate::sided::Side;
 use num_traits::{One, Signed, Zero};
 use serde::{Deserialize, Serialize};
 
@@ -18,6 +19,37 @@ pub enum Direction {
 }
 
 impl Direction {
+    /// Whether this direction runs along the interfaces' normal, which in 1D points to
+    /// increasing positions: `true` for [`Direction::Right`].
+    pub fn along_normal(self) -> bool {
+        self == Direction::Right
+    }
+
+    /// The side of an interface that light travelling this way arrives from, and so whose
+    /// coefficients it reads ([`Side::of_arrival`]): travelling right, it arrives from the
+    /// left ([`Side::Minus`]).
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::line::Direction;
+    /// use tprf::sided::{Side, TwoSided};
+    /// assert_eq!(Direction::Right.arrival_side(), Side::Minus);
+    /// let sensitivity = TwoSided::new("from_left", "from_right");
+    /// assert_eq!(*sensitivity.side(Direction::Left.arrival_side()), "from_right");
+    /// ```
+    pub fn arrival_side(self) -> Side {
+        Side::of_arrival(self.along_normal())
+    }
+
+    /// 0 for left, 1 for right: the index of per-direction arrays such as the hops of an
+    /// interface.
+    pub(crate) fn index(self) -> usize {
+        match self {
+            Direction::Left => 0,
+            Direction::Right => 1,
+        }
+    }
+
     /// The opposite direction.
     pub fn reversed(self) -> Self {
         match self {
@@ -48,8 +80,9 @@ pub(crate) struct ExactHop {
     pub(crate) length: Exact,
     /// The fraction of the departing energy that arrives (product of media transmittances).
     pub(crate) factor: Exact,
-    /// (medium, fraction of the departing energy it absorbs).
-    pub(crate) absorbed: Vec<(usize, Exact)>,
+    /// (medium, optical length to where the wavefront enters it, fraction of the departing
+    /// energy it absorbs). The absorption is booked when the wavefront enters the medium.
+    pub(crate) absorbed: Vec<(usize, Exact, Exact)>,
     /// (observer, optical length to it, transmittance so far × the observer's sensitivity).
     pub(crate) observers: Vec<(usize, Exact, Exact)>,
 }
@@ -118,10 +151,7 @@ fn exact_hop(world: &World, from: HopStart, dir: Direction) -> ExactHop {
         });
         for (i, x) in passed {
             let observer = &world.observers()[i];
-            let sensitivity = match dir {
-                Direction::Right => &observer.from_left,
-                Direction::Left => &observer.from_right,
-            };
+            let sensitivity = *observer.sensitivity().side(dir.arrival_side());
             let distance = index.clone() * (x - &position).abs();
             if !sensitivity.is_zero() {
                 hop.observers.push((
@@ -131,13 +161,16 @@ fn exact_hop(world: &World, from: HopStart, dir: Direction) -> ExactHop {
                 ));
             }
         }
-        hop.length += &(index.clone() * (end.clone() - &position).abs());
         let a = &media[medium].transmittance;
         if !a.is_one() {
-            hop.absorbed
-                .push((medium, hop.factor.clone() * (Exact::one() - a.clone())));
+            hop.absorbed.push((
+                medium,
+                hop.length.clone(),
+                hop.factor.clone() * (Exact::one() - a.clone()),
+            ));
             hop.factor *= a;
         }
+        hop.length += &(index.clone() * (end.clone() - &position).abs());
         position = end;
         if is_real(&world.kernels()[k]) {
             hop.target = Some(k);

@@ -135,14 +135,11 @@ impl Chain {
         let ports: Vec<Port> = real
             .iter()
             .map(|j| match &kernels[*j] {
-                ScatteringKernel::Scatter {
-                    from_left,
-                    from_right,
-                } => Port {
-                    r: from_left.reflectance.clone(),
-                    t: from_left.transmittance.clone(),
-                    rb: from_right.reflectance.clone(),
-                    tb: from_right.transmittance.clone(),
+                ScatteringKernel::Scatter(sides) => Port {
+                    r: sides.minus.reflectance.clone(),
+                    t: sides.minus.transmittance.clone(),
+                    rb: sides.plus.reflectance.clone(),
+                    tb: sides.plus.transmittance.clone(),
                 },
                 _ => Port {
                     r: Exact::zero(),
