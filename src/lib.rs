@@ -17,6 +17,7 @@
 //! | the response: impulse trains Σ wᵢ δ(t − τᵢ) and bounce layers | [`response`] |
 //! | budgets, stop reasons, the energy ledger, the render result | [`transport`] |
 //! | the 1D model: line worlds, `Propagate`/`Scatter`, the Neumann series, wavefront trees, the steady state, line figures | [`line`] |
+//! | the 2D model: scenes of segments, media, emitters, observers and cameras, beam tracing, streak images, light in flight | [`plane`] |
 //! | sensors: envelopes, kernels, bins, ambient light, noise | [`sensor`] |
 //! | inverse applications: matching, ranging, peeling, subsurface scattering | [`inverse`] |
 //! | files: world JSON, reports | [`io`] |
@@ -31,6 +32,7 @@ pub mod inverse;
 pub mod io;
 pub mod line;
 pub mod numerics;
+pub mod plane;
 pub mod plot;
 pub mod response;
 pub mod scalar;

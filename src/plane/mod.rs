@@ -1,0 +1,35 @@
+//! The 2D model: scenes of line segments in the plane (the seed's 2D world), with mirrors,
+//! thin transmitters, dielectrics, absorbers, virtual and boundary segments; media regions;
+//! point, cone and collimated emitters; point observers and pinhole cameras.
+//!
+//! - [`scene`]: the scene format ([`SceneSpec`], JSON tagged `"dimension": 2`) and its
+//!   validation into a [`Scene`];
+//! - [`geometry`]: exact predicates on rational points;
+//! - [`material`], [`emitter`], [`observer`]: what segments, emitters and observers are;
+//! - [`shapes`]: boxes, V shapes, slabs, prisms;
+//! - [`interval`]: outward-rounded `f64` intervals, the certified arithmetic.
+//!
+//! # Units and conventions
+//!
+//! Time is optical path length (c = 1): a length d in a medium of index n takes time n·d.
+//! Radiometry is flatland's (REFERENCE §5): an isotropic point source of energy Φ has
+//! intensity I = Φ/(2π) per radian, and a point at distance r reads I·cos θ / r (1/r, not
+//! 1/r²). What each observer's reading means is named by its [`Definition`] (see
+//! [`observer`]).
+
+pub mod emitter;
+pub mod geometry;
+pub mod interval;
+pub mod material;
+pub mod observer;
+pub mod scene;
+pub mod shapes;
+
+pub use emitter::{Emitter, EmitterShape};
+pub use geometry::Point;
+pub use material::{Coefficients, Material};
+pub use observer::{Camera, Definition, Observer, PointObserver, Sector};
+pub use scene::{
+    is_scene_json, load_scene, parse_scene, Medium, MediumProperties, MediumSpec, PolygonSpec,
+    Scene, SceneError, SceneSpec, Segment, SegmentSpec,
+};
