@@ -484,6 +484,7 @@ pub fn sqrt_iv(x: &Exact) -> Interval {
 mod tests {
     use super::*;
     use crate::scalar::ratio;
+    use num_traits::One;
 
     fn p(x: i64, y: i64) -> Point {
         Point::new_i(x, y)
@@ -493,7 +494,7 @@ mod tests {
     fn orientation_is_exact_where_floats_fail() {
         // Three points on the line y = x + 1/3 scaled by huge offsets: f64 coordinates round,
         // the exact predicate still sees collinearity.
-        let big = Exact::from_integer(10i64.pow(17));
+        let big = Exact::from_integer(10i64.pow(17).into());
         let third = ratio(1, 3);
         let a = Point::new(big.clone(), &big + &third);
         let b = Point::new(&big + Exact::one(), &big + &third + Exact::one());
