@@ -293,8 +293,7 @@ impl F64Interval {
     /// assert!(F64Interval::new(f64::NAN, 1.0).is_err());
     /// ```
     pub fn new(lo: f64, hi: f64) -> Result<Self, IntervalError> {
-        if lo.is_nan() || hi.is_nan() || lo > hi || lo == f64::INFINITY || hi == f64::NEG_INFINITY
-        {
+        if lo.is_nan() || hi.is_nan() || lo > hi || lo == f64::INFINITY || hi == f64::NEG_INFINITY {
             return Err(IntervalError::InvalidBounds { lo, hi });
         }
         Ok(F64Interval { lo, hi })
@@ -1217,10 +1216,7 @@ impl BigInterval {
     /// assert_eq!(hi, lo.next_up());
     /// ```
     pub fn to_f64_bounds(&self) -> (f64, f64) {
-        (
-            self.lo.to_f64(Rounding::Down),
-            self.hi.to_f64(Rounding::Up),
-        )
+        (self.lo.to_f64(Rounding::Down), self.hi.to_f64(Rounding::Up))
     }
 
     /// The enclosure as an [`F64Interval`] (outwards).
@@ -1471,7 +1467,10 @@ impl BigInterval {
         };
         // b > 0: the quotient is monotone increasing in a, and its extremes use b's bounds.
         let q = |x: &Dyadic, y: &Dyadic, r: Rounding| Dyadic::div_round(x, y, prec, r);
-        let lo_candidates = [q(&a.lo, &b.lo, Rounding::Down), q(&a.lo, &b.hi, Rounding::Down)];
+        let lo_candidates = [
+            q(&a.lo, &b.lo, Rounding::Down),
+            q(&a.lo, &b.hi, Rounding::Down),
+        ];
         let hi_candidates = [q(&a.hi, &b.lo, Rounding::Up), q(&a.hi, &b.hi, Rounding::Up)];
         let mut lo: Option<Dyadic> = None;
         for c in lo_candidates.into_iter().flatten() {

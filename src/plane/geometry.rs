@@ -2,11 +2,11 @@
 //! segment, point in polygon, reflection, line intersection.
 //!
 //! Every predicate is exact. Each [`Point`] carries `f64` enclosures of its coordinates, and a
-//! predicate first evaluates in outward-rounded interval arithmetic ([`Interval`]); only when
+//! predicate first evaluates in outward-rounded interval arithmetic ([`F64Interval`]); only when
 //! the enclosure of the determinant contains zero does it fall back to arbitrary-precision
 //! rationals. The answer is the same either way: the filter only saves time.
 
-use super::interval::Interval;
+use crate::numerics::interval::F64Interval;
 use crate::scalar::{format_exact, Exact};
 use num_traits::{Signed, Zero};
 use serde::{Deserialize, Serialize};
@@ -29,16 +29,35 @@ use std::fmt;
 pub struct Point {
     x: Exact,
     y: Exact,
-    ix: Interval,
-    iy: Interval,
+    /// Enclosures of the coordinates, computed on first use.
+    iv: std::sync::OnceLock<(F64Interval, F64Interval)>,
 }
 
 impl Point {
     /// The point `(x, y)`.
     pub fn new(x: Exact, y: Exact) -> Self {
-        let ix = Interval::of_exact(&x);
-        let iy = Interval::of_exact(&y);
-        Self { x, y, ix, iy }
+        Self {
+            x,
+            y,
+            iv: std::sync::OnceLock::new(),
+        }
+    }
+
+    fn ivs(&self) -> &(F64Interval, F64Interval) {
+        self.iv.get_or_init(|| {
+            (
+                F64Interval::from_exact(&self.x),
+                F64Interval::from_exact(&self.y),
+            )
+        })
+    }
+
+    fn ix(&self) -> F64Interval {
+        self.ivs().0
+    }
+
+    fn iy(&self) -> F64Interval {
+        self.ivs().1
     }
 
     /// The point `(x, y)` from integers.
@@ -68,13 +87,14 @@ impl Point {
     }
 
     /// Enclosures of the coordinates.
-    pub fn intervals(&self) -> (Interval, Interval) {
-        (self.ix, self.iy)
+    pub fn intervals(&self) -> (F64Interval, F64Interval) {
+        *self.ivs()
     }
 
     /// The nearest `f64` coordinates.
     pub fn to_f64(&self) -> (f64, f64) {
-        (self.ix.mid(), self.iy.mid())
+        let (x, y) = self.ivs();
+        (x.midpoint(), y.midpoint())
     }
 
     /// Whether this is the zero vector.
@@ -119,13 +139,13 @@ impl Point {
     }
 
     /// The enclosure of `a·b`.
-    pub fn dot_iv(a: &Point, b: &Point) -> Interval {
-        a.ix * b.ix + a.iy * b.iy
+    pub fn dot_iv(a: &Point, b: &Point) -> F64Interval {
+        a.ix() * b.ix() + a.iy() * b.iy()
     }
 
     /// The enclosure of `a × b`.
-    pub fn cross_iv(a: &Point, b: &Point) -> Interval {
-        a.ix * b.iy - a.iy * b.ix
+    pub fn cross_iv(a: &Point, b: &Point) -> F64Interval {
+        a.ix() * b.iy() - a.iy() * b.ix()
     }
 }
 
@@ -238,7 +258,7 @@ pub fn dot_sign(a: &Point, b: &Point) -> Ordering {
 /// assert_eq!(orient(&a, &b, &Point::new_i(5, 0)), Ordering::Equal);
 /// ```
 pub fn orient(a: &Point, b: &Point, c: &Point) -> Ordering {
-    let d = (b.ix - a.ix) * (c.iy - a.iy) - (b.iy - a.iy) * (c.ix - a.ix);
+    let d = (b.ix() - a.ix()) * (c.iy() - a.iy()) - (b.iy() - a.iy()) * (c.ix() - a.ix());
     match d.sign() {
         Some(s) if s != Ordering::Equal => s,
         _ => sign_of(&((&b.x - &a.x) * (&c.y - &a.y) - (&b.y - &a.y) * (&c.x - &a.x))),
@@ -248,7 +268,7 @@ pub fn orient(a: &Point, b: &Point, c: &Point) -> Ordering {
 /// The side of the point `p` relative to the line through `o` with direction `d`: the sign
 /// of `d × (p − o)` (`Greater` on the left).
 pub fn side_of_line(o: &Point, d: &Point, p: &Point) -> Ordering {
-    let v = d.ix * (p.iy - o.iy) - d.iy * (p.ix - o.ix);
+    let v = d.ix() * (p.iy() - o.iy()) - d.iy() * (p.ix() - o.ix());
     match v.sign() {
         Some(s) if s != Ordering::Equal => s,
         _ => sign_of(&(&d.x * (&p.y - &o.y) - &d.y * (&p.x - &o.x))),
@@ -473,11 +493,6 @@ pub fn exact_sqrt(x: &Exact) -> Option<Exact> {
     } else {
         None
     }
-}
-
-/// An enclosure of `√x` for an exact `x ≥ 0`.
-pub fn sqrt_iv(x: &Exact) -> Interval {
-    Interval::of_exact(x).sqrt()
 }
 
 #[cfg(test)]

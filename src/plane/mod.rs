@@ -7,7 +7,6 @@
 //! - [`geometry`]: exact predicates on rational points;
 //! - [`material`], [`emitter`], [`observer`]: what segments, emitters and observers are;
 //! - [`shapes`]: boxes, V shapes, slabs, prisms;
-//! - [`interval`]: outward-rounded `f64` intervals, the certified arithmetic.
 //!
 //! # Units and conventions
 //!
@@ -17,18 +16,32 @@
 //! 1/r²). What each observer's reading means is named by its [`Definition`] (see
 //! [`observer`]).
 
+mod arith;
+mod arrival;
+mod beam;
+mod chain;
+pub mod chain_time;
 pub mod emitter;
+mod energy;
+mod fan;
+pub mod fresnel;
 pub mod geometry;
-pub mod interval;
 pub mod material;
 pub mod observer;
+mod refract;
+pub mod render;
 pub mod scene;
 pub mod shapes;
 
+pub use chain_time::{ChainTime, TracedTime};
 pub use emitter::{Emitter, EmitterShape};
 pub use geometry::Point;
 pub use material::{Coefficients, Material};
 pub use observer::{Camera, Definition, Observer, PointObserver, Sector};
+pub use render::{
+    render, BeamLeg, BeamTree, PlaneLedger, PlaneRender, PlaneResponse, PlaneStats, PlaneTerm,
+    RenderOptions,
+};
 pub use scene::{
     is_scene_json, load_scene, parse_scene, Medium, MediumProperties, MediumSpec, PolygonSpec,
     Scene, SceneError, SceneSpec, Segment, SegmentSpec,

@@ -283,9 +283,7 @@ impl Atom {
             AtomKind::Root(r) => r.enclosure(prec),
             AtomKind::Sqrt(x) => x.enclosure(prec + 4)?.sqrt(prec)?,
             AtomKind::Square(x) => x.enclosure(prec + 4)?.square(prec),
-            AtomKind::Product(x, y) => x
-                .enclosure(prec + 4)?
-                .mul(&y.enclosure(prec + 4)?, prec),
+            AtomKind::Product(x, y) => x.enclosure(prec + 4)?.mul(&y.enclosure(prec + 4)?, prec),
         };
         let mut c = lock(&self.0.cache);
         if c.as_ref().is_none_or(|(p, _)| *p < prec) {
@@ -334,7 +332,10 @@ impl Atom {
 /// assert_eq!(a.delayed(&q("1/2").unwrap()).exact_text().as_deref(), Some("1/2+2*sqrt(2)"));
 /// ```
 #[derive(Clone, serde::Serialize, serde::Deserialize)]
-#[serde(into = "super::CertifiedTimeReport", try_from = "super::CertifiedTimeReport")]
+#[serde(
+    into = "super::CertifiedTimeReport",
+    try_from = "super::CertifiedTimeReport"
+)]
 pub struct CertifiedTime {
     rad: RadicalSum,
     terms: Vec<(Exact, Atom)>,
@@ -346,12 +347,10 @@ impl PartialEq for CertifiedTime {
     fn eq(&self, other: &Self) -> bool {
         self.rad == other.rad
             && self.terms.len() == other.terms.len()
-            && self.terms.iter().all(|(c, a)| {
-                other
-                    .terms
-                    .iter()
-                    .any(|(d, b)| c == d && a.same(b))
-            })
+            && self
+                .terms
+                .iter()
+                .all(|(c, a)| other.terms.iter().any(|(d, b)| c == d && a.same(b)))
     }
 }
 
@@ -622,7 +621,11 @@ impl CertifiedTime {
     /// let t = CertifiedTime::rational(tprf::parse_exact("0").unwrap());
     /// assert_eq!(t.sign_with_caps(64, 64).unwrap(), Ordering::Equal);
     /// ```
-    pub fn sign_with_caps(&self, radical_cap: u64, algebraic_cap: u64) -> Result<Ordering, TimeError> {
+    pub fn sign_with_caps(
+        &self,
+        radical_cap: u64,
+        algebraic_cap: u64,
+    ) -> Result<Ordering, TimeError> {
         if self.terms.is_empty() {
             return self.rad.sign_with_cap(radical_cap);
         }
@@ -714,11 +717,7 @@ impl CertifiedTime {
         if self.terms.is_empty() {
             return Self::from_radical(self.rad.scale(q));
         }
-        let terms = self
-            .terms
-            .iter()
-            .map(|(c, a)| (c * q, a.clone()))
-            .collect();
+        let terms = self.terms.iter().map(|(c, a)| (c * q, a.clone())).collect();
         Self::from_parts(self.rad.scale(q), terms)
     }
 
@@ -896,7 +895,11 @@ impl CertifiedTime {
     /// assert_eq!(roots.len(), 4);
     /// assert!(roots.windows(2).all(|w| w[0].compare(&w[1]) == Some(std::cmp::Ordering::Less)));
     /// ```
-    pub fn polynomial_roots(coeffs: &[Exact], lo: &Exact, hi: &Exact) -> Result<Vec<Self>, TimeError> {
+    pub fn polynomial_roots(
+        coeffs: &[Exact],
+        lo: &Exact,
+        hi: &Exact,
+    ) -> Result<Vec<Self>, TimeError> {
         if lo > hi {
             return Err(TimeError::EmptyInterval {
                 lo: format_exact(lo),
@@ -1083,7 +1086,10 @@ fn denest(r: &RadicalSum) -> Option<RadicalSum> {
         return None;
     }
     let a = terms[0].1.clone();
-    let (c, b) = (Exact::from_integer(BigInt::from(terms[1].0.clone())), terms[1].1.clone());
+    let (c, b) = (
+        Exact::from_integer(BigInt::from(terms[1].0.clone())),
+        terms[1].1.clone(),
+    );
     let d = &a * &a - &b * &b * &c;
     if d.is_negative() {
         return None;
@@ -1097,7 +1103,11 @@ fn denest(r: &RadicalSum) -> Option<RadicalSum> {
     }
     let sx = RadicalSum::sqrt(&x).ok()?;
     let sy = RadicalSum::sqrt(&y).ok()?;
-    let out = if b.is_positive() { &sx + &sy } else { &sx - &sy };
+    let out = if b.is_positive() {
+        &sx + &sy
+    } else {
+        &sx - &sy
+    };
     // Verify by squaring (exact).
     (out.mul(&out).ok()? == *r).then_some(out)
 }
@@ -1187,11 +1197,7 @@ impl Time for CertifiedTime {
     }
 
     fn compare_rational(&self, x: &Exact) -> Option<Ordering> {
-        self.compare_rational_with_caps(
-            x,
-            RADICAL_PRECISION_CAP_BITS,
-            ALGEBRAIC_PRECISION_CAP_BITS,
-        )
+        self.compare_rational_with_caps(x, RADICAL_PRECISION_CAP_BITS, ALGEBRAIC_PRECISION_CAP_BITS)
     }
 
     fn as_rational(&self) -> Option<Exact> {

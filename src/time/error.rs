@@ -93,7 +93,9 @@ pub enum TimeError {
         hi: String,
     },
     /// Text that is not a radical sum or a time report.
-    #[error("\"{text}\" is not a radical sum ({why}); write terms such as \"3/2+1/4*sqrt(5)-sqrt(7)\"")]
+    #[error(
+        "\"{text}\" is not a radical sum ({why}); write terms such as \"3/2+1/4*sqrt(5)-sqrt(7)\""
+    )]
     Parse {
         /// The text given.
         text: String,

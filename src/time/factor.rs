@@ -95,7 +95,8 @@ pub(crate) fn is_prime_u64(n: u64) -> bool {
             return false;
         }
     }
-    if n < (TRIAL_LIMIT as u64) * (TRIAL_LIMIT as u64) && small_primes().iter().all(|&p| n % p as u64 != 0)
+    if n < (TRIAL_LIMIT as u64) * (TRIAL_LIMIT as u64)
+        && small_primes().iter().all(|&p| n % p as u64 != 0)
     {
         return true;
     }
@@ -382,7 +383,11 @@ pub(crate) fn square_free(n: &BigUint) -> SquareFree {
     }
     // Some cofactor resisted: decompose over a coprime basis of the pieces.
     let values: Vec<BigUint> = pieces.iter().map(|(p, _)| p.clone()).collect();
-    let primes: Vec<&BigUint> = pieces.iter().filter(|(_, ok)| *ok).map(|(p, _)| p).collect();
+    let primes: Vec<&BigUint> = pieces
+        .iter()
+        .filter(|(_, ok)| *ok)
+        .map(|(p, _)| p)
+        .collect();
     let (basis, exps) = decompose_over_basis(&values);
     let (mut root, mut free, mut certified) = (BigUint::one(), BigUint::one(), true);
     for (g, e) in basis.iter().zip(total_exponents(&exps, basis.len())) {

@@ -115,10 +115,7 @@ impl Poly {
         for c in p {
             den = den.lcm(c.denom());
         }
-        let mut c: Vec<BigInt> = p
-            .iter()
-            .map(|x| x.numer() * (&den / x.denom()))
-            .collect();
+        let mut c: Vec<BigInt> = p.iter().map(|x| x.numer() * (&den / x.denom())).collect();
         let mut content = BigInt::zero();
         for x in &c {
             content = content.gcd(x);
@@ -137,7 +134,10 @@ impl Poly {
     }
 
     fn to_q(&self) -> QPoly {
-        self.c.iter().map(|x| Exact::from_integer(x.clone())).collect()
+        self.c
+            .iter()
+            .map(|x| Exact::from_integer(x.clone()))
+            .collect()
     }
 
     /// Coefficients, lowest degree first.
@@ -196,10 +196,7 @@ impl Poly {
         for c in p {
             den = den.lcm(c.denom());
         }
-        let mut c: Vec<BigInt> = p
-            .iter()
-            .map(|x| x.numer() * (&den / x.denom()))
-            .collect();
+        let mut c: Vec<BigInt> = p.iter().map(|x| x.numer() * (&den / x.denom())).collect();
         let mut content = BigInt::zero();
         for x in &c {
             content = content.gcd(x);

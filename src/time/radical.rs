@@ -206,10 +206,7 @@ impl RadicalSum {
         // fp, fq coprime and fp·fq square-free).
         let p = square_free(r.numer().magnitude());
         let q = square_free(r.denom().magnitude());
-        let coeff = n * Exact::new(
-            BigInt::from(p.root),
-            BigInt::from(q.root * &q.free),
-        );
+        let coeff = n * Exact::new(BigInt::from(p.root), BigInt::from(q.root * &q.free));
         let radicand = p.free * q.free;
         let mut s = RadicalSum {
             terms: vec![Term {
@@ -601,7 +598,9 @@ impl RadicalSum {
         }
         let mut m = BigUint::zero();
         for t in &self.terms {
-            let a = (t.coeff.numer() * (&den / t.coeff.denom())).magnitude().clone();
+            let a = (t.coeff.numer() * (&den / t.coeff.denom()))
+                .magnitude()
+                .clone();
             m += a * (t.radicand.sqrt() + 1u32);
         }
         let rank = f2_rank(&irr.iter().map(|t| t.radicand.clone()).collect::<Vec<_>>());
@@ -920,9 +919,9 @@ impl std::str::FromStr for RadicalSum {
             let term = match sqrt_arg {
                 None => RadicalSum::from_rational(coeff),
                 Some(inner) => {
-                    let arg = inner
-                        .strip_suffix(')')
-                        .ok_or_else(|| err("sqrt( without a closing parenthesis at the end of the term"))?;
+                    let arg = inner.strip_suffix(')').ok_or_else(|| {
+                        err("sqrt( without a closing parenthesis at the end of the term")
+                    })?;
                     let r = parse_exact(arg)
                         .map_err(|e| err(&format!("bad radicand \"{arg}\": {}", e.why)))?;
                     RadicalSum::scaled_sqrt(&coeff, &r).map_err(|e| err(&e.to_string()))?
@@ -959,7 +958,15 @@ mod tests {
 
     #[test]
     fn parse_errors_name_the_problem() {
-        for bad in ["", "sqrt(-2)", "sqrt(2", "2*sqrt(x)", "abc", "1+", "sqrt(2))"] {
+        for bad in [
+            "",
+            "sqrt(-2)",
+            "sqrt(2",
+            "2*sqrt(x)",
+            "abc",
+            "1+",
+            "sqrt(2))",
+        ] {
             assert!(bad.parse::<RadicalSum>().is_err(), "{bad:?}");
         }
     }
@@ -984,7 +991,8 @@ mod tests {
         let d = RadicalSum::sqrt(&int(p.clone())).unwrap();
         assert!((&c.mul(&d).unwrap() - &b).is_zero());
         // A sign with an unsplit radicand: √(pq) against e = √p + 2^44·√q.
-        let e = &d + &RadicalSum::scaled_sqrt(&int(BigUint::one() << 44u32), &int(qq.clone())).unwrap();
+        let e =
+            &d + &RadicalSum::scaled_sqrt(&int(BigUint::one() << 44u32), &int(qq.clone())).unwrap();
         // (√p + 2^44√q)² − pq = p + 2^45·√(pq) + 2^88·q − pq = p + 2^45√(pq) − q·(p − 2^88),
         // with p − 2^88 = 2^88 − 1 and √(pq) ≈ 2^98: 2^45·2^98 = 2^143 ≪ q·2^88 ≈ 2^195, so
         // the square is smaller than pq: √(pq) > e.

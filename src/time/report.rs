@@ -278,7 +278,10 @@ impl CertifiedTime {
         };
         if r.lo.is_nan() || r.hi.is_nan() || r.lo > r.hi {
             return Err(TimeError::Report {
-                why: format!("bounds lo = {}, hi = {} do not form an interval", r.lo, r.hi),
+                why: format!(
+                    "bounds lo = {}, hi = {} do not form an interval",
+                    r.lo, r.hi
+                ),
             });
         }
         if let Some(lo) = Exact::from_float(r.lo) {

@@ -1,0 +1,428 @@
+//! Beams and how they split: the 2D beam tree (the seed's wavefront tree in the plane).
+//!
+//! A beam is an interval of rays of one launch that have met the same segments in the same
+//! order (its chain). Tracing a beam finds what its rays meet next: the endpoints of every
+//! segment that lies inside the beam cut it into sub-beams, and each sub-beam's rays all hit
+//! one segment first (found along one ray strictly inside it), or leave the world.
+//!
+//! Exact fans (no bending refraction so far) do this in exact rationals. Other beams ("traced")
+//! locate endpoints by certified bisection on the emission parameter: the ray family of a
+//! beam never crosses itself in front of its window (the ray-tube width only grows), so the
+//! side of a point relative to ray u changes exactly once, and a bracket whose two ends have
+//! certified opposite sides contains the one ray through the point.
+
+use super::chain::{trace, ChainNode, Event, Launch};
+use super::fan::{first_hit, first_hit_iv, ExactFan, IvRay};
+use super::geometry::{dot_sign, side_of_line, Point};
+use super::scene::Scene;
+use crate::numerics::interval::F64Interval;
+use crate::scalar::Exact;
+use std::cmp::Ordering;
+use std::sync::Arc;
+
+/// A parameter of a launch's rays: exact, or a certified enclosure.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Param {
+    /// An exact rational, with its outward `f64` bounds.
+    Exact(Exact, f64, f64),
+    /// An enclosure [lo, hi] of an algebraic parameter.
+    Approx(f64, f64),
+}
+
+impl Param {
+    /// Outward `f64` bounds.
+    pub fn bounds(&self) -> (f64, f64) {
+        match self {
+            Param::Exact(_, a, b) | Param::Approx(a, b) => (*a, *b),
+        }
+    }
+
+    /// The midpoint as `f64`.
+    pub fn mid(&self) -> f64 {
+        let (a, b) = self.bounds();
+        a / 2.0 + b / 2.0
+    }
+
+    /// An exact parameter.
+    pub fn exact_of(u: Exact) -> Self {
+        let i = F64Interval::from_exact(&u);
+        Param::Exact(u, i.lo(), i.hi())
+    }
+
+    /// The exact value, when known.
+    pub fn exact(&self) -> Option<&Exact> {
+        match self {
+            Param::Exact(u, ..) => Some(u),
+            Param::Approx(..) => None,
+        }
+    }
+}
+
+/// A beam of the tree.
+#[derive(Debug, Clone)]
+pub(crate) struct Beam {
+    pub id: u64,
+    pub parent: Option<u64>,
+    pub launch: Arc<Launch>,
+    pub chain: Option<Arc<ChainNode>>,
+    /// The rays u ∈ [lo, hi].
+    pub lo: Param,
+    pub hi: Param,
+    /// The rays in exact rationals, when the chain has no bending refraction.
+    pub fan: Option<ExactFan>,
+    /// The segment the rays start from and the side they go to (`None` at the emitter).
+    pub window: Option<(usize, Ordering)>,
+    /// The medium the rays travel in.
+    pub medium: usize,
+    /// Scattering events so far.
+    pub bounces: u32,
+    /// The energy of the rays (that left their window by the horizon).
+    pub energy: f64,
+    /// The product of the chain's coefficients when it does not vary along the beam.
+    pub factor: f64,
+    /// The same product as an exact rational, when every coefficient is rational.
+    pub factor_exact: Option<Exact>,
+    /// Whether the coefficients (or absorption) vary along the beam.
+    pub varying: bool,
+    /// A lower bound of the time at which its rays leave the window.
+    pub min_time: f64,
+}
+
+impl Beam {
+    /// The chain's events, first to last.
+    pub fn events(&self) -> Vec<Event> {
+        super::chain::events(&self.chain)
+    }
+}
+
+/// A piece of a beam whose rays all meet `hit` first.
+#[derive(Debug, Clone)]
+pub(crate) struct Sub {
+    pub lo: Param,
+    pub hi: Param,
+    /// The segment met and whether from its front; `None` when the rays leave the world.
+    pub hit: Option<(usize, bool)>,
+}
+
+/// Decisions a traced split could not certify (reported, never hidden).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Undecided {
+    pub count: u64,
+}
+
+/// Segments that may lie in the beam: not entirely behind the window, and (for exact fans)
+/// not entirely outside one edge of the wedge.
+pub(crate) fn candidates(scene: &Scene, beam: &Beam) -> Vec<usize> {
+    let segs = scene.segments();
+    let mut out = Vec::with_capacity(segs.len());
+    let window = beam.window.map(|(s, side)| (&segs[s], side));
+    let edges = beam.fan.as_ref().and_then(|f| {
+        let (a, _) = beam.lo.bounds();
+        let (_, b) = beam.hi.bounds();
+        let r0 = f.ray_iv(F64Interval::new(a, a).ok()?)?;
+        let r1 = f.ray_iv(F64Interval::new(b, b).ok()?)?;
+        Some((r0, r1))
+    });
+    for (k, s) in segs.iter().enumerate() {
+        if Some(k) == beam.window.map(|w| w.0) {
+            continue;
+        }
+        if let Some((w, side)) = &window {
+            let fa = side_of_line(&w.a, &w.dir, &s.a) == *side;
+            let fb = side_of_line(&w.a, &w.dir, &s.b) == *side;
+            if !fa && !fb {
+                continue;
+            }
+        }
+        if let Some((r0, r1)) = &edges {
+            if outside_edges(r0, r1, &s.a, &s.b) {
+                continue;
+            }
+        }
+        out.push(k);
+    }
+    out
+}
+
+/// Whether both points are certainly beyond one edge ray of a beam (conservative: `false`
+/// when undecided). The edge rays bound the beam's rays on their outer sides.
+fn outside_edges(r0: &IvRay, r1: &IvRay, a: &Point, b: &Point) -> bool {
+    let side = |r: &IvRay, p: &Point| {
+        let (px, py) = p.intervals();
+        (r.dx * (py - r.oy) - r.dy * (px - r.ox)).sign()
+    };
+    // The inner side of r0 is where r1's origin or direction points.
+    let inner0 = match (r0.dx * r1.dy - r0.dy * r1.dx).sign() {
+        Some(Ordering::Greater) => Ordering::Greater,
+        Some(Ordering::Less) => Ordering::Less,
+        _ => {
+            let (px, py) = (r1.ox, r1.oy);
+            match (r0.dx * (py - r0.oy) - r0.dy * (px - r0.ox)).sign() {
+                Some(Ordering::Greater) => Ordering::Greater,
+                Some(Ordering::Less) => Ordering::Less,
+                _ => return false,
+            }
+        }
+    };
+    let out0 = |p: &Point| side(r0, p) == Some(inner0.reverse());
+    let out1 = |p: &Point| side(r1, p) == Some(inner0);
+    out0(a) && out0(b) || out1(a) && out1(b)
+}
+
+/// Whether the light of ray direction `d` arrives at segment `seg` from its front.
+fn from_front(scene: &Scene, seg: usize, d: &Point) -> bool {
+    dot_sign(d, &scene.segments()[seg].normal) == Ordering::Less
+}
+
+/// Splits an exact fan into sub-beams.
+pub(crate) fn split_exact(scene: &Scene, beam: &Beam, fan: &ExactFan, cands: &[usize]) -> Vec<Sub> {
+    let (lo, hi) = match (beam.lo.exact(), beam.hi.exact()) {
+        (Some(a), Some(b)) => (a.clone(), b.clone()),
+        _ => return Vec::new(),
+    };
+    let (lo_lo, _) = beam.lo.bounds();
+    let (_, hi_hi) = beam.hi.bounds();
+    let mut cuts: Vec<Exact> = Vec::new();
+    for &k in cands {
+        let s = &scene.segments()[k];
+        for p in [&s.a, &s.b] {
+            // Interval filter: certainly outside the range?
+            if let Some(u) = fan.locate_iv(p) {
+                if u.hi() < lo_lo || u.lo() > hi_hi {
+                    continue;
+                }
+            }
+            if let Some(u) = fan.locate(p) {
+                if u > lo && u < hi {
+                    cuts.push(u);
+                }
+            }
+        }
+    }
+    cuts.sort();
+    cuts.dedup();
+    let mut bounds = Vec::with_capacity(cuts.len() + 2);
+    bounds.push(lo);
+    bounds.extend(cuts);
+    bounds.push(hi);
+    let two = Exact::from_integer(2.into());
+    let exclude = beam.window.map(|w| w.0);
+    let mut subs: Vec<Sub> = Vec::new();
+    for w in bounds.windows(2) {
+        if w[0] == w[1] {
+            continue;
+        }
+        // A sample ray strictly inside the gap: an f64 midpoint when one exists, decided in
+        // intervals when they can; exactly otherwise.
+        let (a_lo, a_hi) = (exact_to_f64_bounds(&w[0]), exact_to_f64_bounds(&w[1]));
+        let mf = a_lo.1 / 2.0 + a_hi.0 / 2.0;
+        let fast = if a_lo.1 < mf && mf < a_hi.0 {
+            F64Interval::point(mf)
+                .ok()
+                .and_then(|u| fan.ray_iv(u))
+                .and_then(|r| first_hit_iv(&r, scene, cands, exclude).ok())
+        } else {
+            None
+        };
+        let hit = match fast {
+            Some(h) => h,
+            None => {
+                let m = (&w[0] + &w[1]) / &two;
+                let ray = fan.ray(&m);
+                first_hit(&ray, scene, cands, exclude)
+                    .map(|h| (h.seg, from_front(scene, h.seg, &ray.d)))
+            }
+        };
+        match subs.last_mut() {
+            Some(last) if last.hit == hit => last.hi = Param::exact_of(w[1].clone()),
+            _ => subs.push(Sub {
+                lo: Param::exact_of(w[0].clone()),
+                hi: Param::exact_of(w[1].clone()),
+                hit,
+            }),
+        }
+    }
+    subs
+}
+
+fn exact_to_f64_bounds(u: &Exact) -> (f64, f64) {
+    let i = F64Interval::from_exact(u);
+    (i.lo(), i.hi())
+}
+
+/// The side of `p` relative to ray `u` of a traced beam (`None`: undecided).
+pub(crate) fn traced_side(
+    scene: &Scene,
+    launch: &Launch,
+    events: &[Event],
+    u: f64,
+    p: &Point,
+) -> Option<Ordering> {
+    let r = trace(scene, launch, events, &F64Interval::point(u).ok()?)?;
+    r.side(p)
+}
+
+/// Locates the ray of a traced beam through `p` strictly inside `(a, b)`: a certified
+/// bracket and the side at its low end, or `None` when `p` is not strictly inside.
+pub(crate) fn locate_traced(
+    scene: &Scene,
+    launch: &Launch,
+    events: &[Event],
+    a: f64,
+    b: f64,
+    p: &Point,
+) -> Option<(f64, f64, Ordering)> {
+    let sa = traced_side(scene, launch, events, a, p)?;
+    let sb = traced_side(scene, launch, events, b, p)?;
+    if sa == Ordering::Equal || sb == Ordering::Equal || sa == sb {
+        return None;
+    }
+    let (mut x, mut y) = (a, b);
+    for _ in 0..80 {
+        let m = x / 2.0 + y / 2.0;
+        if m <= x || m >= y {
+            break;
+        }
+        match traced_side(scene, launch, events, m, p) {
+            Some(s) if s == sa => x = m,
+            Some(Ordering::Equal) => return Some((m, m, sa)),
+            Some(_) => y = m,
+            None => break,
+        }
+    }
+    Some((x, y, sa))
+}
+
+/// The first hit of traced ray `u` among `cands` (t > 0, hit inside the segment), with a
+/// count of undecided comparisons.
+pub(crate) fn first_hit_traced(
+    scene: &Scene,
+    launch: &Launch,
+    events: &[Event],
+    u: f64,
+    cands: &[usize],
+    exclude: Option<usize>,
+    und: &mut Undecided,
+) -> Option<(usize, bool)> {
+    let r = trace(scene, launch, events, &F64Interval::point(u).ok()?)?;
+    let mut best: Option<(F64Interval, usize)> = None;
+    for &k in cands {
+        if Some(k) == exclude {
+            continue;
+        }
+        let Some((t, v)) = r.hit(scene, k) else {
+            continue;
+        };
+        let certain = t.lo() > 0.0 && v.lo() > 0.0 && v.hi() < 1.0;
+        let miss = t.hi() <= 0.0 || v.hi() < 0.0 || v.lo() > 1.0;
+        if miss {
+            continue;
+        }
+        if !certain {
+            und.count += 1;
+            let (tm, vm) = (t.midpoint(), v.midpoint());
+            if !(tm > 0.0 && (0.0..=1.0).contains(&vm)) {
+                continue;
+            }
+        }
+        best = match best {
+            None => Some((t, k)),
+            Some((bt, bk)) => {
+                if t.hi() < bt.lo() {
+                    Some((t, k))
+                } else if t.lo() > bt.hi() {
+                    Some((bt, bk))
+                } else {
+                    und.count += 1;
+                    if t.midpoint() < bt.midpoint() {
+                        Some((t, k))
+                    } else {
+                        Some((bt, bk))
+                    }
+                }
+            }
+        };
+    }
+    let (_, k) = best?;
+    let n = &scene.segments()[k].normal;
+    let (nx, ny) = n.intervals();
+    let dn = r.dx * nx + r.dy * ny;
+    let front = match dn.sign() {
+        Some(Ordering::Less) => true,
+        Some(_) => false,
+        None => {
+            und.count += 1;
+            dn.midpoint() < 0.0
+        }
+    };
+    Some((k, front))
+}
+
+/// Splits a traced beam into sub-beams.
+pub(crate) fn split_traced(
+    scene: &Scene,
+    beam: &Beam,
+    events: &[Event],
+    cands: &[usize],
+    und: &mut Undecided,
+) -> Vec<Sub> {
+    let (_, a) = beam.lo.bounds();
+    let (b, _) = beam.hi.bounds();
+    if !(a < b) {
+        return Vec::new();
+    }
+    let launch = &*beam.launch;
+    let window = beam.window;
+    let mut cuts: Vec<(f64, f64)> = Vec::new();
+    for &k in cands {
+        let s = &scene.segments()[k];
+        for p in [&s.a, &s.b] {
+            if let Some((w, side)) = window {
+                let ws = &scene.segments()[w];
+                if side_of_line(&ws.a, &ws.dir, p) != side {
+                    continue;
+                }
+            }
+            if let Some((x, y, _)) = locate_traced(scene, launch, events, a, b, p) {
+                cuts.push((x, y));
+            }
+        }
+    }
+    cuts.sort_by(|p, q| p.0.total_cmp(&q.0));
+    // Merge overlapping enclosures (one cut, counted as undecided when distinct points).
+    let mut merged: Vec<(f64, f64)> = Vec::new();
+    for c in cuts {
+        match merged.last_mut() {
+            Some(last) if c.0 <= last.1 => {
+                if c != *last {
+                    und.count += 1;
+                }
+                last.1 = last.1.max(c.1);
+            }
+            _ => merged.push(c),
+        }
+    }
+    let mut bounds: Vec<Param> = vec![beam.lo.clone()];
+    bounds.extend(merged.iter().map(|&(x, y)| Param::Approx(x, y)));
+    bounds.push(beam.hi.clone());
+    let exclude = window.map(|w| w.0);
+    let mut subs: Vec<Sub> = Vec::new();
+    for w in bounds.windows(2) {
+        let (_, x) = w[0].bounds();
+        let (y, _) = w[1].bounds();
+        if !(x < y) {
+            continue;
+        }
+        let m = x / 2.0 + y / 2.0;
+        let hit = first_hit_traced(scene, launch, events, m, cands, exclude, und);
+        match subs.last_mut() {
+            Some(last) if last.hit == hit => last.hi = w[1].clone(),
+            _ => subs.push(Sub {
+                lo: w[0].clone(),
+                hi: w[1].clone(),
+                hit,
+            }),
+        }
+    }
+    subs
+}

@@ -1,0 +1,413 @@
+//! The energy a sub-beam carries, and where it goes: the integrals behind the 2D ledger.
+//!
+//! A sub-beam's rays u ∈ [a, b] carry `flux(u)·Π(u) du`, where `flux` is the emitter's energy
+//! per unit u and Π the chain's coefficients and media transmittances so far. Over its leg the
+//! medium keeps `exp(−μℓ(u))`; at the segment it meets, a fraction R(u) is reflected and T(u)
+//! passed on (Fresnel at a dielectric, with total internal reflection). With a horizon H,
+//! only rays that left the window by H (`T_start(u) ≤ H`) or reached the segment by H
+//! (`T_hit(u) ≤ H`) count as such; the rest is still in flight.
+//!
+//! When nothing varies along the sub-beam (constant coefficients, clear media, no horizon
+//! inside it) the energies are closed forms, `Π·I·Δφ` or `Π·Φ·Δu`. Otherwise they are
+//! integrated by adaptive Gauss–Kronrod (7–15) on pieces split at the critical angle and at
+//! the horizon crossings; all components share the nodes, so the split at each segment
+//! balances to rounding, and the quadrature error estimate is reported.
+
+use super::arrival::{chain_factor, coefficient};
+use super::beam::{Beam, Sub};
+use super::chain::{step, trace, Event, EventKind};
+use super::material::Material;
+use super::scene::Scene;
+use crate::scalar::exact_to_f64;
+
+/// The energies of one sub-beam.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct LegEnergy {
+    /// Energy that left the window by the horizon.
+    pub start: f64,
+    /// Of that, the part whose rays reached the segment by the horizon (before absorption).
+    pub reached: f64,
+    /// The same after the medium's absorption on the leg.
+    pub arrived: f64,
+    /// The reflected part of `arrived`.
+    pub reflected: f64,
+    /// The transmitted part of `arrived`.
+    pub transmitted: f64,
+    /// The quadrature error estimate (0 for closed forms).
+    pub error: f64,
+}
+
+/// The world's bounding box with a margin: rays that meet nothing leave the world where they
+/// cross it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct WorldBox {
+    pub min: (f64, f64),
+    pub max: (f64, f64),
+}
+
+impl WorldBox {
+    pub fn of(scene: &Scene) -> Self {
+        let mut pts: Vec<(f64, f64)> = Vec::new();
+        for s in scene.segments() {
+            pts.push(s.a.to_f64());
+            pts.push(s.b.to_f64());
+        }
+        for e in scene.emitters() {
+            pts.push(e.anchor().to_f64());
+            if let super::emitter::EmitterShape::Collimated { to, .. } = &e.shape {
+                pts.push(to.to_f64());
+            }
+        }
+        for o in scene.observers() {
+            pts.push(o.position().to_f64());
+        }
+        let (mut lo, mut hi) = (
+            (f64::INFINITY, f64::INFINITY),
+            (f64::NEG_INFINITY, f64::NEG_INFINITY),
+        );
+        for (x, y) in pts {
+            lo = (lo.0.min(x), lo.1.min(y));
+            hi = (hi.0.max(x), hi.1.max(y));
+        }
+        if !lo.0.is_finite() {
+            return WorldBox {
+                min: (-1.0, -1.0),
+                max: (1.0, 1.0),
+            };
+        }
+        let m = 0.1 * ((hi.0 - lo.0).max(hi.1 - lo.1)) + 1.0;
+        WorldBox {
+            min: (lo.0 - m, lo.1 - m),
+            max: (hi.0 + m, hi.1 + m),
+        }
+    }
+
+    /// The distance from `(ox, oy)` along the unit direction `(dx, dy)` to the box's edge.
+    pub fn exit(&self, (ox, oy): (f64, f64), (dx, dy): (f64, f64)) -> f64 {
+        let mut t = f64::INFINITY;
+        for (o, d, lo, hi) in [
+            (ox, dx, self.min.0, self.max.0),
+            (oy, dy, self.min.1, self.max.1),
+        ] {
+            if d > 0.0 {
+                t = t.min((hi - o) / d);
+            } else if d < 0.0 {
+                t = t.min((lo - o) / d);
+            }
+        }
+        t.max(0.0)
+    }
+}
+
+/// The values integrated at one ray: [start, reached, arrived, reflected, transmitted].
+type Values = [f64; 5];
+
+/// What a sub-beam's rays see, per ray.
+struct Integrand<'a> {
+    scene: &'a Scene,
+    beam: &'a Beam,
+    events: &'a [Event],
+    hit: Option<(usize, bool)>,
+    world: WorldBox,
+}
+
+struct RayInfo {
+    f: f64,
+    absorb: f64,
+    r: f64,
+    t: f64,
+    t_start: f64,
+    t_hit: f64,
+    cos_i: f64,
+}
+
+impl Integrand<'_> {
+    fn info(&self, u: f64) -> Option<RayInfo> {
+        let r0 = trace(self.scene, &self.beam.launch, self.events, &u)?;
+        let f = self.beam.launch.flux_per_u(u) * chain_factor(self.scene, self.events, &r0);
+        let t_start = r0.optical;
+        let medium = &self.scene.media()[self.beam.medium].properties;
+        let n = exact_to_f64(&medium.index);
+        let mu = exact_to_f64(&medium.absorption);
+        let (len, cos_i, r, t) = match self.hit {
+            Some((seg, front)) => {
+                let mut r1 = r0.clone();
+                let e = Event {
+                    seg,
+                    kind: EventKind::Pass,
+                    from_front: front,
+                    medium_before: self.beam.medium,
+                    medium_after: self.beam.medium,
+                };
+                step(self.scene, &mut r1, &e)?;
+                let len = r1.legs.last()?.1.max(0.0);
+                let ci = r1.cos_in.last()?.clamp(0.0, 1.0);
+                let (rr, tt) = split(self.scene, &e, ci);
+                (len, ci, rr, tt)
+            }
+            None => {
+                let len = self.world.exit((r0.ox, r0.oy), (r0.dx, r0.dy));
+                (len, 1.0, 0.0, 0.0)
+            }
+        };
+        let absorb = if mu > 0.0 { (-mu * len).exp() } else { 1.0 };
+        Some(RayInfo {
+            f,
+            absorb,
+            r,
+            t,
+            t_start,
+            t_hit: t_start + n * len,
+            cos_i,
+        })
+    }
+
+    fn values(&self, u: f64, mask0: f64, mask1: f64) -> Values {
+        match self.info(u) {
+            Some(i) => {
+                let arrived = i.f * i.absorb * mask1;
+                [
+                    i.f * mask0,
+                    i.f * mask1,
+                    arrived,
+                    arrived * i.r,
+                    arrived * i.t,
+                ]
+            }
+            None => [0.0; 5],
+        }
+    }
+}
+
+/// The reflected and transmitted fractions at a hit (|cos θi| = `ci`).
+fn split(scene: &Scene, e: &Event, ci: f64) -> (f64, f64) {
+    let seg = &scene.segments()[e.seg];
+    match &seg.material {
+        Material::Boundary | Material::Black => (0.0, 0.0),
+        _ => {
+            let mut er = *e;
+            er.kind = EventKind::Reflect;
+            let mut et = *e;
+            et.kind = EventKind::Pass;
+            (coefficient(scene, &er, ci), coefficient(scene, &et, ci))
+        }
+    }
+}
+
+const GK_X: [f64; 8] = [
+    0.991455371120812639206854697526329,
+    0.949107912342758524526189684047851,
+    0.864864423359769072789712788640926,
+    0.741531185599394439863864773280788,
+    0.586087235467691130294144845693013,
+    0.405845151377397166906606412076961,
+    0.207784955007898467600689403773245,
+    0.000000000000000000000000000000000,
+];
+const GK_WK: [f64; 8] = [
+    0.022935322010529224963732008058970,
+    0.063092092629978553290700663189204,
+    0.104790010322250183839876322541518,
+    0.140653259715525918745189590510238,
+    0.169004726639267902826583426598550,
+    0.190350578064785409913256402421014,
+    0.204432940075298892414161999234649,
+    0.209482141084727828012999174891714,
+];
+const GK_WG: [f64; 4] = [
+    0.129484966168869693270611432679082,
+    0.279705391489276667901467771423780,
+    0.381830050505118944950369775488975,
+    0.417959183673469387755102040816327,
+];
+
+fn gk15(f: &dyn Fn(f64) -> Values, a: f64, b: f64) -> (Values, f64) {
+    let c = a / 2.0 + b / 2.0;
+    let h = (b - a) / 2.0;
+    let mut k = [0.0; 5];
+    let mut g = [0.0; 5];
+    for i in 0..8 {
+        let pts: Vec<f64> = if i == 7 {
+            vec![c]
+        } else {
+            vec![c - h * GK_X[i], c + h * GK_X[i]]
+        };
+        for x in pts {
+            let v = f(x);
+            for j in 0..5 {
+                k[j] += GK_WK[i] * v[j];
+                if i % 2 == 1 {
+                    g[j] += GK_WG[i / 2] * v[j];
+                }
+            }
+        }
+    }
+    let mut err = 0.0;
+    for j in 0..5 {
+        k[j] *= h;
+        g[j] *= h;
+        err += (k[j] - g[j]).abs();
+    }
+    (k, err)
+}
+
+fn adaptive(f: &dyn Fn(f64) -> Values, a: f64, b: f64, tol: f64, depth: u32) -> (Values, f64) {
+    let (v, err) = gk15(f, a, b);
+    if err <= tol || depth == 0 || !(b - a > 4.0 * f64::EPSILON * a.abs().max(b.abs())) {
+        return (v, err);
+    }
+    let m = a / 2.0 + b / 2.0;
+    let (l, el) = adaptive(f, a, m, tol / 2.0, depth - 1);
+    let (r, er) = adaptive(f, m, b, tol / 2.0, depth - 1);
+    let mut s = [0.0; 5];
+    for j in 0..5 {
+        s[j] = l[j] + r[j];
+    }
+    (s, el + er)
+}
+
+/// Where `g` changes sign on `[a, b]` (sampled at 9 points, then bisected).
+fn crossings(g: &dyn Fn(f64) -> Option<f64>, a: f64, b: f64) -> Vec<f64> {
+    const N: usize = 9;
+    let xs: Vec<f64> = (0..N)
+        .map(|i| a + (b - a) * i as f64 / (N - 1) as f64)
+        .collect();
+    let vs: Vec<Option<f64>> = xs.iter().map(|&x| g(x)).collect();
+    let mut out = Vec::new();
+    for i in 0..N - 1 {
+        let (Some(va), Some(vb)) = (vs[i], vs[i + 1]) else {
+            continue;
+        };
+        if (va <= 0.0) == (vb <= 0.0) {
+            continue;
+        }
+        let (mut x, mut y, neg_at_x) = (xs[i], xs[i + 1], va <= 0.0);
+        for _ in 0..60 {
+            let m = x / 2.0 + y / 2.0;
+            if m <= x || m >= y {
+                break;
+            }
+            match g(m) {
+                Some(v) if (v <= 0.0) == neg_at_x => x = m,
+                Some(_) => y = m,
+                None => break,
+            }
+        }
+        out.push(x / 2.0 + y / 2.0);
+    }
+    out
+}
+
+/// The energies of sub-beam `sub` of `beam`.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn leg_energy(
+    scene: &Scene,
+    beam: &Beam,
+    events: &[Event],
+    sub: &Sub,
+    world: WorldBox,
+    horizon: Option<f64>,
+    scale: f64,
+) -> LegEnergy {
+    let a = sub.lo.mid();
+    let b = sub.hi.mid();
+    if !(a < b) {
+        return LegEnergy::default();
+    }
+    let ig = Integrand {
+        scene,
+        beam,
+        events,
+        hit: sub.hit,
+        world,
+    };
+    let medium = &scene.media()[beam.medium].properties;
+    let clear = exact_to_f64(&medium.absorption) == 0.0;
+    // Do the coefficients at the hit vary along the sub-beam?
+    let (constant_hit, n_ratio) = match sub.hit {
+        Some((seg, front)) => {
+            let s = &scene.segments()[seg];
+            if let Material::Dielectric = s.material {
+                let other = if front { s.back_medium } else { s.front_medium };
+                let n1 = &medium.index;
+                let n2 = &scene.media()[other].properties.index;
+                let normal = beam.fan.as_ref().is_some_and(|f| {
+                    f.parallel
+                        && super::geometry::dot_sign(&f.e0, &s.dir) == std::cmp::Ordering::Equal
+                });
+                (n1 == n2 || normal, exact_to_f64(n2) / exact_to_f64(n1))
+            } else {
+                (true, 1.0)
+            }
+        }
+        None => (true, 1.0),
+    };
+    // Times at the ends, to see whether the horizon cuts the sub-beam.
+    let ends = [ig.info(a), ig.info(b)];
+    let horizon_inside = match horizon {
+        None => false,
+        Some(h) => ends
+            .iter()
+            .any(|i| i.as_ref().is_none_or(|i| i.t_hit > h || i.t_start > h)),
+    };
+    if !beam.varying && clear && constant_hit && !horizon_inside {
+        let e = beam.factor * beam.launch.energy_between(a, b);
+        let i = ig.info(a / 2.0 + b / 2.0);
+        let (r, t) = i.map_or((0.0, 0.0), |i| (i.r, i.t));
+        return LegEnergy {
+            start: e,
+            reached: e,
+            arrived: e,
+            reflected: e * r,
+            transmitted: e * t,
+            error: 0.0,
+        };
+    }
+    // Breakpoints: the critical angle, the horizon crossings.
+    let mut cuts = vec![a, b];
+    if n_ratio < 1.0 {
+        let cos_c = (1.0 - n_ratio * n_ratio).max(0.0).sqrt();
+        cuts.extend(crossings(&|u| ig.info(u).map(|i| i.cos_i - cos_c), a, b));
+    }
+    if let Some(h) = horizon {
+        if horizon_inside {
+            cuts.extend(crossings(&|u| ig.info(u).map(|i| i.t_start - h), a, b));
+            cuts.extend(crossings(&|u| ig.info(u).map(|i| i.t_hit - h), a, b));
+        }
+    }
+    cuts.sort_by(f64::total_cmp);
+    cuts.dedup();
+    let mut total = [0.0; 5];
+    let mut error = 0.0;
+    for w in cuts.windows(2) {
+        let (x, y) = (w[0], w[1]);
+        if !(x < y) {
+            continue;
+        }
+        let (m0, m1) = match horizon {
+            Some(h) if horizon_inside => match ig.info(x / 2.0 + y / 2.0) {
+                Some(i) => ((i.t_start <= h) as u8 as f64, (i.t_hit <= h) as u8 as f64),
+                None => (1.0, 1.0),
+            },
+            _ => (1.0, 1.0),
+        };
+        if m0 == 0.0 && m1 == 0.0 {
+            continue;
+        }
+        let f = |u: f64| ig.values(u, m0, m1);
+        let (v, e) = adaptive(&f, x, y, 1e-13 * scale, 24);
+        for j in 0..5 {
+            total[j] += v[j];
+        }
+        error += e;
+    }
+    let [start, reached, arrived, reflected, transmitted] = total;
+    LegEnergy {
+        start,
+        reached,
+        arrived,
+        reflected,
+        transmitted,
+        error,
+    }
+}

@@ -1,0 +1,1023 @@
+//! The 2D transport: beam tracing from every emitter, level by level in bounce count, with
+//! every observer's arrivals, the energy ledger, budgets and stop reasons.
+//!
+//! Each level's beams are traced in parallel (rayon); a level's children form the next level
+//! (virtual segments do not scatter, so what passes them stays in the level). Memory holds
+//! the live beams of two levels, not the paths explored.
+//!
+//! **Budgets** are those of [`Budget`]: the horizon (every arrival with τ ≤ horizon is in the
+//! result; rays still on their way at the horizon are in flight), the bounce limit (beams that
+//! would scatter more often are held, in flight), the energy threshold (checked after each
+//! level: stop once the energy in flight is at most it), `max_events` (beams traced) and
+//! `max_terms` (arrivals), also checked after each level.
+//!
+//! **The ledger**: emitted = absorbed (per segment and per medium) + escaped (per boundary
+//! segment, and out of the world's bounding box) + in flight, up to the stated error: the
+//! quadrature error estimates of varying sub-beams, and the residual between a beam's energy
+//! and the sum over its sub-beams (exactly zero in exact arithmetic; closed forms where
+//! nothing varies along a beam).
+
+use super::arrival::{arrive_exact, arrive_traced, coefficient_exact, Arrival};
+use super::beam::{candidates, split_exact, split_traced, Beam, Param, Sub, Undecided};
+use super::chain::{push, Event, EventKind, Launch, LaunchKind};
+use super::chain_time::ChainTime;
+use super::emitter::EmitterShape;
+use super::energy::{leg_energy, LegEnergy, WorldBox};
+use super::fan::{ExactFan, Window};
+use super::geometry::{cross_sign, dot_sign, Point};
+use super::material::Material;
+use super::scene::Scene;
+use crate::scalar::{exact_to_f64, Exact};
+use crate::time::Time;
+use crate::transport::{check_budget, Budget, Stop, StopReason, TransportError};
+use num_traits::{One, Zero};
+use rayon::prelude::*;
+use std::cmp::Ordering;
+use std::sync::Arc;
+
+/// How to run a 2D render.
+///
+/// # Example
+/// ```
+/// use tprf::plane::RenderOptions;
+/// let o = RenderOptions::new(tprf::Budget::new().with_max_bounces(4)).with_tree(1000);
+/// assert_eq!(o.tree_limit, Some(1000));
+/// ```
+#[derive(Debug, Clone)]
+pub struct RenderOptions {
+    /// The budgets.
+    pub budget: Budget,
+    /// Record the beam tree (every traced sub-beam) up to this many legs, for figures.
+    pub tree_limit: Option<usize>,
+    /// Trace each level's beams in parallel.
+    pub parallel: bool,
+}
+
+impl RenderOptions {
+    /// Options with a budget, no tree, in parallel.
+    pub fn new(budget: Budget) -> Self {
+        Self {
+            budget,
+            tree_limit: None,
+            parallel: true,
+        }
+    }
+
+    /// Records the beam tree up to `limit` legs (builder style).
+    pub fn with_tree(mut self, limit: usize) -> Self {
+        self.tree_limit = Some(limit);
+        self
+    }
+
+    /// Runs on one thread (builder style).
+    pub fn sequential(mut self) -> Self {
+        self.parallel = false;
+        self
+    }
+}
+
+/// One term of a 2D response: weight·δ(t − time), from one chain (or several merged chains
+/// at a proven-equal time).
+#[derive(Debug, Clone)]
+pub struct PlaneTerm {
+    /// When it arrives (exact radical, algebraic, or a refinable enclosure).
+    pub time: ChainTime,
+    /// The reading (see the observer's definition), `f64`.
+    pub weight: f64,
+    /// The reading as an exact rational, when every factor is rational.
+    pub weight_exact: Option<Exact>,
+    /// Scattering events on the chain.
+    pub bounces: u32,
+    /// The emitter.
+    pub emitter: usize,
+    /// The segments met, in order (of the first chain when several merged).
+    pub segments: Vec<usize>,
+    /// How many chains were merged into this term.
+    pub chains: usize,
+    /// Whether the observer lies exactly on a beam edge or a grazed endpoint (read at half
+    /// weight per side).
+    pub edge: bool,
+    /// Whether some decision behind this term could not be certified.
+    pub undecided: bool,
+    pub(crate) origin: Arc<(Arc<Launch>, Vec<Event>, f64)>,
+}
+
+impl PlaneTerm {
+    /// The vertices of the term's path, from the emitter to the observer (`f64`).
+    pub fn path(&self, scene: &Scene, observer: &Point) -> Vec<(f64, f64)> {
+        let (launch, events, u) = &*self.origin;
+        let mut pts = Vec::new();
+        let Ok(iu) = crate::numerics::interval::F64Interval::point(*u) else {
+            return pts;
+        };
+        let Some(mut r) = super::chain::start(launch, &iu) else {
+            return pts;
+        };
+        pts.push((r.ox.midpoint(), r.oy.midpoint()));
+        for e in events {
+            if super::chain::step(scene, &mut r, e).is_none() {
+                break;
+            }
+            pts.push((r.ox.midpoint(), r.oy.midpoint()));
+        }
+        pts.push(observer.to_f64());
+        pts
+    }
+}
+
+/// The response of one observer, or of one camera pixel.
+#[derive(Debug, Clone)]
+pub struct PlaneResponse {
+    /// The observer's index in the scene.
+    pub observer: usize,
+    /// Its name.
+    pub name: String,
+    /// The pixel, for a camera.
+    pub pixel: Option<usize>,
+    /// The terms, sorted by time.
+    pub terms: Vec<PlaneTerm>,
+}
+
+impl PlaneResponse {
+    /// Σ weights.
+    pub fn total(&self) -> f64 {
+        self.terms.iter().map(|t| t.weight).sum()
+    }
+}
+
+/// Where the energy went, in `f64`, with the error it is stated to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlaneLedger {
+    /// What the emitters sent.
+    pub emitted: f64,
+    /// Absorbed at each segment.
+    pub absorbed_by_segment: Vec<f64>,
+    /// Absorbed in each medium (0 = ambient).
+    pub absorbed_by_medium: Vec<f64>,
+    /// Left the world at each boundary segment.
+    pub escaped_by_segment: Vec<f64>,
+    /// Left the world's bounding box without meeting a segment.
+    pub escaped_to_infinity: f64,
+    /// Still travelling at the end (held at the bounce limit, past the horizon, or not traced
+    /// when a budget stopped the run).
+    pub in_flight: f64,
+    /// Σ |quadrature error estimates| of the sub-beams integrated numerically.
+    pub quadrature_error: f64,
+    /// Σ (beam energy − Σ its sub-beams' energies): zero in exact arithmetic.
+    pub residual: f64,
+}
+
+impl PlaneLedger {
+    /// All absorbed energy.
+    pub fn absorbed(&self) -> f64 {
+        self.absorbed_by_segment.iter().sum::<f64>() + self.absorbed_by_medium.iter().sum::<f64>()
+    }
+
+    /// All escaped energy.
+    pub fn escaped(&self) -> f64 {
+        self.escaped_by_segment.iter().sum::<f64>() + self.escaped_to_infinity
+    }
+
+    /// emitted − absorbed − escaped − in flight.
+    pub fn imbalance(&self) -> f64 {
+        self.emitted - self.absorbed() - self.escaped() - self.in_flight
+    }
+
+    /// The stated bound on |imbalance|: quadrature errors, the residual, and rounding.
+    pub fn error_bound(&self) -> f64 {
+        let n = (self.absorbed_by_segment.len() + self.absorbed_by_medium.len() + 8) as f64;
+        self.quadrature_error + self.residual.abs() + 1e-14 * n * self.emitted.abs().max(1.0)
+    }
+}
+
+/// Counts of a run.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlaneStats {
+    /// Beams traced.
+    pub beams: u64,
+    /// Sub-beams (legs from a window to a segment).
+    pub sub_beams: u64,
+    /// Arrivals at observers (before merging).
+    pub arrivals: u64,
+    /// The most beams alive at once.
+    pub peak_live_beams: usize,
+    /// Decisions that could not be certified (counted, resolved by the midpoint).
+    pub undecided: u64,
+    /// Neighbouring terms whose times could neither be separated nor proven equal.
+    pub unmerged_pairs: u64,
+}
+
+/// One leg of the beam tree: a sub-beam from its window to the segment it meets.
+#[derive(Debug, Clone)]
+pub struct BeamLeg {
+    /// The beam it belongs to.
+    pub beam: u64,
+    /// The beam's parent.
+    pub parent: Option<u64>,
+    /// Scattering events before it.
+    pub bounces: u32,
+    /// The segment met (`None`: out of the world).
+    pub hit: Option<usize>,
+    /// The energy that left the window.
+    pub energy: f64,
+    /// Its emission parameters.
+    pub lo: f64,
+    /// Its emission parameters.
+    pub hi: f64,
+    /// The segments met before it.
+    pub chain: Vec<usize>,
+    pub(crate) launch: Arc<Launch>,
+    pub(crate) events: Vec<Event>,
+    pub(crate) medium: usize,
+}
+
+/// The recorded beam tree.
+#[derive(Debug, Clone, Default)]
+pub struct BeamTree {
+    /// The legs, level by level.
+    pub legs: Vec<BeamLeg>,
+    /// Whether the limit cut the recording short.
+    pub truncated: bool,
+}
+
+/// The result of a 2D render.
+#[derive(Debug, Clone)]
+pub struct PlaneRender {
+    /// One response per point observer and per camera pixel, in the scene's order.
+    pub responses: Vec<PlaneResponse>,
+    /// Where the energy went.
+    pub ledger: PlaneLedger,
+    /// Why and when the run stopped (`events` counts beams traced).
+    pub stop: Stop,
+    /// Counts.
+    pub stats: PlaneStats,
+    /// The beam tree, when asked for.
+    pub tree: Option<BeamTree>,
+}
+
+impl PlaneRender {
+    /// The responses of observer `k` (one, or one per pixel).
+    pub fn of(&self, k: usize) -> impl Iterator<Item = &PlaneResponse> {
+        self.responses.iter().filter(move |r| r.observer == k)
+    }
+}
+
+const AXES: [(i64, i64); 4] = [(1, 0), (0, 1), (-1, 0), (0, -1)];
+
+/// The wedges (each under a half turn) of every emitter.
+fn launches(scene: &Scene) -> Vec<(Launch, ExactFan)> {
+    let mut out = Vec::new();
+    for (i, e) in scene.emitters().iter().enumerate() {
+        let medium = scene.emitter_media()[i];
+        let index = scene.media()[medium].properties.index.clone();
+        let energy = exact_to_f64(&e.energy);
+        let point_fan = |apex: &Point, d0: &Point, d1: &Point| ExactFan {
+            o0: apex.clone(),
+            o1: apex.clone(),
+            e0: d0.clone(),
+            e1: d1.clone(),
+            parallel: false,
+            window: None,
+            index: index.clone(),
+            k0: Exact::zero(),
+            k1: Exact::zero(),
+        };
+        match &e.shape {
+            EmitterShape::Point { position } => {
+                let density = energy / (2.0 * std::f64::consts::PI);
+                for k in 0..4 {
+                    let d0 = Point::new_i(AXES[k].0, AXES[k].1);
+                    let d1 = Point::new_i(AXES[(k + 1) % 4].0, AXES[(k + 1) % 4].1);
+                    out.push((
+                        Launch {
+                            emitter: i,
+                            kind: LaunchKind::Point {
+                                apex: position.clone(),
+                                d0: d0.clone(),
+                                d1: d1.clone(),
+                            },
+                            medium,
+                            density,
+                            density_exact: None,
+                        },
+                        point_fan(position, &d0, &d1),
+                    ));
+                }
+            }
+            EmitterShape::Cone { position, from, to } => {
+                // Cut the window at the axis directions inside it.
+                let mut dirs = vec![from.clone()];
+                let mut axes: Vec<Point> = AXES
+                    .iter()
+                    .map(|&(x, y)| Point::new_i(x, y))
+                    .filter(|a| {
+                        super::observer::ccw_angle_cmp(from, from, a) == Ordering::Less
+                            && super::observer::ccw_angle_cmp(from, a, to) == Ordering::Less
+                    })
+                    .collect();
+                axes.sort_by(|a, b| super::observer::ccw_angle_cmp(from, a, b));
+                dirs.extend(axes);
+                dirs.push(to.clone());
+                let angle = |a: &Point, b: &Point| {
+                    let (ax, ay) = a.to_f64();
+                    let (bx, by) = b.to_f64();
+                    let t = (ax * by - ay * bx).atan2(ax * bx + ay * by);
+                    if t < 0.0 {
+                        t + 2.0 * std::f64::consts::PI
+                    } else {
+                        t
+                    }
+                };
+                let total: f64 = dirs.windows(2).map(|w| angle(&w[0], &w[1])).sum();
+                let density = if total > 0.0 { energy / total } else { 0.0 };
+                for w in dirs.windows(2) {
+                    out.push((
+                        Launch {
+                            emitter: i,
+                            kind: LaunchKind::Point {
+                                apex: position.clone(),
+                                d0: w[0].clone(),
+                                d1: w[1].clone(),
+                            },
+                            medium,
+                            density,
+                            density_exact: None,
+                        },
+                        point_fan(position, &w[0], &w[1]),
+                    ));
+                }
+            }
+            EmitterShape::Collimated {
+                from,
+                to,
+                direction,
+            } => {
+                let d = to - from;
+                let side = cross_sign(&d, direction);
+                out.push((
+                    Launch {
+                        emitter: i,
+                        kind: LaunchKind::Parallel {
+                            o0: from.clone(),
+                            o1: to.clone(),
+                            dir: direction.clone(),
+                        },
+                        medium,
+                        density: energy,
+                        density_exact: Some(e.energy.clone()),
+                    },
+                    ExactFan {
+                        o0: from.clone(),
+                        o1: to.clone(),
+                        e0: direction.clone(),
+                        e1: direction.clone(),
+                        parallel: true,
+                        window: Some(Window {
+                            p: from.clone(),
+                            d,
+                            side,
+                            seg: None,
+                        }),
+                        index,
+                        k0: Exact::zero(),
+                        k1: Exact::zero(),
+                    },
+                ));
+            }
+        }
+    }
+    out
+}
+
+/// What tracing one beam produced.
+#[derive(Default)]
+struct Out {
+    arrivals: Vec<(
+        Arrival,
+        Arc<(Arc<Launch>, Vec<Event>, f64)>,
+        u32,
+        usize,
+        Vec<usize>,
+    )>,
+    children: Vec<Beam>,
+    held: Vec<Beam>,
+    absorbed_seg: Vec<(usize, f64)>,
+    absorbed_med: Vec<(usize, f64)>,
+    escaped_seg: Vec<(usize, f64)>,
+    escaped_inf: f64,
+    pending: f64,
+    residual: f64,
+    qerr: f64,
+    undecided: u64,
+    subs: u64,
+    legs: Vec<BeamLeg>,
+}
+
+struct Ctx<'a> {
+    scene: &'a Arc<Scene>,
+    world: WorldBox,
+    horizon: Option<Exact>,
+    horizon_f64: Option<f64>,
+    max_bounces: Option<u32>,
+    scale: f64,
+    record: bool,
+}
+
+fn critical_cut(
+    scene: &Scene,
+    beam: &Beam,
+    events: &[Event],
+    sub: &Sub,
+    seg: usize,
+    front: bool,
+    n_ratio: f64,
+) -> Vec<(Param, Param)> {
+    // The parts of [lo, hi] where cos θi ≥ cos θc (not totally reflected).
+    let cos_c = (1.0 - n_ratio * n_ratio).max(0.0).sqrt();
+    let cos_at = |u: f64| -> Option<f64> {
+        let mut r = super::chain::trace(scene, &beam.launch, events, &u)?;
+        let e = Event {
+            seg,
+            kind: EventKind::Pass,
+            from_front: front,
+            medium_before: beam.medium,
+            medium_after: beam.medium,
+        };
+        super::chain::step(scene, &mut r, &e)?;
+        r.cos_in.last().copied()
+    };
+    let (a, b) = (sub.lo.mid(), sub.hi.mid());
+    const N: usize = 17;
+    let xs: Vec<f64> = (0..N)
+        .map(|i| a + (b - a) * i as f64 / (N - 1) as f64)
+        .collect();
+    let ok: Vec<bool> = xs
+        .iter()
+        .map(|&u| cos_at(u).is_some_and(|c| c > cos_c))
+        .collect();
+    let mut out: Vec<(Param, Param)> = Vec::new();
+    let mut start: Option<Param> = None;
+    let refine = |x: f64, y: f64, ok_at_x: bool| -> Param {
+        let (mut x, mut y) = (x, y);
+        for _ in 0..60 {
+            let m = x / 2.0 + y / 2.0;
+            if m <= x || m >= y {
+                break;
+            }
+            if cos_at(m).is_some_and(|c| c > cos_c) == ok_at_x {
+                x = m;
+            } else {
+                y = m;
+            }
+        }
+        Param::Approx(x.min(y), x.max(y))
+    };
+    for i in 0..N {
+        if ok[i] && start.is_none() {
+            start = Some(if i == 0 {
+                sub.lo.clone()
+            } else {
+                refine(xs[i - 1], xs[i], false)
+            });
+        }
+        if !ok[i] {
+            if let Some(s) = start.take() {
+                out.push((s, refine(xs[i - 1], xs[i], true)));
+            }
+        }
+    }
+    if let Some(s) = start {
+        out.push((s, sub.hi.clone()));
+    }
+    out
+}
+
+fn process(ctx: &Ctx, beam: &Beam) -> Out {
+    let scene: &Scene = ctx.scene;
+    let mut out = Out::default();
+    let mut und = Undecided::default();
+    let events = beam.events();
+    let cands = candidates(scene, beam);
+    // Arrivals at observers in this beam's medium.
+    for k in 0..scene.observers().len() {
+        if scene.observer_media()[k] != beam.medium {
+            continue;
+        }
+        let a = match &beam.fan {
+            Some(f) => arrive_exact(scene, beam, f, k, &cands),
+            None => arrive_traced(ctx.scene, beam, k, &cands, &mut und),
+        };
+        if let Some(a) = a {
+            if let Some(h) = &ctx.horizon {
+                if a.time.compare_rational(h) == Some(Ordering::Greater) {
+                    continue;
+                }
+            }
+            let origin = Arc::new((beam.launch.clone(), events.clone(), a.u));
+            let segs = events.iter().map(|e| e.seg).collect();
+            out.arrivals
+                .push((a, origin, beam.bounces, beam.launch.emitter, segs));
+        }
+    }
+    // Sub-beams.
+    let subs = match &beam.fan {
+        Some(f) => split_exact(scene, beam, f, &cands),
+        None => split_traced(scene, beam, &events, &cands, &mut und),
+    };
+    out.subs = subs.len() as u64;
+    let mut start_sum = 0.0;
+    for sub in &subs {
+        let le: LegEnergy = leg_energy(
+            scene,
+            beam,
+            &events,
+            sub,
+            ctx.world,
+            ctx.horizon_f64,
+            ctx.scale,
+        );
+        start_sum += le.start;
+        out.qerr += le.error;
+        out.pending += le.start - le.reached;
+        out.absorbed_med
+            .push((beam.medium, le.reached - le.arrived));
+        if ctx.record {
+            out.legs.push(BeamLeg {
+                beam: beam.id,
+                parent: beam.parent,
+                bounces: beam.bounces,
+                hit: sub.hit.map(|h| h.0),
+                energy: le.start,
+                lo: sub.lo.mid(),
+                hi: sub.hi.mid(),
+                chain: events.iter().map(|e| e.seg).collect(),
+                launch: beam.launch.clone(),
+                events: events.clone(),
+                medium: beam.medium,
+            });
+        }
+        let Some((seg, front)) = sub.hit else {
+            out.escaped_inf += le.arrived;
+            continue;
+        };
+        let s = &scene.segments()[seg];
+        let other = if front { s.back_medium } else { s.front_medium };
+        let arrival_side = if front {
+            Ordering::Greater
+        } else {
+            Ordering::Less
+        };
+        let n1 = &scene.media()[beam.medium].properties.index;
+        let n2 = &scene.media()[other].properties.index;
+        let clear = scene.media()[beam.medium].properties.absorption.is_zero();
+        let normal_parallel = beam
+            .fan
+            .as_ref()
+            .is_some_and(|f| f.parallel && dot_sign(&f.e0, &s.dir) == Ordering::Equal);
+        let mut kids: Vec<(EventKind, f64, Option<ExactFan>, Vec<(Param, Param)>)> = Vec::new();
+        let mut booked = 0.0;
+        match &s.material {
+            Material::Boundary => {
+                out.escaped_seg.push((seg, le.arrived));
+                continue;
+            }
+            Material::Black => {
+                out.absorbed_seg.push((seg, le.arrived));
+                continue;
+            }
+            Material::Dielectric if n1 != n2 => {
+                let refl = beam
+                    .fan
+                    .as_ref()
+                    .map(|f| f.reflected(scene, seg, arrival_side));
+                kids.push((
+                    EventKind::Reflect,
+                    le.reflected,
+                    refl,
+                    vec![(sub.lo.clone(), sub.hi.clone())],
+                ));
+                if le.transmitted > 0.0 {
+                    let (fan, ranges) = if normal_parallel {
+                        let f = beam
+                            .fan
+                            .as_ref()
+                            .map(|f| f.passed(scene, seg, arrival_side.reverse(), n2));
+                        (f, vec![(sub.lo.clone(), sub.hi.clone())])
+                    } else {
+                        let ratio = exact_to_f64(n2) / exact_to_f64(n1);
+                        let ranges = if ratio < 1.0 {
+                            critical_cut(scene, beam, &events, sub, seg, front, ratio)
+                        } else {
+                            vec![(sub.lo.clone(), sub.hi.clone())]
+                        };
+                        (None, ranges)
+                    };
+                    kids.push((EventKind::Refract, le.transmitted, fan, ranges));
+                }
+            }
+            _ => {
+                let c = s.material.coefficients(front).unwrap_or_else(|| {
+                    super::material::Coefficients::new(Exact::zero(), Exact::one())
+                });
+                if !c.reflectance.is_zero() {
+                    let refl = beam
+                        .fan
+                        .as_ref()
+                        .map(|f| f.reflected(scene, seg, arrival_side));
+                    kids.push((
+                        EventKind::Reflect,
+                        le.reflected,
+                        refl,
+                        vec![(sub.lo.clone(), sub.hi.clone())],
+                    ));
+                }
+                if !c.transmittance.is_zero() {
+                    let pass = beam
+                        .fan
+                        .as_ref()
+                        .map(|f| f.passed(scene, seg, arrival_side.reverse(), n1));
+                    kids.push((
+                        EventKind::Pass,
+                        le.transmitted,
+                        pass,
+                        vec![(sub.lo.clone(), sub.hi.clone())],
+                    ));
+                }
+            }
+        }
+        for (kind, energy, fan, ranges) in kids {
+            booked += energy;
+            if energy <= 0.0 && ctx.horizon.is_some() {
+                continue;
+            }
+            let event = Event {
+                seg,
+                kind,
+                from_front: front,
+                medium_before: beam.medium,
+                medium_after: if kind == EventKind::Reflect {
+                    beam.medium
+                } else {
+                    other
+                },
+            };
+            let scatters = s.material.scatters();
+            let bounces = beam.bounces + scatters as u32;
+            // Does the coefficient vary along the beam?
+            let constant =
+                !matches!(s.material, Material::Dielectric) || n1 == n2 || normal_parallel;
+            let cos2 = beam.fan.as_ref().and_then(|f| {
+                f.parallel.then(|| {
+                    let d = Point::dot(&f.e0, &s.normal);
+                    &d * &d / (f.e0.norm2() * s.normal.norm2())
+                })
+            });
+            let coef_exact = if constant {
+                coefficient_exact(scene, &event, cos2.as_ref())
+            } else {
+                None
+            };
+            let coef_f64 = if constant {
+                super::arrival::coefficient(scene, &event, 1.0)
+            } else {
+                1.0
+            };
+            let fan = fan.filter(|_| kind != EventKind::Refract || normal_parallel);
+            let n_ranges = ranges.len().max(1) as f64;
+            for (lo, hi) in ranges {
+                let child = Beam {
+                    id: 0,
+                    parent: Some(beam.id),
+                    launch: beam.launch.clone(),
+                    chain: push(&beam.chain, event),
+                    lo,
+                    hi,
+                    fan: fan.clone(),
+                    window: Some((
+                        seg,
+                        if kind == EventKind::Reflect {
+                            arrival_side
+                        } else {
+                            arrival_side.reverse()
+                        },
+                    )),
+                    medium: event.medium_after,
+                    bounces,
+                    energy: energy / n_ranges,
+                    factor: beam.factor * coef_f64,
+                    factor_exact: match (&beam.factor_exact, &coef_exact) {
+                        (Some(a), Some(b)) => Some(a * b),
+                        _ => None,
+                    },
+                    varying: beam.varying || !clear || !constant,
+                    min_time: beam.min_time,
+                };
+                if ctx.max_bounces.is_some_and(|m| bounces > m) {
+                    out.held.push(child);
+                } else {
+                    out.children.push(child);
+                }
+            }
+        }
+        out.absorbed_seg.push((seg, le.arrived - booked));
+    }
+    out.residual = beam.energy - start_sum;
+    out.undecided = und.count;
+    out
+}
+
+/// Renders every observer's response of a 2D scene.
+///
+/// # Example
+/// A point source between two parallel mirrors (the image method): the observer sees the
+/// direct light, then one reflection from each mirror, at the unfolded distances.
+/// ```
+/// use tprf::plane::*;
+/// use tprf::time::Time;
+/// let half = tprf::parse_exact("1/2").unwrap();
+/// let scene = SceneSpec::new("two mirrors")
+///     .segment(SegmentSpec::new("top", Point::new_i(-100, 1), Point::new_i(100, 1), Material::mirror(half.clone())))
+///     .segment(SegmentSpec::new("bottom", Point::new_i(100, -1), Point::new_i(-100, -1), Material::mirror(half)))
+///     .emitter(Emitter::point("e", Point::new_i(0, 0)))
+///     .observer(Observer::Point(PointObserver::fluence("o", Point::new_i(3, 0))))
+///     .build().unwrap();
+/// let r = render(&scene, &RenderOptions::new(tprf::Budget::new().with_max_bounces(1))).unwrap();
+/// let terms = &r.responses[0].terms;
+/// assert_eq!(terms[0].time.exact_text().as_deref(), Some("3"));
+/// // Both one-bounce images (0, ±2) are at distance √13 and merge into one term.
+/// assert_eq!(terms[1].time.exact_text().as_deref(), Some("sqrt(13)"));
+/// assert_eq!(terms[1].chains, 2);
+/// let i = 1.0 / (2.0 * std::f64::consts::PI);
+/// assert!((terms[1].weight - 2.0 * i * 0.5 / 13f64.sqrt()).abs() < 1e-14);
+/// assert!(r.ledger.imbalance().abs() <= r.ledger.error_bound());
+/// ```
+pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, TransportError> {
+    check_budget(&opts.budget)?;
+    let scene = Arc::new(scene.clone());
+    let budget = &opts.budget;
+    let emitted: f64 = scene
+        .emitters()
+        .iter()
+        .map(|e| exact_to_f64(&e.energy))
+        .sum();
+    let ctx = Ctx {
+        scene: &scene,
+        world: WorldBox::of(&scene),
+        horizon: budget.horizon.clone(),
+        horizon_f64: budget.horizon.as_ref().map(exact_to_f64),
+        max_bounces: budget.max_bounces,
+        scale: emitted.max(1e-300),
+        record: opts.tree_limit.is_some(),
+    };
+    let nseg = scene.segments().len();
+    let mut ledger = PlaneLedger {
+        emitted,
+        absorbed_by_segment: vec![0.0; nseg],
+        absorbed_by_medium: vec![0.0; scene.media().len()],
+        escaped_by_segment: vec![0.0; nseg],
+        escaped_to_infinity: 0.0,
+        in_flight: 0.0,
+        quadrature_error: 0.0,
+        residual: 0.0,
+    };
+    let mut stats = PlaneStats::default();
+    let mut tree = opts.tree_limit.map(|_| BeamTree::default());
+    let mut next_id = 0u64;
+    let mut level: Vec<Beam> = Vec::new();
+    let mut root_energy = 0.0;
+    for (launch, fan) in launches(&scene) {
+        let energy = launch.energy_between(0.0, 1.0);
+        root_energy += energy;
+        level.push(Beam {
+            id: next_id,
+            parent: None,
+            launch: Arc::new(launch.clone()),
+            chain: None,
+            lo: Param::exact_of(Exact::zero()),
+            hi: Param::exact_of(Exact::one()),
+            window: None,
+            medium: launch.medium,
+            fan: Some(fan),
+            bounces: 0,
+            energy,
+            factor: 1.0,
+            factor_exact: Some(Exact::one()),
+            varying: false,
+            min_time: 0.0,
+        });
+        next_id += 1;
+    }
+    ledger.residual += emitted - root_energy;
+    let mut arrivals = Vec::new();
+    let mut held: Vec<Beam> = Vec::new();
+    let mut stop_reason: Option<StopReason> = None;
+    let mut unexpanded: Vec<Beam> = Vec::new();
+    let mut next: Vec<Beam> = Vec::new();
+    while !level.is_empty() {
+        let mut work = std::mem::take(&mut level);
+        while !work.is_empty() {
+            if stats.beams + work.len() as u64 > budget.max_events {
+                let allowed = budget.max_events.saturating_sub(stats.beams) as usize;
+                unexpanded.extend(work.drain(allowed.min(work.len())..));
+                stop_reason = Some(StopReason::EventLimit);
+            }
+            stats.peak_live_beams = stats.peak_live_beams.max(work.len() + next.len());
+            let outs: Vec<Out> = if opts.parallel && work.len() > 1 {
+                work.par_iter().map(|b| process(&ctx, b)).collect()
+            } else {
+                work.iter().map(|b| process(&ctx, b)).collect()
+            };
+            stats.beams += work.len() as u64;
+            let level_bounces = work[0].bounces;
+            let mut same = Vec::new();
+            for o in outs {
+                stats.sub_beams += o.subs;
+                stats.undecided += o.undecided;
+                stats.arrivals += o.arrivals.len() as u64;
+                arrivals.extend(o.arrivals);
+                for (s, e) in o.absorbed_seg {
+                    ledger.absorbed_by_segment[s] += e;
+                }
+                for (m, e) in o.absorbed_med {
+                    ledger.absorbed_by_medium[m] += e;
+                }
+                for (s, e) in o.escaped_seg {
+                    ledger.escaped_by_segment[s] += e;
+                }
+                ledger.escaped_to_infinity += o.escaped_inf;
+                ledger.in_flight += o.pending;
+                ledger.residual += o.residual;
+                ledger.quadrature_error += o.qerr;
+                held.extend(o.held);
+                if let (Some(t), Some(limit)) = (tree.as_mut(), opts.tree_limit) {
+                    for leg in o.legs {
+                        if t.legs.len() < limit {
+                            t.legs.push(leg);
+                        } else {
+                            t.truncated = true;
+                        }
+                    }
+                }
+                for mut c in o.children {
+                    c.id = next_id;
+                    next_id += 1;
+                    if c.bounces == level_bounces {
+                        same.push(c);
+                    } else {
+                        next.push(c);
+                    }
+                }
+            }
+            if stop_reason.is_some() {
+                unexpanded.extend(same);
+                break;
+            }
+            work = same;
+        }
+        if stop_reason.is_some() {
+            unexpanded.append(&mut next);
+            break;
+        }
+        level = std::mem::take(&mut next);
+        // Budgets checked between levels.
+        let in_flight_now: f64 = ledger.in_flight
+            + level.iter().map(|b| b.energy).sum::<f64>()
+            + held.iter().map(|b| b.energy).sum::<f64>();
+        if let Some(max) = budget.max_terms {
+            if arrivals.len() >= max && !level.is_empty() {
+                stop_reason = Some(StopReason::TermLimit);
+            }
+        }
+        if let Some(th) = &budget.energy_threshold {
+            if in_flight_now <= exact_to_f64(th) && !level.is_empty() {
+                stop_reason = Some(StopReason::EnergyThreshold);
+            }
+        }
+        if stop_reason.is_some() {
+            unexpanded.append(&mut level);
+            break;
+        }
+    }
+    let held_energy: f64 = held.iter().map(|b| b.energy).sum();
+    let unexpanded_energy: f64 = unexpanded.iter().map(|b| b.energy).sum();
+    let pending = ledger.in_flight;
+    ledger.in_flight += held_energy + unexpanded_energy;
+    let reason = stop_reason.unwrap_or(if held_energy > 0.0 {
+        StopReason::BounceLimit
+    } else if pending > 0.0 {
+        StopReason::Horizon
+    } else {
+        StopReason::Exhausted
+    });
+    let complete_until = match reason {
+        StopReason::Exhausted | StopReason::BounceLimit => None,
+        StopReason::Horizon => budget.horizon.clone(),
+        _ => {
+            let t = unexpanded
+                .iter()
+                .map(|b| b.min_time)
+                .fold(f64::INFINITY, f64::min);
+            let t = budget
+                .horizon
+                .as_ref()
+                .map_or(t, |h| t.min(exact_to_f64(h)));
+            Exact::from_float(t.max(0.0).next_down().max(0.0))
+        }
+    };
+    let responses = collect(&scene, arrivals, &mut stats);
+    Ok(PlaneRender {
+        responses,
+        ledger,
+        stop: Stop {
+            reason,
+            events: stats.beams,
+            peak_live_wavefronts: stats.peak_live_beams,
+            complete_until,
+        },
+        stats,
+        tree,
+    })
+}
+
+type Raw = (
+    Arrival,
+    Arc<(Arc<Launch>, Vec<Event>, f64)>,
+    u32,
+    usize,
+    Vec<usize>,
+);
+
+/// Sorts arrivals into responses and merges proven-equal times of equal bounce count.
+fn collect(scene: &Scene, arrivals: Vec<Raw>, stats: &mut PlaneStats) -> Vec<PlaneResponse> {
+    let mut responses: Vec<PlaneResponse> = Vec::new();
+    let mut slot = Vec::new();
+    for (k, o) in scene.observers().iter().enumerate() {
+        let name = if o.name().is_empty() {
+            format!("o{k}")
+        } else {
+            o.name().to_string()
+        };
+        slot.push(responses.len());
+        let n = o.channels();
+        for p in 0..n {
+            responses.push(PlaneResponse {
+                observer: k,
+                name: name.clone(),
+                pixel: matches!(o, super::observer::Observer::Camera(_)).then_some(p),
+                terms: Vec::new(),
+            });
+        }
+    }
+    for (a, origin, bounces, emitter, segments) in arrivals {
+        let idx = slot[a.observer] + a.pixel.unwrap_or(0);
+        responses[idx].terms.push(PlaneTerm {
+            time: a.time,
+            weight: a.weight,
+            weight_exact: a.weight_exact,
+            bounces,
+            emitter,
+            segments,
+            chains: 1,
+            edge: a.edge != 1.0,
+            undecided: a.undecided,
+            origin,
+        });
+    }
+    for r in &mut responses {
+        let mut terms = std::mem::take(&mut r.terms);
+        terms.sort_by(|a, b| a.time.sort_cmp(&b.time).then(a.bounces.cmp(&b.bounces)));
+        let mut out: Vec<PlaneTerm> = Vec::with_capacity(terms.len());
+        for t in terms {
+            // Merge with an earlier term of equal bounces and a proven-equal time among the
+            // last few (equal times sort next to each other up to their enclosures).
+            let mut merged = false;
+            for prev in out.iter_mut().rev().take(8) {
+                let (plo, phi) = prev.time.bounds();
+                let (tlo, thi) = t.time.bounds();
+                if phi < tlo || thi < plo {
+                    break;
+                }
+                if prev.bounces == t.bounces && prev.time.proven_equal(&t.time) {
+                    prev.weight += t.weight;
+                    prev.weight_exact = match (&prev.weight_exact, &t.weight_exact) {
+                        (Some(a), Some(b)) => Some(a + b),
+                        _ => None,
+                    };
+                    prev.chains += t.chains;
+                    prev.edge |= t.edge;
+                    prev.undecided |= t.undecided;
+                    merged = true;
+                    break;
+                }
+                if prev.time.compare(&t.time).is_none() {
+                    stats.unmerged_pairs += 1;
+                }
+            }
+            if !merged {
+                out.push(t);
+            }
+        }
+        r.terms = out;
+    }
+    responses
+}
