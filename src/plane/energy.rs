@@ -331,11 +331,9 @@ pub(crate) fn leg_energy(
                 let other = if front { s.back_medium } else { s.front_medium };
                 let n1 = &medium.index;
                 let n2 = &scene.media()[other].properties.index;
-                let normal = beam.fan.as_ref().is_some_and(|f| {
-                    f.parallel
-                        && super::geometry::dot_sign(&f.e0, &s.dir) == std::cmp::Ordering::Equal
-                });
-                (n1 == n2 || normal, exact_to_f64(n2) / exact_to_f64(n1))
+                // An exact parallel fan meets the segment at one angle.
+                let parallel = beam.fan.as_ref().is_some_and(|f| f.parallel);
+                (n1 == n2 || parallel, exact_to_f64(n2) / exact_to_f64(n1))
             } else {
                 (true, 1.0)
             }

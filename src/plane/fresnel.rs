@@ -66,14 +66,16 @@ pub fn reflectance(n1: f64, n2: f64, cos_i: f64) -> f64 {
 /// // Normal incidence from air into n = 3/2: ((1 − 3/2)/(1 + 3/2))² = 1/25.
 /// assert_eq!(reflectance_exact(&q("1").unwrap(), &q("3/2").unwrap(), &q("1").unwrap()), Some(q("1/25").unwrap()));
 /// assert_eq!(reflectance_exact(&q("1").unwrap(), &q("3/2").unwrap(), &q("1/2").unwrap()), None);
+/// // From glass at 45° (cos² = 1/2): total internal reflection, exactly 1.
+/// assert_eq!(reflectance_exact(&q("3/2").unwrap(), &q("1").unwrap(), &q("1/2").unwrap()), Some(q("1").unwrap()));
 /// ```
 pub fn reflectance_exact(n1: &Exact, n2: &Exact, cos_i2: &Exact) -> Option<Exact> {
-    let ci = exact_sqrt(cos_i2)?;
     let eta = n1 / n2;
     let s2 = &eta * &eta * (Exact::one() - cos_i2);
     if s2 > Exact::one() {
         return Some(Exact::one());
     }
+    let ci = exact_sqrt(cos_i2)?;
     let ct = exact_sqrt(&(Exact::one() - s2))?;
     let (a, b) = (n1 * &ci, n2 * &ct);
     let (c, d) = (n2 * &ci, n1 * &ct);

@@ -264,6 +264,32 @@ impl PlaneRender {
 
 const AXES: [(i64, i64); 4] = [(1, 0), (0, 1), (-1, 0), (0, -1)];
 
+/// Four directions a quarter turn apart that cut a point emitter's full turn into wedges:
+/// the axes, turned by a small rational rotation if an observer lies on one of them (so that
+/// no observer sits on the seam between two wedges and reads half of one ray from each).
+fn split_directions(scene: &Scene, apex: &Point) -> [Point; 4] {
+    for k in 0..64i64 {
+        // tan(θ/2) = k/997: the direction (1 − t², 2t), scaled to integers.
+        let (a, b) = (997 * 997 - k * k, 2 * 997 * k);
+        let dirs = [
+            Point::new_i(a, b),
+            Point::new_i(-b, a),
+            Point::new_i(-a, -b),
+            Point::new_i(b, -a),
+        ];
+        let clear = scene.observers().iter().all(|o| {
+            let v = o.position() - apex;
+            dirs.iter().all(|d| {
+                !(cross_sign(d, &v) == Ordering::Equal && dot_sign(d, &v) == Ordering::Greater)
+            })
+        });
+        if clear {
+            return dirs;
+        }
+    }
+    AXES.map(|(x, y)| Point::new_i(x, y))
+}
+
 /// The wedges (each under a half turn) of every emitter.
 fn launches(scene: &Scene) -> Vec<(Launch, ExactFan)> {
     let mut out = Vec::new();
@@ -285,9 +311,10 @@ fn launches(scene: &Scene) -> Vec<(Launch, ExactFan)> {
         match &e.shape {
             EmitterShape::Point { position } => {
                 let density = energy / (2.0 * std::f64::consts::PI);
+                let axes = split_directions(scene, position);
                 for k in 0..4 {
-                    let d0 = Point::new_i(AXES[k].0, AXES[k].1);
-                    let d1 = Point::new_i(AXES[(k + 1) % 4].0, AXES[(k + 1) % 4].1);
+                    let d0 = axes[k].clone();
+                    let d1 = axes[(k + 1) % 4].clone();
                     out.push((
                         Launch {
                             emitter: i,
@@ -663,9 +690,10 @@ fn process(ctx: &Ctx, beam: &Beam) -> Out {
             };
             let scatters = s.material.scatters();
             let bounces = beam.bounces + scatters as u32;
-            // Does the coefficient vary along the beam?
-            let constant =
-                !matches!(s.material, Material::Dielectric) || n1 == n2 || normal_parallel;
+            // Does the coefficient vary along the beam? Not off a mirror or sheet, nor for an
+            // exact parallel fan, whose rays all meet the segment at one angle.
+            let parallel = beam.fan.as_ref().is_some_and(|f| f.parallel);
+            let constant = !matches!(s.material, Material::Dielectric) || n1 == n2 || parallel;
             let cos2 = beam.fan.as_ref().and_then(|f| {
                 f.parallel.then(|| {
                     let d = Point::dot(&f.e0, &s.normal);
@@ -678,7 +706,10 @@ fn process(ctx: &Ctx, beam: &Beam) -> Out {
                 None
             };
             let coef_f64 = if constant {
-                super::arrival::coefficient(scene, &event, 1.0)
+                let ci = cos2
+                    .as_ref()
+                    .map_or(1.0, |c| exact_to_f64(c).max(0.0).sqrt());
+                super::arrival::coefficient(scene, &event, ci)
             } else {
                 1.0
             };
