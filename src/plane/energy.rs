@@ -37,8 +37,8 @@ pub(crate) struct LegEnergy {
     pub error: f64,
 }
 
-/// The world's bounding box with a margin: rays that meet nothing leave the world where they
-/// cross it.
+/// The world's bounding box (of every segment, emitter and observer): rays that meet nothing
+/// leave the world where they cross it (the seed's "bound the world").
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct WorldBox {
     pub min: (f64, f64),
@@ -75,11 +75,7 @@ impl WorldBox {
                 max: (1.0, 1.0),
             };
         }
-        let m = 0.1 * ((hi.0 - lo.0).max(hi.1 - lo.1)) + 1.0;
-        WorldBox {
-            min: (lo.0 - m, lo.1 - m),
-            max: (hi.0 + m, hi.1 + m),
-        }
+        WorldBox { min: lo, max: hi }
     }
 
     /// The distance from `(ox, oy)` along the unit direction `(dx, dy)` to the box's edge.
