@@ -419,7 +419,7 @@ pub(crate) fn arrive_traced(
             return None;
         }
     }
-    let (pixel, w_obs, und_dir) = reading_iv(obs, -r.dx, -r.dy)?;
+    let (pixel, w_obs, und_dir) = reading_iv(obs, r.dx, r.dy)?;
     if und_dir {
         undecided = true;
         und.count += 1;
