@@ -1,43 +1,53 @@
 use tprf::plane::*;
+use tprf::scalar::ratio;
 use tprf::time::Time;
-use tprf::{parse_exact as q, Budget};
-fn p(x: &str, y: &str) -> Point {
-    Point::new(q(x).unwrap(), q(y).unwrap())
+use tprf::Budget;
+fn pt(x: i64, y: i64, d: i64) -> Point {
+    Point::new(ratio(x, d), ratio(y, d))
 }
 fn main() {
-    let s = SceneSpec::new("slab over mirror")
-        .polygon(shapes::slab(
-            "glass",
-            p("-50", "0"),
-            p("50", "0"),
-            p("0", "-1"),
-            MediumProperties::clear(q("3/2").unwrap()),
-        ))
-        .segment(SegmentSpec::new(
-            "mirror",
-            p("50", "-3"),
-            p("-50", "-3"),
-            Material::mirror(q("9/10").unwrap()),
-        ))
-        .emitter(Emitter::point("e", p("0", "2")))
-        .observer(Observer::Point(PointObserver::cosine(
-            "o",
-            p("3/2", "1/2"),
-            p("0", "-1"),
-        )))
-        .build()
+    for swap in [false, true] {
+        let (s, o) = if swap {
+            ((-12, 0), (20, -4))
+        } else {
+            ((20, -4), (-12, 0))
+        };
+        let sc = SceneSpec::new("r")
+            .polygon(shapes::prism(
+                "glass",
+                vec![pt(-4, 0, 5), pt(5, 3, 5), pt(-5, -4, 5)],
+                MediumProperties::clear(ratio(3, 2)),
+            ))
+            .emitter(Emitter::point("e", pt(s.0, s.1, 7)))
+            .observer(Observer::Point(PointObserver::fluence(
+                "o",
+                pt(o.0, o.1, 7),
+            )))
+            .build()
+            .unwrap();
+        let out = render(
+            &sc,
+            &RenderOptions::new(Budget::new().with_max_bounces(3)).with_tree(1000),
+        )
         .unwrap();
-    let out = render(&s, &RenderOptions::new(Budget::new().with_max_bounces(5))).unwrap();
-    for t in &out.responses[0].terms {
-        println!(
-            "{:?} {} {} {:?} {:?} und {}",
-            t.time.bounds(),
-            t.weight,
-            t.bounces,
-            t.segments,
-            t.time.exact_text(),
-            t.undecided
-        );
+        println!("swap {swap}");
+        for t in &out.responses[0].terms {
+            println!(
+                "  {:?} {:.12e} {} {:?} edge {} und {}",
+                t.time.bounds(),
+                t.weight,
+                t.bounces,
+                t.segments,
+                t.edge,
+                t.undecided
+            );
+        }
+        println!("  {:?}", out.stats);
+        for l in &out.tree.as_ref().unwrap().legs {
+            println!(
+                "    leg beam {} parent {:?} chain {:?} hit {:?} u [{:.15}, {:.15}] E {:.3e}",
+                l.beam, l.parent, l.chain, l.hit, l.lo, l.hi, l.energy
+            );
+        }
     }
-    println!("{:?}\n{:?}", out.stats, out.ledger);
 }

@@ -298,7 +298,7 @@ fn slab_time_hp(n: &Exact, d: &Exact, h: &Exact, x: &Exact, bits: u32) -> Exact 
 }
 
 proptest::proptest! {
-    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(6))]
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 6, failure_persistence: Some(Box::new(proptest::test_runner::FileFailurePersistence::Direct("proptest-regressions/plane_dielectric.txt"))), ..proptest::prelude::ProptestConfig::default() })]
 
     /// Certified enclosures contain a high-precision re-evaluation of the chain's length.
     #[test]

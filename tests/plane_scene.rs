@@ -473,7 +473,7 @@ fn material() -> impl Strategy<Value = Material> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(256))]
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 256, failure_persistence: Some(Box::new(proptest::test_runner::FileFailurePersistence::Direct("proptest-regressions/plane_scene.txt"))), ..proptest::prelude::ProptestConfig::default() })]
 
     /// Random small scenes (degenerate, crossing, overlapping, with media on random loops)
     /// never panic: they validate or give an error that names a field.

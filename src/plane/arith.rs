@@ -19,6 +19,8 @@ pub(crate) trait Num: Clone + Send + Sync + std::fmt::Debug {
     }
     /// The context this value was built with.
     fn ctx(&self) -> Self::Ctx;
+    /// An enclosure of "unknown" (the whole line), if the type has one.
+    fn entire(ctx: Self::Ctx) -> Option<Self>;
     fn add(&self, o: &Self) -> Self;
     fn sub(&self, o: &Self) -> Self;
     fn mul(&self, o: &Self) -> Self;
@@ -64,6 +66,9 @@ impl Num for F64Interval {
         F64Interval::from_exact(x)
     }
     fn ctx(&self) {}
+    fn entire(_: ()) -> Option<Self> {
+        Some(F64Interval::ENTIRE)
+    }
     fn add(&self, o: &Self) -> Self {
         *self + *o
     }
@@ -107,6 +112,9 @@ impl Num for f64 {
         crate::scalar::exact_to_f64(x)
     }
     fn ctx(&self) {}
+    fn entire(_: ()) -> Option<Self> {
+        Some(f64::NAN)
+    }
     fn add(&self, o: &Self) -> Self {
         self + o
     }
@@ -156,6 +164,9 @@ impl Num for Big {
     }
     fn ctx(&self) -> u64 {
         self.prec
+    }
+    fn entire(_: u64) -> Option<Self> {
+        None
     }
     fn add(&self, o: &Self) -> Self {
         Big {

@@ -272,8 +272,22 @@ pub(crate) fn locate_traced(
     b: f64,
     p: &Point,
 ) -> Option<(f64, f64, Ordering)> {
-    let sa = traced_side(scene, launch, events, a, p)?;
-    let sb = traced_side(scene, launch, events, b, p)?;
+    // An end where the side is undecided (a grazing ray at the critical angle) is nudged
+    // inwards until it is decided.
+    let decided = |u0: f64, toward: f64| -> Option<(f64, Ordering)> {
+        if let Some(s) = traced_side(scene, launch, events, u0, p) {
+            return Some((u0, s));
+        }
+        for k in [1e-14, 1e-12, 1e-10, 1e-8] {
+            let u = u0 + (toward - u0) * k;
+            if let Some(s) = traced_side(scene, launch, events, u, p) {
+                return Some((u, s));
+            }
+        }
+        None
+    };
+    let (a, sa) = decided(a, b)?;
+    let (b, sb) = decided(b, a)?;
     if sa == Ordering::Equal || sb == Ordering::Equal || sa == sb {
         return None;
     }

@@ -257,10 +257,19 @@ pub(crate) fn step<N: Num>(scene: &Scene, r: &mut Traced<N>, e: &Event) -> Optio
             let k = eta.mul(&ci).sub(&ct);
             r.dx = eta.mul(&r.dx).add(&k.mul(&mx));
             r.dy = eta.mul(&r.dy).add(&k.mul(&my));
-            r.w = r.w.mul(&ct.div(&ci)?);
+            // The tube at grazing emergence (θt → 90°) is unbounded; the ray itself is not.
             let n1n = N::exact(ctx, n1);
             let n2n = N::exact(ctx, n2);
-            r.sigma = r.sigma.mul(&n1n.mul(&ci).div(&n2n.mul(&ct))?);
+            match (ct.div(&ci), n1n.mul(&ci).div(&n2n.mul(&ct))) {
+                (Some(a), Some(b)) => {
+                    r.w = r.w.mul(&a);
+                    r.sigma = r.sigma.mul(&b);
+                }
+                _ => {
+                    r.w = N::entire(ctx)?;
+                    r.sigma = N::entire(ctx)?;
+                }
+            }
             r.cos_out.push(ct);
         }
     }

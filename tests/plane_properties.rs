@@ -1,0 +1,235 @@
+//! Properties of random 2D scenes (mirrors, sheets, absorbers, virtual segments and a glass
+//! polygon): causality, reciprocity, no chain through an occluder (checked by an independent
+//! segment-intersection test), the ledger balances, and certified times contain an
+//! independent re-evaluation of the chain's optical length.
+
+mod plane_support;
+
+use proptest::prelude::*;
+use std::cmp::Ordering;
+use tprf::plane::*;
+use tprf::scalar::ratio;
+use tprf::time::{CertifiedTime, Time};
+use tprf::{parse_exact as q, Budget};
+
+#[derive(Debug, Clone)]
+struct Raw {
+    segs: Vec<(i64, i64, i64, i64, u8)>,
+    glass: Option<([(i64, i64); 3], u8)>,
+    src: (i64, i64),
+    obs: (i64, i64),
+    emitter: u8,
+}
+
+fn raw() -> impl Strategy<Value = Raw> {
+    let c = -20i64..=20;
+    (
+        prop::collection::vec((c.clone(), c.clone(), -8i64..=8, -8i64..=8, 0u8..6), 0..5),
+        prop::option::of((
+            [
+                (c.clone(), c.clone()),
+                (c.clone(), c.clone()),
+                (c.clone(), c.clone()),
+            ],
+            0u8..3,
+        )),
+        (-25i64..=25, -25i64..=25),
+        (-25i64..=25, -25i64..=25),
+        0u8..3,
+    )
+        .prop_map(|(segs, glass, src, obs, emitter)| Raw {
+            segs,
+            glass: glass.map(|(v, n)| (v.map(|(x, y)| (x, y)), n)),
+            src,
+            obs,
+            emitter,
+        })
+}
+
+fn material(k: u8) -> Material {
+    match k {
+        0 => Material::mirror(ratio(1, 2)),
+        1 => Material::mirror(ratio(1, 1)),
+        2 => Material::thin(ratio(1, 4), ratio(1, 2)),
+        3 => Material::Black,
+        4 => Material::Virtual,
+        _ => Material::mirror(ratio(3, 4)),
+    }
+}
+
+fn pt(x: i64, y: i64, d: i64) -> Point {
+    Point::new(ratio(x, d), ratio(y, d))
+}
+
+/// Builds the scene, adding each piece only if the scene still validates (so random
+/// crossings are dropped instead of rejecting the case). Observers and emitters are fluence
+/// points; `swap` exchanges them.
+fn build(r: &Raw, swap: bool) -> Option<Scene> {
+    let mut spec = SceneSpec::new("random");
+    if let Some((v, n)) = &r.glass {
+        let verts: Vec<Point> = v.iter().map(|&(x, y)| pt(x, y, 5)).collect();
+        let index = [ratio(3, 2), ratio(2, 1), ratio(4, 3)][*n as usize].clone();
+        let trial = spec.clone().polygon(shapes::prism(
+            "glass",
+            verts,
+            MediumProperties::clear(index),
+        ));
+        if trial.clone().build().is_ok() {
+            spec = trial;
+        }
+    }
+    for (i, &(x, y, dx, dy, m)) in r.segs.iter().enumerate() {
+        let a = pt(x, y, 5);
+        let b = pt(x + dx, y + dy, 5);
+        let trial = spec
+            .clone()
+            .segment(SegmentSpec::new(&format!("s{i}"), a, b, material(m)));
+        if trial.clone().build().is_ok() {
+            spec = trial;
+        }
+    }
+    let (s, o) = if swap { (r.obs, r.src) } else { (r.src, r.obs) };
+    let sp = pt(s.0, s.1, 7);
+    let op = pt(o.0, o.1, 7);
+    spec = spec
+        .emitter(Emitter::point("e", sp))
+        .observer(Observer::Point(PointObserver::fluence("o", op)));
+    spec.build().ok()
+}
+
+fn run(scene: &Scene) -> PlaneRender {
+    render(
+        scene,
+        &RenderOptions::new(Budget::new().with_max_bounces(3)),
+    )
+    .unwrap()
+}
+
+proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 48, failure_persistence: Some(Box::new(proptest::test_runner::FileFailurePersistence::Direct("proptest-regressions/plane_properties.txt"))), ..proptest::prelude::ProptestConfig::default() })]
+
+    #[test]
+    fn causality_occluders_ledger_and_lengths(r in raw()) {
+        let Some(scene) = build(&r, false) else { return Ok(()) };
+        let out = run(&scene);
+        let l = &out.ledger;
+        prop_assert!(l.imbalance().abs() <= l.error_bound(), "{l:?}");
+        let s = scene.emitters()[0].anchor().clone();
+        let o = scene.observers()[0].position().clone();
+        let (n_min, _) = scene.index_range();
+        let bound = CertifiedTime::optical_length(&n_min, [s.x(), s.y()], [o.x(), o.y()]).unwrap();
+        let segs: Vec<((f64, f64), (f64, f64))> = scene.segments().iter().map(|s| (s.a.to_f64(), s.b.to_f64())).collect();
+        for t in &out.responses[0].terms {
+            // Causality: never before the straight line at the lowest index.
+            match &t.time {
+                ChainTime::Certified(c) => prop_assert_ne!(c.compare(&bound), Some(Ordering::Less)),
+                ChainTime::Traced(_) => prop_assert!(t.time.bounds().1 >= bound.bounds().0),
+            }
+            // No leg of the path crosses a segment (independent f64 test, with margins).
+            let path = t.path(&scene, &o);
+            for leg in path.windows(2) {
+                for (a, b) in &segs {
+                    prop_assert!(!plane_support::crosses(leg[0], leg[1], *a, *b, 1e-9),
+                        "leg {:?}→{:?} crosses {:?}→{:?} (chain {:?})", leg[0], leg[1], a, b, t.segments);
+                }
+            }
+            // The optical length of the path, re-evaluated independently in f64, lies in the
+            // certified enclosure (up to the f64 error of the re-evaluation).
+            let mut len = 0.0;
+            let mut medium = scene.emitter_media()[0];
+            for (k, leg) in path.windows(2).enumerate() {
+                let n = tprf::scalar::exact_to_f64(&scene.media()[medium].properties.index);
+                len += n * ((leg[1].0 - leg[0].0).hypot(leg[1].1 - leg[0].1));
+                if k < t.segments.len() {
+                    // Crossing a segment may change the medium: use the medium at the
+                    // midpoint of the next leg.
+                    let next = path[k + 1];
+                    let after = path[k + 2];
+                    let mid = Point::from_f64((next.0 + after.0) / 2.0, (next.1 + after.1) / 2.0).unwrap();
+                    medium = scene.medium_at(&mid).unwrap_or(medium);
+                }
+            }
+            let (lo, hi) = t.time.bounds();
+            let tol = 1e-9 * (1.0 + len);
+            prop_assert!(lo - tol <= len && len <= hi + tol, "{lo} {hi} vs {len} (chain {:?})", t.segments);
+        }
+    }
+
+    #[test]
+    fn reciprocity(r in raw()) {
+        let (Some(a), Some(b)) = (build(&r, false), build(&r, true)) else { return Ok(()) };
+        // Same scene both ways (the pieces kept do not depend on the points), both points in
+        // the same medium.
+        prop_assume!(a.segments().len() == b.segments().len());
+        prop_assume!(a.emitter_media()[0] == a.observer_media()[0]);
+        let ta = &run(&a).responses[0].terms;
+        let tb = &run(&b).responses[0].terms;
+        let key = |t: &PlaneTerm| (t.time.to_f64(), t.bounces);
+        let mut ka: Vec<_> = ta.iter().filter(|t| t.weight > 1e-12).map(|t| (key(t), t.weight)).collect();
+        let mut kb: Vec<_> = tb.iter().filter(|t| t.weight > 1e-12).map(|t| (key(t), t.weight)).collect();
+        ka.sort_by(|x, y| x.0.partial_cmp(&y.0).unwrap());
+        kb.sort_by(|x, y| x.0.partial_cmp(&y.0).unwrap());
+        // Total reading per bounce count and time agree (chains may merge differently at
+        // proven-equal times, so compare sums over equal times).
+        let sum = |v: &Vec<((f64, u32), f64)>| {
+            let mut out: Vec<((f64, u32), f64)> = Vec::new();
+            for &(k, w) in v {
+                match out.last_mut() {
+                    Some(last) if (last.0 .0 - k.0).abs() <= 1e-9 * (1.0 + k.0) && last.0 .1 == k.1 => last.1 += w,
+                    _ => out.push((k, w)),
+                }
+            }
+            out
+        };
+        let (sa, sb) = (sum(&ka), sum(&kb));
+        prop_assert_eq!(sa.len(), sb.len(), "{:?}\n{:?}", sa, sb);
+        for (x, y) in sa.iter().zip(&sb) {
+            prop_assert!((x.0 .0 - y.0 .0).abs() <= 1e-9 * (1.0 + x.0 .0));
+            prop_assert_eq!(x.0 .1, y.0 .1);
+            prop_assert!((x.1 - y.1).abs() <= 1e-9 * x.1.max(y.1) + 1e-15, "{:?} vs {:?}", x, y);
+        }
+    }
+}
+
+#[test]
+fn cones_and_collimated_beams_balance_the_ledger() {
+    let base = SceneSpec::new("mixed")
+        .polygon(shapes::rectangle(
+            "box",
+            Point::new_i(-4, -4),
+            Point::new_i(4, 4),
+            Material::mirror(q("1/2").unwrap()),
+            None,
+        ))
+        .polygon(shapes::prism(
+            "glass",
+            vec![Point::new_i(0, 0), Point::new_i(2, 0), Point::new_i(1, 2)],
+            MediumProperties::clear(q("3/2").unwrap()),
+        ));
+    let cone = base
+        .clone()
+        .emitter(Emitter::cone(
+            "c",
+            Point::new_i(-2, 1),
+            Point::new_i(1, -1),
+            Point::new_i(-1, -1),
+        ))
+        .build()
+        .unwrap();
+    let beam = base
+        .emitter(Emitter::collimated(
+            "b",
+            Point::new_i(-3, 3),
+            Point::new_i(-1, 3),
+            Point::new_i(1, -1),
+        ))
+        .build()
+        .unwrap();
+    for s in [cone, beam] {
+        let out = render(&s, &RenderOptions::new(Budget::new().with_max_bounces(6))).unwrap();
+        let l = &out.ledger;
+        assert!(l.imbalance().abs() <= l.error_bound(), "{l:?}");
+        assert!((l.emitted - 1.0).abs() < 1e-15);
+        assert!(l.absorbed() > 0.5, "the box walls absorb most of it: {l:?}");
+    }
+}
