@@ -56,7 +56,7 @@ fn run(scene: &Scene, bounces: u32) -> PlaneRender {
 #[test]
 fn slab_at_normal_incidence() {
     let out = run(&slab_scene(p("0", "-2")), 2);
-    let terms = &out.responses[0].terms;
+    let terms = out.terms(0);
     // Straight down: 1 in air, 1 in glass (time 3/2), 1 in air: t = 7/2, through two faces
     // with T = 1 − 1/25 each. Spreading: w = 1 + 1 + d/n = 8/3 (REFERENCE §12, slab).
     let t = &terms[0];
@@ -72,11 +72,7 @@ fn slab_at_normal_incidence() {
         "{} vs {expected}",
         t.weight
     );
-    assert!(
-        out.ledger.imbalance().abs() <= out.ledger.error_bound(),
-        "{:?}",
-        out.ledger
-    );
+    assert!(out.balanced(), "{:?}", out.ledger());
     // The naive optical length (7/2) as a spreading distance would be 31% off.
     assert!((i * (24.0f64 / 25.0).powi(2) / 3.5 - expected).abs() > 0.2 * expected);
 }
@@ -86,14 +82,14 @@ fn slab_reflection_is_exact() {
     // Observer above at (0, 3): the top-face reflection comes from the image (0, −1), at
     // distance 4, with R = ((1 − 3/2)/(1 + 3/2))² = 1/25: exact time 4.
     let out = run(&slab_scene(p("0", "3")), 1);
-    let terms = &out.responses[0].terms;
+    let terms = out.terms(0);
     assert_eq!(terms[0].time.exact_text().as_deref(), Some("2"));
     assert_eq!(terms[1].time.exact_text().as_deref(), Some("4"));
     let i = 1.0 / (2.0 * PI);
     assert!((terms[1].weight - i / 25.0 / 4.0).abs() < 1e-15);
     // Oblique: observer at (4, 1): image (0, −1), distance √20 = 2√5, cos θi = 1/√5.
     let out = run(&slab_scene(p("4", "1")), 1);
-    let r = &out.responses[0].terms[1];
+    let r = out.terms(0)[1];
     assert_eq!(r.time.exact_text().as_deref(), Some("2*sqrt(5)"));
     let expected = i * fresnel_r(1.0, 1.5, 1.0 / 5f64.sqrt()) / 20f64.sqrt();
     assert!(
@@ -132,7 +128,7 @@ fn slab_at_oblique_incidence_matches_snell_and_fresnel() {
     let i = 1.0 / (2.0 * PI);
     let expected = i * t_in * t_out / w;
     let out = run(&slab_scene(p("2", "-2")), 2);
-    let t = &out.responses[0].terms[0];
+    let t = out.terms(0)[0];
     let (lo, hi) = t.time.bounds();
     assert!(lo <= time + 1e-13 && time - 1e-13 <= hi, "{lo} {hi} {time}");
     assert!(hi - lo < 1e-12);
@@ -156,11 +152,7 @@ fn slab_at_oblique_incidence_matches_snell_and_fresnel() {
         sin_of(path[2], path[3]),
     );
     assert!((s0 - n * s1).abs() < 1e-12 && (n * s1 - s2).abs() < 1e-12);
-    assert!(
-        out.ledger.imbalance().abs() <= out.ledger.error_bound(),
-        "{:?}",
-        out.ledger
-    );
+    assert!(out.balanced(), "{:?}", out.ledger());
 }
 
 /// Inside glass, the top face reflects totally beyond the critical angle asin(2/3) ≈ 41.8°.
@@ -183,22 +175,18 @@ fn total_internal_reflection() {
     let i = 1.0 / (2.0 * PI);
     // Observer at (2, −1/2): image (0, 1/2), distance √5, tan θ = 2: θ = 63.4°, total.
     let out = run(&scene(p("2", "-1/2")), 1);
-    let r = &out.responses[0].terms[1];
+    let r = out.terms(0)[1];
     assert_eq!(r.time.exact_text().as_deref(), Some("3/2*sqrt(5)"));
     assert!((r.weight - i / 5f64.sqrt()).abs() < 1e-15, "R = 1 exactly");
     // Observer at (1/2, −1/2): tan θ = 1/2, θ = 26.6°: partial, R = Fresnel(3/2 → 1).
     let out = run(&scene(p("1/2", "-1/2")), 1);
-    let r = &out.responses[0].terms[1];
+    let r = out.terms(0)[1];
     let l = 1.25f64.sqrt();
     assert!((r.weight - i * fresnel_r(1.5, 1.0, 1.0 / l / 1.0 * 1.0) / l).abs() < 1e-14);
     // The light leaving through the top: only the cone within the critical angle leaves;
     // the rest stays in the glass. Energy out of the top face's transmitted beam ≈ the
     // integral of T over |θ| < θc; check the ledger balances and nothing is lost.
-    assert!(
-        out.ledger.imbalance().abs() <= out.ledger.error_bound(),
-        "{:?}",
-        out.ledger
-    );
+    assert!(out.balanced(), "{:?}", out.ledger());
 }
 
 /// A right-angle prism (hypotenuse on y = 0 from (−1, 0) to (1, 0), right angle at (0, −1)),
@@ -228,7 +216,7 @@ fn right_angle_prism_retroreflects_exactly() {
         .build()
         .unwrap();
     let out = run(&scene, 10);
-    let terms = &out.responses[0].terms;
+    let terms = out.terms(0);
     let times: Vec<Exact> = terms
         .iter()
         .map(|t| t.time.as_rational().unwrap())
@@ -254,11 +242,7 @@ fn right_angle_prism_retroreflects_exactly() {
     assert_eq!(weights, expected);
     let bounces: Vec<u32> = terms.iter().map(|t| t.bounces).collect();
     assert_eq!(bounces, [0, 1, 4, 7, 10]);
-    assert!(
-        out.ledger.imbalance().abs() <= out.ledger.error_bound(),
-        "{:?}",
-        out.ledger
-    );
+    assert!(out.balanced(), "{:?}", out.ledger());
 }
 
 // ---------------------------------------------------------------------------------------
@@ -312,7 +296,7 @@ proptest::proptest! {
             .build()
             .unwrap();
         let out = run(&scene, 2);
-        let t = &out.responses[0].terms[0];
+        let t = out.terms(0)[0];
         let hp = slab_time_hp(&n, &q("1").unwrap(), &q("2").unwrap(), &x, 300);
         let (lo, hi) = t.time.enclosure(160).unwrap();
         proptest::prop_assert!(lo <= hp && hp <= hi, "{} not in [{}, {}]", tprf::format_exact(&hp), tprf::format_exact(&lo), tprf::format_exact(&hi));

@@ -4,6 +4,7 @@
 use std::f64::consts::PI;
 use tprf::plane::*;
 use tprf::time::{CertifiedTime, Time};
+use tprf::transport::Element;
 use tprf::{parse_exact as q, Budget, StopReason};
 
 fn p(x: &str, y: &str) -> Point {
@@ -42,7 +43,7 @@ fn two_parallel_mirrors_follow_the_image_method() {
         .build()
         .unwrap();
     let out = run(&scene, Budget::new().with_max_bounces(4));
-    let terms = &out.responses[0].terms;
+    let terms = out.terms(0);
     assert_eq!(terms.len(), 9, "images k = −4..4");
     let qo = p("3", "1/2");
     let i = 1.0 / (2.0 * PI);
@@ -50,11 +51,11 @@ fn two_parallel_mirrors_follow_the_image_method() {
         .map(|k| {
             let img = Point::new_i(0, 2 * k);
             let t = exact_length(&img, &qo);
-            let w = i * 0.5f64.powi(k.unsigned_abs() as i32) / t.to_f64();
+            let w = i * 0.5f64.powi(k.unsigned_abs() as i32) / t.nearest_f64();
             (t, w, k.unsigned_abs() as u32)
         })
         .collect();
-    expected.sort_by(|a, b| a.0.to_f64().total_cmp(&b.0.to_f64()));
+    expected.sort_by(|a, b| a.0.nearest_f64().total_cmp(&b.0.nearest_f64()));
     for (term, (t, w, b)) in terms.iter().zip(&expected) {
         assert_eq!(term.time.certified(), Some(t), "times are exact radicals");
         assert!(
@@ -68,12 +69,14 @@ fn two_parallel_mirrors_follow_the_image_method() {
     // The first term is the direct light: (1/2)·√37.
     assert_eq!(terms[0].time.exact_text().as_deref(), Some("1/2*sqrt(37)"));
     // The ledger balances to its stated error; the bounce limit holds energy in flight.
-    let l = &out.ledger;
-    assert!(l.imbalance().abs() <= l.error_bound(), "{l:?}");
-    assert_eq!(out.stop.reason, StopReason::BounceLimit);
+    let l = out.ledger();
+    assert!(out.balanced(), "{l:?}");
+    assert_eq!(out.render.stop.reason, StopReason::BounceLimit);
     assert!(l.in_flight > 0.0);
     // Each mirror absorbs (1 − R) of what reaches it: equal by symmetry.
-    assert!((l.absorbed_by_segment[0] - l.absorbed_by_segment[1]).abs() < 1e-12);
+    assert!(
+        (l.absorbed_by(Element::Segment(0)) - l.absorbed_by(Element::Segment(1))).abs() < 1e-12
+    );
 }
 
 /// A symmetric observer: the two images (0, ±2k) are at equal distances and their chains merge
@@ -99,7 +102,7 @@ fn symmetric_chains_merge() {
         .build()
         .unwrap();
     let out = run(&scene, Budget::new().with_max_bounces(3));
-    let terms = &out.responses[0].terms;
+    let terms = out.terms(0);
     // Direct at 3, then pairs (0, ±2k) merged: 4 terms, the last three with 2 chains each.
     assert_eq!(terms.len(), 4);
     assert_eq!(terms[0].time.exact_text().as_deref(), Some("3"));
@@ -136,7 +139,7 @@ fn corner_reflector_counts_the_double_image_once() {
         .build()
         .unwrap();
     let out = run(&scene, Budget::new().with_max_bounces(4));
-    let terms = &out.responses[0].terms;
+    let terms = out.terms(0);
     let texts: Vec<String> = terms.iter().map(|t| t.time.exact_text().unwrap()).collect();
     assert_eq!(texts, ["sqrt(5)", "sqrt(13)", "sqrt(17)", "5"]);
     let i = 1.0 / (2.0 * PI);
@@ -152,7 +155,7 @@ fn corner_reflector_counts_the_double_image_once() {
     // (on the floor) and x = 0 at y = −5/4 (off the wall): the light meets the wall first,
     // then the floor, reaching the observer from below.
     assert_eq!(last.segments, [0, 1]);
-    assert!(out.ledger.imbalance().abs() <= out.ledger.error_bound());
+    assert!(out.balanced());
 }
 
 /// A closed mirror box of R = 1: nothing is absorbed, nothing escapes; at the bounce limit
@@ -173,8 +176,8 @@ fn closed_box_ledger() {
             .build()
             .unwrap();
         let out = run(&scene, Budget::new().with_max_bounces(bounces));
-        let l = &out.ledger;
-        assert!(l.imbalance().abs() <= l.error_bound(), "{l:?}");
+        let l = out.ledger();
+        assert!(out.balanced(), "{l:?}");
         assert_eq!(l.escaped(), 0.0);
         if r == "1" {
             assert!((l.in_flight - 1.0).abs() < 1e-12);
@@ -187,7 +190,7 @@ fn closed_box_ledger() {
                 l.in_flight
             );
         }
-        assert_eq!(out.stop.reason, StopReason::BounceLimit);
+        assert_eq!(out.render.stop.reason, StopReason::BounceLimit);
     }
 }
 
@@ -212,14 +215,14 @@ fn budgets_and_stop_reasons() {
         &scene,
         Budget::new().with_horizon(h.clone()).with_max_bounces(100),
     );
-    assert_eq!(out.stop.reason, StopReason::Horizon);
-    assert_eq!(out.stop.complete_until, Some(h.clone()));
-    let terms = &out.responses[0].terms;
+    assert_eq!(out.render.stop.reason, StopReason::Horizon);
+    assert_eq!(out.render.stop.complete_until, Some(h.clone()));
+    let terms = out.terms(0);
     assert!(terms
         .iter()
         .all(|t| t.time.compare_rational(&h) != Some(std::cmp::Ordering::Greater)));
-    let l = &out.ledger;
-    assert!(l.imbalance().abs() <= l.error_bound(), "{l:?}");
+    let l = out.ledger();
+    assert!(out.balanced(), "{l:?}");
     assert!(l.in_flight > 0.0);
     // Every term of the horizon-12 train is in the horizon-24 train.
     let longer = run(
@@ -228,7 +231,7 @@ fn budgets_and_stop_reasons() {
             .with_horizon(q("24").unwrap())
             .with_max_bounces(100),
     );
-    let lt = &longer.responses[0].terms;
+    let lt = longer.terms(0);
     for t in terms {
         assert!(lt.iter().any(|u| u.time == t.time
             && (u.weight - t.weight).abs() < 1e-15
@@ -238,13 +241,13 @@ fn budgets_and_stop_reasons() {
         &scene,
         Budget::new().with_energy_threshold(q("1/100").unwrap()),
     );
-    assert_eq!(out.stop.reason, StopReason::EnergyThreshold);
-    assert!(out.ledger.in_flight <= 0.01 + 1e-12);
+    assert_eq!(out.render.stop.reason, StopReason::EnergyThreshold);
+    assert!(out.ledger().in_flight <= 0.01 + 1e-12);
     let out = run(&scene, Budget::new().with_max_terms(5));
-    assert_eq!(out.stop.reason, StopReason::TermLimit);
+    assert_eq!(out.render.stop.reason, StopReason::TermLimit);
     let out = run(&scene, Budget::new().with_max_events(10));
-    assert_eq!(out.stop.reason, StopReason::EventLimit);
-    assert!(out.stop.events <= 10);
+    assert_eq!(out.render.stop.reason, StopReason::EventLimit);
+    assert!(out.render.stop.events <= 10);
     // An open world: a single black wall; everything else escapes.
     let open = SceneSpec::new("open")
         .segment(SegmentSpec::new(
@@ -257,9 +260,9 @@ fn budgets_and_stop_reasons() {
         .build()
         .unwrap();
     let out = run(&open, Budget::new());
-    assert_eq!(out.stop.reason, StopReason::Exhausted);
+    assert_eq!(out.render.stop.reason, StopReason::Exhausted);
     // The wall subtends 2·atan(1/2) from the source: it absorbs that fraction.
     let frac = 2.0 * 0.5f64.atan() / (2.0 * PI);
-    assert!((out.ledger.absorbed_by_segment[0] - frac).abs() < 1e-14);
-    assert!((out.ledger.escaped_to_infinity - (1.0 - frac)).abs() < 1e-14);
+    assert!((out.ledger().absorbed_by(Element::Segment(0)) - frac).abs() < 1e-14);
+    assert!((out.ledger().escaped_by(Element::Outside) - (1.0 - frac)).abs() < 1e-14);
 }

@@ -112,14 +112,13 @@ proptest! {
     fn causality_occluders_ledger_and_lengths(r in raw()) {
         let Some(scene) = build(&r, false) else { return Ok(()) };
         let out = run(&scene);
-        let l = &out.ledger;
-        prop_assert!(l.imbalance().abs() <= l.error_bound(), "{l:?}");
+        prop_assert!(out.balanced(), "{:?}", out.ledger());
         let s = scene.emitters()[0].anchor().clone();
         let o = scene.observers()[0].position().clone();
         let (n_min, _) = scene.index_range();
         let bound = CertifiedTime::optical_length(&n_min, [s.x(), s.y()], [o.x(), o.y()]).unwrap();
         let segs: Vec<((f64, f64), (f64, f64))> = scene.segments().iter().map(|s| (s.a.to_f64(), s.b.to_f64())).collect();
-        for t in &out.responses[0].terms {
+        for t in out.terms(0) {
             // Causality: never before the straight line at the lowest index.
             match &t.time {
                 ChainTime::Certified(c) => prop_assert_ne!(c.compare(&bound), Some(Ordering::Less)),
@@ -162,9 +161,9 @@ proptest! {
         // the same medium.
         prop_assume!(a.segments().len() == b.segments().len());
         prop_assume!(a.emitter_media()[0] == a.observer_media()[0]);
-        let ta = &run(&a).responses[0].terms;
-        let tb = &run(&b).responses[0].terms;
-        let key = |t: &PlaneTerm| (t.time.to_f64(), t.bounces);
+        let (ra, rb) = (run(&a), run(&b));
+        let (ta, tb) = (ra.terms(0), rb.terms(0));
+        let key = |t: &TermView| (t.time.nearest_f64(), t.bounces);
         let mut ka: Vec<_> = ta.iter().filter(|t| t.weight > 1e-12).map(|t| (key(t), t.weight)).collect();
         let mut kb: Vec<_> = tb.iter().filter(|t| t.weight > 1e-12).map(|t| (key(t), t.weight)).collect();
         ka.sort_by(|x, y| x.0.partial_cmp(&y.0).unwrap());
@@ -227,8 +226,8 @@ fn cones_and_collimated_beams_balance_the_ledger() {
         .unwrap();
     for s in [cone, beam] {
         let out = render(&s, &RenderOptions::new(Budget::new().with_max_bounces(6))).unwrap();
-        let l = &out.ledger;
-        assert!(l.imbalance().abs() <= l.error_bound(), "{l:?}");
+        let l = out.ledger();
+        assert!(out.balanced(), "{l:?}");
         assert!((l.emitted - 1.0).abs() < 1e-15);
         assert!(l.absorbed() > 0.5, "the box walls absorb most of it: {l:?}");
     }

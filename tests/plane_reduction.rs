@@ -135,8 +135,8 @@ fn parallel_segments_at_normal_incidence_reproduce_the_1d_engine() {
             .iter()
             .map(|t| (t.time.clone(), t.bounces, t.weight.clone()))
             .collect();
-        let mut two: Vec<(Exact, u32, Exact)> = r2.responses[k]
-            .terms
+        let mut two: Vec<(Exact, u32, Exact)> = r2
+            .terms(k)
             .iter()
             .map(|t| {
                 (
@@ -156,7 +156,7 @@ fn parallel_segments_at_normal_incidence_reproduce_the_1d_engine() {
         assert!(!one.is_empty());
         assert_eq!(one, two, "observer {k}");
         // The f64 weights are the correctly rounded exact ones (up to a few ulps).
-        for t in &r2.responses[k].terms {
+        for t in r2.terms(k) {
             let e = tprf::scalar::exact_to_f64(t.weight_exact.as_ref().unwrap());
             assert!((t.weight - e).abs() <= 1e-15 * e.abs());
         }
@@ -165,7 +165,7 @@ fn parallel_segments_at_normal_incidence_reproduce_the_1d_engine() {
     assert!(compared >= 20, "{compared} terms compared");
     // The same energy went the same ways (the 2D beam carries Φ = 2, the 1D pulse 1).
     let l1 = r1.ledger.to_f64();
-    let l2 = &r2.ledger;
+    let l2 = r2.ledger();
     assert!(
         (l1.absorbed() - l2.absorbed() / 2.0).abs() < 1e-12,
         "{} {}",
@@ -178,5 +178,5 @@ fn parallel_segments_at_normal_incidence_reproduce_the_1d_engine() {
         l1.in_flight,
         l2.in_flight
     );
-    assert!(l2.imbalance().abs() <= l2.error_bound());
+    assert!(r2.balanced());
 }

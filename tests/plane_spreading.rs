@@ -45,7 +45,7 @@ fn scene() -> Scene {
 fn chain_weights_match_a_brute_force_ray_count() {
     let s = scene();
     let out = render(&s, &RenderOptions::new(Budget::new().with_max_bounces(5))).unwrap();
-    let terms = &out.responses[0].terms;
+    let terms = out.terms(0);
     assert!(terms.len() >= 4);
     let det = Detector {
         c: (1.5, 0.5),
@@ -114,14 +114,10 @@ fn corner_reflector_brute_force_sees_one_double_chain() {
     // The brute force finds exactly the chains the engine finds (those the meter can see).
     let mut seen: Vec<Vec<usize>> = counts.reading.keys().cloned().collect();
     seen.sort();
-    let mut found: Vec<Vec<usize>> = out.responses[0]
-        .terms
-        .iter()
-        .map(|t| t.segments.clone())
-        .collect();
+    let mut found: Vec<Vec<usize>> = out.terms(0).iter().map(|t| t.segments.clone()).collect();
     found.sort();
     assert_eq!(seen, found);
-    for t in &out.responses[0].terms {
+    for t in out.terms(0) {
         let est = counts.reading[&t.segments];
         let n = counts.rays[&t.segments] as f64;
         assert!(

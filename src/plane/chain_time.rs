@@ -219,9 +219,9 @@ impl Time for ChainTime {
     const KIND: &'static str = "certified";
     const EXACT: bool = false;
 
-    fn to_f64(&self) -> f64 {
+    fn nearest_f64(&self) -> f64 {
         match self {
-            ChainTime::Certified(t) => t.to_f64(),
+            ChainTime::Certified(t) => t.nearest_f64(),
             ChainTime::Traced(t) => {
                 let d = crate::scalar::exact_to_f64(&t.delay);
                 (t.lo + d) / 2.0 + (t.hi + d) / 2.0
@@ -315,6 +315,17 @@ impl Time for ChainTime {
         match self {
             ChainTime::Certified(t) => t.exact_text(),
             ChainTime::Traced(_) => None,
+        }
+    }
+
+    fn description(&self) -> Option<serde_json::Value> {
+        match self {
+            ChainTime::Certified(t) => t.description(),
+            ChainTime::Traced(t) => Some(serde_json::json!({
+                "kind": "traced",
+                "text": "the optical length of the chain through the traced Fermat vertices, refinable by bisection of the emission parameter",
+                "segments": t.refiner.events.iter().map(|e| e.seg).collect::<Vec<_>>(),
+            })),
         }
     }
 }

@@ -39,8 +39,8 @@ pub use geometry::Point;
 pub use material::{Coefficients, Material};
 pub use observer::{Camera, Definition, Observer, PointObserver, Sector};
 pub use render::{
-    render, BeamLeg, BeamTree, PlaneLedger, PlaneRender, PlaneResponse, PlaneStats, PlaneTerm,
-    RenderOptions,
+    render, BeamLeg, BeamTree, ChainInfo, LedgerError, PlaneRender, PlaneStats, RenderOptions,
+    TermView,
 };
 pub use scene::{
     is_scene_json, load_scene, parse_scene, Medium, MediumProperties, MediumSpec, PolygonSpec,

@@ -27,9 +27,13 @@ use super::fan::{ExactFan, Window};
 use super::geometry::{cross_sign, dot_sign, Point};
 use super::material::Material;
 use super::scene::Scene;
+use crate::response::{LayeredImpulse, LayeredTrain};
 use crate::scalar::{exact_to_f64, Exact};
 use crate::time::Time;
-use crate::transport::{check_budget, Budget, Stop, StopReason, TransportError};
+use crate::transport::{
+    check_budget, Account, Budget, Element, EnergyLedger, Render, Stop, StopReason, Tprf,
+    TransportError,
+};
 use num_traits::{One, Zero};
 use rayon::prelude::*;
 use std::cmp::Ordering;
@@ -76,117 +80,87 @@ impl RenderOptions {
     }
 }
 
-/// One term of a 2D response: weight·δ(t − time), from one chain (or several merged chains
-/// at a proven-equal time).
+/// What is known about the chains behind one term of a 2D response: its segments, how many
+/// chains merged into it (at a proven-equal time), its exact weight when rational.
 #[derive(Debug, Clone)]
-pub struct PlaneTerm {
-    /// When it arrives (exact radical, algebraic, or a refinable enclosure).
-    pub time: ChainTime,
-    /// The reading (see the observer's definition), `f64`.
-    pub weight: f64,
-    /// The reading as an exact rational, when every factor is rational.
-    pub weight_exact: Option<Exact>,
-    /// Scattering events on the chain.
-    pub bounces: u32,
+pub struct ChainInfo {
     /// The emitter.
     pub emitter: usize,
     /// The segments met, in order (of the first chain when several merged).
     pub segments: Vec<usize>,
-    /// How many chains were merged into this term.
+    /// How many chains were merged into this term (0 if they could not be matched).
     pub chains: usize,
+    /// The reading as an exact rational, when every factor of every merged chain is
+    /// rational (a collimated beam through rational coefficients).
+    pub weight_exact: Option<Exact>,
     /// Whether the observer lies exactly on a beam edge or a grazed endpoint (read at half
-    /// weight per side).
+    /// weight from each side).
     pub edge: bool,
     /// Whether some decision behind this term could not be certified.
     pub undecided: bool,
-    pub(crate) origin: Arc<(Arc<Launch>, Vec<Event>, f64)>,
+    pub(crate) origin: Option<Arc<(Arc<Launch>, Vec<Event>, f64)>>,
 }
 
-impl PlaneTerm {
-    /// The vertices of the term's path, from the emitter to the observer (`f64`).
+impl ChainInfo {
+    /// The vertices of the (first) chain's path, from the emitter to `observer` (`f64`).
     pub fn path(&self, scene: &Scene, observer: &Point) -> Vec<(f64, f64)> {
-        let (launch, events, u) = &*self.origin;
         let mut pts = Vec::new();
-        let Ok(iu) = crate::numerics::interval::F64Interval::point(*u) else {
+        let Some(origin) = &self.origin else {
             return pts;
         };
-        let Some(mut r) = super::chain::start(launch, &iu) else {
+        let (launch, events, u) = &**origin;
+        let Some(mut r) = super::chain::start(launch, u) else {
             return pts;
         };
-        pts.push((r.ox.midpoint(), r.oy.midpoint()));
+        pts.push((r.ox, r.oy));
         for e in events {
             if super::chain::step(scene, &mut r, e).is_none() {
                 break;
             }
-            pts.push((r.ox.midpoint(), r.oy.midpoint()));
+            pts.push((r.ox, r.oy));
         }
         pts.push(observer.to_f64());
         pts
     }
 }
 
-/// The response of one observer, or of one camera pixel.
-#[derive(Debug, Clone)]
-pub struct PlaneResponse {
-    /// The observer's index in the scene.
-    pub observer: usize,
-    /// Its name.
-    pub name: String,
-    /// The pixel, for a camera.
-    pub pixel: Option<usize>,
-    /// The terms, sorted by time.
-    pub terms: Vec<PlaneTerm>,
+/// One term of a 2D response (a view into a [`PlaneRender`]): the shared term (time,
+/// bounces, weight) and, through `Deref`, its [`ChainInfo`].
+#[derive(Debug, Clone, Copy)]
+pub struct TermView<'a> {
+    /// When it arrives.
+    pub time: &'a ChainTime,
+    /// Scattering events on its chains.
+    pub bounces: u32,
+    /// The reading.
+    pub weight: f64,
+    /// The chains behind it.
+    pub info: &'a ChainInfo,
 }
 
-impl PlaneResponse {
-    /// Σ weights.
-    pub fn total(&self) -> f64 {
-        self.terms.iter().map(|t| t.weight).sum()
+impl std::ops::Deref for TermView<'_> {
+    type Target = ChainInfo;
+    fn deref(&self) -> &ChainInfo {
+        self.info
     }
 }
 
-/// Where the energy went, in `f64`, with the error it is stated to.
-#[derive(Debug, Clone, PartialEq)]
-pub struct PlaneLedger {
-    /// What the emitters sent.
-    pub emitted: f64,
-    /// Absorbed at each segment.
-    pub absorbed_by_segment: Vec<f64>,
-    /// Absorbed in each medium (0 = ambient).
-    pub absorbed_by_medium: Vec<f64>,
-    /// Left the world at each boundary segment.
-    pub escaped_by_segment: Vec<f64>,
-    /// Left the world's bounding box without meeting a segment.
-    pub escaped_to_infinity: f64,
-    /// Still travelling at the end (held at the bounce limit, past the horizon, or not traced
-    /// when a budget stopped the run).
-    pub in_flight: f64,
-    /// Σ |quadrature error estimates| of the sub-beams integrated numerically.
+/// The error the 2D ledger balances to: |imbalance| ≤ [`LedgerError::bound`].
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct LedgerError {
+    /// Σ |quadrature error estimates| of the sub-beams whose energies were integrated
+    /// numerically (Fresnel coefficients, absorption or the horizon varying along them).
     pub quadrature_error: f64,
-    /// Σ (beam energy − Σ its sub-beams' energies): zero in exact arithmetic.
+    /// Σ (a beam's energy − Σ its sub-beams' energies): zero in exact arithmetic, rounding and
+    /// quadrature differences here.
     pub residual: f64,
 }
 
-impl PlaneLedger {
-    /// All absorbed energy.
-    pub fn absorbed(&self) -> f64 {
-        self.absorbed_by_segment.iter().sum::<f64>() + self.absorbed_by_medium.iter().sum::<f64>()
-    }
-
-    /// All escaped energy.
-    pub fn escaped(&self) -> f64 {
-        self.escaped_by_segment.iter().sum::<f64>() + self.escaped_to_infinity
-    }
-
-    /// emitted − absorbed − escaped − in flight.
-    pub fn imbalance(&self) -> f64 {
-        self.emitted - self.absorbed() - self.escaped() - self.in_flight
-    }
-
-    /// The stated bound on |imbalance|: quadrature errors, the residual, and rounding.
-    pub fn error_bound(&self) -> f64 {
-        let n = (self.absorbed_by_segment.len() + self.absorbed_by_medium.len() + 8) as f64;
-        self.quadrature_error + self.residual.abs() + 1e-14 * n * self.emitted.abs().max(1.0)
+impl LedgerError {
+    /// The stated bound on |imbalance|: the quadrature errors, the residual, and rounding.
+    pub fn bound(&self, ledger: &EnergyLedger<f64>) -> f64 {
+        let n = (ledger.absorbed.len() + ledger.escaped.len() + 8) as f64;
+        self.quadrature_error + self.residual.abs() + 1e-14 * n * ledger.emitted.abs().max(1.0)
     }
 }
 
@@ -240,25 +214,70 @@ pub struct BeamTree {
     pub truncated: bool,
 }
 
-/// The result of a 2D render.
+/// The result of a 2D render: the shared [`Render`] (one TPRF per point observer and per
+/// camera pixel, the ledger with accounts per segment, medium and the outside, the stop),
+/// and what only 2D has: the chains behind each term, the ledger's stated error, counts and
+/// the beam tree.
 #[derive(Debug, Clone)]
 pub struct PlaneRender {
-    /// One response per point observer and per camera pixel, in the scene's order.
-    pub responses: Vec<PlaneResponse>,
-    /// Where the energy went.
-    pub ledger: PlaneLedger,
-    /// Why and when the run stopped (`events` counts beams traced).
-    pub stop: Stop,
+    /// The render, in the shared result type (dimension 2, `f64` weights).
+    pub render: Render<ChainTime, f64>,
+    /// For each TPRF, for each of its terms (in order), the chains behind it.
+    pub chains: Vec<Vec<ChainInfo>>,
+    /// The error the ledger balances to.
+    pub ledger_error: LedgerError,
     /// Counts.
     pub stats: PlaneStats,
     /// The beam tree, when asked for.
     pub tree: Option<BeamTree>,
+    /// The scene observer behind each TPRF.
+    pub observer_of: Vec<usize>,
 }
 
 impl PlaneRender {
-    /// The responses of observer `k` (one, or one per pixel).
-    pub fn of(&self, k: usize) -> impl Iterator<Item = &PlaneResponse> {
-        self.responses.iter().filter(move |r| r.observer == k)
+    /// The terms of TPRF `i` with their chains.
+    pub fn terms(&self, i: usize) -> Vec<TermView<'_>> {
+        self.render.tprfs[i]
+            .terms
+            .terms()
+            .iter()
+            .zip(&self.chains[i])
+            .map(|(t, info)| TermView {
+                time: &t.time,
+                bounces: t.bounces,
+                weight: t.weight,
+                info,
+            })
+            .collect()
+    }
+
+    /// The ledger.
+    pub fn ledger(&self) -> &EnergyLedger<f64> {
+        &self.render.ledger
+    }
+
+    /// The stop.
+    pub fn stop(&self) -> &Stop {
+        &self.render.stop
+    }
+
+    /// The stated bound on the ledger's imbalance.
+    pub fn error_bound(&self) -> f64 {
+        self.ledger_error.bound(&self.render.ledger)
+    }
+
+    /// Whether the ledger balances to its stated error.
+    pub fn balanced(&self) -> bool {
+        self.render.ledger.imbalance().abs() <= self.error_bound()
+    }
+
+    /// The TPRFs of scene observer `k` (one, or one per pixel), with their indices.
+    pub fn of(&self, k: usize) -> impl Iterator<Item = (usize, &Tprf<ChainTime, f64>)> {
+        self.render
+            .tprfs
+            .iter()
+            .enumerate()
+            .filter(move |(i, _)| self.observer_of[*i] == k)
     }
 }
 
@@ -773,14 +792,17 @@ fn process(ctx: &Ctx, beam: &Beam) -> Out {
 ///     .observer(Observer::Point(PointObserver::fluence("o", Point::new_i(3, 0))))
 ///     .build().unwrap();
 /// let r = render(&scene, &RenderOptions::new(tprf::Budget::new().with_max_bounces(1))).unwrap();
-/// let terms = &r.responses[0].terms;
+/// let terms = r.terms(0);
 /// assert_eq!(terms[0].time.exact_text().as_deref(), Some("3"));
 /// // Both one-bounce images (0, ±2) are at distance √13 and merge into one term.
 /// assert_eq!(terms[1].time.exact_text().as_deref(), Some("sqrt(13)"));
 /// assert_eq!(terms[1].chains, 2);
 /// let i = 1.0 / (2.0 * std::f64::consts::PI);
 /// assert!((terms[1].weight - 2.0 * i * 0.5 / 13f64.sqrt()).abs() < 1e-14);
-/// assert!(r.ledger.imbalance().abs() <= r.ledger.error_bound());
+/// assert!(r.balanced());
+/// // The shared result type: dimension 2, one TPRF per observer.
+/// assert_eq!(r.render.dimension, 2);
+/// assert_eq!(r.render.tprfs[0].terms.len(), terms.len());
 /// ```
 pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, TransportError> {
     check_budget(&opts.budget)?;
@@ -801,7 +823,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
         record: opts.tree_limit.is_some(),
     };
     let nseg = scene.segments().len();
-    let mut ledger = PlaneLedger {
+    let mut ledger = Acc {
         emitted,
         absorbed_by_segment: vec![0.0; nseg],
         absorbed_by_medium: vec![0.0; scene.media().len()],
@@ -955,19 +977,66 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
             Exact::from_float(t.max(0.0).next_down().max(0.0))
         }
     };
-    let responses = collect(&scene, arrivals, &mut stats);
+    let stop = Stop {
+        reason,
+        events: stats.beams,
+        peak_live_wavefronts: stats.peak_live_beams,
+        complete_until,
+    };
+    let ledger_error = LedgerError {
+        quadrature_error: ledger.quadrature_error,
+        residual: ledger.residual,
+    };
+    let accounts = |v: &[f64], element: fn(usize) -> Element| {
+        v.iter()
+            .enumerate()
+            .map(|(i, &energy)| Account {
+                element: element(i),
+                energy,
+            })
+            .collect::<Vec<_>>()
+    };
+    let mut absorbed = accounts(&ledger.absorbed_by_segment, Element::Segment);
+    absorbed.extend(accounts(&ledger.absorbed_by_medium, Element::Medium));
+    let mut escaped = accounts(&ledger.escaped_by_segment, Element::Segment);
+    escaped.push(Account {
+        element: Element::Outside,
+        energy: ledger.escaped_to_infinity,
+    });
+    let energy_ledger = EnergyLedger {
+        emitted: ledger.emitted,
+        absorbed,
+        escaped,
+        in_flight: ledger.in_flight,
+    };
+    let (tprfs, chains, observer_of) = collect(&scene, arrivals, &mut stats);
     Ok(PlaneRender {
-        responses,
-        ledger,
-        stop: Stop {
-            reason,
-            events: stats.beams,
-            peak_live_wavefronts: stats.peak_live_beams,
-            complete_until,
+        render: Render {
+            mode: "f64",
+            dimension: 2,
+            tprfs,
+            ledger: energy_ledger,
+            stop,
+            time_quantum: None,
         },
+        chains,
+        ledger_error,
         stats,
         tree,
+        observer_of,
     })
+}
+
+/// The ledger while tracing.
+struct Acc {
+    emitted: f64,
+    absorbed_by_segment: Vec<f64>,
+    absorbed_by_medium: Vec<f64>,
+    escaped_by_segment: Vec<f64>,
+    escaped_to_infinity: f64,
+    in_flight: f64,
+    quadrature_error: f64,
+    residual: f64,
 }
 
 type Raw = (
@@ -978,9 +1047,13 @@ type Raw = (
     Vec<usize>,
 );
 
-/// Sorts arrivals into responses and merges proven-equal times of equal bounce count.
-fn collect(scene: &Scene, arrivals: Vec<Raw>, stats: &mut PlaneStats) -> Vec<PlaneResponse> {
-    let mut responses: Vec<PlaneResponse> = Vec::new();
+type Collected = (Vec<Tprf<ChainTime, f64>>, Vec<Vec<ChainInfo>>, Vec<usize>);
+
+/// Sorts arrivals into one TPRF per observer and pixel. The shared canonical form
+/// ([`LayeredTrain`]) merges arrivals at proven-equal times with equal bounce counts; each
+/// canonical term then collects the chains that merged into it.
+fn collect(scene: &Scene, arrivals: Vec<Raw>, stats: &mut PlaneStats) -> Collected {
+    let mut names = Vec::new();
     let mut slot = Vec::new();
     for (k, o) in scene.observers().iter().enumerate() {
         let name = if o.name().is_empty() {
@@ -988,67 +1061,93 @@ fn collect(scene: &Scene, arrivals: Vec<Raw>, stats: &mut PlaneStats) -> Vec<Pla
         } else {
             o.name().to_string()
         };
-        slot.push(responses.len());
-        let n = o.channels();
-        for p in 0..n {
-            responses.push(PlaneResponse {
-                observer: k,
-                name: name.clone(),
-                pixel: matches!(o, super::observer::Observer::Camera(_)).then_some(p),
-                terms: Vec::new(),
-            });
+        slot.push(names.len());
+        let camera = matches!(o, super::observer::Observer::Camera(_));
+        for p in 0..o.channels() {
+            names.push((k, name.clone(), camera.then_some(p)));
         }
     }
-    for (a, origin, bounces, emitter, segments) in arrivals {
-        let idx = slot[a.observer] + a.pixel.unwrap_or(0);
-        responses[idx].terms.push(PlaneTerm {
-            time: a.time,
-            weight: a.weight,
-            weight_exact: a.weight_exact,
-            bounces,
-            emitter,
-            segments,
-            chains: 1,
-            edge: a.edge != 1.0,
-            undecided: a.undecided,
-            origin,
-        });
+    let mut raw: Vec<Vec<Raw>> = vec![Vec::new(); names.len()];
+    for a in arrivals {
+        let idx = slot[a.0.observer] + a.0.pixel.unwrap_or(0);
+        raw[idx].push(a);
     }
-    for r in &mut responses {
-        let mut terms = std::mem::take(&mut r.terms);
-        terms.sort_by(|a, b| a.time.sort_cmp(&b.time).then(a.bounces.cmp(&b.bounces)));
-        let mut out: Vec<PlaneTerm> = Vec::with_capacity(terms.len());
-        for t in terms {
-            // Merge with an earlier term of equal bounces and a proven-equal time among the
-            // last few (equal times sort next to each other up to their enclosures).
-            let mut merged = false;
-            for prev in out.iter_mut().rev().take(8) {
-                let (plo, phi) = prev.time.bounds();
-                let (tlo, thi) = t.time.bounds();
-                if phi < tlo || thi < plo {
-                    break;
-                }
-                if prev.bounces == t.bounces && prev.time.proven_equal(&t.time) {
-                    prev.weight += t.weight;
-                    prev.weight_exact = match (&prev.weight_exact, &t.weight_exact) {
-                        (Some(a), Some(b)) => Some(a + b),
+    let mut tprfs = Vec::with_capacity(names.len());
+    let mut chains = Vec::with_capacity(names.len());
+    let mut observer_of = Vec::with_capacity(names.len());
+    for ((k, name, pixel), list) in names.into_iter().zip(raw) {
+        let train = LayeredTrain::from_terms(
+            list.iter()
+                .map(|(a, _, b, _, _)| LayeredImpulse {
+                    time: a.time.clone(),
+                    bounces: *b,
+                    weight: a.weight,
+                })
+                .collect(),
+        );
+        stats.unmerged_pairs += train.unresolved() as u64;
+        // Each arrival belongs to the canonical term with its bounces and a proven-equal
+        // time; terms are sorted by time, so search around the arrival's place.
+        let terms = train.terms();
+        let mut infos: Vec<Option<ChainInfo>> = vec![None; terms.len()];
+        for (a, origin, bounces, emitter, segments) in list {
+            let start = terms.partition_point(|t| t.time.bounds().1 < a.time.bounds().0);
+            let matches = |t: &LayeredImpulse<ChainTime, f64>| {
+                t.bounces == bounces && t.time.proven_equal(&a.time)
+            };
+            let found = terms[start..]
+                .iter()
+                .position(matches)
+                .map(|i| i + start)
+                .or_else(|| terms.iter().position(matches));
+            let Some(i) = found else { continue };
+            match &mut infos[i] {
+                Some(info) => {
+                    info.chains += 1;
+                    info.weight_exact = match (&info.weight_exact, &a.weight_exact) {
+                        (Some(x), Some(y)) => Some(x + y),
                         _ => None,
                     };
-                    prev.chains += t.chains;
-                    prev.edge |= t.edge;
-                    prev.undecided |= t.undecided;
-                    merged = true;
-                    break;
+                    info.edge |= a.edge != 1.0;
+                    info.undecided |= a.undecided;
                 }
-                if prev.time.compare(&t.time).is_none() {
-                    stats.unmerged_pairs += 1;
+                slot @ None => {
+                    *slot = Some(ChainInfo {
+                        emitter,
+                        segments,
+                        chains: 1,
+                        weight_exact: a.weight_exact.clone(),
+                        edge: a.edge != 1.0,
+                        undecided: a.undecided,
+                        origin: Some(origin),
+                    })
                 }
-            }
-            if !merged {
-                out.push(t);
             }
         }
-        r.terms = out;
+        // Every canonical term comes from at least one arrival; should one not be matched, it
+        // is marked (no chains, undecided) rather than dropped.
+        let infos: Vec<ChainInfo> = infos
+            .into_iter()
+            .map(|i| {
+                i.unwrap_or(ChainInfo {
+                    emitter: 0,
+                    segments: Vec::new(),
+                    chains: 0,
+                    weight_exact: None,
+                    edge: false,
+                    undecided: true,
+                    origin: None,
+                })
+            })
+            .collect();
+        tprfs.push(Tprf {
+            observer: name,
+            pixel,
+            terms: train,
+            continuous: Vec::new(),
+        });
+        chains.push(infos);
+        observer_of.push(k);
     }
-    responses
+    (tprfs, chains, observer_of)
 }

@@ -17,7 +17,8 @@
 //! back rebuilds the time from `exact` or `expression` (validating every root interval and
 //! square-root argument) and checks that the stated bounds are consistent with it.
 
-use super::certified::{AtomShape, CertifiedTime};
+use super::atom::AtomShape;
+use super::certified::CertifiedTime;
 use super::{RadicalSum, Time, TimeError};
 use crate::scalar::{format_exact, parse_exact, Exact};
 use serde::{Deserialize, Serialize};
@@ -31,7 +32,9 @@ use std::cmp::Ordering;
 /// let t = CertifiedTime::sqrt_rational(&tprf::parse_exact("5/4").unwrap()).unwrap();
 /// let r: CertifiedTimeReport = t.report();
 /// assert_eq!(r.exact.as_deref(), Some("1/2*sqrt(5)"));
-/// assert!(r.lo < 1.118033988749895 && 1.118033988749895 < r.hi || r.lo == 1.118033988749895 || r.hi == 1.118033988749895);
+/// let (lo, hi) = (tprf::Exact::from_float(r.lo).unwrap(), tprf::Exact::from_float(r.hi).unwrap());
+/// let five_quarters = tprf::parse_exact("5/4").unwrap();
+/// assert!(&lo * &lo <= five_quarters && five_quarters <= &hi * &hi); // lo ≤ √5/2 ≤ hi
 /// let json = serde_json::to_string(&t).unwrap();
 /// let back: CertifiedTime = serde_json::from_str(&json).unwrap();
 /// assert_eq!(back, t);
@@ -82,7 +85,7 @@ pub struct ExpressionReport {
     /// The exact radical part, as text.
     pub radical: String,
     /// The atoms with their rational coefficients.
-    pub terms: Vec<TermReport>,
+    pub terms: Vec<AtomTermReport>,
 }
 
 /// One `coefficient·atom` of an [`ExpressionReport`].
@@ -96,7 +99,7 @@ pub struct ExpressionReport {
 /// assert_eq!(t.coefficient, "3/2");
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TermReport {
+pub struct AtomTermReport {
     /// The rational coefficient, as text.
     pub coefficient: String,
     /// The atom.
@@ -155,7 +158,7 @@ fn expression(t: &CertifiedTime) -> ExpressionReport {
         terms: t
             .terms_for_report()
             .into_iter()
-            .map(|(c, a)| TermReport {
+            .map(|(c, a)| AtomTermReport {
                 coefficient: format_exact(&c),
                 atom: match a.shape() {
                     AtomShape::Root { poly, lo, hi } => AtomReport::Root {
