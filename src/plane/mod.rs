@@ -7,6 +7,10 @@
 //! - [`geometry`]: exact predicates on rational points;
 //! - [`material`], [`emitter`], [`observer`]: what segments, emitters and observers are;
 //! - [`shapes`]: boxes, V shapes, slabs, prisms;
+//! - [`render`]: the transport (beam tracing) and its result; [`chain_time`]: arrival times;
+//!   [`fresnel`]: oblique Fresnel, Snell, total internal reflection;
+//! - [`streak`]: streak images through the sensor; [`flight`]: wavefronts at a time;
+//!   [`plot`]: scene diagrams, streak images, light-in-flight frames and GIFs.
 //!
 //! # Units and conventions
 //!
@@ -24,14 +28,17 @@ pub mod chain_time;
 pub mod emitter;
 mod energy;
 mod fan;
+pub mod flight;
 pub mod fresnel;
 pub mod geometry;
 pub mod material;
 pub mod observer;
+pub mod plot;
 mod refract;
 pub mod render;
 pub mod scene;
 pub mod shapes;
+pub mod streak;
 
 pub use chain_time::{ChainTime, TracedTime};
 pub use emitter::{Emitter, EmitterShape};

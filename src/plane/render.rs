@@ -182,7 +182,7 @@ pub struct PlaneStats {
 }
 
 /// One leg of the beam tree: a sub-beam from its window to the segment it meets.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize)]
 pub struct BeamLeg {
     /// The beam it belongs to.
     pub beam: u64,
@@ -200,13 +200,16 @@ pub struct BeamLeg {
     pub hi: f64,
     /// The segments met before it.
     pub chain: Vec<usize>,
+    #[serde(skip)]
     pub(crate) launch: Arc<Launch>,
+    #[serde(skip)]
     pub(crate) events: Vec<Event>,
-    pub(crate) medium: usize,
+    /// The medium it travels in.
+    pub medium: usize,
 }
 
-/// The recorded beam tree.
-#[derive(Debug, Clone, Default)]
+/// The recorded beam tree (the seed's wavefront tree in 2D), serialisable for figures.
+#[derive(Debug, Clone, Default, serde::Serialize)]
 pub struct BeamTree {
     /// The legs, level by level.
     pub legs: Vec<BeamLeg>,

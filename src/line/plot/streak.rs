@@ -22,30 +22,6 @@ pub(crate) struct StreakFigure<'a> {
     t_range: (f64, f64),
 }
 
-/// The colour of a value in [0, 1]: black, purple, red, orange, pale yellow (like "inferno").
-pub(crate) fn heat_color(v: f64) -> RGBColor {
-    const STOPS: [(f64, (f64, f64, f64)); 5] = [
-        (0.0, (0.0, 0.0, 4.0)),
-        (0.25, (87.0, 16.0, 110.0)),
-        (0.5, (188.0, 55.0, 84.0)),
-        (0.75, (249.0, 142.0, 9.0)),
-        (1.0, (252.0, 255.0, 164.0)),
-    ];
-    let v = v.clamp(0.0, 1.0);
-    for pair in STOPS.windows(2) {
-        let ((a, ca), (b, cb)) = (pair[0], pair[1]);
-        if v <= b {
-            let f = (v - a) / (b - a);
-            let mix = |x: f64, y: f64| (x + (y - x) * f).round() as u8;
-            return RGBColor(mix(ca.0, cb.0), mix(ca.1, cb.1), mix(ca.2, cb.2));
-        }
-    }
-    RGBColor(252, 255, 164)
-}
-
-/// Decades shown by the streak image's logarithmic colour scale.
-pub(crate) const STREAK_DECADES: f64 = 4.0;
-
 impl StreakFigure<'_> {
     fn new<'a>(
         tree: &'a WavefrontTree,

@@ -1,0 +1,190 @@
+//! Figures of 2D scenes: the scene diagram (with the traced chains to an observer), streak
+//! images, and light-in-flight frames (PNG frames and an animated GIF).
+//!
+//! They share the backends, fonts and colour maps of [`crate::plot`]: the extension (`.svg`
+//! or `.png`) chooses the backend.
+
+mod scene;
+mod streak;
+
+use crate::plane::flight::{wavefronts, Front};
+use crate::plane::render::PlaneRender;
+use crate::plane::scene::Scene;
+use crate::plane::streak::StreakImage;
+use crate::plot::{ensure_font, save, DrawErr, Figure, PlotError};
+use plotters::prelude::*;
+use scene::SceneFigure;
+use std::path::{Path, PathBuf};
+
+/// Draws a scene: segments (by material), media (shaded by index), emitters, observers with
+/// their normals, cameras with their pixel fans; with `chains = Some((render, k))`, also the
+/// strongest traced chains (up to 200) to observer `k`, coloured by weight.
+///
+/// # Example
+/// ```
+/// use tprf::plane::*;
+/// let scene = SceneSpec::new("corner")
+///     .segment(SegmentSpec::new("wall", Point::new_i(0, 4), Point::new_i(0, 0), Material::mirror(tprf::scalar::ratio(1, 2))))
+///     .segment(SegmentSpec::new("floor", Point::new_i(0, 0), Point::new_i(4, 0), Material::mirror(tprf::scalar::ratio(1, 2))))
+///     .emitter(Emitter::point("e", Point::new_i(1, 2)))
+///     .observer(Observer::Point(PointObserver::fluence("o", Point::new_i(3, 1))))
+///     .build().unwrap();
+/// let r = render(&scene, &RenderOptions::new(tprf::Budget::new().with_max_bounces(2))).unwrap();
+/// let path = std::env::temp_dir().join(format!("tprf-doc-scene-{}.svg", std::process::id()));
+/// plot::plot_scene(&path, &scene, Some((&r, 0))).unwrap();
+/// let svg = std::fs::read_to_string(&path).unwrap();
+/// assert!(svg.contains("corner") && svg.contains("<path") || svg.contains("<polyline"));
+/// # std::fs::remove_file(&path).unwrap();
+/// ```
+pub fn plot_scene(
+    path: &Path,
+    scene: &Scene,
+    chains: Option<(&PlaneRender, usize)>,
+) -> Result<(), PlotError> {
+    if let Some((r, k)) = chains {
+        if k >= scene.observers().len() || r.observer_of.iter().all(|&o| o != k) {
+            return Err(crate::plot::invalid(
+                "chains.observer",
+                &format!("{k} is not an observer of this render"),
+            ));
+        }
+    }
+    let title = if scene.name().is_empty() {
+        "2D scene".to_string()
+    } else {
+        scene.name().to_string()
+    };
+    save(
+        path,
+        &SceneFigure {
+            scene,
+            title,
+            size: (1000, 800),
+            chains: chains.map(|(r, k)| (r, k, 200)),
+            fronts: None,
+            time: None,
+            bounds: None,
+        },
+    )
+}
+
+/// Draws a streak image (pixels × time) with a logarithmic colour scale.
+pub fn plot_streak_image(path: &Path, image: &StreakImage) -> Result<(), PlotError> {
+    save(path, &streak::StreakFigure { image })
+}
+
+/// The largest front density over the given times (the top of the frames' colour scale).
+fn top_density(all: &[Vec<Front>]) -> f64 {
+    let mut v: Vec<f64> = all
+        .iter()
+        .flatten()
+        .flat_map(|f| f.density.iter().copied())
+        .filter(|d| d.is_finite() && *d > 0.0)
+        .collect();
+    if v.is_empty() {
+        return 1.0;
+    }
+    // The 99th percentile: a few near-singular points (grazing tubes) must not wash out the
+    // scale.
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * 0.99) as usize]
+}
+
+/// Light in flight: one frame per time, the scene with every wavefront where it is at that
+/// time, coloured by its energy density (log scale, shared by all frames). Writes
+/// `<stem>-000.png`, `<stem>-001.png`, … into `dir` and, when `gif` is set, the animated
+/// `<stem>.gif` (an encoded GIF, 10 frames per second). The render must have recorded its
+/// beam tree ([`crate::plane::RenderOptions::with_tree`]).
+///
+/// Returns the paths written.
+pub fn write_light_in_flight(
+    dir: &Path,
+    stem: &str,
+    scene: &Scene,
+    render: &PlaneRender,
+    times: &[f64],
+    gif: bool,
+) -> Result<Vec<PathBuf>, PlotError> {
+    let tree = render.tree.as_ref().ok_or_else(|| {
+        crate::plot::invalid(
+            "render.tree",
+            "the render has no beam tree; render with RenderOptions::with_tree",
+        )
+    })?;
+    if let Some(t) = times.iter().find(|t| !t.is_finite()) {
+        return Err(crate::plot::invalid("times", &format!("{t} is not finite")));
+    }
+    let fronts: Vec<Vec<Front>> = times
+        .iter()
+        .map(|&t| wavefronts(scene, tree, t, 48))
+        .collect();
+    let top = top_density(&fronts);
+    let title = format!("{}: light in flight", scene.name());
+    std::fs::create_dir_all(dir).map_err(|e| PlotError::Io {
+        path: dir.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let size = (800u32, 640u32);
+    let mut written = Vec::new();
+    let mut frames_rgb: Vec<Vec<u8>> = Vec::new();
+    for (i, (t, f)) in times.iter().zip(&fronts).enumerate() {
+        let fig = SceneFigure {
+            scene,
+            title: title.clone(),
+            size,
+            chains: None,
+            fronts: Some((f, top)),
+            time: Some(*t),
+            bounds: None,
+        };
+        let path = dir.join(format!("{stem}-{i:03}.png"));
+        save(&path, &fig)?;
+        written.push(path.clone());
+        if gif {
+            ensure_font()?;
+            let mut buf = vec![255u8; (size.0 * size.1 * 3) as usize];
+            {
+                let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+                let err = |e: DrawErr| PlotError::Draw {
+                    path: path.clone(),
+                    message: e.0,
+                };
+                root.fill(&WHITE).map_err(|e| err(e.into()))?;
+                fig.draw(&root).map_err(err)?;
+                root.present().map_err(|e| err(e.into()))?;
+            }
+            frames_rgb.push(buf);
+        }
+    }
+    if gif {
+        let path = dir.join(format!("{stem}.gif"));
+        let bytes = encode_gif(size, &frames_rgb).map_err(|e| PlotError::Draw {
+            path: path.clone(),
+            message: e,
+        })?;
+        crate::io::write_atomic(&path, &bytes).map_err(|e| PlotError::Io {
+            path: path.clone(),
+            message: e.to_string(),
+        })?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// Encodes RGB frames as an animated, looping GIF (the `gif` crate's encoder, NeuQuant
+/// palettes).
+fn encode_gif(size: (u32, u32), frames: &[Vec<u8>]) -> Result<Vec<u8>, String> {
+    let (w, h) = (size.0 as u16, size.1 as u16);
+    let mut out = Vec::new();
+    {
+        let mut enc = gif::Encoder::new(&mut out, w, h, &[]).map_err(|e| e.to_string())?;
+        enc.set_repeat(gif::Repeat::Infinite)
+            .map_err(|e| e.to_string())?;
+        for rgb in frames {
+            let mut frame = gif::Frame::from_rgb_speed(w, h, rgb, 10);
+            frame.delay = 10;
+            enc.write_frame(&frame).map_err(|e| e.to_string())?;
+        }
+    }
+    Ok(out)
+}
