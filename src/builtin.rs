@@ -59,3 +59,50 @@ pub fn world(stem: &str) -> Option<World> {
         .find(|(s, _)| *s == stem)
         .map(|(_, text)| parse_world(text).expect("built-in worlds are valid (tested)"))
 }
+
+/// (file stem, JSON text) of every built-in 2D scene: the example scenes under
+/// `examples/scenes/` (a mirror corner, a glass slab at oblique incidence, a right-angle
+/// prism, a mirror box with a camera).
+pub const SCENE_FILES: &[(&str, &str)] = &[
+    (
+        "mirror-corner",
+        include_str!("../examples/scenes/mirror-corner.json"),
+    ),
+    (
+        "glass-slab-oblique",
+        include_str!("../examples/scenes/glass-slab-oblique.json"),
+    ),
+    ("prism", include_str!("../examples/scenes/prism.json")),
+    (
+        "mirror-box",
+        include_str!("../examples/scenes/mirror-box.json"),
+    ),
+];
+
+/// One built-in 2D scene by its file stem, parsed and validated (`None` if there is no such
+/// scene).
+///
+/// # Example
+/// ```
+/// let corner = tprf::builtin::scene("mirror-corner").unwrap();
+/// assert_eq!(corner.segments().len(), 2);
+/// assert!(tprf::builtin::scene("no-such-scene").is_none());
+/// ```
+pub fn scene(stem: &str) -> Option<crate::plane::Scene> {
+    SCENE_FILES
+        .iter()
+        .find(|(s, _)| *s == stem)
+        .and_then(|(_, text)| crate::plane::parse_scene(text).ok())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn every_builtin_scene_is_valid() {
+        for (stem, text) in super::SCENE_FILES {
+            if let Err(e) = crate::plane::parse_scene(text) {
+                panic!("examples/scenes/{stem}.json: {e}");
+            }
+        }
+    }
+}

@@ -245,6 +245,48 @@ fn right_angle_prism_retroreflects_exactly() {
     assert!(out.balanced(), "{:?}", out.ledger());
 }
 
+/// A point source on a prism's symmetry axis: its middle refracted ray aims exactly at the
+/// right-angle vertex, where the two legs meet. The beam inside must split there and lose
+/// nothing. Checked against an independent integral: the energy entering the hypotenuse is
+/// ∫ I·(1 − R(θ)) dφ over the directions from the source to the hypotenuse, with I = 1/2π
+/// and the textbook Fresnel R above (composite Simpson along the face, 2000 panels); after
+/// one bounce all of it is in flight inside the glass, and the ledger balances strictly.
+#[test]
+fn refraction_aimed_at_a_vertex_loses_nothing() {
+    let scene = SceneSpec::new("prism on axis")
+        .polygon(shapes::prism(
+            "prism",
+            vec![p("0", "0"), p("4", "0"), p("0", "4")],
+            glass(),
+        ))
+        .emitter(Emitter::point("e", p("5", "5")))
+        .build()
+        .unwrap();
+    let out = run(&scene, 1);
+    // The hypotenuse P(s) = (4 − 4s, 4s), s ∈ [0, 1]; dφ = |d × P'| / |d|² ds with d = P − S.
+    let f = |s: f64| {
+        let (dx, dy) = (4.0 - 4.0 * s - 5.0, 4.0 * s - 5.0);
+        let d2 = dx * dx + dy * dy;
+        let dphi = (dx * 4.0 - dy * (-4.0)).abs() / d2;
+        let ci = (dx + dy).abs() / (2.0 * d2).sqrt();
+        (1.0 - fresnel_r(1.0, 1.5, ci)) * dphi / (2.0 * PI)
+    };
+    let n = 2000;
+    let h = 1.0 / n as f64;
+    let mut entering = f(0.0) + f(1.0);
+    for i in 1..n {
+        entering += f(i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 };
+    }
+    entering *= h / 3.0;
+    let l = out.ledger();
+    assert!(
+        (l.in_flight - entering).abs() < 1e-9,
+        "in flight {} vs entering {entering}",
+        l.in_flight
+    );
+    assert!(out.balanced(), "{:?} {:?}", l, out.ledger_error);
+}
+
 // ---------------------------------------------------------------------------------------
 // An independent high-precision evaluation: exact rationals with integer square roots.
 

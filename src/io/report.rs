@@ -126,6 +126,11 @@ pub struct ObserverReport {
     /// The camera pixel, for cameras.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pixel: Option<usize>,
+    /// What the observer's reading means (REFERENCE §12), where the scene says: `"cosine"`,
+    /// `"two_sided"` or `"fluence"` with a sentence, e.g. `"cosine: one-sided cosine meter:
+    /// …"` (2D scenes; 1D observers read the energy passing them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub definition: Option<String>,
     /// Σ wᵢ of the Dirac terms.
     pub total: Number,
     /// The total mass of the continuous terms, when there are any.
@@ -175,6 +180,10 @@ pub struct LedgerReport {
     pub in_flight: Number,
     /// emitted − absorbed − escaped − in flight (exactly 0 in exact mode).
     pub imbalance: Number,
+    /// A bound on |imbalance| the render proves, where it is not exact (2D: the certified
+    /// error of the beams' energies).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_bound: Option<f64>,
     /// Absorbed by each element.
     pub absorbed_by: Vec<AccountReport>,
     /// Escaped at each element.
@@ -198,6 +207,7 @@ impl LedgerReport {
             escaped: Number::of(&ledger.escaped()),
             in_flight: Number::of(&ledger.in_flight),
             imbalance: Number::of(&ledger.imbalance()),
+            error_bound: None,
             absorbed_by: list(&ledger.absorbed),
             escaped_by: list(&ledger.escaped),
         }
@@ -343,6 +353,7 @@ impl RenderReport {
             observers.push(ObserverReport {
                 observer: tprf.observer.clone(),
                 pixel: tprf.pixel,
+                definition: None,
                 total: Number::of(&total),
                 continuous_total,
                 steady_total: steady_total.map(Number::of),

@@ -301,7 +301,22 @@ pub(crate) fn locate_traced(
             Some(s) if s == sa => x = m,
             Some(Ordering::Equal) => return Some((m, m, sa)),
             Some(_) => y = m,
-            None => break,
+            None => {
+                // The ray through m passes within rounding of p (for instance a symmetric
+                // scene whose middle ray aims at a vertex): enclose the cut by the nearest
+                // decided rays on either side of m, widening until they are found.
+                let mut d = (y - x) * 1e-12;
+                while d < y - x {
+                    let (l, r) = ((m - d).max(x), (m + d).min(y));
+                    let sl = traced_side(scene, launch, events, l, p);
+                    let sr = traced_side(scene, launch, events, r, p);
+                    if sl == Some(sa) && sr.is_some_and(|s| s != sa && s != Ordering::Equal) {
+                        return Some((l, r, sa));
+                    }
+                    d *= 16.0;
+                }
+                break;
+            }
         }
     }
     Some((x, y, sa))

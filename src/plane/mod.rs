@@ -9,6 +9,7 @@
 //! - [`shapes`]: boxes, V shapes, slabs, prisms;
 //! - [`render`]: the transport (beam tracing) and its result; [`chain_time`]: arrival times;
 //!   [`fresnel`]: oblique Fresnel, Snell, total internal reflection;
+//! - [`report`]: the render as a `tprf-render/2` report;
 //! - [`streak`]: streak images through the sensor; [`flight`]: wavefronts at a time;
 //!   [`plot`]: scene diagrams, streak images, light-in-flight frames and GIFs.
 //!
@@ -36,6 +37,7 @@ pub mod observer;
 pub mod plot;
 mod refract;
 pub mod render;
+pub mod report;
 pub mod scene;
 pub mod shapes;
 pub mod streak;

@@ -8,6 +8,10 @@
 //! plot of every observer, its per-bounce decomposition (linear and log), a streak image,
 //! and a simulated measurement (Gaussian pulse, box bins, ambient light, noise) of the first
 //! observer, as JSON and CSV and as a figure of the stems under the measured signal.
+//!
+//! For every built-in 2D scene (`examples/scenes/`) it writes the `tprf-render/2` report,
+//! the scene diagram with the traced chains, each camera's streak image (PNG and `.npy`)
+//! and the light-in-flight frames with their animated GIF.
 
 use crate::measure::plot_measurement;
 use std::path::Path;
@@ -124,6 +128,7 @@ pub fn demo(out: &Path) -> Result<(), String> {
             .ok_or_else(|| format!("{}: no such built-in world", f.stem))?;
         figures(out, f, &world, &mut written)?;
     }
+    crate::plane::demo(out, &mut written)?;
     crate::solve::demo(out)?;
     println!("wrote {} files under {}:", written.len(), out.display());
     // Grouped by world: "seed-two-walls: render.json steady.json …".

@@ -2,6 +2,7 @@
 
 mod demo;
 mod measure;
+mod plane;
 mod solve;
 
 use clap::{Args, Parser, Subcommand};
@@ -16,7 +17,7 @@ use tprf::{parse_exact, Budget, Exact, Scalar};
 #[command(
     name = "tprf",
     version,
-    about = "Exact transient light transport: the Transient Photometric Response Function of 1D worlds"
+    about = "Exact transient light transport: the Transient Photometric Response Function of 1D worlds and 2D scenes"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -26,8 +27,12 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Render a world's TPRFs and write them as JSON (exact values beside f64).
+    ///
+    /// A 2D scene (`"dimension": 2`) gives one TPRF per point observer and per camera
+    /// pixel, with exact or certified times and f64 weights (--f64 and --no-steady do not
+    /// apply).
     Render {
-        /// The world file (JSON; see the README for the format).
+        /// The world file (JSON; see the README for the format): a 1D world or a 2D scene.
         world: PathBuf,
         #[command(flatten)]
         budget: BudgetArgs,
@@ -53,9 +58,9 @@ enum Command {
         #[arg(long, short)]
         output: Option<PathBuf>,
     },
-    /// Write the explicit (unmerged) wavefront tree as JSON.
+    /// Write the explicit (unmerged) wavefront tree as JSON (for a 2D scene, the beam tree).
     Tree {
-        /// The world file.
+        /// The world file (a 1D world or a 2D scene).
         world: PathBuf,
         /// Grow the tree to this many scatterings.
         #[arg(long, default_value_t = 3)]
@@ -166,6 +171,9 @@ fn run(cli: Cli) -> Result<(), String> {
             report_format,
             output,
         } => {
+            if plane::is_scene(&world)? {
+                return plane::render_cmd(&world, &budget, report_format, &output);
+            }
             let world = load_world(&world).map_err(|e| e.to_string())?;
             let budget = budget.budget()?;
             let text = if f64 {
@@ -186,6 +194,9 @@ fn run(cli: Cli) -> Result<(), String> {
             max_nodes,
             output,
         } => {
+            if plane::is_scene(&world)? {
+                return plane::tree_cmd(&world, bounces, max_nodes, &output);
+            }
             let world = load_world(&world).map_err(|e| e.to_string())?;
             let tree = tprf::line::wavefront_tree(&world, bounces, max_nodes)
                 .map_err(|e| e.to_string())?;

@@ -20,7 +20,7 @@ use tprf::io::load_world;
 use tprf::line::render;
 use tprf::plot::{plot_tprf, Overlay};
 use tprf::sensor::{output, Bins, Envelope, Measurement, Noise, OutputFormat, Sensor};
-use tprf::{parse_exact, Exact, LayeredTrain, Scalar, Stop};
+use tprf::{parse_exact, Exact, Scalar, Stop};
 
 /// The options of `tprf measure`.
 #[derive(Args)]
@@ -34,47 +34,48 @@ Example:
       --bins 0,0.01,1600 --ambient 1/100 --noise shot:scale=1e5 --noise gaussian:0.0005 \\
       --seed 7 -o m.csv --plot m.png")]
 pub struct MeasureArgs {
-    /// The world file (JSON).
-    world: PathBuf,
-    /// The observer to measure (default: the world's first observer).
+    /// The world file (JSON): a 1D world or a 2D scene (`"dimension": 2`).
+    pub(crate) world: PathBuf,
+    /// The observer to measure (default: the world's first observer). In a 2D scene, a
+    /// camera gives a streak image: every pixel measured into the bins (pixels × bins).
     #[arg(long)]
-    observer: Option<String>,
+    pub(crate) observer: Option<String>,
     #[command(flatten)]
-    budget: BudgetArgs,
+    pub(crate) budget: BudgetArgs,
     /// Compute the train in f64 instead of exact rationals (no exact expectations then).
     #[arg(long)]
-    f64: bool,
+    pub(crate) f64: bool,
     /// The light pulse envelope: dirac, box:WIDTH, gaussian:SIGMA or exp:DECAY (optical path
     /// length, or with a time unit such as gaussian:50ps).
     #[arg(long, default_value = "dirac", value_name = "SPEC")]
-    pulse: Envelope,
+    pub(crate) pulse: Envelope,
     /// The detector response (impulse response / timing jitter), same syntax as --pulse.
     #[arg(long, default_value = "dirac", value_name = "SPEC")]
-    response: Envelope,
+    pub(crate) response: Envelope,
     /// The bins: START,WIDTH,COUNT in optical path length, or with a time unit
     /// (e.g. 0,0.01,1000 or 0,10ps,2000).
     #[arg(long, value_name = "START,WIDTH,COUNT", allow_hyphen_values = true)]
-    bins: Bins,
+    pub(crate) bins: Bins,
     /// Ambient flux: energy per unit optical path length added to every bin (e.g. 1/100).
     #[arg(long, value_name = "FLUX", value_parser = parse_flux, allow_hyphen_values = true)]
-    ambient: Option<Exact>,
+    pub(crate) ambient: Option<Exact>,
     /// A noise source, applied in order shot/dark, Gaussian, quantisation (repeatable):
     /// gaussian:SIGMA, shot:scale=K or shot:wavelength=M, dark:rate=R,scale=K,
     /// quantise:bits=B,full_scale=F.
     #[arg(long, value_name = "SPEC")]
-    noise: Vec<Noise>,
+    pub(crate) noise: Vec<Noise>,
     /// The seed of the noise.
     #[arg(long, default_value_t = 0)]
-    seed: u64,
+    pub(crate) seed: u64,
     /// The output format (default: from the extension of -o, else json).
     #[arg(long, value_name = "json|csv|npy")]
-    format: Option<OutputFormat>,
+    pub(crate) format: Option<OutputFormat>,
     /// Write to this file instead of standard output (required for npy).
     #[arg(long, short)]
-    output: Option<PathBuf>,
+    pub(crate) output: Option<PathBuf>,
     /// Also draw the TPRF stems with the measurement over them (.svg or .png).
     #[arg(long, value_name = "FILE")]
-    plot: Option<PathBuf>,
+    pub(crate) plot: Option<PathBuf>,
 }
 
 fn parse_flux(s: &str) -> Result<Exact, String> {
@@ -95,7 +96,7 @@ struct MeasureReport<'a> {
 }
 
 /// The format to write: `--format`, else the extension of `-o`, else JSON.
-fn output_format(args: &MeasureArgs) -> Result<OutputFormat, String> {
+pub(crate) fn output_format(args: &MeasureArgs) -> Result<OutputFormat, String> {
     let format = match (args.format, &args.output) {
         (Some(f), _) => f,
         (None, Some(path)) => match path.extension().and_then(|e| e.to_str()) {
@@ -117,7 +118,7 @@ fn output_format(args: &MeasureArgs) -> Result<OutputFormat, String> {
 }
 
 /// The sensor described by the options.
-fn sensor(args: &MeasureArgs) -> Result<Sensor, String> {
+pub(crate) fn sensor(args: &MeasureArgs) -> Result<Sensor, String> {
     let mut s = Sensor::new(
         args.pulse.clone(),
         args.response.clone(),
@@ -138,10 +139,10 @@ fn sensor(args: &MeasureArgs) -> Result<Sensor, String> {
 }
 
 /// The figure: the stems of the train, the noisy bins and the expected bin values.
-pub(crate) fn plot_measurement<S: Scalar>(
+pub(crate) fn plot_measurement(
     path: &Path,
     title: &str,
-    train: &LayeredTrain<Exact, S>,
+    train: &impl tprf::plot::Stems,
     m: &Measurement,
     bins: &Bins,
 ) -> Result<(), String> {
@@ -257,6 +258,9 @@ pub fn run(args: MeasureArgs) -> Result<(), String> {
                 ))
             }
         }
+    }
+    if crate::plane::is_scene(&args.world)? {
+        return crate::plane::measure(&args, format);
     }
     if args.f64 {
         measure::<f64>(&args, format)

@@ -1,0 +1,378 @@
+//! 2D scenes on the command line: `tprf render`, `tprf measure` and `tprf tree` take a scene
+//! file (JSON with `"dimension": 2`) wherever they take a 1D world.
+//!
+//! - `render` writes the shared `tprf-render/2` report: one TPRF per point observer and per
+//!   camera pixel, exact or certified times, `f64` weights, each observer's definition and
+//!   the ledger's certified error bound.
+//! - `measure` puts one observer through the shared sensor path; for a camera that is a
+//!   streak image (pixels × bins), written as JSON, CSV or a `pixels × bins` `.npy`.
+//! - `tree` writes the beam tree (the seed's wavefront tree in 2D) as JSON.
+
+use crate::measure::{plot_measurement, sensor, MeasureArgs};
+use crate::{emit, BudgetArgs};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use tprf::plane::plot::plot_streak_image;
+use tprf::plane::report::render_report;
+use tprf::plane::streak::StreakImage;
+use tprf::plane::{load_scene, render, Observer, PlaneRender, RenderOptions, Scene};
+use tprf::sensor::{output, Bins, Measurement, OutputFormat, Sampling};
+use tprf::{Budget, Stop};
+
+/// Whether the file holds a 2D scene (rather than a 1D world).
+pub fn is_scene(path: &Path) -> Result<bool, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read the file: {e}", path.display()))?;
+    Ok(tprf::plane::is_scene_json(&text))
+}
+
+fn load(path: &Path) -> Result<Scene, String> {
+    load_scene(path).map_err(|e| e.to_string())
+}
+
+fn run(scene: &Scene, budget: &Budget, tree: Option<usize>) -> Result<PlaneRender, String> {
+    let mut opts = RenderOptions::new(budget.clone());
+    if let Some(limit) = tree {
+        opts = opts.with_tree(limit);
+    }
+    render(scene, &opts).map_err(|e| e.to_string())
+}
+
+/// `tprf render SCENE.json`: the `tprf-render/2` report of a 2D scene.
+pub fn render_cmd(
+    path: &Path,
+    budget: &BudgetArgs,
+    report_format: u8,
+    output: &Option<PathBuf>,
+) -> Result<(), String> {
+    if report_format != 2 {
+        return Err(format!(
+            "--report-format {report_format}: {} is a 2D scene; only tprf-render/2 holds 2D renders",
+            path.display()
+        ));
+    }
+    let scene = load(path)?;
+    let budget = budget.budget()?;
+    let r = run(&scene, &budget, None)?;
+    let report = render_report(&scene, &budget, &r).map_err(|e| e.to_string())?;
+    emit(output, &report.to_json())
+}
+
+/// `tprf tree SCENE.json`: the beam tree as JSON, up to `max_nodes` legs.
+pub fn tree_cmd(
+    path: &Path,
+    bounces: u32,
+    max_nodes: usize,
+    output: &Option<PathBuf>,
+) -> Result<(), String> {
+    let scene = load(path)?;
+    let budget = Budget::new().with_max_bounces(bounces);
+    let r = run(&scene, &budget, Some(max_nodes))?;
+    let tree = r
+        .tree
+        .as_ref()
+        .ok_or_else(|| "the render recorded no beam tree".to_string())?;
+    let text = serde_json::to_string_pretty(tree).map_err(|e| e.to_string())?;
+    emit(output, &text)
+}
+
+/// The JSON of a 2D measurement: where it came from, then the measurement (a point observer)
+/// or the streak image (a camera).
+#[derive(Serialize)]
+struct Report<'a, M: Serialize> {
+    scene: &'a str,
+    observer: &'a str,
+    definition: &'a str,
+    mode: &'static str,
+    stop: &'a Stop,
+    train_terms: usize,
+    #[serde(flatten)]
+    measurement: M,
+}
+
+/// A camera's measured streak image in JSON: the bins (`start_opl`, `bin_width_opl`,
+/// `temporal_bins`), then `pixels × bins` arrays.
+#[derive(Serialize)]
+struct StreakReport<'a> {
+    pixels: usize,
+    bins: &'a Bins,
+    pulse: String,
+    response: String,
+    /// Pixel p's noise uses the seed `seed + p`.
+    seed: u64,
+    expected: Vec<&'a [f64]>,
+    expected_error: Vec<&'a [f64]>,
+    noisy: Vec<&'a [f64]>,
+}
+
+/// The report header of a measurement of `observer`.
+fn header<'a, M: Serialize>(
+    scene: &'a Scene,
+    observer: &'a Observer,
+    r: &'a PlaneRender,
+    train_terms: usize,
+    measurement: M,
+) -> Report<'a, M> {
+    Report {
+        scene: scene.name(),
+        observer: observer.name(),
+        definition: observer.definition().name(),
+        mode: r.render.mode,
+        stop: r.stop(),
+        train_terms,
+        measurement,
+    }
+}
+
+/// `tprf measure SCENE.json`: one observer (or a camera's every pixel) through the sensor.
+pub fn measure(args: &MeasureArgs, format: OutputFormat) -> Result<(), String> {
+    let scene = load(&args.world)?;
+    let names: Vec<&str> = scene.observers().iter().map(|o| o.name()).collect();
+    let k = match &args.observer {
+        None if names.is_empty() => {
+            return Err(format!(
+                "{}: the scene has no observer to measure",
+                args.world.display()
+            ))
+        }
+        None => 0,
+        Some(name) => names.iter().position(|n| n == name).ok_or_else(|| {
+            format!(
+                "--observer {name}: no such observer in {}; it has {}",
+                args.world.display(),
+                names.join(", ")
+            )
+        })?,
+    };
+    let sensor = sensor(args)?;
+    let mut budget = args.budget.budget()?;
+    if budget.horizon.is_none() {
+        budget.horizon = Some(sensor.horizon());
+    }
+    let r = run(&scene, &budget, None)?;
+    let observer = &scene.observers()[k];
+    let tprfs: Vec<_> = r.of(k).map(|(_, t)| t).collect();
+    let train_terms = tprfs.iter().map(|t| t.terms.terms().len()).sum();
+    let mut ms: Vec<Measurement> = Vec::with_capacity(tprfs.len());
+    for (p, t) in tprfs.iter().enumerate() {
+        ms.push(
+            sensor
+                .measure(*t, args.seed.wrapping_add(p as u64))
+                .map_err(|e| format!("measuring observer {}: {e}", observer.name()))?,
+        );
+    }
+    match observer {
+        Observer::Point(_) => {
+            let m = &ms[0];
+            if let Some(path) = &args.plot {
+                let title = format!("{}: observer {}", scene.name(), observer.name());
+                plot_measurement(path, &title, &tprfs[0].terms, m, &args.bins)
+                    .map_err(|e| format!("--plot: {e}"))?;
+            }
+            match (format, &args.output) {
+                (OutputFormat::Json, out) => emit(
+                    out,
+                    &serde_json::to_string_pretty(&header(&scene, observer, &r, train_terms, m))
+                        .map_err(|e| e.to_string())?,
+                ),
+                (format, Some(path)) => output::write(m, format, path).map_err(|e| e.to_string()),
+                (format, None) => {
+                    let mut bytes = Vec::new();
+                    output::write_to(m, format, &mut bytes).map_err(|e| e.to_string())?;
+                    emit(&None, String::from_utf8_lossy(&bytes).trim_end())
+                }
+            }
+        }
+        Observer::Camera(_) => {
+            let Sampling::Bins(bins) = sensor.sampling() else {
+                return Err("--bins: a streak image needs uniform bins".into());
+            };
+            let zeros = vec![0.0; bins.count()];
+            let image = |noisy: bool| StreakImage {
+                camera: observer.name().to_string(),
+                bins: bins.clone(),
+                pixels: ms.len(),
+                values: ms
+                    .iter()
+                    .flat_map(|m| if noisy { &m.noisy } else { &m.expected })
+                    .copied()
+                    .collect(),
+                error: ms
+                    .iter()
+                    .flat_map(|m| m.expected_error.as_deref().unwrap_or(&zeros))
+                    .copied()
+                    .collect(),
+            };
+            if let Some(path) = &args.plot {
+                plot_streak_image(path, &image(true)).map_err(|e| format!("--plot: {e}"))?;
+            }
+            match format {
+                OutputFormat::Json => {
+                    let streak = StreakReport {
+                        pixels: ms.len(),
+                        bins,
+                        pulse: sensor.pulse().to_string(),
+                        response: sensor.response().to_string(),
+                        seed: args.seed,
+                        expected: ms.iter().map(|m| m.expected.as_slice()).collect(),
+                        expected_error: ms
+                            .iter()
+                            .map(|m| m.expected_error.as_deref().unwrap_or(&zeros))
+                            .collect(),
+                        noisy: ms.iter().map(|m| m.noisy.as_slice()).collect(),
+                    };
+                    emit(
+                        &args.output,
+                        &serde_json::to_string_pretty(&header(
+                            &scene,
+                            observer,
+                            &r,
+                            train_terms,
+                            streak,
+                        ))
+                        .map_err(|e| e.to_string())?,
+                    )
+                }
+                OutputFormat::Csv => {
+                    let mut text = String::from("pixel,bin,start,end,expected,noisy\n");
+                    for (p, m) in ms.iter().enumerate() {
+                        for (i, (a, b)) in m.sampling.windows_f64().into_iter().enumerate() {
+                            text.push_str(&format!(
+                                "{p},{i},{a},{b},{},{}\n",
+                                m.expected[i], m.noisy[i]
+                            ));
+                        }
+                    }
+                    emit(&args.output, text.trim_end())
+                }
+                OutputFormat::Npy => {
+                    let path = args
+                        .output
+                        .as_ref()
+                        .ok_or_else(|| "--format npy: give -o FILE.npy".to_string())?;
+                    let bytes = image(true).npy_bytes().map_err(|e| e.to_string())?;
+                    tprf::io::write_atomic(path, &bytes)
+                        .map_err(|e| format!("{}: cannot write: {e}", path.display()))
+                }
+            }
+        }
+    }
+}
+
+/// The figures of one built-in 2D scene.
+struct SceneDemo {
+    /// The built-in scene's file stem.
+    stem: &'static str,
+    /// The render's horizon (optical path length).
+    horizon: &'static str,
+    /// The bounce limit.
+    bounces: u32,
+    /// The streak image's bins, `start,width,count`.
+    bins: &'static str,
+    /// The light-in-flight frames: first time, last time, count.
+    flight: (f64, f64, usize),
+}
+
+const SCENES: &[SceneDemo] = &[
+    SceneDemo {
+        stem: "mirror-corner",
+        horizon: "16",
+        bounces: 8,
+        bins: "0,1/32,512",
+        flight: (0.5, 12.0, 24),
+    },
+    SceneDemo {
+        stem: "glass-slab-oblique",
+        horizon: "16",
+        bounces: 8,
+        bins: "0,1/32,512",
+        flight: (0.5, 9.0, 24),
+    },
+    SceneDemo {
+        stem: "prism",
+        horizon: "20",
+        bounces: 8,
+        bins: "0,1/32,640",
+        flight: (0.5, 12.0, 24),
+    },
+    SceneDemo {
+        stem: "mirror-box",
+        horizon: "40",
+        bounces: 8,
+        bins: "0,1/16,640",
+        flight: (0.5, 24.0, 48),
+    },
+];
+
+/// `tprf demo`, 2D part: every built-in scene rendered (the `tprf-render/2` report), its
+/// diagram with the traced chains, each camera's streak image (PNG and `.npy`), and the
+/// light-in-flight frames with their animated GIF.
+pub fn demo(out: &Path, written: &mut Vec<String>) -> Result<(), String> {
+    use tprf::plane::plot::{plot_scene, write_light_in_flight};
+    use tprf::plane::streak::{ideal_sensor, streak_image};
+    for d in SCENES {
+        let stem = d.stem;
+        let err = |e: &dyn std::fmt::Display| format!("{stem}: {e}");
+        let scene =
+            tprf::builtin::scene(stem).ok_or_else(|| format!("{stem}: no such built-in scene"))?;
+        let budget = Budget::new()
+            .with_horizon(tprf::parse_exact(d.horizon).map_err(|e| err(&e))?)
+            .with_max_bounces(d.bounces);
+        let r = run(&scene, &budget, Some(200_000))?;
+        let report = render_report(&scene, &budget, &r).map_err(|e| err(&e))?;
+        let save = |written: &mut Vec<String>, name: String, bytes: &[u8]| {
+            let path = out.join(&name);
+            tprf::io::write_atomic(&path, bytes).map_err(|e| err(&e))?;
+            written.push(name);
+            Ok::<(), String>(())
+        };
+        save(
+            written,
+            format!("{stem}.render.json"),
+            report.to_json().as_bytes(),
+        )?;
+        let bins: Bins = d.bins.parse().map_err(|e| err(&e))?;
+        let sensor = ideal_sensor(bins).map_err(|e| err(&e))?;
+        for (k, o) in scene.observers().iter().enumerate() {
+            if matches!(o, Observer::Camera(_)) {
+                let img = streak_image(&r, k, &sensor)
+                    .map_err(|e| err(&e))?
+                    .ok_or_else(|| format!("{stem}: {} is not a camera", o.name()))?;
+                save(
+                    written,
+                    format!("{stem}.streak-{}.npy", o.name()),
+                    &img.npy_bytes().map_err(|e| err(&e))?,
+                )?;
+                let name = format!("{stem}.streak-{}.png", o.name());
+                plot_streak_image(&out.join(&name), &img).map_err(|e| err(&e))?;
+                written.push(name);
+            }
+        }
+        if !scene.observers().is_empty() {
+            for ext in ["png", "svg"] {
+                let name = format!("{stem}.scene.{ext}");
+                plot_scene(&out.join(&name), &scene, Some((&r, 0))).map_err(|e| err(&e))?;
+                written.push(name);
+            }
+        }
+        let (t0, t1, n) = d.flight;
+        let times: Vec<f64> = (0..n)
+            .map(|i| t0 + (t1 - t0) * i as f64 / (n - 1).max(1) as f64)
+            .collect();
+        let files = write_light_in_flight(out, &format!("{stem}.flight"), &scene, &r, &times, true)
+            .map_err(|e| err(&e))?;
+        for f in files {
+            if let Some(name) = f.file_name() {
+                written.push(name.to_string_lossy().into_owned());
+            }
+        }
+        if !r.balanced() {
+            return Err(format!(
+                "{stem}: the ledger does not balance to its stated error ({} > {})",
+                r.ledger().imbalance().abs(),
+                r.error_bound()
+            ));
+        }
+    }
+    Ok(())
+}
