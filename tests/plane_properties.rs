@@ -18,7 +18,6 @@ struct Raw {
     glass: Option<([(i64, i64); 3], u8)>,
     src: (i64, i64),
     obs: (i64, i64),
-    emitter: u8,
 }
 
 fn raw() -> impl Strategy<Value = Raw> {
@@ -35,14 +34,12 @@ fn raw() -> impl Strategy<Value = Raw> {
         )),
         (-25i64..=25, -25i64..=25),
         (-25i64..=25, -25i64..=25),
-        0u8..3,
     )
-        .prop_map(|(segs, glass, src, obs, emitter)| Raw {
+        .prop_map(|(segs, glass, src, obs)| Raw {
             segs,
             glass: glass.map(|(v, n)| (v.map(|(x, y)| (x, y)), n)),
             src,
             obs,
-            emitter,
         })
 }
 

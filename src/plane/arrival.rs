@@ -287,7 +287,8 @@ fn spread_weight(
     let (qx, qy) = q.to_f64();
     let dist = ((qx - r.ox).powi(2) + (qy - r.oy).powi(2)).sqrt();
     let w = r.w + dist * r.sigma;
-    if !(w > 0.0) {
+    // Also refuses a NaN width.
+    if w.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     let mut f = chain_factor(scene, events, &r);

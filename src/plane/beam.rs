@@ -397,7 +397,7 @@ pub(crate) fn split_traced(
 ) -> Vec<Sub> {
     let (_, a) = beam.lo.bounds();
     let (b, _) = beam.hi.bounds();
-    if !(a < b) {
+    if a.partial_cmp(&b) != Some(Ordering::Less) {
         return Vec::new();
     }
     let launch = &*beam.launch;
@@ -439,7 +439,7 @@ pub(crate) fn split_traced(
     for w in bounds.windows(2) {
         let (_, x) = w[0].bounds();
         let (y, _) = w[1].bounds();
-        if !(x < y) {
+        if x.partial_cmp(&y) != Some(Ordering::Less) {
             continue;
         }
         let m = x / 2.0 + y / 2.0;

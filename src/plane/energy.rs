@@ -190,6 +190,8 @@ fn split(scene: &Scene, e: &Event, ci: f64) -> (f64, f64) {
     }
 }
 
+// The published 33-digit Gauss–Kronrod nodes and weights, kept as written.
+#[allow(clippy::excessive_precision)]
 const GK_X: [f64; 8] = [
     0.991455371120812639206854697526329,
     0.949107912342758524526189684047851,
@@ -200,6 +202,7 @@ const GK_X: [f64; 8] = [
     0.207784955007898467600689403773245,
     0.000000000000000000000000000000000,
 ];
+#[allow(clippy::excessive_precision)]
 const GK_WK: [f64; 8] = [
     0.022935322010529224963732008058970,
     0.063092092629978553290700663189204,
@@ -210,6 +213,7 @@ const GK_WK: [f64; 8] = [
     0.204432940075298892414161999234649,
     0.209482141084727828012999174891714,
 ];
+#[allow(clippy::excessive_precision)]
 const GK_WG: [f64; 4] = [
     0.129484966168869693270611432679082,
     0.279705391489276667901467771423780,
@@ -249,7 +253,11 @@ fn gk15(f: &dyn Fn(f64) -> Values, a: f64, b: f64) -> (Values, f64) {
 
 fn adaptive(f: &dyn Fn(f64) -> Values, a: f64, b: f64, tol: f64, depth: u32) -> (Values, f64) {
     let (v, err) = gk15(f, a, b);
-    if err <= tol || depth == 0 || !(b - a > 4.0 * f64::EPSILON * a.abs().max(b.abs())) {
+    if err <= tol
+        || depth == 0
+        || (b - a).partial_cmp(&(4.0 * f64::EPSILON * a.abs().max(b.abs())))
+            != Some(std::cmp::Ordering::Greater)
+    {
         return (v, err);
     }
     let m = a / 2.0 + b / 2.0;
@@ -307,7 +315,7 @@ pub(crate) fn leg_energy(
 ) -> LegEnergy {
     let a = sub.lo.mid();
     let b = sub.hi.mid();
-    if !(a < b) {
+    if a.partial_cmp(&b) != Some(std::cmp::Ordering::Less) {
         return LegEnergy::default();
     }
     let ig = Integrand {
@@ -375,7 +383,7 @@ pub(crate) fn leg_energy(
     let mut error = 0.0;
     for w in cuts.windows(2) {
         let (x, y) = (w[0], w[1]);
-        if !(x < y) {
+        if x.partial_cmp(&y) != Some(std::cmp::Ordering::Less) {
             continue;
         }
         let (m0, m1) = match horizon {

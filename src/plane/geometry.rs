@@ -451,9 +451,8 @@ pub fn locate_in_polygon(p: &Point, vertices: &[Point]) -> Location {
         // Half-open rule on y: count edges with a.y ≤ p.y < b.y or b.y ≤ p.y < a.y.
         let up = a.y <= p.y && p.y < b.y;
         let down = b.y <= p.y && p.y < a.y;
-        if up && orient(a, b, p) == Ordering::Greater {
-            inside = !inside;
-        } else if down && orient(a, b, p) == Ordering::Less {
+        let o = orient(a, b, p);
+        if (up && o == Ordering::Greater) || (down && o == Ordering::Less) {
             inside = !inside;
         }
     }

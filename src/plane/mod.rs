@@ -38,6 +38,9 @@ pub mod plot;
 mod refract;
 pub mod render;
 pub mod report;
+// A scene error names the field, the value and the segments or media involved, so it is a few
+// strings wide; it is returned once per validation, never in a hot loop.
+#[allow(clippy::result_large_err)]
 pub mod scene;
 pub mod shapes;
 pub mod streak;

@@ -99,7 +99,7 @@ pub struct ChainInfo {
     pub edge: bool,
     /// Whether some decision behind this term could not be certified.
     pub undecided: bool,
-    pub(crate) origin: Option<Arc<(Arc<Launch>, Vec<Event>, f64)>>,
+    pub(crate) origin: Option<Arc<Origin>>,
 }
 
 impl ChainInfo {
@@ -442,15 +442,19 @@ fn launches(scene: &Scene) -> Vec<(Launch, ExactFan)> {
 }
 
 /// What tracing one beam produced.
+/// Where a term's chain came from: its launch, its events and its ray parameter.
+pub(crate) type Origin = (Arc<Launch>, Vec<Event>, f64);
+
+/// An arrival with its origin, bounces, emitter and the segments met.
+type Found = (Arrival, Arc<Origin>, u32, usize, Vec<usize>);
+
+/// A reflected or refracted child of a sub-beam: its kind, energy, exact fan and ray ranges.
+type Kid = (EventKind, f64, Option<ExactFan>, Vec<(Param, Param)>);
+
 #[derive(Default)]
 struct Out {
-    arrivals: Vec<(
-        Arrival,
-        Arc<(Arc<Launch>, Vec<Event>, f64)>,
-        u32,
-        usize,
-        Vec<usize>,
-    )>,
+    /// Arrivals with their origin, bounces, emitter and segments met.
+    arrivals: Vec<Found>,
     children: Vec<Beam>,
     held: Vec<Beam>,
     absorbed_seg: Vec<(usize, f64)>,
@@ -626,7 +630,7 @@ fn process(ctx: &Ctx, beam: &Beam) -> Out {
             .fan
             .as_ref()
             .is_some_and(|f| f.parallel && dot_sign(&f.e0, &s.dir) == Ordering::Equal);
-        let mut kids: Vec<(EventKind, f64, Option<ExactFan>, Vec<(Param, Param)>)> = Vec::new();
+        let mut kids: Vec<Kid> = Vec::new();
         let mut booked = 0.0;
         match &s.material {
             Material::Boundary => {

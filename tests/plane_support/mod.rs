@@ -11,6 +11,10 @@ use tprf::scalar::exact_to_f64;
 
 type V = (f64, f64);
 
+/// A ray on the stack: origin, direction, energy, segments met, bounces, the segment it
+/// left from.
+type Ray = (V, V, f64, Vec<usize>, u32, Option<usize>);
+
 fn sub(a: V, b: V) -> V {
     (a.0 - b.0, a.1 - b.1)
 }
@@ -110,7 +114,7 @@ pub fn brute_force(scene: &Scene, src: V, phi: f64, m: usize, det: Detector, dep
         rays: HashMap::new(),
     };
     let w0 = phi / m as f64;
-    let mut stack: Vec<(V, V, f64, Vec<usize>, u32, Option<usize>)> = Vec::new();
+    let mut stack: Vec<Ray> = Vec::new();
     for j in 0..m {
         let phi_j = 2.0 * std::f64::consts::PI * (j as f64 + 0.5) / m as f64;
         stack.push((src, (phi_j.cos(), phi_j.sin()), w0, Vec::new(), 0, None));
