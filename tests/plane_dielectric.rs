@@ -285,6 +285,11 @@ fn refraction_aimed_at_a_vertex_loses_nothing() {
         l.in_flight
     );
     assert!(out.balanced(), "{:?} {:?}", l, out.ledger_error);
+    assert!(
+        out.ledger_error.residual.abs() < 1e-9,
+        "{:?}",
+        out.ledger_error
+    );
 }
 
 // ---------------------------------------------------------------------------------------

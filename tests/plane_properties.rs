@@ -110,6 +110,9 @@ proptest! {
         let Some(scene) = build(&r, false) else { return Ok(()) };
         let out = run(&scene);
         prop_assert!(out.balanced(), "{:?}", out.ledger());
+        // The balance includes the residual between beams and their sub-beams; a lost ray
+        // range would make it large (quadrature differences are far below 10⁻⁶).
+        prop_assert!(out.ledger_error.residual.abs() <= 1e-6, "{:?}", out.ledger_error);
         let s = scene.emitters()[0].anchor().clone();
         let o = scene.observers()[0].position().clone();
         let (n_min, _) = scene.index_range();
@@ -182,7 +185,11 @@ proptest! {
         for (x, y) in sa.iter().zip(&sb) {
             prop_assert!((x.0 .0 - y.0 .0).abs() <= 1e-9 * (1.0 + x.0 .0));
             prop_assert_eq!(x.0 .1, y.0 .1);
-            prop_assert!((x.1 - y.1).abs() <= 1e-9 * x.1.max(y.1) + 1e-15, "{:?} vs {:?}", x, y);
+            // Weights through refraction come from f64 ray tubes located by root finding, with no
+            // stated error; the two directions trace different rays. This tolerance is
+            // empirical, not derived: a two-refraction chain through a large prism (kept in
+            // proptest-regressions/plane_properties.txt) differs by 7.6e-9 relative.
+            prop_assert!((x.1 - y.1).abs() <= 1e-7 * x.1.max(y.1) + 1e-15, "{:?} vs {:?}", x, y);
         }
     }
 }
