@@ -18,6 +18,7 @@
 //! | budgets, stop reasons, the energy ledger, the render result | [`transport`] |
 //! | two-sided elements: which side's coefficients light reads | [`sided`] |
 //! | the 1D model: line worlds, `Propagate`/`Scatter`, the Neumann series, wavefront trees, the steady state, line figures | [`line`] |
+//! | the 2D model: scenes of segments, media, emitters, observers and cameras, beam tracing, streak images, light in flight | [`plane`] |
 //! | sensors: envelopes, kernels, bins, ambient light, noise | [`sensor`] |
 //! | inverse applications: matching, ranging, peeling, subsurface scattering | [`inverse`] |
 //! | files: world JSON, reports | [`io`] |
@@ -32,6 +33,7 @@ pub mod inverse;
 pub mod io;
 pub mod line;
 pub mod numerics;
+pub mod plane;
 pub mod plot;
 pub mod response;
 pub mod scalar;
