@@ -23,10 +23,12 @@
 //! | numerics: quadrature, optimisation, special functions, interval arithmetic | [`numerics`] |
 //! | figures shared by every dimension | [`plot`] |
 //! | the built-in worlds | [`builtin`] |
+//! | exact references for other renderers (mitransient scenes with their exact histograms) | [`export`] |
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
 pub mod builtin;
+pub mod export;
 pub mod inverse;
 pub mod io;
 pub mod line;

@@ -20,7 +20,7 @@ use crate::line::world::{ScatteringKernel, World};
 use crate::response::{LayeredImpulse, LayeredTrain};
 use crate::scalar::rational_gcd;
 use crate::scalar::{exact_to_f64, Exact, Scalar};
-use crate::transport::{Budget, EnergyLedger, Render, Stop, StopReason, Tprf};
+use crate::transport::{Budget, EnergyLedger, Interrupt, Render, Stop, StopReason, Tprf};
 use num_bigint::{BigInt, BigUint};
 use num_integer::Integer;
 use num_traits::{One, Signed, ToPrimitive, Zero};
@@ -1000,6 +1000,16 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
                 }
                 if self.budget.max_terms.is_some_and(|m| self.terms >= m) {
                     stop = Some(StopReason::TermLimit);
+                    break;
+                }
+                if self.events % Interrupt::EVERY == 0
+                    && self
+                        .budget
+                        .interrupt
+                        .as_ref()
+                        .is_some_and(|i| i.requested())
+                {
+                    stop = Some(StopReason::Interrupted);
                     break;
                 }
                 self.events += 1;

@@ -114,6 +114,40 @@ impl Sensor {
         &self.noise
     }
 
+    /// The horizon a render needs so that every impulse that can reach a sample is in the
+    /// train: the end of the last window plus the kernel's reach before an impulse (a
+    /// Gaussian's or exponential's cutoff), rounded up to a whole unit. `tprf measure` and
+    /// the Python `tprf.measure` render to it unless told otherwise.
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::sensor::{Bins, Envelope, Sensor};
+    /// let bins: Bins = "0,0.01,1600".parse()?;
+    /// let dirac = Sensor::new(Envelope::Dirac, Envelope::Dirac, bins.clone().into())?;
+    /// assert_eq!(dirac.render_horizon(), tprf::parse_exact("16")?);
+    /// // A Gaussian of σ = 0.05 reaches 8σ = 0.4 before an impulse: one more unit.
+    /// let gauss = Sensor::new("gaussian:0.05".parse()?, Envelope::Dirac, bins.into())?;
+    /// assert_eq!(gauss.render_horizon(), tprf::parse_exact("17")?);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn render_horizon(&self) -> Exact {
+        let end = match &self.sampling {
+            Sampling::Bins(b) => b.end(),
+            Sampling::Windows(ws) => ws
+                .iter()
+                .map(|w| w.end().clone())
+                .max()
+                .unwrap_or_else(Exact::zero),
+        };
+        let (lo, _) = self.kernel.support();
+        let reach = if lo.is_finite() && lo < 0.0 {
+            (-lo).ceil()
+        } else {
+            0.0
+        };
+        end + Exact::from_integer((reach as i64).into())
+    }
+
     /// The signal `train ∗ kernel` of a response's Dirac terms (before windowing).
     pub fn signal<T: Time, W: Scalar>(&self, train: &ImpulseTrain<T, W>) -> Result<Signal> {
         Signal::new(train, self.kernel.clone())

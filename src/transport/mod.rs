@@ -13,6 +13,7 @@ use crate::time::Time;
 use num_traits::Zero;
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
+use std::sync::Arc;
 
 /// The budgets of a run. Every field is a limit; the first that binds stops the run.
 ///
@@ -39,6 +40,59 @@ pub struct Budget {
     /// Stop once the observers' trains hold this many terms in all.
     #[serde(default)]
     pub max_terms: Option<usize>,
+    /// Polled now and then by long runs; when it answers `true` the run stops with
+    /// [`StopReason::Interrupted`] (Ctrl-C in the Python bindings). Not part of the
+    /// serialised budget.
+    #[serde(skip)]
+    pub interrupt: Option<Interrupt>,
+}
+
+/// A request to stop a run early, polled by the engine every [`Interrupt::EVERY`] events.
+///
+/// # Example
+/// ```
+/// use std::sync::{Arc, atomic::{AtomicBool, Ordering}};
+/// use tprf::{Budget, StopReason};
+/// use tprf::transport::Interrupt;
+/// let stop = Arc::new(AtomicBool::new(true)); // already requested: the run stops at once
+/// let flag = stop.clone();
+/// let budget = Budget::new().with_interrupt(Interrupt::new(move || flag.load(Ordering::Relaxed)));
+/// let world = tprf::builtin::world("seed-two-walls").unwrap(); // an endless series
+/// let r = tprf::line::render::<f64>(&world, &budget).unwrap();
+/// assert_eq!(r.stop.reason, StopReason::Interrupted);
+/// stop.store(false, Ordering::Relaxed);
+/// let r = tprf::line::render::<f64>(&world, &budget.clone().with_max_bounces(8)).unwrap();
+/// assert_eq!(r.stop.reason, StopReason::BounceLimit);
+/// ```
+#[derive(Clone)]
+pub struct Interrupt(Arc<dyn Fn() -> bool + Send + Sync>);
+
+impl Interrupt {
+    /// How many propagation events pass between two polls.
+    pub const EVERY: u64 = 4096;
+
+    /// An interrupt that asks `check` (`true`: stop).
+    pub fn new(check: impl Fn() -> bool + Send + Sync + 'static) -> Self {
+        Interrupt(Arc::new(check))
+    }
+
+    /// Whether a stop is requested now.
+    pub fn requested(&self) -> bool {
+        (self.0)()
+    }
+}
+
+impl std::fmt::Debug for Interrupt {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("Interrupt")
+    }
+}
+
+/// Budgets compare by their limits: any two interrupts are equal.
+impl PartialEq for Interrupt {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
 }
 
 impl Default for Budget {
@@ -57,6 +111,7 @@ impl Budget {
             energy_threshold: None,
             max_events: 10_000_000,
             max_terms: None,
+            interrupt: None,
         }
     }
 
@@ -89,6 +144,12 @@ impl Budget {
         self.max_terms = Some(terms);
         self
     }
+
+    /// Sets the interrupt check (builder style).
+    pub fn with_interrupt(mut self, interrupt: Interrupt) -> Self {
+        self.interrupt = Some(interrupt);
+        self
+    }
 }
 
 /// Why a run stopped.
@@ -107,6 +168,8 @@ pub enum StopReason {
     EventLimit,
     /// The output term budget ran out.
     TermLimit,
+    /// The budget's [`Interrupt`] asked the run to stop.
+    Interrupted,
 }
 
 /// How a run ended.

@@ -137,19 +137,6 @@ fn sensor(args: &MeasureArgs) -> Result<Sensor, String> {
     Ok(s)
 }
 
-/// The default horizon: the end of the last bin plus the kernel's reach before an impulse
-/// (a Gaussian's cutoff), rounded up to a whole unit, so every impulse that can reach a bin
-/// is rendered.
-fn default_horizon(sensor: &Sensor, bins: &Bins) -> Exact {
-    let (lo, _) = sensor.kernel().support();
-    let reach = if lo.is_finite() && lo < 0.0 {
-        (-lo).ceil()
-    } else {
-        0.0
-    };
-    bins.end() + Exact::from_integer((reach as i64).into())
-}
-
 /// The figure: the stems of the train, the noisy bins and the expected bin values.
 pub(crate) fn plot_measurement<S: Scalar>(
     path: &Path,
@@ -194,7 +181,7 @@ fn measure<S: Scalar>(args: &MeasureArgs, format: OutputFormat) -> Result<(), St
     };
     let sensor = sensor(args)?;
     let mut budget = args.budget.budget()?;
-    let needed = default_horizon(&sensor, &args.bins);
+    let needed = sensor.render_horizon();
     match &budget.horizon {
         None => budget.horizon = Some(needed),
         Some(h) if *h < args.bins.end() => eprintln!(
