@@ -33,7 +33,7 @@ fn export_field(e: &LibExportError) -> Option<String> {
 /// Exports a world for mitransient (see `tprf.mitsuba.scene`): the scene as a JSON tree and as
 /// XML, the exact histogram, the sample weight and the notes.
 #[pyfunction]
-#[pyo3(signature = (world, bins, spp=1024, observer=None, pixels=1, max_depth=None, max_events=10_000_000))]
+#[pyo3(signature = (world, bins, spp=1024, observer=None, pixels=8, max_depth=None, max_events=10_000_000))]
 #[allow(clippy::too_many_arguments)]
 pub fn mitsuba_export<'py>(
     py: Python<'py>,

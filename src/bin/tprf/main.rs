@@ -1,6 +1,7 @@
 //! The `tprf` command line: render, steady, tree and demo (see `tprf --help`).
 
 mod demo;
+mod export;
 mod measure;
 mod solve;
 
@@ -78,6 +79,9 @@ enum Command {
     Measure(Box<measure::MeasureArgs>),
     /// Inverse applications: range finding, hidden interfaces, subsurface scattering.
     Solve(solve::SolveArgs),
+    /// Exact references for other renderers: `export mitsuba` writes a mitransient scene and
+    /// the exact histogram it converges to.
+    Export(export::ExportArgs),
 }
 
 #[derive(Args)]
@@ -197,6 +201,7 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Demo { out } => demo::demo(&out),
         Command::Measure(args) => measure::run(*args),
         Command::Solve(args) => solve::run(&args),
+        Command::Export(args) => export::run(&args),
     }
 }
 
