@@ -254,7 +254,7 @@ pub fn measure<'py>(
     .budget(py)?;
     let mut warnings = Vec::new();
     match &budget.horizon {
-        None => budget.horizon = Some(sensor.render_horizon()),
+        None => budget.horizon = Some(sensor.horizon()),
         Some(h) if *h < bins.end() => warnings.push(format!(
             "horizon {} ends before the last bin ({}): later impulses are left out",
             tprf::format_exact(h),

@@ -145,8 +145,6 @@ pub(crate) fn plot_measurement<S: Scalar>(
     m: &Measurement,
     bins: &Bins,
 ) -> Result<(), String> {
-    let start = tprf::scalar::exact_to_f64(bins.start());
-    let width = tprf::scalar::exact_to_f64(bins.width());
     let expected = m
         .sampling
         .windows_f64()
@@ -155,7 +153,7 @@ pub(crate) fn plot_measurement<S: Scalar>(
         .map(|((a, b), e)| (0.5 * (a + b), *e))
         .collect();
     let overlay = Overlay::curve("expected", expected)
-        .with_bins(start, width, m.noisy.clone())
+        .with_bins(bins.clone(), m.noisy.clone())
         .with_legend("expected bin values", "measured bin values, noisy");
     plot_tprf(path, title, train, Some(&overlay)).map_err(|e| e.to_string())
 }
@@ -181,7 +179,7 @@ fn measure<S: Scalar>(args: &MeasureArgs, format: OutputFormat) -> Result<(), St
     };
     let sensor = sensor(args)?;
     let mut budget = args.budget.budget()?;
-    let needed = sensor.render_horizon();
+    let needed = sensor.horizon();
     match &budget.horizon {
         None => budget.horizon = Some(needed),
         Some(h) if *h < args.bins.end() => eprintln!(
