@@ -33,6 +33,7 @@ Dr.Jit's LLVM backend needs a system libLLVM: on Debian ``apt-get install libllv
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -50,9 +51,17 @@ DEFAULT_VARIANT = "llvm_ad_mono"
 """The Mitsuba variant set when none is (monochrome, CPU through Dr.Jit's LLVM backend)."""
 
 
+DEBIAN_LIBLLVM = "/usr/lib/x86_64-linux-gnu/libLLVM-19.so"
+"""Debian's libLLVM 19 (``apt-get install libllvm19``): used for Dr.Jit's LLVM backend when
+``DRJIT_LIBLLVM_PATH`` is not set (older LLVM versions crash or are refused)."""
+
+
 def load_mitsuba(variant: Optional[str] = None):
     """Imports mitsuba and mitransient, setting ``variant`` (or :data:`DEFAULT_VARIANT` when
-    no variant is set yet), and returns the ``mitsuba`` module."""
+    no variant is set yet), and returns the ``mitsuba`` module. Points Dr.Jit at
+    :data:`DEBIAN_LIBLLVM` when ``DRJIT_LIBLLVM_PATH`` is unset and that file exists."""
+    if "DRJIT_LIBLLVM_PATH" not in os.environ and os.path.isfile(DEBIAN_LIBLLVM):
+        os.environ["DRJIT_LIBLLVM_PATH"] = DEBIAN_LIBLLVM
     try:
         import mitsuba as mi
     except ImportError as e:  # pragma: no cover - depends on the environment
