@@ -2,7 +2,8 @@
 binding (`tprf.render`) and the CLI (`tprf render`, a process per call, JSON on stdout).
 
 Worlds: the seed's two-wall world and a 100-interface stack (partial interfaces with dyadic
-R = k/256, T = 1 − R, gaps 1–1000 from a fixed seed), each in f64 and exact mode.
+R = k/256, T = 1 − R, gaps 1–1000 from a fixed seed, behind a virtual interface at 0 so that
+the emitter at 1/2 and the observer at 1/4 lie inside), each in f64 and exact mode.
 
     cargo build --release --bin tprf --example call_overhead
     python examples/python/bench_overhead.py [--repeats 20] [--out DIR]
@@ -31,7 +32,7 @@ LIB = ROOT / "target" / "release" / "examples" / "call_overhead"
 def stack_world(n: int = 100, seed: int = 1) -> dict:
     rng = random.Random(seed)
     x = 0
-    interfaces = []
+    interfaces = [{"position": 0, "type": "virtual"}]
     for _ in range(n):
         x += rng.randint(1, 1000)
         k = rng.randint(1, 255)

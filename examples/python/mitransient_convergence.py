@@ -115,7 +115,7 @@ def main() -> None:
     ax.set_xlabel("camera samples N (spp × pixels)")
     ax.set_ylabel("L1 relative error  Σ|rendered − exact| / Σ exact")
     ax.set_title(f"{ref.world}: {ref.bins[2]} bins of width {ref.bins[1]} from {ref.bins[0]}; "
-                 f"scale {last['scale']:.5f} ± {scale_sigma:.0e}", fontsize=9)
+                 f"scale {last['scale']:.5f} ± {scale_sigma:.1e} (1σ)", fontsize=9)
     ax.legend(fontsize=8)
     ax.grid(True, which="both", alpha=0.25)
     fig.tight_layout()
