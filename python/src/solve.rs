@@ -117,6 +117,7 @@ fn gaussian_sigma(py: Python<'_>, pulse: &Envelope, response: &Envelope) -> PyRe
 /// `tprf.solve.range`).
 #[pyfunction]
 #[pyo3(signature = (samples, bins, pulse, noise_sigma, response="dirac", depth_range=(0.1, 1.9), reflectance_range=(0.02, 1.0)))]
+#[allow(clippy::too_many_arguments)] // a Python signature of keyword arguments
 pub fn solve_range<'py>(
     py: Python<'py>,
     samples: Vec<f64>,

@@ -146,6 +146,28 @@ def test_solve_range_matches_cli(cli_json, tmp_path):
         assert py.estimators[name] == report["estimators"][name], name
 
 
+def test_solve_layers_exact_matches_cli(cli_json, tmp_path):
+    # Two hidden lossless interfaces in the layered geometry (boundary at −1, emitter at −1/2,
+    # observer at −1/4): exact peeling recovers the world's own positions and reflectances.
+    spec = {"interfaces": [
+        {"position": -1, "type": "boundary"},
+        {"position": 0, "type": "partial",
+         "from_left": {"reflectance": "1/4", "transmittance": "3/4"}},
+        {"position": "1/2", "type": "partial",
+         "from_left": {"reflectance": "1/2", "transmittance": "1/2"}}],
+        "emitters": [{"position": "-1/2", "to_right": 1}],
+        "observers": [{"name": "probe", "position": "-1/4", "from_right": 1}]}
+    path = tmp_path / "layers.json"
+    path.write_text(json.dumps(spec))
+    report = cli_json("solve", "layers", "--simulate", path, "--exact", "--interfaces", "2")
+    py = tprf.solve.layers_exact(tprf.World.from_dict(spec), interfaces=2)
+    assert py.positions == [Fraction(x) for x in report["estimate"]["positions"]]
+    assert py.reflectances == [Fraction(x) for x in report["estimate"]["reflectances"]]
+    assert py.positions == [0, Fraction(1, 2)] and py.reflectances == [Fraction(1, 4),
+                                                                       Fraction(1, 2)]
+    assert py.recovered_world_equals_original is report["recovered_world_equals_original"]
+
+
 def test_world_round_trip_and_properties():
     w = tprf.World.from_json(SEED)
     assert w == tprf.World.from_dict(json.loads(SEED.read_text()))

@@ -1002,7 +1002,7 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
                     stop = Some(StopReason::TermLimit);
                     break;
                 }
-                if self.events % Interrupt::EVERY == 0
+                if self.events.is_multiple_of(Interrupt::EVERY)
                     && self
                         .budget
                         .interrupt

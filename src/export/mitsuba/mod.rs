@@ -786,7 +786,7 @@ impl MitsubaScene {
             "- Time is optical path length (c = 1); every light emits at t = 0."
         );
         let _ = writeln!(s, "- Bins: `start_opl` = {}, `bin_width_opl` = {}, `temporal_bins` = {}; bin i covers [start + i·w, start + (i + 1)·w).", format_exact(self.bins.start()), format_exact(self.bins.width()), self.bins.count());
-        let _ = writeln!(s, "- The world's line is the z axis; every plane is a {}-wide square, far larger than anything the camera sees (specular paths stay on the axis).", "large");
+        let _ = writeln!(s, "- The world's line is the z axis; every plane is a square 200 × (1 + the world's extent) wide, far larger than anything the camera sees (specular paths stay on the axis).");
         let _ = writeln!(s, "- Integrator `transient_path` with `max_depth` = `rr_depth` = {}: no Russian roulette, and no path that ends inside the histogram is truncated.", self.max_depth);
         let _ = writeln!(s, "- Render in a monochrome or RGB variant (`llvm_ad_mono` was used to verify); Dr.Jit's LLVM backend needs a system libLLVM (e.g. `DRJIT_LIBLLVM_PATH=/usr/lib/x86_64-linux-gnu/libLLVM-19.so`).\n");
         let _ = writeln!(s, "## What became what\n");
