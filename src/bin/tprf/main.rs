@@ -2,6 +2,7 @@
 
 mod closed_form;
 mod demo;
+mod export;
 mod measure;
 mod plane;
 mod solve;
@@ -95,6 +96,9 @@ enum Command {
     Measure(Box<measure::MeasureArgs>),
     /// Inverse applications: range finding, hidden interfaces, subsurface scattering.
     Solve(solve::SolveArgs),
+    /// Exact references for other renderers: `export mitsuba` writes a mitransient scene and
+    /// the exact histogram it converges to.
+    Export(export::ExportArgs),
 }
 
 #[derive(Args)]
@@ -229,6 +233,7 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::ClosedForm(args) => closed_form::run(&args),
         Command::Measure(args) => measure::run(*args),
         Command::Solve(args) => solve::run(&args),
+        Command::Export(args) => export::run(&args),
     }
 }
 

@@ -7,7 +7,7 @@ use super::ticks::{Overflow, Tick, I256};
 use crate::line::world::World;
 use crate::response::{LayeredImpulse, LayeredTrain};
 use crate::scalar::{exact_to_f64, Exact, Scalar};
-use crate::transport::{Budget, EnergyLedger, Render, Stop, StopReason, Tprf};
+use crate::transport::{Budget, EnergyLedger, Interrupt, Render, Stop, StopReason, Tprf};
 use num_bigint::{BigInt, BigUint};
 use rustc_hash::FxHashMap;
 
@@ -294,6 +294,16 @@ impl<'a, A: Arith, T: Tick> Run<'a, A, T> {
                 }
                 if self.budget.max_terms.is_some_and(|m| self.terms >= m) {
                     stop = Some(StopReason::TermLimit);
+                    break;
+                }
+                if self.events.is_multiple_of(Interrupt::EVERY)
+                    && self
+                        .budget
+                        .interrupt
+                        .as_ref()
+                        .is_some_and(|i| i.requested())
+                {
+                    stop = Some(StopReason::Interrupted);
                     break;
                 }
                 self.events += 1;
