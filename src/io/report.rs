@@ -173,12 +173,15 @@ pub struct LedgerReport {
     pub escaped: Number,
     /// In flight at the stop.
     pub in_flight: Number,
-    /// emitted − absorbed − escaped − in flight (exactly 0 in exact mode).
+    /// emitted + work − absorbed − escaped − in flight (exactly 0 in exact mode).
     pub imbalance: Number,
     /// Absorbed by each element.
     pub absorbed_by: Vec<AccountReport>,
     /// Escaped at each element.
     pub escaped_by: Vec<AccountReport>,
+    /// The work done on the light by each moving element (absent for static scenes).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub work_by: Vec<AccountReport>,
 }
 
 impl LedgerReport {
@@ -200,6 +203,7 @@ impl LedgerReport {
             imbalance: Number::of(&ledger.imbalance()),
             absorbed_by: list(&ledger.absorbed),
             escaped_by: list(&ledger.escaped),
+            work_by: list(&ledger.work),
         }
     }
 
@@ -221,6 +225,7 @@ impl LedgerReport {
             absorbed: list(&self.absorbed_by, "absorbed_by")?,
             escaped: list(&self.escaped_by, "escaped_by")?,
             in_flight: self.in_flight.value("ledger.in_flight")?,
+            work: list(&self.work_by, "work_by")?,
         })
     }
 }

@@ -8,6 +8,8 @@
 //! - [`wavefront`]: the explicit, unmerged wavefront tree, and an unmerged path-by-path
 //!   renderer used as an independent check.
 //! - [`steady`]: the exact steady state (Id − G) R* = R0.
+//! - [`spectral`]: wavelength-dependent worlds (dispersion: delays from the group index,
+//!   Fresnel from the phase index), rendered per wavelength by the exact engine.
 //! - [`plot`]: figures of line worlds (world diagram, wavefront trees, light in flight).
 //!
 //! What is not 1D-specific (budgets, the ledger, the response types, the sensor, the inverse
@@ -16,6 +18,7 @@
 mod engine;
 pub mod plot;
 pub mod propagate;
+pub mod spectral;
 pub mod steady;
 pub mod wavefront;
 pub mod world;

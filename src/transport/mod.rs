@@ -160,10 +160,14 @@ pub struct Account<S> {
     pub energy: S,
 }
 
-/// Where the energy went: emitted = absorbed + escaped + in flight.
+/// Where the energy went: emitted + work = absorbed + escaped + in flight.
 ///
 /// Accounts are kept per element ([`Element`]), in the scene's order, every element listed
 /// (zeros included) so that two ledgers of one scene line up.
+///
+/// `work` is the energy that moving elements gave to the light (negative when the light
+/// did work on them, e.g. reflection from a receding mirror); it is empty for static
+/// scenes, where the ledger reads emitted = absorbed + escaped + in flight.
 ///
 /// # Example
 /// ```
@@ -186,6 +190,9 @@ pub struct EnergyLedger<S> {
     pub escaped: Vec<Account<S>>,
     /// Still travelling when the run stopped (including wavefronts held at the bounce limit).
     pub in_flight: S,
+    /// The work done on the light by each moving element (signed; empty in static scenes).
+    #[serde(default = "Vec::new", skip_serializing_if = "Vec::is_empty")]
+    pub work: Vec<Account<S>>,
 }
 
 impl<S: Scalar> EnergyLedger<S> {
@@ -214,7 +221,13 @@ impl<S: Scalar> EnergyLedger<S> {
             absorbed,
             escaped: accounts(escaped_by_interface, Element::Interface),
             in_flight,
+            work: Vec::new(),
         }
+    }
+
+    /// All work done on the light by moving elements (zero in static scenes).
+    pub fn work(&self) -> S {
+        sum(&self.work)
     }
 
     /// All energy absorbed.
@@ -255,9 +268,13 @@ impl<S: Scalar> EnergyLedger<S> {
             .collect()
     }
 
-    /// emitted − absorbed − escaped − in flight: zero in exact mode, rounding-small in f64.
+    /// emitted + work − absorbed − escaped − in flight: zero in exact mode, rounding-small
+    /// in f64.
     pub fn imbalance(&self) -> S {
-        self.emitted.clone() - self.absorbed() - self.escaped() - self.in_flight.clone()
+        self.emitted.clone() + self.work()
+            - self.absorbed()
+            - self.escaped()
+            - self.in_flight.clone()
     }
 
     /// The same ledger in `f64`.
@@ -275,6 +292,7 @@ impl<S: Scalar> EnergyLedger<S> {
             absorbed: f(&self.absorbed),
             escaped: f(&self.escaped),
             in_flight: self.in_flight.to_f64(),
+            work: f(&self.work),
         }
     }
 }
