@@ -8,6 +8,8 @@
 //! - [`wavefront`]: the explicit, unmerged wavefront tree, and an unmerged path-by-path
 //!   renderer used as an independent check.
 //! - [`steady`]: the exact steady state (Id − G) R* = R0.
+//! - [`motion`]: interfaces moving at constant velocities, with exact meeting times,
+//!   Doppler factors and the work of the moving interfaces in the ledger.
 //! - [`spectral`]: wavelength-dependent worlds (dispersion: delays from the group index,
 //!   Fresnel from the phase index), rendered per wavelength by the exact engine.
 //! - [`plot`]: figures of line worlds (world diagram, wavefront trees, light in flight).
@@ -16,6 +18,7 @@
 //! problems) lives outside this module and reads only the shared types.
 
 mod engine;
+pub mod motion;
 pub mod plot;
 pub mod propagate;
 pub mod spectral;
