@@ -59,6 +59,7 @@ pub mod range;
 pub mod ranging;
 pub mod rod;
 pub mod sss;
+pub mod velocity;
 
 pub use fisher::{cramer_rao, crb_std, fisher_gaussian, fisher_poisson};
 pub use peel::{forward_exact, forward_f64, peel, PeelOptions, Stack, StackInterface, StackLayer};
