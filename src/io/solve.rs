@@ -53,6 +53,8 @@ pub enum Application {
     Layers,
     /// Subsurface scattering of a rod.
     Sss,
+    /// Velocity of a moving mirror from multi-bounce echoes.
+    Velocity,
 }
 
 /// The uncertainty of a matched estimate.
@@ -354,6 +356,83 @@ impl SssReport {
     }
 }
 
+/// One row of the precision table of a velocity report: the CRB standard deviations of β
+/// when the first `returns` returns are used.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VelocityPrecision {
+    /// Returns used (1 = the first return only).
+    pub returns: usize,
+    /// From the time train.
+    pub crb_time: f64,
+    /// From the returns' wavelengths.
+    pub crb_spectral: f64,
+}
+
+/// The spectral estimate of a velocity report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpectralEstimate {
+    /// The measured wavelengths of the returns used (nm).
+    pub wavelengths: Vec<f64>,
+    /// The matched estimate and its uncertainty.
+    pub matching: MatchSummary,
+}
+
+/// The report of `tprf solve velocity`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VelocityReport {
+    /// Always [`SOLVE_FORMAT`].
+    pub format: String,
+    /// Always `velocity`.
+    pub application: Application,
+    /// How β was estimated.
+    pub method: String,
+    /// The simulated truth, when known.
+    pub truth: Option<Named>,
+    /// The time-train estimate (`beta`).
+    pub estimate: Named,
+    /// Its uncertainty.
+    pub uncertainty: Uncertainty,
+    /// Why its search stopped.
+    pub stop: MatchStop,
+    /// Returns used by the estimates.
+    pub returns_used: usize,
+    /// The time-train match in full.
+    pub matching: MatchSummary,
+    /// The estimate from the returns' wavelengths.
+    pub spectral: SpectralEstimate,
+    /// CRBs of β against the number of returns used.
+    pub precision: Vec<VelocityPrecision>,
+}
+
+impl VelocityReport {
+    /// The method text.
+    pub const METHOD: &'static str = "matching on the time train (sensor histogram) and on the returns' wavelengths";
+
+    /// A report from the two matches.
+    pub fn new(
+        truth: Option<f64>,
+        returns_used: usize,
+        time: &MatchReport,
+        spectral: SpectralEstimate,
+        precision: Vec<VelocityPrecision>,
+    ) -> Self {
+        let m = MatchSummary::from(time);
+        VelocityReport {
+            format: SOLVE_FORMAT.into(),
+            application: Application::Velocity,
+            method: Self::METHOD.into(),
+            truth: truth.map(|b| named(&["beta"], &[b])),
+            estimate: m.estimate.clone(),
+            uncertainty: m.uncertainty.clone(),
+            stop: m.stop,
+            returns_used,
+            matching: m,
+            spectral,
+            precision,
+        }
+    }
+}
+
 /// Any `tprf solve` report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
@@ -366,6 +445,8 @@ pub enum SolveReport {
     Layers(LayersReport),
     /// `solve sss`.
     Sss(SssReport),
+    /// `tprf solve velocity`.
+    Velocity(VelocityReport),
 }
 
 /// Why a solve report could not be read.
@@ -402,6 +483,7 @@ impl SolveReport {
         match v.get("application").and_then(Value::as_str) {
             Some("range") => typed(serde_json::from_value(v).map(SolveReport::Range)),
             Some("sss") => typed(serde_json::from_value(v).map(SolveReport::Sss)),
+            Some("velocity") => typed(serde_json::from_value(v).map(SolveReport::Velocity)),
             Some("layers") => {
                 if v.get("method").and_then(Value::as_str) == Some(ExactLayersReport::METHOD) {
                     typed(serde_json::from_value(v).map(SolveReport::ExactLayers))
@@ -410,7 +492,7 @@ impl SolveReport {
                 }
             }
             Some(a) => Err(e(format!(
-                "application = \"{a}\" is unknown: expected range, layers or sss"
+                "application = \"{a}\" is unknown: expected range, layers, sss or velocity"
             ))),
             None => Err(e("application is missing".into())),
         }
