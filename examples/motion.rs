@@ -5,8 +5,8 @@
 
 use std::error::Error;
 use tprf::line::motion::render_motion;
-use tprf::line::{Emitter, Interface, Observer, WorldSpec};
 use tprf::line::motion::MotionWorld;
+use tprf::line::{Emitter, Interface, Observer, WorldSpec};
 use tprf::scalar::exact_to_f64;
 use tprf::{format_exact, parse_exact, Budget, Exact};
 

@@ -21,10 +21,19 @@ fn solve_velocity_writes_a_typed_report_and_a_plot() {
     let dir = std::env::temp_dir().join(format!("tprf-cli-velocity-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let plot = dir.join("velocity.svg");
-    let (code, out, err) = tprf(&["solve", "velocity", "--returns", "3", "--plot", plot.to_str().unwrap()]);
+    let (code, out, err) = tprf(&[
+        "solve",
+        "velocity",
+        "--returns",
+        "3",
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     let report = SolveReport::from_json(&out).unwrap();
-    let SolveReport::Velocity(r) = &report else { panic!("not a velocity report: {out}") };
+    let SolveReport::Velocity(r) = &report else {
+        panic!("not a velocity report: {out}")
+    };
     assert_eq!(r.format, SOLVE_FORMAT);
     assert_eq!(r.returns_used, 3);
     assert_eq!(r.precision.len(), 3);
@@ -35,7 +44,10 @@ fn solve_velocity_writes_a_typed_report_and_a_plot() {
     assert!(r.precision[2].crb_time < r.precision[0].crb_time);
     assert!(std::fs::metadata(&plot).unwrap().len() > 1000);
     // Written and read back, the report is the same.
-    assert_eq!(SolveReport::from_json(&report.to_json_pretty()).unwrap(), report);
+    assert_eq!(
+        SolveReport::from_json(&report.to_json_pretty()).unwrap(),
+        report
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

@@ -28,7 +28,10 @@ fn the_recurrence_matches_the_engine() {
     // Term 0 is the front reflection at 3/4; terms 1.. are the returns.
     for (k, expected) in t.iter().enumerate() {
         let got = tprf::scalar::exact_to_f64(&r.doppler[0][k + 1].time);
-        assert!((got - expected).abs() < 1e-12, "return {k}: {got} vs {expected}");
+        assert!(
+            (got - expected).abs() < 1e-12,
+            "return {k}: {got} vs {expected}"
+        );
     }
 }
 
@@ -38,7 +41,12 @@ fn the_time_estimator_is_unbiased_and_follows_the_crb() {
     let beta = 0.1;
     let k = 3;
     let sensor = s.sensor(beta, k).unwrap();
-    let noisy = sensor.clone().with_noise(Noise::Gaussian { sigma: s.noise_sigma }).unwrap();
+    let noisy = sensor
+        .clone()
+        .with_noise(Noise::Gaussian {
+            sigma: s.noise_sigma,
+        })
+        .unwrap();
     let world = cavity_world(&s.front, &ratio(1, 10)).unwrap();
     let r = render_motion::<f64>(&world, &Budget::new().with_horizon(sensor.horizon())).unwrap();
     let crb = s.crb_time(beta, k).unwrap();
@@ -52,11 +60,17 @@ fn the_time_estimator_is_unbiased_and_follows_the_crb() {
     let mean = estimates.iter().sum::<f64>() / n as f64;
     let sd = (estimates.iter().map(|e| (e - mean).powi(2)).sum::<f64>() / (n as f64 - 1.0)).sqrt();
     // Unbiased: the mean lies within 3 standard errors (sd/√n) of the truth.
-    assert!((mean - beta).abs() < 3.0 * sd / (n as f64).sqrt(), "mean {mean}, sd {sd}");
+    assert!(
+        (mean - beta).abs() < 3.0 * sd / (n as f64).sqrt(),
+        "mean {mean}, sd {sd}"
+    );
     // Efficient: the sample sd's relative standard error is about 1/√(2(n − 1)) ≈ 0.15, so
     // sd/CRB lies in [0.55, 1.5] (3 standard errors, with room for the small-sample bias).
     let ratio = sd / crb;
-    assert!((0.55..1.5).contains(&ratio), "sd {sd} vs CRB {crb}: ratio {ratio}");
+    assert!(
+        (0.55..1.5).contains(&ratio),
+        "sd {sd} vs CRB {crb}: ratio {ratio}"
+    );
 }
 
 #[test]
@@ -79,6 +93,9 @@ fn more_returns_give_a_tighter_bound_and_the_spectral_bound_has_its_closed_form(
             })
             .sum();
         let closed = 1.0 / info.sqrt();
-        assert!((row.crb_spectral / closed - 1.0).abs() < 1e-6, "{row:?} vs {closed}");
+        assert!(
+            (row.crb_spectral / closed - 1.0).abs() < 1e-6,
+            "{row:?} vs {closed}"
+        );
     }
 }

@@ -40,7 +40,10 @@ fn a_single_receding_mirror() {
     assert_eq!(term.doppler, q(1, 2));
     assert_eq!(term.weight, q(1, 2));
     assert_eq!(term.bounces, 1);
-    assert_eq!(term.wavelength(r.emitted_wavelength.as_ref().unwrap()), q(1000, 1));
+    assert_eq!(
+        term.wavelength(r.emitted_wavelength.as_ref().unwrap()),
+        q(1000, 1)
+    );
     let l = &r.render.ledger;
     assert_eq!(l.work(), q(-1, 2));
     assert_eq!(l.escaped_by(Element::Interface(0)), q(1, 2));
@@ -58,7 +61,10 @@ fn a_single_approaching_mirror_and_its_crossing() {
     let world = single_mirror(q(-1, 3));
     let r = render_motion::<Exact>(&world, &Budget::new().with_horizon(q(5, 4))).unwrap();
     let term = &r.doppler[0][0];
-    assert_eq!((term.time.clone(), term.doppler.clone(), term.weight.clone()), (q(1, 1), q(2, 1), q(2, 1)));
+    assert_eq!(
+        (term.time.clone(), term.doppler.clone(), term.weight.clone()),
+        (q(1, 1), q(2, 1), q(2, 1))
+    );
     assert_eq!(term.wavelength(&q(500, 1)), q(250, 1));
     assert_eq!(r.render.ledger.work(), q(1, 1));
     assert_eq!(r.render.ledger.in_flight, q(2, 1));
@@ -67,7 +73,10 @@ fn a_single_approaching_mirror_and_its_crossing() {
         let err = render_motion::<Exact>(&world, &budget).unwrap_err();
         assert!(matches!(err, MotionError::Crossing { .. }), "{err}");
         let text = err.to_string();
-        assert!(text.starts_with("observers[0] and interfaces[1] would meet at t = 3/2"), "{text}");
+        assert!(
+            text.starts_with("observers[0] and interfaces[1] would meet at t = 3/2"),
+            "{text}"
+        );
     }
 }
 
@@ -98,9 +107,17 @@ fn a_cavity_with_one_moving_wall_follows_the_round_trip_recurrence() {
     let d = (Exact::one() - beta.clone()) / (Exact::one() + beta.clone());
     assert_eq!(d, q(9, 11));
     let horizon = q(40, 1);
-    let r = render_motion::<Exact>(&cavity(), &Budget::new().with_horizon(horizon.clone())).unwrap();
+    let r =
+        render_motion::<Exact>(&cavity(), &Budget::new().with_horizon(horizon.clone())).unwrap();
     let terms = &r.doppler[0];
-    assert_eq!((terms[0].time.clone(), terms[0].weight.clone(), terms[0].doppler.clone()), (q(3, 4), q(1, 2), q(1, 1)));
+    assert_eq!(
+        (
+            terms[0].time.clone(),
+            terms[0].weight.clone(),
+            terms[0].doppler.clone()
+        ),
+        (q(3, 4), q(1, 2), q(1, 1))
+    );
     assert_eq!(terms[1].time, q(17, 6) + q(1, 4));
     assert_eq!(terms[2].time, q(307, 54) + q(1, 4));
     let mut s = q(1, 2);
@@ -136,7 +153,10 @@ fn a_cavity_with_one_moving_wall_follows_the_round_trip_recurrence() {
     let l = &r.render.ledger;
     assert_eq!(l.work(), work);
     assert_eq!(l.escaped(), escaped);
-    assert!(l.imbalance().is_zero(), "emitted + work = absorbed + escaped + in flight");
+    assert!(
+        l.imbalance().is_zero(),
+        "emitted + work = absorbed + escaped + in flight"
+    );
     // The merged train of the shared render holds the same terms.
     let train = r.render.tprfs[0].terms.train();
     assert_eq!(train.len(), terms.len());
@@ -152,7 +172,10 @@ fn bad_motion_input_gets_clear_errors() {
     for beta in [q(1, 1), q(-3, 2)] {
         let err = MotionWorld::new(spec.clone(), vec![q(0, 1), beta]).unwrap_err();
         assert!(matches!(err, MotionError::FasterThanLight { .. }), "{err}");
-        assert!(err.to_string().starts_with("velocities[1]: velocity"), "{err}");
+        assert!(
+            err.to_string().starts_with("velocities[1]: velocity"),
+            "{err}"
+        );
     }
     let err = MotionWorld::new(spec.clone(), vec![q(0, 1)]).unwrap_err();
     assert!(matches!(err, MotionError::VelocityCount { .. }), "{err}");
@@ -178,15 +201,24 @@ fn bad_motion_input_gets_clear_errors() {
         .medium(Medium::with_index(q(3, 2)))
         .emitter(Emitter::new(q(1, 2), q(1, 1), q(1, 1)));
     let err = MotionWorld::new(glass, vec![q(0, 1), q(1, 10), q(0, 1)]).unwrap_err();
-    assert!(matches!(err, MotionError::MovingNextToMedium { .. }), "{err}");
-    assert!(err.to_string().contains("interfaces[1] moves (β = 1/10) but media[1] is not vacuum"), "{err}");
+    assert!(
+        matches!(err, MotionError::MovingNextToMedium { .. }),
+        "{err}"
+    );
+    assert!(
+        err.to_string()
+            .contains("interfaces[1] moves (β = 1/10) but media[1] is not vacuum"),
+        "{err}"
+    );
     // JSON.
     let json = r#"{"world": {"interfaces": [{"position": 0, "type": "boundary"}, {"position": 1, "type": "partial", "from_left": {"reflectance": 1, "transmittance": 0}}],
         "emitters": [{"position": "1/2", "to_right": 1}]}, "velocities": [0, "1"]}"#;
     let spec: MotionWorldSpec = serde_json::from_str(json).unwrap();
     let err = MotionWorld::from_spec(spec).unwrap_err();
     assert!(err.to_string().contains("|β| ≥ 1"), "{err}");
-    assert!(serde_json::from_str::<MotionWorldSpec>(&json.replace("velocities", "speeds")).is_err());
+    assert!(
+        serde_json::from_str::<MotionWorldSpec>(&json.replace("velocities", "speeds")).is_err()
+    );
 }
 
 fn config(cases: u32) -> ProptestConfig {
@@ -224,8 +256,10 @@ fn static_world() -> impl Strategy<Value = WorldSpec> {
         (
             interfaces,
             prop::collection::vec(
-                (prop_oneof![Just(q(1, 1)), Just(q(3, 2)), Just(q(2, 1))],
-                 prop_oneof![Just(q(1, 1)), Just(q(1, 2)), Just(q(9, 10))]),
+                (
+                    prop_oneof![Just(q(1, 1)), Just(q(3, 2)), Just(q(2, 1))],
+                    prop_oneof![Just(q(1, 1)), Just(q(1, 2)), Just(q(9, 10))],
+                ),
                 n - 1,
             ),
             prop_oneof![Just(q(0, 1)), Just(q(1, 3))],
@@ -270,7 +304,8 @@ fn moving_world() -> impl Strategy<Value = (WorldSpec, Vec<Exact>)> {
             spec.emitters = vec![Emitter::new(q(1, 1), q(1, 2), q(1, 1))];
             spec.observers = vec![Observer::new("a", q(3, 1), q(1, 1), q(1, 1))];
             if n == 4 {
-                spec.observers.push(Observer::new("b", q(5, 1), q(1, 1), q(1, 2)));
+                spec.observers
+                    .push(Observer::new("b", q(5, 1), q(1, 1), q(1, 2)));
             }
             (spec, v)
         })
@@ -336,6 +371,9 @@ trait NonNegative {
 
 impl NonNegative for tprf::EnergyLedger<Exact> {
     fn absorbed_by_elements_nonnegative(&self) -> bool {
-        self.absorbed.iter().chain(&self.escaped).all(|a| a.energy >= Exact::zero())
+        self.absorbed
+            .iter()
+            .chain(&self.escaped)
+            .all(|a| a.energy >= Exact::zero())
     }
 }

@@ -6,8 +6,7 @@ use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
 use tprf::line::spectral::{
     parse_wavelengths, render_spectral, IndexModel, SellmeierTerm, SpectralError,
-    SpectralInterface, SpectralMedium, SpectralValue, SpectralWorld, SpectralWorldSpec,
-    TablePoint,
+    SpectralInterface, SpectralMedium, SpectralValue, SpectralWorld, SpectralWorldSpec, TablePoint,
 };
 use tprf::line::{Emitter, Observer};
 use tprf::scalar::ratio;
@@ -59,7 +58,11 @@ fn dispersive_slab_delay_is_group_index_times_thickness_and_fresnel_uses_phase_i
     let mut weight = t.clone() * t.clone();
     for (k, term) in train.terms().iter().enumerate() {
         let crossings = Exact::from_integer((2 * k as i64 + 1).into());
-        assert_eq!(term.time, Exact::one() + crossings * n_g.clone(), "term {k}");
+        assert_eq!(
+            term.time,
+            Exact::one() + crossings * n_g.clone(),
+            "term {k}"
+        );
         assert_eq!(term.weight, weight, "term {k}");
         weight = weight * big_r.clone() * big_r.clone();
     }
@@ -103,7 +106,10 @@ fn a_linear_index_table_has_a_constant_group_index() {
         TablePoint::new(q(600, 1), q(136, 100)),
     ]);
     let err = quad.at("media[1].index", &q(500, 1)).unwrap_err();
-    assert!(matches!(err, SpectralError::GroupIndexBelowOne { .. }), "{err}");
+    assert!(
+        matches!(err, SpectralError::GroupIndexBelowOne { .. }),
+        "{err}"
+    );
     assert!(err.to_string().contains("3/4"), "{err}");
 }
 
@@ -113,9 +119,18 @@ fn sellmeier_bk7_matches_the_catalogue_and_a_numerical_derivative() {
     // 0.0200179144, 103.560653) µm²; the catalogue gives n_d = 1.51680 at 587.56 nm.
     let bk7 = IndexModel::Sellmeier {
         terms: vec![
-            SellmeierTerm { b: 1.039_612_12, c: 0.006_000_698_67 },
-            SellmeierTerm { b: 0.231_792_344, c: 0.020_017_914_4 },
-            SellmeierTerm { b: 1.010_469_45, c: 103.560_653 },
+            SellmeierTerm {
+                b: 1.039_612_12,
+                c: 0.006_000_698_67,
+            },
+            SellmeierTerm {
+                b: 0.231_792_344,
+                c: 0.020_017_914_4,
+            },
+            SellmeierTerm {
+                b: 1.010_469_45,
+                c: 103.560_653,
+            },
         ],
     };
     let lambda = tprf::parse_exact("587.56").unwrap();
@@ -129,7 +144,10 @@ fn sellmeier_bk7_matches_the_catalogue_and_a_numerical_derivative() {
     let slope = (at(lambda.clone() + h.clone()) - at(lambda.clone() - h.clone())) / 0.02;
     let n_g = n - 587.56 * slope;
     let got = tprf::scalar::exact_to_f64(&d.n_g);
-    assert!((got - n_g).abs() < 1e-7, "n_g {got} vs finite difference {n_g}");
+    assert!(
+        (got - n_g).abs() < 1e-7,
+        "n_g {got} vs finite difference {n_g}"
+    );
     assert!(got > n + 0.01, "normal dispersion: n_g = {got} > n = {n}");
 }
 
@@ -139,7 +157,10 @@ fn bad_spectral_input_gets_clear_errors() {
     let budget = Budget::new().with_max_bounces(1);
     for bad in [q(0, 1), q(-500, 1)] {
         let err = render_spectral::<Exact>(&world, &[bad], &budget).unwrap_err();
-        assert!(matches!(err, SpectralError::NonPositiveWavelength { .. }), "{err}");
+        assert!(
+            matches!(err, SpectralError::NonPositiveWavelength { .. }),
+            "{err}"
+        );
         assert!(err.to_string().contains("not positive"), "{err}");
     }
     assert!(matches!(
@@ -155,17 +176,30 @@ fn bad_spectral_input_gets_clear_errors() {
             TablePoint::new(q(450, 1), q(8, 5)),
         ])));
     let err = spec.build().unwrap_err();
-    assert!(matches!(err, SpectralError::TableNotIncreasing { .. }), "{err}");
-    assert!(err.to_string().contains("media[0].index.points[1].wavelength: wavelength 450"), "{err}");
+    assert!(
+        matches!(err, SpectralError::TableNotIncreasing { .. }),
+        "{err}"
+    );
+    assert!(
+        err.to_string()
+            .contains("media[0].index.points[1].wavelength: wavelength 450"),
+        "{err}"
+    );
     // Cauchy giving n ≤ 0: A = 1, B = −250000 nm² at 500 nm gives n = 0.
     let neg = slab(IndexModel::cauchy(q(1, 1), q(-250_000, 1), q(0, 1)));
     let err = render_spectral::<Exact>(&neg, &[q(500, 1)], &budget).unwrap_err();
-    assert!(matches!(err, SpectralError::NonPositiveIndex { .. }), "{err}");
+    assert!(
+        matches!(err, SpectralError::NonPositiveIndex { .. }),
+        "{err}"
+    );
     assert!(err.to_string().starts_with("media[1].index"), "{err}");
     // Cauchy giving n_g < 1: A = 1, B = −2500 at 500 nm: n = 99/100 > 0, n_g = 97/100.
     let fast = slab(IndexModel::cauchy(q(1, 1), q(-2500, 1), q(0, 1)));
     let err = render_spectral::<Exact>(&fast, &[q(500, 1)], &budget).unwrap_err();
-    assert!(matches!(err, SpectralError::GroupIndexBelowOne { .. }), "{err}");
+    assert!(
+        matches!(err, SpectralError::GroupIndexBelowOne { .. }),
+        "{err}"
+    );
     assert!(err.to_string().contains("97/100 < 1"), "{err}");
     // A wavelength outside a table.
     let table = slab(IndexModel::table(vec![
@@ -191,7 +225,11 @@ fn bad_spectral_input_gets_clear_errors() {
     let w = spec.build().unwrap();
     assert!(render_spectral::<Exact>(&w, &[q(400, 1)], &budget).is_ok());
     let err = render_spectral::<Exact>(&w, &[q(700, 1)], &budget).unwrap_err();
-    assert!(err.to_string().starts_with("at 700 nm: interfaces[0].from_left"), "{err}");
+    assert!(
+        err.to_string()
+            .starts_with("at 700 nm: interfaces[0].from_left"),
+        "{err}"
+    );
     // Wavelength lists.
     assert!(parse_wavelengths("500,0").is_err());
     assert!(parse_wavelengths("500,blue").is_err());
@@ -218,7 +256,12 @@ fn spectral_worlds_read_from_json() {
     let spec: SpectralWorldSpec = serde_json::from_str(text).unwrap();
     let world = spec.build().unwrap();
     assert_eq!(world.wavelengths(), vec![q(500, 1)]);
-    let r = render_spectral::<Exact>(&world, &world.wavelengths(), &Budget::new().with_max_bounces(3)).unwrap();
+    let r = render_spectral::<Exact>(
+        &world,
+        &world.wavelengths(),
+        &Budget::new().with_max_bounces(3),
+    )
+    .unwrap();
     // Glass: n = 3/2 + 4500/500² = 759/500, n_g = 3/2 + 3·4500/500² = 777/500.
     // First: the Fresnel reflection at x = 1 (R = r², r = (n − 1)/(n + 1)) back to 1/4,
     // after 1/2 + 3/4 of glass. Second: transmitted (T = 1 − R), across the unit gap
@@ -269,8 +312,10 @@ fn kind() -> impl Strategy<Value = Kind> {
 fn glass() -> impl Strategy<Value = IndexModel> {
     prop_oneof![
         Just(IndexModel::constant(q(1, 1))),
-        (prop_oneof![Just(q(3, 2)), Just(q(2, 1)), Just(q(4, 3))],
-         prop_oneof![Just(q(0, 1)), Just(q(2500, 1)), Just(q(4500, 1))])
+        (
+            prop_oneof![Just(q(3, 2)), Just(q(2, 1)), Just(q(4, 3))],
+            prop_oneof![Just(q(0, 1)), Just(q(2500, 1)), Just(q(4500, 1))]
+        )
             .prop_map(|(a, b)| IndexModel::cauchy(a, b, q(0, 1))),
     ]
 }
@@ -283,7 +328,10 @@ fn spectral_world() -> impl Strategy<Value = SpectralWorldSpec> {
             (
                 prop::collection::vec(kind(), n),
                 prop::collection::vec(glass(), n - 1),
-                prop::collection::vec(prop_oneof![Just(q(1, 2)), Just(q(1, 1)), Just(q(3, 2))], n - 1),
+                prop::collection::vec(
+                    prop_oneof![Just(q(1, 2)), Just(q(1, 1)), Just(q(3, 2))],
+                    n - 1,
+                ),
             )
         })
         .prop_map(|(kinds, glasses, gaps)| {
@@ -311,7 +359,11 @@ fn spectral_world() -> impl Strategy<Value = SpectralWorldSpec> {
             }
             for (j, g) in glasses.into_iter().enumerate() {
                 let clear_end = j == 0 || j == n - 2;
-                spec = spec.medium(SpectralMedium::new(if clear_end { IndexModel::constant(q(1, 1)) } else { g }));
+                spec = spec.medium(SpectralMedium::new(if clear_end {
+                    IndexModel::constant(q(1, 1))
+                } else {
+                    g
+                }));
             }
             let first = spec.interfaces[0].position.clone() + gaps[0].clone() * q(1, 2);
             let last = spec.interfaces[n - 1].position.clone() - gaps[n - 2].clone() * q(1, 2);
@@ -336,7 +388,7 @@ proptest! {
         swapped.observers = vec![Observer::new("near", e.position.clone(), e.to_left.clone(), e.to_right.clone())];
         let backward = swapped.build().unwrap();
         let budget = Budget::new().with_max_bounces(6).with_horizon(q(14, 1));
-        let a = render_spectral::<Exact>(&forward, &[lambda.clone()], &budget).unwrap();
+        let a = render_spectral::<Exact>(&forward, std::slice::from_ref(&lambda), &budget).unwrap();
         let b = render_spectral::<Exact>(&backward, &[lambda], &budget).unwrap();
         prop_assert_eq!(&a.renders[0].tprfs[0].terms, &b.renders[0].tprfs[0].terms);
         prop_assert!(a.renders[0].ledger.imbalance().is_zero());

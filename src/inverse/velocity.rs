@@ -39,10 +39,23 @@ pub fn cavity_world(front: &Exact, beta: &Exact) -> Result<MotionWorld, InverseE
     let half = Exact::new(1.into(), 2.into());
     let spec = WorldSpec::new("velocity cavity")
         .interface(Interface::virtual_at(-Exact::one()))
-        .interface(Interface::partial(Exact::zero(), front.clone(), Exact::one() - front.clone()))
-        .interface(Interface::partial(Exact::one(), Exact::one(), Exact::zero()))
+        .interface(Interface::partial(
+            Exact::zero(),
+            front.clone(),
+            Exact::one() - front.clone(),
+        ))
+        .interface(Interface::partial(
+            Exact::one(),
+            Exact::one(),
+            Exact::zero(),
+        ))
         .emitter(Emitter::new(-half.clone(), Exact::zero(), Exact::one()))
-        .observer(Observer::new("o", -half.clone() * half, Exact::zero(), Exact::one()));
+        .observer(Observer::new(
+            "o",
+            -half.clone() * half,
+            Exact::zero(),
+            Exact::one(),
+        ));
     MotionWorld::new(spec, vec![Exact::zero(), Exact::zero(), beta.clone()]).map_err(|e| {
         InverseError::Forward {
             what: "world",
@@ -130,11 +143,18 @@ impl VelocitySetup {
     /// The wavelengths of the first `k` returns at β: λ₀/D^j.
     pub fn wavelengths(&self, beta: f64, k: usize) -> Vec<f64> {
         let d = (1.0 - beta) / (1.0 + beta);
-        (1..=k).map(|j| self.wavelength / d.powi(j as i32)).collect()
+        (1..=k)
+            .map(|j| self.wavelength / d.powi(j as i32))
+            .collect()
     }
 
     fn range(&self) -> Result<ParameterRange, InverseError> {
-        ParameterRange::new("beta", self.beta_range.0, self.beta_range.1, self.beta_range.2)
+        ParameterRange::new(
+            "beta",
+            self.beta_range.0,
+            self.beta_range.1,
+            self.beta_range.2,
+        )
     }
 
     /// β from a time-train measurement of the first `k` returns (binned by `sensor`).

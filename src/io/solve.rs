@@ -406,7 +406,8 @@ pub struct VelocityReport {
 
 impl VelocityReport {
     /// The method text.
-    pub const METHOD: &'static str = "matching on the time train (sensor histogram) and on the returns' wavelengths";
+    pub const METHOD: &'static str =
+        "matching on the time train (sensor histogram) and on the returns' wavelengths";
 
     /// A report from the two matches.
     pub fn new(

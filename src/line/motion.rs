@@ -76,7 +76,11 @@ pub struct MotionWorldSpec {
     #[serde(default)]
     pub velocities: Vec<Velocity>,
     /// The emitted wavelength in nm (optional; terms then carry λ₀/D).
-    #[serde(with = "serde_exact::option", default, skip_serializing_if = "Option::is_none")]
+    #[serde(
+        with = "serde_exact::option",
+        default,
+        skip_serializing_if = "Option::is_none"
+    )]
     pub emitted_wavelength: Option<Exact>,
 }
 
@@ -251,7 +255,11 @@ impl MotionWorld {
     pub fn check_crossings(&self, horizon: Option<&Exact>) -> Result<(), MotionError> {
         let mut elements: Vec<(Exact, Exact, String)> = Vec::new();
         for (i, f) in self.world.interfaces().iter().enumerate() {
-            elements.push((f.position.clone(), self.velocities[i].clone(), format!("interfaces[{i}]")));
+            elements.push((
+                f.position.clone(),
+                self.velocities[i].clone(),
+                format!("interfaces[{i}]"),
+            ));
         }
         let mut start = Exact::zero();
         for (e, em) in self.world.emitters().iter().enumerate() {
@@ -261,7 +269,11 @@ impl MotionWorld {
             }
         }
         for (o, ob) in self.world.observers().iter().enumerate() {
-            elements.push((ob.position.clone(), Exact::zero(), format!("observers[{o}]")));
+            elements.push((
+                ob.position.clone(),
+                Exact::zero(),
+                format!("observers[{o}]"),
+            ));
         }
         elements.sort_by(|a, b| a.0.cmp(&b.0));
         // The first crossing, if any, is between neighbours at the start.
@@ -411,7 +423,11 @@ impl Engine<'_> {
             }
             match &world.kernels()[k] {
                 ScatteringKernel::Identity => {
-                    let next = if s > 0 { (k + 1 < n).then_some(k) } else { k.checked_sub(1) };
+                    let next = if s > 0 {
+                        (k + 1 < n).then_some(k)
+                    } else {
+                        k.checked_sub(1)
+                    };
                     match next {
                         Some(c) => {
                             cell = c;
@@ -440,9 +456,21 @@ impl Engine<'_> {
     /// Light leaving interface `j` at `t` in direction `s`.
     fn depart(&mut self, j: usize, t: &Exact, s: i8, level: u32, doppler: &Exact, weight: Exact) {
         let n = self.w.world.interfaces().len();
-        let cell = if s > 0 { (j + 1 < n).then_some(j) } else { j.checked_sub(1) };
+        let cell = if s > 0 {
+            (j + 1 < n).then_some(j)
+        } else {
+            j.checked_sub(1)
+        };
         match cell {
-            Some(c) => self.propagate(self.w.position(j, t), t.clone(), s, c, level, doppler, weight),
+            Some(c) => self.propagate(
+                self.w.position(j, t),
+                t.clone(),
+                s,
+                c,
+                level,
+                doppler,
+                weight,
+            ),
             None => self.escaped[j] += weight,
         }
     }
@@ -499,7 +527,15 @@ impl Engine<'_> {
                 .expect("validated: emitters lie inside a medium");
             for (s, energy) in [(-1i8, &e.to_left), (1, &e.to_right)] {
                 if !energy.is_zero() {
-                    self.propagate(e.position.clone(), e.start_time.clone(), s, cell, 0, &one, energy.clone());
+                    self.propagate(
+                        e.position.clone(),
+                        e.start_time.clone(),
+                        s,
+                        cell,
+                        0,
+                        &one,
+                        energy.clone(),
+                    );
                 }
             }
         }
@@ -518,7 +554,9 @@ impl Engine<'_> {
             }
             let (t, batch) = self.frontier.pop_first().expect("non-empty");
             let mut batch: Vec<(Key, Exact)> = batch.into_iter().collect();
-            batch.sort_by(|a, b| (a.0 .0, a.0 .1, a.0 .2, &a.0 .3).cmp(&(b.0 .0, b.0 .1, b.0 .2, &b.0 .3)));
+            batch.sort_by(|a, b| {
+                (a.0 .0, a.0 .1, a.0 .2, &a.0 .3).cmp(&(b.0 .0, b.0 .1, b.0 .2, &b.0 .3))
+            });
             let mut rest = batch.into_iter();
             while let Some((key, weight)) = rest.next() {
                 let stop = if threshold.as_ref().is_some_and(|th| {
@@ -613,7 +651,9 @@ pub fn render_motion<S: Scalar>(
                 weight: S::from_exact(w),
             })
             .collect();
-        terms.sort_by(|a, b| (&a.time, a.bounces, &a.doppler).cmp(&(&b.time, b.bounces, &b.doppler)));
+        terms.sort_by(|a, b| {
+            (&a.time, a.bounces, &a.doppler).cmp(&(&b.time, b.bounces, &b.doppler))
+        });
         // The merged train sums exactly, then converts.
         let mut merged: BTreeMap<(Exact, u32), Exact> = BTreeMap::new();
         for ((t, b, _), w) in seen {

@@ -498,7 +498,11 @@ impl SpectralInterface {
     }
 
     /// A side-symmetric partial interface.
-    pub fn partial(position: Exact, reflectance: SpectralValue, transmittance: SpectralValue) -> Self {
+    pub fn partial(
+        position: Exact,
+        reflectance: SpectralValue,
+        transmittance: SpectralValue,
+    ) -> Self {
         Self {
             from_left: Some(SpectralCoefficients {
                 reflectance,
@@ -649,7 +653,10 @@ impl SpectralWorld {
                             message: "a \"partial\" interface needs \"from_left\"".into(),
                         });
                     };
-                    for (side, c) in [("from_left", Some(left)), ("from_right", f.from_right.as_ref())] {
+                    for (side, c) in [
+                        ("from_left", Some(left)),
+                        ("from_right", f.from_right.as_ref()),
+                    ] {
                         if let Some(c) = c {
                             c.reflectance
                                 .validate(&format!("interfaces[{i}].{side}.reflectance"))?;
@@ -715,7 +722,10 @@ impl SpectralWorld {
 
     /// The phase and group index of every medium at `wavelength` (vacuum when the spec
     /// gives no media), and of the exterior.
-    pub fn dispersion(&self, wavelength: &Exact) -> Result<(Vec<Dispersion>, Dispersion), SpectralError> {
+    pub fn dispersion(
+        &self,
+        wavelength: &Exact,
+    ) -> Result<(Vec<Dispersion>, Dispersion), SpectralError> {
         let gaps = self.spec.interfaces.len().saturating_sub(1);
         let media = if self.spec.media.is_empty() {
             let vacuum = IndexModel::default();
@@ -760,7 +770,9 @@ impl SpectralWorld {
                     }
                 }
                 SpectralKind::Partial => {
-                    let eval = |side: &str, c: &SpectralCoefficients| -> Result<Coefficients, SpectralError> {
+                    let eval = |side: &str,
+                                c: &SpectralCoefficients|
+                     -> Result<Coefficients, SpectralError> {
                         Ok(Coefficients::new(
                             c.reflectance
                                 .at(&format!("interfaces[{i}].{side}.reflectance"), wavelength)?,
@@ -768,10 +780,13 @@ impl SpectralWorld {
                                 .at(&format!("interfaces[{i}].{side}.transmittance"), wavelength)?,
                         ))
                     };
-                    let left = f.from_left.as_ref().ok_or_else(|| SpectralError::BadModel {
-                        field: format!("interfaces[{i}]"),
-                        message: "a \"partial\" interface needs \"from_left\"".into(),
-                    })?;
+                    let left = f
+                        .from_left
+                        .as_ref()
+                        .ok_or_else(|| SpectralError::BadModel {
+                            field: format!("interfaces[{i}]"),
+                            message: "a \"partial\" interface needs \"from_left\"".into(),
+                        })?;
                     Interface {
                         position: p,
                         kind: InterfaceKind::Partial {
@@ -931,7 +946,8 @@ pub fn render_spectral<S: Scalar>(
         check_wavelength(&format!("wavelengths[{k}]"), w)?;
         let resolved = world.world_at(w)?;
         out.dispersion.push(world.dispersion(w)?.0);
-        out.renders.push(crate::line::render::<S>(&resolved, budget)?);
+        out.renders
+            .push(crate::line::render::<S>(&resolved, budget)?);
         out.wavelengths.push(w.clone());
     }
     Ok(out)
@@ -961,7 +977,11 @@ pub const NAMED_LINES: [(&str, &str); 5] = [
 /// # Ok::<(), tprf::scalar::ParseRationalError>(())
 /// ```
 pub fn parse_wavelengths(text: &str) -> Result<Vec<Exact>, SpectralError> {
-    let text = if text == "visible" { "400:700:31" } else { text };
+    let text = if text == "visible" {
+        "400:700:31"
+    } else {
+        text
+    };
     let number = |s: &str| -> Result<Exact, SpectralError> {
         let s = s.trim();
         let s = NAMED_LINES
@@ -987,7 +1007,8 @@ pub fn parse_wavelengths(text: &str) -> Result<Vec<Exact>, SpectralError> {
                     a.clone()
                 } else {
                     a.clone()
-                        + (b.clone() - a.clone()) * Exact::new((i as i64).into(), ((c - 1) as i64).into())
+                        + (b.clone() - a.clone())
+                            * Exact::new((i as i64).into(), ((c - 1) as i64).into())
                 }
             })
             .collect()

@@ -139,12 +139,19 @@ fn solve_velocity(a: &VelocityArgs) -> Result<SolveReport, String> {
     let beta = exact_arg("beta", &a.beta)?;
     let front = exact_arg("front-reflectance", &a.front_reflectance)?;
     if !(front > Exact::from_integer(0.into()) && front < Exact::from_integer(1.into())) {
-        return Err(format!("--front-reflectance: {} must lie strictly between 0 and 1", a.front_reflectance));
+        return Err(format!(
+            "--front-reflectance: {} must lie strictly between 0 and 1",
+            a.front_reflectance
+        ));
     }
     if !(1..=40).contains(&a.returns) {
         return Err(format!("--returns: {} must be between 1 and 40", a.returns));
     }
-    for (name, v) in [("sigma", a.sigma), ("wavelength", a.wavelength), ("wavelength-sigma", a.wavelength_sigma)] {
+    for (name, v) in [
+        ("sigma", a.sigma),
+        ("wavelength", a.wavelength),
+        ("wavelength-sigma", a.wavelength_sigma),
+    ] {
         if !(v.is_finite() && v > 0.0) {
             return Err(format!("--{name}: {v} must be a positive number"));
         }
@@ -168,8 +175,12 @@ fn solve_velocity(a: &VelocityArgs) -> Result<SolveReport, String> {
         .map_err(|e| e.to_string())?;
     let r = render_motion::<f64>(&world, &Budget::new().with_horizon(sensor.horizon()))
         .map_err(|e| e.to_string())?;
-    let m = noisy.measure(&r.render.tprfs[0], a.seed).map_err(|e| e.to_string())?;
-    let time = setup.estimate_time(&sensor, &m.noisy).map_err(|e| e.to_string())?;
+    let m = noisy
+        .measure(&r.render.tprfs[0], a.seed)
+        .map_err(|e| e.to_string())?;
+    let time = setup
+        .estimate_time(&sensor, &m.noisy)
+        .map_err(|e| e.to_string())?;
     // The spectral measurement: each return's wavelength λ₀/D^j (from the engine's exact
     // Doppler factors) plus seeded Gaussian error.
     let exact_wavelengths: Vec<f64> = r.doppler[0]
@@ -188,7 +199,9 @@ fn solve_velocity(a: &VelocityArgs) -> Result<SolveReport, String> {
         a.seed.wrapping_add(1),
     )
     .map_err(|e| e.to_string())?;
-    let spectral = setup.estimate_spectral(&wavelengths).map_err(|e| e.to_string())?;
+    let spectral = setup
+        .estimate_spectral(&wavelengths)
+        .map_err(|e| e.to_string())?;
     let table = precision_table(&setup, beta_f, a.returns).map_err(|e| e.to_string())?;
     let precision: Vec<VelocityPrecision> = table
         .iter()
