@@ -55,7 +55,7 @@ fn solve_velocity_writes_a_typed_report_and_a_plot() {
 fn solve_velocity_rejects_bad_input() {
     for (args, needle) in [
         (vec!["--beta", "1"], "|β| ≥ 1"),
-        (vec!["--beta", "-3/2"], "|β| ≥ 1"),
+        (vec!["--beta=-3/2"], "|β| ≥ 1"),
         (vec!["--front-reflectance", "1"], "--front-reflectance"),
         (vec!["--returns", "0"], "--returns"),
         (vec!["--sigma", "-1"], "--sigma"),
