@@ -58,7 +58,7 @@ fn solve_velocity_rejects_bad_input() {
         (vec!["--beta=-3/2"], "|β| ≥ 1"),
         (vec!["--front-reflectance", "1"], "--front-reflectance"),
         (vec!["--returns", "0"], "--returns"),
-        (vec!["--sigma", "-1"], "--sigma"),
+        (vec!["--sigma=-1"], "--sigma"),
         (vec!["--beta", "x"], "--beta"),
     ] {
         let mut all = vec!["solve", "velocity"];

@@ -43,8 +43,8 @@
 //!     .observer(Observer::new("o", q("3/2")?, q("1")?, q("0")?));
 //! let world = spec.build().unwrap();
 //! let r = render_spectral::<Exact>(&world, &[q("500")?], &Budget::new().with_max_bounces(2)).unwrap();
-//! let first = &r.renders[0].tprfs[0].terms.train().terms()[0];
-//! assert_eq!(first.time, q("1277/500")?);
+//! let train = r.renders[0].tprfs[0].terms.train();
+//! assert_eq!(train.terms()[0].time, q("1277/500")?);
 //! # Ok::<(), tprf::scalar::ParseRationalError>(())
 //! ```
 
