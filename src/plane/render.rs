@@ -1021,6 +1021,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
         absorbed,
         escaped,
         in_flight: ledger.in_flight,
+        work: Vec::new(),
     };
     let (tprfs, chains, observer_of) = collect(&scene, arrivals, &mut stats);
     Ok(PlaneRender {
