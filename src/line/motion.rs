@@ -345,10 +345,23 @@ pub struct MotionRender<S> {
 
 type Key = (usize, i8, u32, Exact); // interface, direction (+1/−1), bounces, doppler
 
+/// Where pending energy settles.
+#[derive(Debug, Clone, Copy)]
+enum Settle {
+    /// Absorbed by the medium of this cell.
+    Medium,
+    /// Escaped through this (virtual end) interface.
+    Escape,
+}
+
 struct Engine<'a> {
     w: &'a MotionWorld,
     budget: &'a Budget,
     frontier: BTreeMap<Exact, HashMap<Key, Exact>>,
+    /// Energy that reaches a medium or leaves the world after the moment it was launched
+    /// (behind virtual interfaces): booked when the run's time reaches it, as the static
+    /// engine does, so a horizon leaves it in flight.
+    pending: BTreeMap<Exact, Vec<(Settle, usize, Exact)>>,
     absorbed_interface: Vec<Exact>,
     absorbed_medium: Vec<Exact>,
     escaped: Vec<Exact>,
@@ -381,6 +394,7 @@ impl Engine<'_> {
     ) {
         let world = &self.w.world;
         let n = world.interfaces().len();
+        let launched = t.clone();
         loop {
             let k = if s > 0 { cell + 1 } else { cell };
             let medium = &world.media()[cell];
@@ -417,8 +431,16 @@ impl Engine<'_> {
                 }
             }
             if !medium.transmittance.is_one() {
-                self.absorbed_medium[cell] +=
-                    weight.clone() * (Exact::one() - medium.transmittance.clone());
+                let lost = weight.clone() * (Exact::one() - medium.transmittance.clone());
+                if t == launched {
+                    self.absorbed_medium[cell] += lost;
+                } else if !lost.is_zero() {
+                    // Entered through a virtual interface at t: booked when t is reached.
+                    self.pending
+                        .entry(t.clone())
+                        .or_default()
+                        .push((Settle::Medium, cell, lost));
+                }
                 weight *= &medium.transmittance;
             }
             match &world.kernels()[k] {
@@ -435,7 +457,14 @@ impl Engine<'_> {
                             t = tm;
                         }
                         None => {
-                            self.escaped[k] += weight;
+                            // Leaves the world through a virtual end at tm: booked then.
+                            if !weight.is_zero() {
+                                self.pending.entry(tm).or_default().push((
+                                    Settle::Escape,
+                                    k,
+                                    weight,
+                                ));
+                            }
                             return;
                         }
                     }
@@ -507,6 +536,9 @@ impl Engine<'_> {
 
     fn in_flight(&self) -> Exact {
         let mut total = self.parked.clone();
+        for p in self.pending.values().flatten() {
+            total += &p.2;
+        }
         for m in self.frontier.values() {
             for w in m.values() {
                 total += w;
@@ -540,15 +572,35 @@ impl Engine<'_> {
         self.peak = self.live();
         let threshold = self.budget.energy_threshold.clone();
         loop {
-            let Some((t, _)) = self.frontier.first_key_value() else {
-                return if self.parked.is_zero() {
-                    StopReason::Exhausted
-                } else {
-                    StopReason::BounceLimit
-                };
+            let next_event = self.frontier.first_key_value().map(|(t, _)| t.clone());
+            let next_settle = self.pending.first_key_value().map(|(t, _)| t.clone());
+            let next = match (&next_event, &next_settle) {
+                (Some(a), Some(b)) => a.min(b).clone(),
+                (Some(a), None) => a.clone(),
+                (None, Some(b)) => b.clone(),
+                (None, None) => {
+                    return if self.parked.is_zero() {
+                        StopReason::Exhausted
+                    } else {
+                        StopReason::BounceLimit
+                    };
+                }
             };
-            if self.budget.horizon.as_ref().is_some_and(|h| t > h) {
+            if self.budget.horizon.as_ref().is_some_and(|h| next > *h) {
                 return StopReason::Horizon;
+            }
+            // Settlements first: they are booked whatever budget binds at this time.
+            if next_settle.as_ref() == Some(&next) {
+                let (_, due) = self.pending.pop_first().expect("non-empty");
+                for (kind, site, w) in due {
+                    match kind {
+                        Settle::Medium => self.absorbed_medium[site] += w,
+                        Settle::Escape => self.escaped[site] += w,
+                    }
+                }
+            }
+            if next_event.as_ref() != Some(&next) {
+                continue;
             }
             let (t, batch) = self.frontier.pop_first().expect("non-empty");
             let mut batch: Vec<(Key, Exact)> = batch.into_iter().collect();
@@ -601,6 +653,7 @@ pub fn render_motion<S: Scalar>(
         w: world,
         budget,
         frontier: BTreeMap::new(),
+        pending: BTreeMap::new(),
         absorbed_interface: vec![Exact::zero(); n],
         absorbed_medium: vec![Exact::zero(); world.world.media().len()],
         escaped: vec![Exact::zero(); n],
@@ -634,7 +687,14 @@ pub fn render_motion<S: Scalar>(
     let complete_until = match reason {
         StopReason::Exhausted | StopReason::BounceLimit => None,
         StopReason::Horizon => budget.horizon.clone(),
-        _ => engine.frontier.first_key_value().map(|(t, _)| t.clone()),
+        _ => {
+            let e = engine.frontier.first_key_value().map(|(t, _)| t.clone());
+            let p = engine.pending.first_key_value().map(|(t, _)| t.clone());
+            match (e, p) {
+                (Some(a), Some(b)) => Some(a.min(b)),
+                (a, b) => a.or(b),
+            }
+        }
     };
     let mut doppler = Vec::new();
     let mut tprfs = Vec::new();
