@@ -10,53 +10,15 @@
 //!
 //! Each figure is the best of several runs, timed with `std::time::Instant`.
 
+mod common;
+use common::{best_of, stack};
+
 use num_bigint::BigInt;
-use rand::rngs::StdRng;
-use rand::{Rng, SeedableRng};
-use std::time::{Duration, Instant};
+use rand::Rng;
 use tprf::line::closed_form::{ClosedForm, ClosedFormOptions};
-use tprf::line::{render, Emitter, Interface, Observer, World, WorldSpec};
+use tprf::line::{render, World};
 use tprf::scalar::ratio;
 use tprf::{Budget, Exact, Scalar};
-
-/// A stack of `n` side-symmetric lossless interfaces with dyadic reflectances k/256 from x = 4
-/// on, gaps from `gaps`, an emitter at 1 and an observer at 2 reading the reflection (the
-/// transport benchmark's stack; integer positions, so q = 1).
-fn stack(n: usize, seed: u64, gaps: impl Fn(&mut StdRng) -> i64) -> World {
-    let mut rng = StdRng::seed_from_u64(seed);
-    let mut spec = WorldSpec::new("stack").interface(Interface::virtual_at(ratio(0, 1)));
-    let mut x = 4i64;
-    for _ in 0..n {
-        let r = rng.random_range(8..=128);
-        spec = spec.interface(Interface::partial(
-            ratio(x, 1),
-            ratio(r, 256),
-            ratio(256 - r, 256),
-        ));
-        x += gaps(&mut rng);
-    }
-    spec.emitter(Emitter::new(ratio(1, 1), ratio(0, 1), ratio(1, 1)))
-        .observer(Observer::new(
-            "front",
-            ratio(2, 1),
-            ratio(0, 1),
-            ratio(1, 1),
-        ))
-        .build()
-        .expect("valid stack")
-}
-
-fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
-    let mut best = Duration::MAX;
-    let mut out = None;
-    for _ in 0..runs {
-        let start = Instant::now();
-        let r = f();
-        best = best.min(start.elapsed());
-        out = Some(r);
-    }
-    (best, out.expect("at least one run"))
-}
 
 fn solve_table() {
     println!("## P/Q for stacks (q = 1)\n");

@@ -14,9 +14,11 @@
 //!
 //! Each figure is the best of several runs, timed with `std::time::Instant`.
 
+mod common;
+use common::best_of;
+
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use std::time::{Duration, Instant};
 use tprf::line::{render, Emitter, Interface, Observer, World, WorldSpec};
 use tprf::scalar::ratio;
 use tprf::{format_exact, parse_exact, Budget, Exact, Scalar};
@@ -57,18 +59,6 @@ fn dyadic_gap(rng: &mut StdRng) -> Exact {
 fn decimal_gap(rng: &mut StdRng) -> Exact {
     let scale = 10_000_000_000_000_000i64; // 10^16
     ratio(rng.random_range(scale / 2..=3 * scale / 2), scale)
-}
-
-fn best_of<T>(runs: usize, mut f: impl FnMut() -> T) -> (Duration, T) {
-    let mut best = Duration::MAX;
-    let mut out = None;
-    for _ in 0..runs {
-        let start = Instant::now();
-        let r = f();
-        best = best.min(start.elapsed());
-        out = Some(r);
-    }
-    (best, out.expect("at least one run"))
 }
 
 fn throughput<S: Scalar>(name: &str, world: &World, events: u64, runs: usize) {
