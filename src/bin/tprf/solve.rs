@@ -776,10 +776,10 @@ pub fn demo(out: &Path) -> Result<(), String> {
         true,
     )?;
     write("layers-exact.json", &v)?;
+    let j = view(&v);
     println!(
         "solve layers --exact: {} (equal: {})",
-        view(&v)["estimate"],
-        view(&v)["recovered_world_equals_original"]
+        j["estimate"], j["recovered_world_equals_original"]
     );
     let (v, r, data) = solve_layers(
         &input(p, "gaussian:0.02", "0,0.01,400", "gaussian:0.001"),
@@ -819,11 +819,8 @@ pub fn demo(out: &Path) -> Result<(), String> {
         )
         .map_err(|e| e.to_string())?;
     }
-    println!(
-        "solve layers: {} (errors {})",
-        view(&v)["estimate"],
-        view(&v)["errors"]
-    );
+    let j = view(&v);
+    println!("solve layers: {} (errors {})", j["estimate"], j["errors"]);
 
     // SSS from the engine's microgeometry world (dx = 1/80).
     let rod = RodModel::new(0.3, 2.0).map_err(|e| e.to_string())?;
