@@ -67,8 +67,14 @@ pub fn load_world(path: &Path) -> Result<World, WorldError> {
                 .unwrap_or_else(|| other.to_string()),
         },
     })?;
-    parse_world(&text).map_err(|e| WorldError::InFile {
-        file,
+    parse_world_file(path, &text)
+}
+
+/// Parses and validates the text of the world file `path` (already read, for example with
+/// [`json::read_input`]); every error names the file.
+pub fn parse_world_file(path: &Path, text: &str) -> Result<World, WorldError> {
+    parse_world(text).map_err(|e| WorldError::InFile {
+        file: path.display().to_string(),
         error: Box::new(e),
     })
 }

@@ -16,25 +16,31 @@
 //! | times: rational, float, and (for 2D) certified | [`time`] |
 //! | the response: impulse trains Σ wᵢ δ(t − τᵢ) and bounce layers | [`response`] |
 //! | budgets, stop reasons, the energy ledger, the render result | [`transport`] |
+//! | two-sided elements: which side's coefficients light reads | [`sided`] |
 //! | the 1D model: line worlds, `Propagate`/`Scatter`, the Neumann series, wavefront trees, the steady state, line figures | [`line`] |
+//! | the 2D model: scenes of segments, media, emitters, observers and cameras, beam tracing, streak images, light in flight | [`plane`] |
 //! | sensors: envelopes, kernels, bins, ambient light, noise | [`sensor`] |
 //! | inverse applications: matching, ranging, peeling, subsurface scattering | [`inverse`] |
 //! | files: world JSON, reports | [`io`] |
 //! | numerics: quadrature, optimisation, special functions, interval arithmetic | [`numerics`] |
 //! | figures shared by every dimension | [`plot`] |
 //! | the built-in worlds | [`builtin`] |
+//! | exact references for other renderers (mitransient scenes with their exact histograms) | [`export`] |
 #![deny(missing_docs)]
 #![forbid(unsafe_code)]
 
 pub mod builtin;
+pub mod export;
 pub mod inverse;
 pub mod io;
 pub mod line;
 pub mod numerics;
+pub mod plane;
 pub mod plot;
 pub mod response;
 pub mod scalar;
 pub mod sensor;
+pub mod sided;
 pub mod time;
 pub mod transport;
 

@@ -6,8 +6,8 @@
 use std::path::Path;
 use std::process::{Command, Stdio};
 
-mod common;
-use common::*;
+mod cli_support;
+use cli_support::*;
 
 // ---------------------------------------------------------------------------------------
 // 1. Output files.

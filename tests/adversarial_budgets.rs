@@ -3,8 +3,8 @@
 //! they are grown, measurements that say how much energy their bins may miss and solvers
 //! that refuse them, solver ranges outside physics, "no signal", and `--f64` reports.
 
-mod common;
-use common::*;
+mod cli_support;
+use cli_support::*;
 
 /// A closed lossless cavity: mirrors (R = 1) at 0 and 2, a half-silvered plate (R = T = 1/2)
 /// at 1, a unit pulse at 1/3 sent right and an observer at 1/7. Nothing is absorbed and

@@ -126,6 +126,11 @@ pub struct ObserverReport {
     /// The camera pixel, for cameras.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pixel: Option<usize>,
+    /// What the observer's reading means (REFERENCE §12), where the scene says: `"cosine"`,
+    /// `"two_sided"` or `"fluence"` with a sentence, e.g. `"cosine: one-sided cosine meter:
+    /// …"` (2D scenes; 1D observers read the energy passing them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub definition: Option<String>,
     /// Σ wᵢ of the Dirac terms.
     pub total: Number,
     /// The total mass of the continuous terms, when there are any.
@@ -173,12 +178,19 @@ pub struct LedgerReport {
     pub escaped: Number,
     /// In flight at the stop.
     pub in_flight: Number,
-    /// emitted − absorbed − escaped − in flight (exactly 0 in exact mode).
+    /// emitted + work − absorbed − escaped − in flight (exactly 0 in exact mode).
     pub imbalance: Number,
+    /// A bound on |imbalance| the render proves, where it is not exact (2D: the certified
+    /// error of the beams' energies).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error_bound: Option<f64>,
     /// Absorbed by each element.
     pub absorbed_by: Vec<AccountReport>,
     /// Escaped at each element.
     pub escaped_by: Vec<AccountReport>,
+    /// The work done on the light by each moving element (absent for static scenes).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub work_by: Vec<AccountReport>,
 }
 
 impl LedgerReport {
@@ -198,8 +210,10 @@ impl LedgerReport {
             escaped: Number::of(&ledger.escaped()),
             in_flight: Number::of(&ledger.in_flight),
             imbalance: Number::of(&ledger.imbalance()),
+            error_bound: None,
             absorbed_by: list(&ledger.absorbed),
             escaped_by: list(&ledger.escaped),
+            work_by: list(&ledger.work),
         }
     }
 
@@ -221,6 +235,7 @@ impl LedgerReport {
             absorbed: list(&self.absorbed_by, "absorbed_by")?,
             escaped: list(&self.escaped_by, "escaped_by")?,
             in_flight: self.in_flight.value("ledger.in_flight")?,
+            work: list(&self.work_by, "work_by")?,
         })
     }
 }
@@ -343,6 +358,7 @@ impl RenderReport {
             observers.push(ObserverReport {
                 observer: tprf.observer.clone(),
                 pixel: tprf.pixel,
+                definition: None,
                 total: Number::of(&total),
                 continuous_total,
                 // In f64 mode the exact steady state is written as its f64 only.

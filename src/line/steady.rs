@@ -138,19 +138,19 @@ pub fn steady_state_within(world: &World, max_digits: u64) -> Result<SteadyState
     // interface; an escape interface sends nothing on.
     let sides = |j: usize| -> [(Exact, Exact); 2] {
         match &kernels[j] {
-            ScatteringKernel::Scatter {
-                from_left,
-                from_right,
-            } => [
-                (
-                    from_left.reflectance.clone(),
-                    from_left.transmittance.clone(),
-                ),
-                (
-                    from_right.reflectance.clone(),
-                    from_right.transmittance.clone(),
-                ),
-            ],
+            ScatteringKernel::Scatter(sides) => {
+                let (from_left, from_right) = (&sides.minus, &sides.plus);
+                [
+                    (
+                        from_left.reflectance.clone(),
+                        from_left.transmittance.clone(),
+                    ),
+                    (
+                        from_right.reflectance.clone(),
+                        from_right.transmittance.clone(),
+                    ),
+                ]
+            }
             _ => [
                 (Exact::zero(), Exact::zero()),
                 (Exact::zero(), Exact::zero()),
@@ -320,7 +320,7 @@ fn read_off(
         for (o, _, f) in &hop.observers {
             seen[*o] += energy.clone() * f.clone();
         }
-        for (m, f) in &hop.absorbed {
+        for (m, _, f) in &hop.absorbed {
             ledger.absorbed_by_medium[*m] += energy.clone() * f.clone();
         }
         if hop.target.is_none() {
@@ -343,11 +343,12 @@ fn read_off(
             }
             match k {
                 ScatteringKernel::Escape => ledger.escaped_by_interface[j] += arrived,
-                ScatteringKernel::Scatter {
-                    from_left,
-                    from_right,
-                } => {
-                    let side = if d == RIGHT { from_left } else { from_right };
+                ScatteringKernel::Scatter(sides) => {
+                    let side = if d == RIGHT {
+                        &sides.minus
+                    } else {
+                        &sides.plus
+                    };
                     ledger.absorbed_by_interface[j] += &(arrived.clone() * side.absorptance());
                     // Reflected back against the direction of travel, transmitted along it.
                     for (e, c) in [(1 - d, &side.reflectance), (d, &side.transmittance)] {
@@ -417,11 +418,12 @@ pub fn steady_state_dense(world: &World) -> Result<SteadyState, SteadyError> {
     let mut b = vec![Exact::zero(); n];
     let departures = |j: usize, d: usize| -> Vec<(usize, Exact)> {
         match &kernels[j] {
-            ScatteringKernel::Scatter {
-                from_left,
-                from_right,
-            } => {
-                let side = if d == RIGHT { from_left } else { from_right };
+            ScatteringKernel::Scatter(sides) => {
+                let side = if d == RIGHT {
+                    &sides.minus
+                } else {
+                    &sides.plus
+                };
                 vec![
                     (1 - d, side.reflectance.clone()),
                     (d, side.transmittance.clone()),

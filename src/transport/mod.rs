@@ -13,6 +13,7 @@ use crate::time::Time;
 use num_traits::Zero;
 use serde::{Deserialize, Serialize};
 use std::borrow::Cow;
+use std::sync::Arc;
 
 /// The budgets of a run. Every field is a limit; the first that binds stops the run.
 ///
@@ -44,6 +45,11 @@ pub struct Budget {
     /// The estimate is documented in [`memory`]; `None` means no limit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_memory: Option<u64>,
+    /// Polled now and then by long runs; when it answers `true` the run stops with
+    /// [`StopReason::Interrupted`] (Ctrl-C in the Python bindings). Not part of the
+    /// serialised budget.
+    #[serde(skip)]
+    pub interrupt: Option<Interrupt>,
 }
 
 /// The default memory budget of a run: 2 GiB.
@@ -69,6 +75,54 @@ pub mod memory {
     pub const TERM_BYTES: u64 = 512;
 }
 
+/// A request to stop a run early, polled by the engine every [`Interrupt::EVERY`] events.
+///
+/// # Example
+/// ```
+/// use std::sync::{Arc, atomic::{AtomicBool, Ordering}};
+/// use tprf::{Budget, StopReason};
+/// use tprf::transport::Interrupt;
+/// let stop = Arc::new(AtomicBool::new(true)); // already requested: the run stops at once
+/// let flag = stop.clone();
+/// let budget = Budget::new().with_interrupt(Interrupt::new(move || flag.load(Ordering::Relaxed)));
+/// let world = tprf::builtin::world("seed-two-walls").unwrap(); // an endless series
+/// let r = tprf::line::render::<f64>(&world, &budget).unwrap();
+/// assert_eq!(r.stop.reason, StopReason::Interrupted);
+/// stop.store(false, Ordering::Relaxed);
+/// let r = tprf::line::render::<f64>(&world, &budget.clone().with_max_bounces(8)).unwrap();
+/// assert_eq!(r.stop.reason, StopReason::BounceLimit);
+/// ```
+#[derive(Clone)]
+pub struct Interrupt(Arc<dyn Fn() -> bool + Send + Sync>);
+
+impl Interrupt {
+    /// How many propagation events pass between two polls.
+    pub const EVERY: u64 = 4096;
+
+    /// An interrupt that asks `check` (`true`: stop).
+    pub fn new(check: impl Fn() -> bool + Send + Sync + 'static) -> Self {
+        Interrupt(Arc::new(check))
+    }
+
+    /// Whether a stop is requested now.
+    pub fn requested(&self) -> bool {
+        (self.0)()
+    }
+}
+
+impl std::fmt::Debug for Interrupt {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("Interrupt")
+    }
+}
+
+/// Budgets compare by their limits: any two interrupts are equal.
+impl PartialEq for Interrupt {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
 impl Default for Budget {
     fn default() -> Self {
         Self::new()
@@ -86,6 +140,7 @@ impl Budget {
             max_events: 10_000_000,
             max_terms: None,
             max_memory: Some(DEFAULT_MAX_MEMORY),
+            interrupt: None,
         }
     }
 
@@ -130,6 +185,12 @@ impl Budget {
         self.max_memory = bytes;
         self
     }
+
+    /// Sets the interrupt check (builder style).
+    pub fn with_interrupt(mut self, interrupt: Interrupt) -> Self {
+        self.interrupt = Some(interrupt);
+        self
+    }
 }
 
 /// Why a run stopped.
@@ -150,6 +211,8 @@ pub enum StopReason {
     TermLimit,
     /// Going on would exceed the memory budget ([`Budget::max_memory`]).
     MemoryLimit,
+    /// The budget's [`Interrupt`] asked the run to stop.
+    Interrupted,
 }
 
 /// How a run ended.
@@ -203,10 +266,14 @@ pub struct Account<S> {
     pub energy: S,
 }
 
-/// Where the energy went: emitted = absorbed + escaped + in flight.
+/// Where the energy went: emitted + work = absorbed + escaped + in flight.
 ///
 /// Accounts are kept per element ([`Element`]), in the scene's order, every element listed
 /// (zeros included) so that two ledgers of one scene line up.
+///
+/// `work` is the energy that moving elements gave to the light (negative when the light
+/// did work on them, e.g. reflection from a receding mirror); it is empty for static
+/// scenes, where the ledger reads emitted = absorbed + escaped + in flight.
 ///
 /// # Example
 /// ```
@@ -229,6 +296,9 @@ pub struct EnergyLedger<S> {
     pub escaped: Vec<Account<S>>,
     /// Still travelling when the run stopped (including wavefronts held at the bounce limit).
     pub in_flight: S,
+    /// The work done on the light by each moving element (signed; empty in static scenes).
+    #[serde(default = "Vec::new", skip_serializing_if = "Vec::is_empty")]
+    pub work: Vec<Account<S>>,
 }
 
 impl<S: Scalar> EnergyLedger<S> {
@@ -257,7 +327,13 @@ impl<S: Scalar> EnergyLedger<S> {
             absorbed,
             escaped: accounts(escaped_by_interface, Element::Interface),
             in_flight,
+            work: Vec::new(),
         }
+    }
+
+    /// All work done on the light by moving elements (zero in static scenes).
+    pub fn work(&self) -> S {
+        sum(&self.work)
     }
 
     /// All energy absorbed.
@@ -298,9 +374,13 @@ impl<S: Scalar> EnergyLedger<S> {
             .collect()
     }
 
-    /// emitted − absorbed − escaped − in flight: zero in exact mode, rounding-small in f64.
+    /// emitted + work − absorbed − escaped − in flight: zero in exact mode, rounding-small
+    /// in f64.
     pub fn imbalance(&self) -> S {
-        self.emitted.clone() - self.absorbed() - self.escaped() - self.in_flight.clone()
+        self.emitted.clone() + self.work()
+            - self.absorbed()
+            - self.escaped()
+            - self.in_flight.clone()
     }
 
     /// The same ledger in `f64`.
@@ -318,6 +398,7 @@ impl<S: Scalar> EnergyLedger<S> {
             absorbed: f(&self.absorbed),
             escaped: f(&self.escaped),
             in_flight: self.in_flight.to_f64(),
+            work: f(&self.work),
         }
     }
 }

@@ -8,6 +8,10 @@
 //! plot of every observer, its per-bounce decomposition (linear and log), a streak image,
 //! and a simulated measurement (Gaussian pulse, box bins, ambient light, noise) of the first
 //! observer, as JSON and CSV and as a figure of the stems under the measured signal.
+//!
+//! For every built-in 2D scene (`examples/scenes/`) it writes the `tprf-render/2` report,
+//! the scene diagram with the traced chains, each camera's streak image (PNG and `.npy`)
+//! and the light-in-flight frames with their animated GIF.
 
 use crate::measure::plot_measurement;
 use crate::{json_text, ui};
@@ -181,6 +185,7 @@ pub fn demo(out: &Path) -> Result<(), String> {
             .ok_or_else(|| format!("{}: no such built-in world", f.stem))?;
         figures(&mut stage, f, &world)?;
     }
+    crate::plane::demo(&mut stage)?;
     ui::note("demo: solve");
     crate::solve::demo(&mut stage)?;
     let _ = writeln!(

@@ -1,7 +1,10 @@
 //! The `tprf` command line: render, steady, tree and demo (see `tprf --help`).
 
+mod closed_form;
 mod demo;
+mod export;
 mod measure;
+mod plane;
 mod solve;
 mod ui;
 
@@ -19,7 +22,7 @@ use tprf::{parse_exact, Budget, Exact, Scalar};
 #[command(
     name = "tprf",
     version,
-    about = "Exact transient light transport: the Transient Photometric Response Function of 1D worlds"
+    about = "Exact transient light transport: the Transient Photometric Response Function of 1D worlds and 2D scenes"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -30,8 +33,12 @@ struct Cli {
 #[allow(clippy::large_enum_variant)] // parsed once; boxing would only obscure clap's derive
 enum Command {
     /// Render a world's TPRFs and write them as JSON (exact values beside f64).
+    ///
+    /// A 2D scene (`"dimension": 2`) gives one TPRF per point observer and per camera
+    /// pixel, with exact or certified times and f64 weights (--f64 and --no-steady do not
+    /// apply).
     Render {
-        /// The world file (JSON; see the README for the format).
+        /// The world file (JSON; see the README for the format): a 1D world or a 2D scene.
         world: PathBuf,
         #[command(flatten)]
         budget: BudgetArgs,
@@ -41,6 +48,14 @@ enum Command {
         /// Skip the exact steady state (the fraction of the total the train holds).
         #[arg(long)]
         no_steady: bool,
+        /// Render by the recurrence of the closed form (a second engine: every bounce count
+        /// summed, so --bounces does not apply; needs --horizon), writing `tprf-series/1`
+        /// with each observer's exact missing energy.
+        #[arg(long)]
+        closed_form: bool,
+        /// With --closed-form: the largest degree of Q (in quanta) to accept.
+        #[arg(long, default_value_t = tprf::line::closed_form::DEFAULT_MAX_DEGREE)]
+        max_degree: usize,
         /// The report format: 2 (`tprf-render/2`, the default, for any dimension) or 1 (the
         /// original 1D `tprf-render/1`).
         #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(1..=2))]
@@ -64,9 +79,9 @@ enum Command {
         #[arg(long, short)]
         output: Option<PathBuf>,
     },
-    /// Write the explicit (unmerged) wavefront tree as JSON.
+    /// Write the explicit (unmerged) wavefront tree as JSON (for a 2D scene, the beam tree).
     Tree {
-        /// The world file.
+        /// The world file (a 1D world or a 2D scene).
         world: PathBuf,
         /// Grow the tree to this many scatterings.
         #[arg(long, default_value_t = 3, allow_hyphen_values = true)]
@@ -90,10 +105,16 @@ enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
+    /// Every observer's TPRF as an exact rational generating function P(z)/Q(z): the
+    /// recurrence, the steady state, the certified dominant pole, the printed closed form.
+    ClosedForm(closed_form::ClosedFormArgs),
     /// Measure one observer's TPRF with a simulated sensor (pulse, response, bins, noise).
     Measure(Box<measure::MeasureArgs>),
     /// Inverse applications: range finding, hidden interfaces, subsurface scattering.
     Solve(solve::SolveArgs),
+    /// Exact references for other renderers: `export mitsuba` writes a mitransient scene and
+    /// the exact histogram it converges to.
+    Export(export::ExportArgs),
 }
 
 #[derive(Args)]
@@ -208,7 +229,7 @@ pub(crate) fn json_text(value: &impl serde::Serialize) -> Result<String, String>
 
 /// The outputs of a command that reads `inputs` and writes one document to `output`:
 /// checked (and, for files, a temporary made) before any work starts.
-fn single_output(
+pub(crate) fn single_output(
     inputs: &[&Path],
     output: &Option<PathBuf>,
 ) -> Result<(Outputs, tprf::io::output::OutputId), String> {
@@ -223,7 +244,7 @@ fn single_output(
 }
 
 /// Fills the single output and writes it.
-fn finish(
+pub(crate) fn finish(
     mut outputs: Outputs,
     id: tprf::io::output::OutputId,
     text: String,
@@ -272,13 +293,25 @@ fn run(cli: Cli) -> Result<(), String> {
             budget,
             f64,
             no_steady,
+            closed_form,
+            max_degree,
             report_format,
             output,
         } => {
             let (outputs, id) = single_output(&[&world], &output)?;
-            let world = load_world(&world).map_err(|e| e.to_string())?;
+            let text = tprf::io::json::read_input(&world).map_err(|e| e.to_string())?;
+            if tprf::plane::is_scene_json(&text) {
+                return plane::render_cmd(&world, &text, &budget, report_format, outputs, id);
+            }
+            let world = tprf::io::parse_world_file(&world, &text).map_err(|e| e.to_string())?;
             let budget = budget.budget()?;
-            let text = if f64 {
+            let text = if closed_form {
+                if f64 {
+                    closed_form::render_series::<f64>(&world, &budget, max_degree)?
+                } else {
+                    closed_form::render_series::<Exact>(&world, &budget, max_degree)?
+                }
+            } else if f64 {
                 render_report::<f64>(&world, &budget, !no_steady, report_format)?
             } else {
                 render_report::<Exact>(&world, &budget, !no_steady, report_format)?
@@ -304,14 +337,20 @@ fn run(cli: Cli) -> Result<(), String> {
         } => {
             let max_memory = parse_size("max-memory", &max_memory)?;
             let (outputs, id) = single_output(&[&world], &output)?;
-            let world = load_world(&world).map_err(|e| e.to_string())?;
+            let text = tprf::io::json::read_input(&world).map_err(|e| e.to_string())?;
+            if tprf::plane::is_scene_json(&text) {
+                return plane::tree_cmd(&world, &text, bounces, max_nodes, max_memory, outputs, id);
+            }
+            let world = tprf::io::parse_world_file(&world, &text).map_err(|e| e.to_string())?;
             let tree = tprf::line::wavefront_tree_within(&world, bounces, max_nodes, max_memory)
                 .map_err(|e| e.to_string())?;
             finish(outputs, id, json_text(&tree)?)
         }
         Command::Demo { out } => demo::demo(&out),
+        Command::ClosedForm(args) => closed_form::run(&args),
         Command::Measure(args) => measure::run(*args),
         Command::Solve(args) => solve::run(&args),
+        Command::Export(args) => export::run(&args),
     }
 }
 

@@ -17,14 +17,15 @@ use clap::Args;
 use num_traits::Zero;
 use serde::Serialize;
 use std::path::PathBuf;
-use tprf::io::load_world;
 use tprf::io::output::Outputs;
+use tprf::io::parse_world_file;
+use tprf::line::closed_form::{ClosedForm, ClosedFormOptions, CompleteMeasurement};
 use tprf::line::render;
-use tprf::plot::{plot_tprf, Image, ImageFormat, ImageTarget, Overlay};
+use tprf::plot::{plot_tprf, Image, ImageFormat, ImageTarget, Overlay, Stems};
 use tprf::sensor::{
     output, Bins, Completeness, Envelope, Measurement, Noise, OutputFormat, Sensor,
 };
-use tprf::{parse_exact, Exact, LayeredTrain, Scalar, Stop};
+use tprf::{parse_exact, Exact, Scalar, Stop};
 
 /// The options of `tprf measure`.
 #[derive(Args)]
@@ -38,16 +39,17 @@ Example:
       --bins 0,0.01,1600 --ambient 1/100 --noise shot:scale=1e5 --noise gaussian:0.0005 \\
       --seed 7 -o m.csv --plot m.png")]
 pub struct MeasureArgs {
-    /// The world file (JSON).
-    world: PathBuf,
-    /// The observer to measure (default: the world's first observer).
+    /// The world file (JSON): a 1D world or a 2D scene (`"dimension": 2`).
+    pub(crate) world: PathBuf,
+    /// The observer to measure (default: the world's first observer). In a 2D scene, a
+    /// camera gives a streak image: every pixel measured into the bins (pixels × bins).
     #[arg(long)]
-    observer: Option<String>,
+    pub(crate) observer: Option<String>,
     #[command(flatten)]
-    budget: BudgetArgs,
+    pub(crate) budget: BudgetArgs,
     /// Compute the train in f64 instead of exact rationals (no exact expectations then).
     #[arg(long)]
-    f64: bool,
+    pub(crate) f64: bool,
     /// The light pulse envelope: dirac, box:WIDTH, gaussian:SIGMA or exp:DECAY (optical path
     /// length, or with a time unit such as gaussian:50ps).
     #[arg(
@@ -56,7 +58,7 @@ pub struct MeasureArgs {
         value_name = "SPEC",
         allow_hyphen_values = true
     )]
-    pulse: Envelope,
+    pub(crate) pulse: Envelope,
     /// The detector response (impulse response / timing jitter), same syntax as --pulse.
     #[arg(
         long,
@@ -64,31 +66,43 @@ pub struct MeasureArgs {
         value_name = "SPEC",
         allow_hyphen_values = true
     )]
-    response: Envelope,
+    pub(crate) response: Envelope,
     /// The bins: START,WIDTH,COUNT in optical path length, or with a time unit
     /// (e.g. 0,0.01,1000 or 0,10ps,2000).
     #[arg(long, value_name = "START,WIDTH,COUNT", allow_hyphen_values = true)]
-    bins: Bins,
+    pub(crate) bins: Bins,
     /// Ambient flux: energy per unit optical path length added to every bin (e.g. 1/100).
     #[arg(long, value_name = "FLUX", value_parser = parse_flux, allow_hyphen_values = true)]
-    ambient: Option<Exact>,
+    pub(crate) ambient: Option<Exact>,
     /// A noise source, applied in order shot/dark, Gaussian, quantisation (repeatable):
     /// gaussian:SIGMA, shot:scale=K or shot:wavelength=M, dark:rate=R,scale=K,
     /// quantise:bits=B,full_scale=F.
     #[arg(long, value_name = "SPEC", allow_hyphen_values = true)]
-    noise: Vec<Noise>,
+    pub(crate) noise: Vec<Noise>,
     /// The seed of the noise.
     #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
-    seed: u64,
+    pub(crate) seed: u64,
     /// The output format (default: from the extension of -o, else json).
     #[arg(long, value_name = "json|csv|npy")]
-    format: Option<OutputFormat>,
+    pub(crate) format: Option<OutputFormat>,
     /// Write to this file instead of standard output (required for npy).
     #[arg(long, short)]
-    output: Option<PathBuf>,
+    pub(crate) output: Option<PathBuf>,
     /// Also draw the TPRF stems with the measurement over them (.svg or .png).
     #[arg(long, value_name = "FILE")]
-    plot: Option<PathBuf>,
+    pub(crate) plot: Option<PathBuf>,
+    /// Render the train by the recurrence of the closed form instead of the event engine
+    /// (every bounce count summed: --bounces does not apply).
+    #[arg(long)]
+    pub(crate) closed_form: bool,
+    /// Measure the complete, infinite train by the closed form: box/Dirac kernels give
+    /// every bin exactly (no truncation), the energy after the last bin (`after`), and any
+    /// kernel an exact bound on the truncation error (`truncation_bound`). JSON only, exact.
+    #[arg(long)]
+    pub(crate) complete: bool,
+    /// With --closed-form or --complete: the largest degree of Q (in quanta) to accept.
+    #[arg(long, default_value_t = tprf::line::closed_form::DEFAULT_MAX_DEGREE)]
+    pub(crate) max_degree: usize,
 }
 
 fn parse_flux(s: &str) -> Result<Exact, String> {
@@ -109,7 +123,7 @@ struct MeasureReport<'a> {
 }
 
 /// The format to write: `--format`, else the extension of `-o`, else JSON.
-fn output_format(args: &MeasureArgs) -> Result<OutputFormat, String> {
+pub(crate) fn output_format(args: &MeasureArgs) -> Result<OutputFormat, String> {
     let format = match (args.format, &args.output) {
         (Some(f), _) => f,
         (None, Some(path)) => match path.extension().and_then(|e| e.to_str()) {
@@ -134,7 +148,7 @@ fn output_format(args: &MeasureArgs) -> Result<OutputFormat, String> {
 }
 
 /// The sensor described by the options.
-fn sensor(args: &MeasureArgs) -> Result<Sensor, String> {
+pub(crate) fn sensor(args: &MeasureArgs) -> Result<Sensor, String> {
     let mut s = Sensor::new(
         args.pulse.clone(),
         args.response.clone(),
@@ -160,10 +174,10 @@ fn sensor(args: &MeasureArgs) -> Result<Sensor, String> {
 const BYTES_PER_SAMPLE: u64 = 256;
 
 /// The figure: the stems of the train, the noisy bins and the expected bin values.
-pub(crate) fn plot_measurement<S: Scalar>(
+pub(crate) fn plot_measurement(
     target: impl ImageTarget,
     title: &str,
-    train: &LayeredTrain<Exact, S>,
+    train: &impl Stems,
     m: &Measurement,
     bins: &Bins,
 ) -> Result<(), String> {
@@ -182,6 +196,7 @@ pub(crate) fn plot_measurement<S: Scalar>(
 
 fn measure<S: Scalar>(
     args: &MeasureArgs,
+    text: &str,
     format: OutputFormat,
     mut outputs: Outputs,
 ) -> Result<(), String> {
@@ -195,7 +210,7 @@ fn measure<S: Scalar>(
         )),
         None => None,
     };
-    let world = load_world(&args.world).map_err(|e| e.to_string())?;
+    let world = parse_world_file(&args.world, text).map_err(|e| e.to_string())?;
     let names: Vec<&str> = world.observers().iter().map(|o| o.name.as_str()).collect();
     let index = match &args.observer {
         None if names.is_empty() => {
@@ -240,36 +255,72 @@ fn measure<S: Scalar>(
             ));
         }
     }
-    let r = render::<S>(&world, &budget).map_err(|e| e.to_string())?;
-    let in_flight = r
-        .ledger
-        .in_flight
-        .to_exact()
-        .unwrap_or_else(|| Exact::from_integer(0.into()));
-    let completeness = Completeness::of(&sensor, &r.stop, &in_flight);
+    if args.complete {
+        return complete(args, &world, index, &sensor, format, outputs, data, figure);
+    }
+    let (train, observer, stop, missing) = if args.closed_form {
+        let cf = ClosedForm::new(
+            &world,
+            &ClosedFormOptions::default().with_max_degree(args.max_degree),
+        )
+        .map_err(|e| format!("{}: {e}", world.name()))?;
+        let horizon = budget.horizon.clone().unwrap_or_else(|| sensor.horizon());
+        let mut b = tprf::Budget::new()
+            .with_horizon(horizon)
+            .with_max_events(budget.max_events);
+        b.max_terms = budget.max_terms;
+        let r = cf.render::<S>(&b).map_err(|e| e.to_string())?;
+        let s = r
+            .tprfs
+            .into_iter()
+            .nth(index)
+            .ok_or_else(|| "the closed form has no train for the observer".to_string())?;
+        let stop = Stop {
+            reason: r.reason,
+            events: r.steps,
+            peak_live_wavefronts: 0,
+            complete_until: r.complete_until,
+        };
+        // What this observer has still to receive after the train (exact mode); in f64
+        // mode, or for a lossless loop, the whole emitted energy bounds it.
+        let missing = s.missing.clone().unwrap_or_else(|| world.emitted_energy());
+        (s.train, s.observer, stop, missing)
+    } else {
+        let r = render::<S>(&world, &budget).map_err(|e| e.to_string())?;
+        let in_flight = r
+            .ledger
+            .in_flight
+            .to_exact()
+            .unwrap_or_else(|| Exact::from_integer(0.into()));
+        let tprf = r
+            .tprfs
+            .into_iter()
+            .nth(index)
+            .ok_or_else(|| "the render has no train for the observer".to_string())?;
+        (tprf.terms.train(), tprf.observer, r.stop, in_flight)
+    };
+    let completeness = Completeness::of(&sensor, &stop, &missing);
     if !completeness.missing_energy.is_zero() {
         ui::note(&format!(
             "note: the render stopped ({}) before the end of the bins: up to {:e} of energy may be missing from them (recorded as completeness.missing_energy)",
-            serde_json::to_string(&r.stop.reason).unwrap_or_default(),
+            serde_json::to_string(&stop.reason).unwrap_or_default(),
             completeness.missing_energy_f64
         ));
     }
-    let tprf = &r.tprfs[index];
-    let train = tprf.terms.train();
     let mut m = sensor
         .measure(&train, args.seed)
-        .map_err(|e| format!("measuring observer {}: {e}", tprf.observer))?;
+        .map_err(|e| format!("measuring observer {observer}: {e}"))?;
     m.completeness = Some(completeness);
     if let Some((id, format)) = figure {
         let title = format!(
             "{}: observer {}, pulse {}, response {}",
             world.name(),
-            tprf.observer,
+            observer,
             sensor.pulse(),
             sensor.response()
         );
         let mut image = Image::new(format);
-        plot_measurement(&mut image, &title, &tprf.terms, &m, &args.bins)
+        plot_measurement(&mut image, &title, &train, &m, &args.bins)
             .map_err(|e| format!("--plot: {e}"))?;
         outputs.set(id, image.bytes);
     }
@@ -277,9 +328,9 @@ fn measure<S: Scalar>(
         OutputFormat::Json => {
             let report = MeasureReport {
                 world: world.name(),
-                observer: &tprf.observer,
-                mode: r.mode,
-                stop: &r.stop,
+                observer: &observer,
+                mode: S::MODE,
+                stop: &stop,
                 train_terms: train.terms().len(),
                 measurement: &m,
             };
@@ -296,9 +347,9 @@ fn measure<S: Scalar>(
     ui::note(&format!(
         "{}: observer {}: {} impulses (stop: {:?}), {} bins, kernel {} ∗ {}{}",
         world.name(),
-        tprf.observer,
+        observer,
         train.terms().len(),
-        r.stop.reason,
+        stop.reason,
         m.len(),
         sensor.pulse(),
         sensor.response(),
@@ -309,6 +360,82 @@ fn measure<S: Scalar>(
         }
     ));
     Ok(())
+}
+
+/// The JSON report of `--complete`.
+#[derive(Serialize)]
+struct CompleteReport<'a> {
+    world: &'a str,
+    observer: &'a str,
+    mode: &'static str,
+    engine: &'static str,
+    #[serde(flatten)]
+    complete: &'a CompleteMeasurement,
+}
+
+/// `tprf measure --complete`: the complete train by the closed form.
+#[allow(clippy::too_many_arguments)]
+fn complete(
+    args: &MeasureArgs,
+    world: &tprf::line::World,
+    index: usize,
+    sensor: &Sensor,
+    format: OutputFormat,
+    mut outputs: Outputs,
+    data: tprf::io::output::OutputId,
+    figure: Option<(tprf::io::output::OutputId, ImageFormat)>,
+) -> Result<(), String> {
+    if format != OutputFormat::Json {
+        return Err(
+            "--complete writes the after bin and the truncation bound beside the bins: it needs --format json (or drop --complete)"
+                .into(),
+        );
+    }
+    if args.f64 {
+        return Err("--complete is exact: drop --f64".into());
+    }
+    let cf = ClosedForm::new(
+        world,
+        &ClosedFormOptions::default().with_max_degree(args.max_degree),
+    )
+    .map_err(|e| format!("{}: {e}", world.name()))?;
+    let t = &cf.transfers()[index];
+    let horizon = args.budget.budget()?.horizon;
+    let m = t
+        .measure(sensor, args.seed, horizon.as_ref(), args.budget.max_events)
+        .map_err(|e| format!("observer {}: {e}", t.observer()))?;
+    if let Some((id, image_format)) = figure {
+        let budget = tprf::Budget::new()
+            .with_horizon(m.horizon.clone())
+            .with_max_events(args.budget.max_events);
+        let r = cf.render::<Exact>(&budget).map_err(|e| e.to_string())?;
+        let title = format!(
+            "{}: observer {} (complete train), pulse {}, response {}",
+            world.name(),
+            t.observer(),
+            sensor.pulse(),
+            sensor.response()
+        );
+        let mut image = Image::new(image_format);
+        plot_measurement(
+            &mut image,
+            &title,
+            &r.tprfs[index].train,
+            &m.measurement,
+            &args.bins,
+        )
+        .map_err(|e| format!("--plot: {e}"))?;
+        outputs.set(id, image.bytes);
+    }
+    let report = CompleteReport {
+        world: world.name(),
+        observer: t.observer(),
+        mode: "exact",
+        engine: "the recurrence of the closed form, with the exact tail",
+        complete: &m,
+    };
+    outputs.set(data, json_text(&report)?);
+    outputs.commit().map_err(|e| e.to_string())
 }
 
 /// Runs `tprf measure`.
@@ -327,9 +454,13 @@ pub fn run(args: MeasureArgs) -> Result<(), String> {
     }
     let mut outputs = Outputs::new();
     outputs.input(&args.world);
+    let text = tprf::io::json::read_input(&args.world).map_err(|e| e.to_string())?;
+    if tprf::plane::is_scene_json(&text) {
+        return crate::plane::measure(&args, &text, format, outputs);
+    }
     if args.f64 {
-        measure::<f64>(&args, format, outputs)
+        measure::<f64>(&args, &text, format, outputs)
     } else {
-        measure::<Exact>(&args, format, outputs)
+        measure::<Exact>(&args, &text, format, outputs)
     }
 }
