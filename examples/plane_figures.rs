@@ -49,10 +49,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let bins = Bins::new(parse_exact("0")?, parse_exact("1/32")?, 512)?;
     let img = streak_image(&r, 1, &ideal_sensor(bins)?)?.ok_or("observer 1 is a camera")?;
     tprf::io::write_atomic(&out.join("mirror-corner.streak.npy"), &img.npy_bytes()?)?;
-    plot_streak_image(&out.join("mirror-corner.streak.png"), &img)?;
+    plot_streak_image(out.join("mirror-corner.streak.png"), &img)?;
 
     // The diagram with the chains to the point observer, and light in flight.
-    plot_scene(&out.join("mirror-corner.scene.png"), &scene, Some((&r, 0)))?;
+    plot_scene(out.join("mirror-corner.scene.png"), &scene, Some((&r, 0)))?;
     let times: Vec<f64> = (0..20).map(|i| 0.5 + 0.5 * i as f64).collect();
     let frames = write_light_in_flight(&out, "mirror-corner.flight", &scene, &r, &times, true)?;
     use std::io::Write;

@@ -359,7 +359,7 @@ pub mod serde_exact {
     }
 
     /// The key under which serde_json's `arbitrary_precision` passes a number's text.
-    const NUMBER_TOKEN: &str = "$serde_json::private::Number";
+    pub(crate) const NUMBER_TOKEN: &str = "$serde_json::private::Number";
 
     /// Reads an exact rational from an integer, a string or a JSON number.
     pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Exact, D::Error> {
@@ -405,6 +405,73 @@ pub mod serde_exact {
         ) -> Result<Option<Exact>, D::Error> {
             deserializer.deserialize_option(OptionVisitor)
         }
+    }
+}
+
+/// Serde support for `f64` fields that may sit inside a buffered object (an internally
+/// tagged or untagged enum, a flattened struct): with `serde_json`'s `arbitrary_precision`
+/// such a number reaches the field as a one-entry map holding its text, which the derived
+/// `f64` impl rejects. This reads the plain forms and that map alike (the text parsed as
+/// the nearest `f64`).
+///
+/// # Example
+/// ```
+/// #[derive(serde::Deserialize)]
+/// #[serde(tag = "kind")]
+/// enum E { A { #[serde(with = "tprf::scalar::serde_f64")] x: f64 } }
+/// let E::A { x } = tprf::io::json::from_str::<E>(r#"{"kind": "A", "x": 0.1}"#).unwrap();
+/// assert_eq!(x, 0.1);
+/// ```
+pub mod serde_f64 {
+    use serde::de::{self, Visitor};
+    use serde::{Deserializer, Serializer};
+    use std::fmt;
+
+    /// Writes the `f64` as a JSON number.
+    pub fn serialize<Ser: Serializer>(x: &f64, serializer: Ser) -> Result<Ser::Ok, Ser::Error> {
+        serializer.serialize_f64(*x)
+    }
+
+    struct F64Visitor;
+
+    impl<'de> Visitor<'de> for F64Visitor {
+        type Value = f64;
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("a number")
+        }
+        fn visit_i64<E: de::Error>(self, v: i64) -> Result<f64, E> {
+            Ok(v as f64)
+        }
+        fn visit_u64<E: de::Error>(self, v: u64) -> Result<f64, E> {
+            Ok(v as f64)
+        }
+        fn visit_f64<E: de::Error>(self, v: f64) -> Result<f64, E> {
+            Ok(v)
+        }
+        fn visit_map<A: de::MapAccess<'de>>(self, mut map: A) -> Result<f64, A::Error> {
+            match map.next_key::<String>()?.as_deref() {
+                Some(super::serde_exact::NUMBER_TOKEN) => {
+                    let text: String = map.next_value()?;
+                    let v: f64 = text.parse().map_err(|_| {
+                        de::Error::custom(format!("{} is not a number", super::shorten(&text)))
+                    })?;
+                    if v.is_finite() {
+                        Ok(v)
+                    } else {
+                        Err(de::Error::custom(format!(
+                            "{} is out of the range of an f64",
+                            super::shorten(&text)
+                        )))
+                    }
+                }
+                _ => Err(de::Error::invalid_type(de::Unexpected::Map, &self)),
+            }
+        }
+    }
+
+    /// Reads an `f64` from a JSON number, also when it was buffered.
+    pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
+        deserializer.deserialize_any(F64Visitor)
     }
 }
 

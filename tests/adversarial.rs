@@ -438,9 +438,10 @@ fn lenient_inputs_are_errors_that_name_the_thing() {
         (
             "observers.json",
             r#"{"interfaces": [{"position": 0, "type": "virtual"}, {"position": 1, "type": "virtual"}],
-                "observers": [{"name": "a", "position": "1/4"}, {"name": "b", "position": 0.25}]}"#
+                "emitters": [{"position": "1/4", "to_right": 1}],
+                "observers": [{"name": "a", "position": 0.25}]}"#
                 .into(),
-            vec!["observers[1].position", "coincides with observers[0]"],
+            vec!["observers[0].position", "coincides with emitters[0]"],
         ),
     ];
     for (name, text, needles) in &cases {
@@ -654,4 +655,236 @@ fn messages_name_the_cause_once() {
     );
     assert!(!err.contains("--sigma = "), "{err}");
     std::fs::remove_dir_all(&d).unwrap();
+}
+
+// ---------------------------------------------------------------------------------------
+// The commands of 2D scenes, closed forms, motion and export: the same rules.
+
+const SCENE: &str = "examples/scenes/mirror-corner.json";
+
+/// Runs `args` with the reading end of stdout closed at once (exit 0, quietly), then with
+/// stdout on /dev/full (exit 2 naming standard output and the full disk).
+fn closed_and_full_stdout(args: &[&str]) {
+    let mut child = bin()
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let (code, _, err) = summarise(&out);
+    assert_eq!(code, 0, "{args:?} with a closed stdout: {err}");
+    let full = std::fs::File::create("/dev/full").unwrap();
+    let out = bin().args(args).stdout(full).output().unwrap();
+    let (code, _, err) = summarise(&out);
+    assert_eq!(code, 2, "{args:?} on /dev/full: {err}");
+    assert!(
+        err.contains("standard output") && err.contains("No space"),
+        "{args:?}: {err}"
+    );
+}
+
+#[test]
+fn the_new_commands_end_quietly_on_a_closed_stdout_and_fail_on_a_full_one() {
+    closed_and_full_stdout(&["closed-form", SEED, "--term", "9", "--tail", "9"]);
+    closed_and_full_stdout(&["render", SEED, "--closed-form", "--horizon", "9"]);
+    closed_and_full_stdout(&["render", SCENE, "--bounces", "2", "--horizon", "12"]);
+    closed_and_full_stdout(&["tree", SCENE, "--bounces", "2"]);
+    closed_and_full_stdout(&[
+        "measure",
+        SCENE,
+        "--observer",
+        "cam",
+        "--bins",
+        "0,1/4,64",
+        "--bounces",
+        "2",
+        "--format",
+        "csv",
+    ]);
+    closed_and_full_stdout(&["measure", SEED, "--bins", "0,1/2,16", "--complete"]);
+    closed_and_full_stdout(&["solve", "velocity", "--returns", "2"]);
+}
+
+#[test]
+fn a_streak_image_goes_through_devices_and_fails_as_a_whole() {
+    // A .npy streak image written through /dev/null: still a device.
+    let (code, _, err) = run(&[
+        "measure",
+        SCENE,
+        "--observer",
+        "cam",
+        "--bins",
+        "0,1/4,64",
+        "--bounces",
+        "2",
+        "--format",
+        "npy",
+        "-o",
+        "/dev/null",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(is_char_device(Path::new("/dev/null")));
+    // A figure next to a data output that cannot be written: neither is written.
+    let d = dir("streak-none");
+    let plot = d.join("streak.png");
+    fails(
+        &[
+            "measure",
+            SCENE,
+            "--observer",
+            "cam",
+            "--bins",
+            "0,1/4,64",
+            "--plot",
+            s(&plot),
+            "-o",
+            "/proc/x.npy",
+        ],
+        &["/proc/x.npy"],
+    );
+    // solve velocity: the same with its figure.
+    fails(
+        &[
+            "solve",
+            "velocity",
+            "--returns",
+            "2",
+            "--plot",
+            s(&plot),
+            "-o",
+            "/proc/v.json",
+        ],
+        &["/proc/v.json"],
+    );
+    assert!(names(&d).is_empty(), "{:?}", names(&d));
+    // On a full device the data fails and the figure (a regular file) is not written.
+    fails(
+        &[
+            "measure",
+            SCENE,
+            "--observer",
+            "cam",
+            "--bins",
+            "0,1/4,64",
+            "--bounces",
+            "2",
+            "--plot",
+            s(&plot),
+            "-o",
+            "/dev/full",
+        ],
+        &["/dev/full", "No space left on device"],
+    );
+    assert!(names(&d).is_empty(), "{:?}", names(&d));
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn export_writes_its_four_files_all_or_nothing() {
+    let d = dir("export");
+    let out = d.join("stack");
+    // One of the four paths is a folder: refused before anything is written.
+    std::fs::create_dir_all(out.join("expected.npy")).unwrap();
+    fails(
+        &[
+            "export",
+            "mitsuba",
+            "examples/worlds/mitsuba-stack.json",
+            "--bins",
+            "1.5625,0.25,40",
+            "-o",
+            s(&out),
+        ],
+        &["expected.npy", "is a directory"],
+    );
+    assert_eq!(names(&out), ["expected.npy"]);
+    std::fs::remove_dir_all(out.join("expected.npy")).unwrap();
+    let (code, _, err) = run(&[
+        "export",
+        "mitsuba",
+        "examples/worlds/mitsuba-stack.json",
+        "--bins",
+        "1.5625,0.25,40",
+        "-o",
+        s(&out),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        names(&out),
+        [
+            "README.md",
+            "expected.npy",
+            "expected_exact.json",
+            "scene.xml"
+        ]
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn scene_files_are_read_strictly_and_within_the_size_limit() {
+    fails(
+        &["tree", "/dev/zero"],
+        &["/dev/zero", "larger than the limit"],
+    );
+    let d = dir("scene-strict");
+    let text = std::fs::read_to_string(SCENE).unwrap();
+    let trailing = write(&d, "trailing.json", &format!("{text} {{}}"));
+    fails(
+        &["render", s(&trailing)],
+        &["trailing.json", "trailing data"],
+    );
+    let misplaced = write(
+        &d,
+        "misplaced.json",
+        &text.replace(
+            r#""definition": "fluence""#,
+            r#""definition": "fluence", "pixels": 4"#,
+        ),
+    );
+    fails(
+        &["render", s(&misplaced)],
+        &["misplaced.json", "observers[0]", "pixels"],
+    );
+    // A scene output never replaces the scene it reads.
+    let copy = write(&d, "scene.json", &text);
+    fails(&["render", s(&copy), "-o", s(&copy)], &["scene.json"]);
+    assert_eq!(std::fs::read_to_string(&copy).unwrap(), text);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn a_2d_render_stops_at_its_memory_budget_with_a_valid_report() {
+    // The mirror box at 64 bounces would trace millions of beams; at 1 MiB the render stops
+    // with memory_limit, and its report is a valid tprf-render/2 document.
+    let (code, out, err) = run(&[
+        "render",
+        "examples/scenes/mirror-box.json",
+        "--bounces",
+        "64",
+        "--horizon",
+        "1000",
+        "--max-memory",
+        "1MiB",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["format"], "tprf-render/2");
+    assert_eq!(v["stop"]["reason"], "memory_limit", "{}", v["stop"]);
+    // A beam tree too large for the budget is refused before the render.
+    fails(
+        &[
+            "tree",
+            SCENE,
+            "--bounces",
+            "2",
+            "--max-nodes",
+            "100000000",
+            "--max-memory",
+            "64MiB",
+        ],
+        &["--max-nodes 100000000", "memory budget"],
+    );
 }

@@ -95,7 +95,7 @@ fn export_refuses_bad_worlds_and_outputs() {
     assert!(err.contains("not a directory"), "{err}");
     assert_eq!(std::fs::read(&dir).unwrap(), b"keep");
     std::fs::remove_file(&dir).unwrap();
-    // A symlink where a file would go is not replaced.
+    // A symlink where a file would go is followed.
     std::fs::create_dir_all(&dir).unwrap();
     let target = dir.join("target.txt");
     std::fs::write(&target, b"keep").unwrap();
@@ -111,10 +111,15 @@ fn export_refuses_bad_worlds_and_outputs() {
             "-o",
             d,
         ]);
-        assert_ne!(code, 0);
-        assert!(err.contains("refusing to replace"), "{err}");
-        assert_eq!(std::fs::read(&target).unwrap(), b"keep");
-        assert!(!dir.join("expected.npy").exists());
+        // The output policy (README, "Output files"): a link is followed, its target
+        // replaced atomically, and the link stays a link.
+        assert_eq!(code, 0, "{err}");
+        assert!(std::fs::read_to_string(&target).unwrap().contains("<scene"));
+        assert!(std::fs::symlink_metadata(dir.join("scene.xml"))
+            .unwrap()
+            .file_type()
+            .is_symlink());
+        assert!(dir.join("expected.npy").exists());
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

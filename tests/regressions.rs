@@ -399,34 +399,28 @@ fn layers_family_rejects_what_it_cannot_do() {
     assert!(layers_family(8, sensor, 2.0).is_ok());
 }
 
-/// A sensor whose bins end beyond the `f64` range still has a finite, exact render horizon
-/// (the bins' exact end plus the kernel's reach, `Sensor::horizon`): the solve paths render
-/// the whole train up to it. They used to compute the horizon in `f64`, get infinity and
-/// render up to 0, an empty train. By hand: bins `0,1e308,3` end at 3·10³⁰⁸; a Gaussian of
-/// σ = 0.01 reaches 8σ = 0.08 before its centre, rounded up to 1. The first-surface world
-/// (depth 3/4, R = 3/10) gives its first return at 2·3/4 + 1/1024 (emitter at 0, observer
-/// at −1/1024), and the render to the horizon equals the render with no horizon at all (the
-/// same bounce limit): nothing is cut.
+/// A render horizon beyond the `f64` range is exact, and the render to it holds the whole
+/// train; bins that far out are refused with an error that names them (their `f64` edges
+/// would not be finite, and the solvers work on those edges). By hand: a horizon of
+/// 3·10³⁰⁸ + 1; the first-surface world (depth 3/4, R = 3/10) gives its first return at
+/// 2·3/4 + 1/1024 (emitter at 0, observer at −1/1024), and the render to the horizon equals
+/// the render with no horizon at all (the same bounce limit): nothing is cut. (Before the
+/// bins were bounded, the solve paths computed such a horizon in `f64`, got infinity and
+/// rendered an empty train.)
 #[test]
 fn a_horizon_beyond_the_f64_range_is_exact_and_renders_the_whole_train() {
-    use tprf::sensor::{Bins, Envelope, Sensor};
-    let bins: Bins = "0,1e308,3".parse().unwrap();
-    let sensor = Sensor::new(
-        "gaussian:0.01".parse().unwrap(),
-        Envelope::Dirac,
-        bins.into(),
-    )
-    .unwrap();
-    let end = tprf::parse_exact("3e308").unwrap();
-    assert_eq!(sensor.horizon(), end + ratio(1, 1));
+    use tprf::sensor::Bins;
+    let horizon = tprf::parse_exact("3e308").unwrap() + ratio(1, 1);
     let w = tprf::inverse::ranging::first_surface_world(0.75, 0.3, None).unwrap();
     let bounded = Budget::new().with_max_bounces(16);
-    let to_horizon = render::<f64>(&w, &bounded.clone().with_horizon(sensor.horizon())).unwrap();
+    let to_horizon = render::<f64>(&w, &bounded.clone().with_horizon(horizon)).unwrap();
     let whole = render::<f64>(&w, &bounded).unwrap();
     assert_eq!(to_horizon.tprfs[0].terms, whole.tprfs[0].terms);
     let first = &to_horizon.tprfs[0].terms.terms()[0];
     assert_eq!(first.time, ratio(3, 2) + ratio(1, 1024));
-    // And `tprf solve` on such a measurement runs (it used to fit an empty simulation).
+    // Bins ending at 3·10³⁰⁸ are refused by name, in the library and in `tprf solve`.
+    let e = "0,1e308,3".parse::<Bins>().unwrap_err().to_string();
+    assert!(e.contains("bins end") && e.contains("1e100"), "{e}");
     let dir = std::env::temp_dir().join(format!("tprf-regressions-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("range-world.json");
@@ -438,7 +432,8 @@ fn a_horizon_beyond_the_f64_range_is_exact_and_renders_the_whole_train() {
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{err}");
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("bins") && err.contains("1e100"), "{err}");
 }
 
 /// Worlds on fine quanta (positions written as long decimals) run on wider ticks (`i128`,

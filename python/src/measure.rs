@@ -295,7 +295,7 @@ impl Measurement {
             let path: PathBuf = source.extract()?;
             (read(py, &path)?, path.display().to_string())
         };
-        let m: SensorMeasurement = serde_json::from_str(&text).map_err(|e| {
+        let m: SensorMeasurement = tprf::io::json::from_str(&text).map_err(|e| {
             error::<SensorError>(py, format!("{what}: not a measurement: {e}"), None)
         })?;
         Ok(Measurement {

@@ -58,7 +58,7 @@ use crate::line::world::{ScatteringKernel, World, WorldError, WorldSpec};
 use crate::response::{LayeredImpulse, LayeredTrain};
 use crate::scalar::{format_exact, serde_exact, Exact, Scalar};
 use crate::transport::{
-    check_budget, Account, Budget, Element, EnergyLedger, Render, Stop, StopReason, Tprf,
+    check_budget, memory, Account, Budget, Element, EnergyLedger, Render, Stop, StopReason, Tprf,
     TransportError,
 };
 use num_traits::{One, Signed, Zero};
@@ -374,6 +374,16 @@ struct Engine<'a> {
 }
 
 impl Engine<'_> {
+    /// The estimated memory of the run, for [`Budget::max_memory`]: every live wavefront
+    /// (the peak so far) and every stored term at [`memory::TERM_BYTES`] plus three times the
+    /// digits of the current weight and its Doppler factor (those of the latest, deepest
+    /// level: weights and factors only grow with the bounce count).
+    fn memory_estimate(&self, weight: &Exact, doppler: &Exact) -> u64 {
+        let bytes = |x: &Exact| (x.numer().bits() + x.denom().bits()).div_ceil(8);
+        let per = memory::TERM_BYTES + 3 * (bytes(weight) + bytes(doppler));
+        ((self.peak + self.terms) as u64).saturating_mul(per)
+    }
+
     fn live(&self) -> usize {
         self.frontier.values().map(|m| m.len()).sum()
     }
@@ -622,6 +632,12 @@ impl Engine<'_> {
                     Some(StopReason::EventLimit)
                 } else if self.budget.max_terms.is_some_and(|m| self.terms >= m) {
                     Some(StopReason::TermLimit)
+                } else if self
+                    .budget
+                    .max_memory
+                    .is_some_and(|m| self.memory_estimate(&weight, &key.3) > m)
+                {
+                    Some(StopReason::MemoryLimit)
                 } else {
                     None
                 };

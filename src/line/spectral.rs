@@ -81,8 +81,10 @@ impl TablePoint {
 #[serde(deny_unknown_fields)]
 pub struct SellmeierTerm {
     /// The oscillator strength Bᵢ (dimensionless).
+    #[serde(with = "crate::scalar::serde_f64")]
     pub b: f64,
     /// The resonance Cᵢ = λᵢ² in µm².
+    #[serde(with = "crate::scalar::serde_f64")]
     pub c: f64,
 }
 

@@ -634,18 +634,22 @@ impl World {
         check_magnitudes(&spec, &media)?;
         let left = &spec.interfaces[0].position;
         let right = &spec.interfaces[n - 1].position;
-        // Every emitter and observer position, to find coincident points in O(n log n).
+        // Every emitter position, to find coincident points in O(n log n): two emitters, or
+        // an observer and an emitter, may not share a point. Observers may share one (they
+        // do not disturb the light: one reading each direction is a common pair).
         let mut points: std::collections::BTreeMap<Exact, String> = Default::default();
-        let mut claim = |field: &str, x: &Exact, name: String| -> Result<(), WorldError> {
-            if let Some(other) = points.get(x) {
-                return Err(WorldError::Coincident {
+        let coincident = |points: &std::collections::BTreeMap<Exact, String>,
+                          field: &str,
+                          x: &Exact|
+         -> Result<(), WorldError> {
+            match points.get(x) {
+                Some(other) => Err(WorldError::Coincident {
                     field: field.to_string(),
                     value: short(x),
                     other: other.clone(),
-                });
+                }),
+                None => Ok(()),
             }
-            points.insert(x.clone(), name);
-            Ok(())
         };
         for (e, emitter) in spec.emitters.iter().enumerate() {
             let field = format!("emitters[{e}]");
@@ -659,7 +663,8 @@ impl World {
             )?;
             check_nonnegative(&format!("{field}.to_left"), &emitter.to_left)?;
             check_nonnegative(&format!("{field}.to_right"), &emitter.to_right)?;
-            claim(&format!("{field}.position"), &emitter.position, field)?;
+            coincident(&points, &format!("{field}.position"), &emitter.position)?;
+            points.insert(emitter.position.clone(), field);
         }
         let mut names: std::collections::HashMap<&str, usize> = Default::default();
         for (o, observer) in spec.observers.iter().enumerate() {
@@ -674,11 +679,7 @@ impl World {
             )?;
             check_nonnegative(&format!("{field}.from_left"), &observer.from_left)?;
             check_nonnegative(&format!("{field}.from_right"), &observer.from_right)?;
-            claim(
-                &format!("{field}.position"),
-                &observer.position,
-                field.clone(),
-            )?;
+            coincident(&points, &format!("{field}.position"), &observer.position)?;
             if let Some(first) = names.insert(observer.name.as_str(), o) {
                 return Err(WorldError::DuplicateName {
                     field: format!("{field}.name"),

@@ -216,6 +216,17 @@ struct RawPoint(
 impl<'de> Deserialize<'de> for Point {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let RawPoint(x, y) = RawPoint::deserialize(d)?;
+        // Exact coordinates of any size parse, but the 2D engine filters in f64: a
+        // coordinate beyond its range is refused here, where the error names the field.
+        for v in [&x, &y] {
+            let f = crate::scalar::exact_to_f64(v).abs();
+            if f.is_nan() || f >= 1e300 {
+                return Err(serde::de::Error::custom(format!(
+                    "the coordinate {} is too large: 2D coordinates must have a magnitude below 1e300",
+                    crate::scalar::shorten(&format_exact(v))
+                )));
+            }
+        }
         Ok(Point::new(x, y))
     }
 }

@@ -256,6 +256,94 @@ pub(crate) fn rationalize(x: f64) -> Option<Exact> {
     best
 }
 
+/// The kind of an observer record.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum ObserverKind {
+    Point,
+    Camera,
+}
+
+/// An observer as written: every field of both kinds, checked against its `"type"`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawObserver {
+    #[serde(rename = "type")]
+    kind: ObserverKind,
+    #[serde(default)]
+    name: String,
+    position: Point,
+    #[serde(default)]
+    normal: Option<Point>,
+    #[serde(default)]
+    definition: Option<Definition>,
+    #[serde(default)]
+    sectors: Option<Vec<Sector>>,
+    #[serde(default)]
+    look: Option<Point>,
+    #[serde(default)]
+    pixels: Option<usize>,
+    #[serde(default, with = "serde_exact::option")]
+    tan_half_fov: Option<Exact>,
+    #[serde(default)]
+    fov_deg: Option<f64>,
+}
+
+impl TryFrom<RawObserver> for Observer {
+    type Error = String;
+    fn try_from(r: RawObserver) -> Result<Self, String> {
+        let foreign = |kind: &str, fields: &[(&str, bool)]| -> Result<(), String> {
+            match fields.iter().find(|(_, given)| *given) {
+                Some((name, _)) => Err(format!(
+                    "unknown field `{name}` for an observer of type \"{kind}\""
+                )),
+                None => Ok(()),
+            }
+        };
+        match r.kind {
+            ObserverKind::Point => {
+                foreign(
+                    "point",
+                    &[
+                        ("look", r.look.is_some()),
+                        ("pixels", r.pixels.is_some()),
+                        ("tan_half_fov", r.tan_half_fov.is_some()),
+                        ("fov_deg", r.fov_deg.is_some()),
+                    ],
+                )?;
+                Ok(Observer::Point(PointObserver {
+                    name: r.name,
+                    position: r.position,
+                    normal: r.normal,
+                    definition: r.definition.unwrap_or_default(),
+                    sectors: r.sectors.unwrap_or_default(),
+                }))
+            }
+            ObserverKind::Camera => {
+                foreign(
+                    "camera",
+                    &[
+                        ("normal", r.normal.is_some()),
+                        ("definition", r.definition.is_some()),
+                        ("sectors", r.sectors.is_some()),
+                    ],
+                )?;
+                let look = r.look.ok_or("missing field `look`")?;
+                let pixels = r.pixels.ok_or("missing field `pixels`")?;
+                Camera::try_from(RawCamera {
+                    name: r.name,
+                    position: r.position,
+                    look,
+                    pixels,
+                    tan_half_fov: r.tan_half_fov,
+                    fov_deg: r.fov_deg,
+                })
+                .map(Observer::Camera)
+            }
+        }
+    }
+}
+
 impl TryFrom<RawCamera> for Camera {
     type Error = String;
     fn try_from(r: RawCamera) -> Result<Self, String> {
@@ -367,8 +455,24 @@ impl Camera {
 /// An observer: a point with angular sensitivity, or a camera.
 ///
 /// In JSON, tagged by `"type"`: `"point"` ([`PointObserver`]) or `"camera"` ([`Camera`]).
+/// It is read through one flat record of every field (not serde's internally tagged form,
+/// which buffers the object and would lose the exact text of its numbers), so that numbers
+/// keep their exact forms and a field of the other kind is an error that names it.
+///
+/// # Example
+/// ```
+/// use tprf::plane::Observer;
+/// let o: Observer = tprf::io::json::from_str(
+///     r#"{"type": "camera", "name": "c", "position": [0, 0], "look": [1, 0], "pixels": 3, "tan_half_fov": 0.5}"#,
+/// ).unwrap();
+/// let Observer::Camera(c) = &o else { panic!("a camera") };
+/// assert_eq!((c.pixels, c.tan_half_fov.clone()), (3, tprf::parse_exact("1/2").unwrap()));
+/// let e = tprf::io::json::from_str::<Observer>(
+///     r#"{"type": "point", "position": [0, 0], "pixels": 3}"#).unwrap_err();
+/// assert!(e.message.contains("pixels"), "{e}");
+/// ```
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "snake_case")]
+#[serde(tag = "type", rename_all = "snake_case", try_from = "RawObserver")]
 pub enum Observer {
     /// A point observer.
     Point(PointObserver),

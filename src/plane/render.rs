@@ -789,6 +789,16 @@ fn process(ctx: &Ctx, beam: &Beam) -> Out {
     out
 }
 
+/// The estimated bytes of one live beam of a 2D render, for the memory budget
+/// ([`Budget::max_memory`](crate::Budget::max_memory)): the beam, its share of the chain and
+/// launch it points to, and its exact ray parameters (an over-count).
+pub const PLANE_BEAM_BYTES: u64 = 1024;
+/// The estimated bytes of one arrival of a 2D render: the arrival, its term and its report
+/// text.
+pub const PLANE_ARRIVAL_BYTES: u64 = 1024;
+/// The estimated bytes of one recorded leg of a beam tree, with its JSON text.
+pub const PLANE_LEG_BYTES: u64 = 1024;
+
 /// Renders every observer's response of a 2D scene.
 ///
 /// # Example
@@ -932,6 +942,19 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
                     } else {
                         next.push(c);
                     }
+                }
+            }
+            // The memory budget: the live beams (this level's children and the next
+            // level's), the beams the bounce limit holds, the arrivals and the tree's legs.
+            if let Some(limit) = budget.max_memory {
+                let beams = (same.len() + next.len() + held.len()) as u64;
+                let legs = tree.as_ref().map_or(0, |t| t.legs.len()) as u64;
+                let used = beams
+                    .saturating_mul(PLANE_BEAM_BYTES)
+                    .saturating_add((arrivals.len() as u64).saturating_mul(PLANE_ARRIVAL_BYTES))
+                    .saturating_add(legs.saturating_mul(PLANE_LEG_BYTES));
+                if used > limit && stop_reason.is_none() {
+                    stop_reason = Some(StopReason::MemoryLimit);
                 }
             }
             if stop_reason.is_some() {

@@ -78,8 +78,13 @@ impl MediumProperties {
 
 /// A medium region as written by a user: its properties and the names of the segments that
 /// bound it (a closed loop, in any order).
+///
+/// In JSON the properties sit beside the name: `{"name": "glass", "index": 1.5,
+/// "boundary": ["a", "b", "c"]}`. It is read through a flat record (not serde's `flatten`,
+/// which buffers the object, loses the exact text of its numbers and lets unknown fields
+/// through).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(from = "RawMediumSpec")]
 pub struct MediumSpec {
     /// Its name (unique).
     pub name: String,
@@ -88,6 +93,31 @@ pub struct MediumSpec {
     pub properties: MediumProperties,
     /// The segments bounding the region.
     pub boundary: Vec<String>,
+}
+
+/// A medium region as read: its fields side by side.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMediumSpec {
+    name: String,
+    #[serde(with = "serde_exact", default = "one")]
+    index: Exact,
+    #[serde(with = "serde_exact", default = "zero")]
+    absorption: Exact,
+    boundary: Vec<String>,
+}
+
+impl From<RawMediumSpec> for MediumSpec {
+    fn from(r: RawMediumSpec) -> Self {
+        MediumSpec {
+            name: r.name,
+            properties: MediumProperties {
+                index: r.index,
+                absorption: r.absorption,
+            },
+            boundary: r.boundary,
+        }
+    }
 }
 
 /// A segment as written by a user.
@@ -1275,7 +1305,10 @@ pub fn is_scene_json(text: &str) -> bool {
         #[serde(default)]
         dimension: Option<serde_json::Value>,
     }
-    serde_json::from_str::<Probe>(text)
+    // Only the first document is probed: trailing data is the parser's error to name.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut de = serde_json::Deserializer::from_str(text);
+    Probe::deserialize(&mut de)
         .ok()
         .and_then(|p| p.dimension)
         .is_some()

@@ -17,7 +17,9 @@ use tprf::io::output::{OutputId, Outputs};
 use tprf::plane::plot::plot_streak_image;
 use tprf::plane::report::render_report;
 use tprf::plane::streak::StreakImage;
-use tprf::plane::{parse_scene_file, render, Observer, PlaneRender, RenderOptions, Scene};
+use tprf::plane::{
+    parse_scene_file, render, Observer, PlaneRender, RenderOptions, Scene, PLANE_LEG_BYTES,
+};
 use tprf::plot::{Image, ImageFormat};
 use tprf::sensor::{output, Bins, Measurement, OutputFormat, Sampling};
 use tprf::{Budget, Stop};
@@ -60,7 +62,7 @@ pub fn render_cmd(
 /// `tprf tree SCENE.json`: the beam tree as JSON, up to `max_nodes` legs.
 ///
 /// The tree's legs are checked against the memory budget (`max_memory`) before the render:
-/// [`LEG_BYTES`] each, for the leg and its JSON text.
+/// [`tprf::plane::PLANE_LEG_BYTES`] each, for the leg and its JSON text.
 pub fn tree_cmd(
     path: &Path,
     text: &str,
@@ -71,10 +73,10 @@ pub fn tree_cmd(
     id: OutputId,
 ) -> Result<(), String> {
     if let Some(limit) = max_memory {
-        let need = (max_nodes as u64).saturating_mul(LEG_BYTES);
+        let need = (max_nodes as u64).saturating_mul(PLANE_LEG_BYTES);
         if need > limit {
             return Err(format!(
-                "--max-nodes {max_nodes}: a beam tree of that many legs may need {need} bytes ({LEG_BYTES} per leg), more than the memory budget of {limit} bytes (--max-memory); lower --max-nodes or raise --max-memory"
+                "--max-nodes {max_nodes}: a beam tree of that many legs may need {need} bytes ({PLANE_LEG_BYTES} per leg), more than the memory budget of {limit} bytes (--max-memory); lower --max-nodes or raise --max-memory"
             ));
         }
     }
@@ -89,9 +91,6 @@ pub fn tree_cmd(
         .ok_or_else(|| "the render recorded no beam tree".to_string())?;
     finish(outputs, id, json_text(tree)?)
 }
-
-/// The estimated bytes of one leg of a beam tree: the leg and its JSON text.
-pub const LEG_BYTES: u64 = 1024;
 
 /// The JSON of a 2D measurement: where it came from, then the measurement (a point observer)
 /// or the streak image (a camera).

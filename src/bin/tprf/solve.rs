@@ -98,34 +98,34 @@ enum App {
 #[derive(Args)]
 struct VelocityArgs {
     /// The mirror's true velocity β (units of c, exact) of the simulation.
-    #[arg(long, default_value = "1/10")]
+    #[arg(long, default_value = "1/10", allow_hyphen_values = true)]
     beta: String,
     /// The front interface's reflectance (exact; transmittance 1 − R).
-    #[arg(long, default_value = "9/10")]
+    #[arg(long, default_value = "9/10", allow_hyphen_values = true)]
     front_reflectance: String,
     /// Returns used by the estimates (and the largest k of the precision table).
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, allow_hyphen_values = true)]
     returns: usize,
     /// The Gaussian pulse σ (optical path length, exact).
-    #[arg(long, default_value = "0.02")]
+    #[arg(long, default_value = "0.02", allow_hyphen_values = true)]
     pulse_sigma: String,
     /// The bin width (exact).
-    #[arg(long, default_value = "0.01")]
+    #[arg(long, default_value = "0.01", allow_hyphen_values = true)]
     bin_width: String,
     /// The read-noise σ per bin (the simulation's noise and the likelihood's).
-    #[arg(long, default_value_t = 2e-4)]
+    #[arg(long, default_value_t = 2e-4, allow_hyphen_values = true)]
     sigma: f64,
     /// The emitted wavelength in nm.
-    #[arg(long, default_value_t = 500.0)]
+    #[arg(long, default_value_t = 500.0, allow_hyphen_values = true)]
     wavelength: f64,
     /// The error σ (nm) of each return's wavelength measurement.
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
     wavelength_sigma: f64,
     /// The β search range "lo,hi".
-    #[arg(long, default_value = "0,0.3")]
+    #[arg(long, default_value = "0,0.3", allow_hyphen_values = true)]
     beta_range: String,
     /// The noise seed.
-    #[arg(long, default_value_t = 7)]
+    #[arg(long, default_value_t = 7, allow_hyphen_values = true)]
     seed: u64,
     /// Write the report here instead of standard output.
     #[arg(long, short)]
