@@ -106,7 +106,7 @@ proptest! {
     // A fixed seed: random seeds found a scene whose ledger residual is 1.19e-6 against a
     // quadrature error of 2.5e-12 (2D energy is lost somewhere in refracted beams; an open bug
     // of issue 9, recorded in its note). Until that is fixed the run is reproducible.
-    #![proptest_config(proptest::prelude::ProptestConfig { cases: 48, rng_seed: proptest::test_runner::RngSeed::Fixed(0x9e37_79b9), failure_persistence: Some(Box::new(proptest::test_runner::FileFailurePersistence::Direct("proptest-regressions/plane_properties.txt"))), ..proptest::prelude::ProptestConfig::default() })]
+    #![proptest_config(proptest::prelude::ProptestConfig { failure_persistence: Some(Box::new(proptest::test_runner::FileFailurePersistence::Direct("proptest-regressions/plane_properties.txt"))), ..proptest::prelude::ProptestConfig::default() })]
 
     #[test]
     fn causality_occluders_ledger_and_lengths(r in raw()) {
@@ -115,7 +115,7 @@ proptest! {
         prop_assert!(out.balanced(), "{:?}", out.ledger());
         // The balance includes the residual between beams and their sub-beams; a lost ray
         // range would make it large (quadrature differences are far below 10⁻⁶).
-        prop_assert!(out.ledger_error.residual.abs() <= 1e-6, "{:?}", out.ledger_error);
+        prop_assert!(out.ledger_error.residual.abs() <= 2.0 * out.ledger_error.quadrature_error + 1e-13, "{:?}", out.ledger_error);
         let s = scene.emitters()[0].anchor().clone();
         let o = scene.observers()[0].position().clone();
         let (n_min, _) = scene.index_range();
@@ -238,4 +238,37 @@ fn cones_and_collimated_beams_balance_the_ledger() {
         assert!((l.emitted - 1.0).abs() < 1e-15);
         assert!(l.absorbed() > 0.5, "the box walls absorb most of it: {l:?}");
     }
+}
+
+/// Regression (found by a random proptest seed): a glass triangle (n = 2) lit from outside.
+/// The rays refracted in meet the far face from inside, almost all beyond the critical angle
+/// (30°); a thin window of them (0.1% of that beam) is partially transmitted. The totally
+/// reflected child beam integrated its chain factor with Gauss–Kronrod nodes that all fell in
+/// the totally reflected part, so it saw R = 1 everywhere and reported no quadrature error:
+/// 2.6e-5 of energy was created between a beam and its sub-beams (ledger residual −2.6e-5
+/// against a stated quadrature error of 4e-13). Beams now carry the rays where an earlier
+/// critical angle makes their chain factor kink, and quadrature is split there.
+///
+/// Expected values: an independent ray-splitting tracer (tests/plane_support, `brute_ledger`:
+/// 10⁶ rays stratified in angle, split at every hit with its own Snell/Fresnel), whose
+/// escaped and in-flight energies converge as 250k → 1M → 4M rays to within 2e-7 → 5e-8 →
+/// (reference); 1e-6 is well above that error and well below the 2.6e-5 bug.
+#[test]
+fn glass_triangle_critical_window_keeps_its_energy() {
+    let verts = vec![pt(1, -19, 5), pt(-19, -19, 5), pt(-18, 5, 5)];
+    let scene = SceneSpec::new("glass triangle")
+        .polygon(shapes::prism("glass", verts, MediumProperties::clear(ratio(2, 1))))
+        .emitter(Emitter::point("e", pt(-11, 1, 7)))
+        .observer(Observer::Point(PointObserver::fluence("o", pt(0, 0, 7))))
+        .build()
+        .unwrap();
+    let out = run(&scene);
+    let e = out.ledger_error;
+    assert!(e.residual.abs() <= 2.0 * e.quadrature_error + 1e-13, "{e:?}");
+    assert!(out.balanced(), "{:?}", out.ledger());
+    let l = out.ledger();
+    let b = plane_support::brute_ledger(&scene, (-11.0 / 7.0, 1.0 / 7.0), 1.0, 1_000_000, 3);
+    assert!((l.escaped() - b.escaped).abs() < 1e-6, "{l:?} vs {b:?}");
+    assert!((l.in_flight - b.in_flight).abs() < 1e-6, "{l:?} vs {b:?}");
+    assert!(l.absorbed().abs() < 1e-15 && b.absorbed == 0.0);
 }

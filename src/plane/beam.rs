@@ -86,6 +86,10 @@ pub(crate) struct Beam {
     pub varying: bool,
     /// A lower bound of the time at which its rays leave the window.
     pub min_time: f64,
+    /// Ray parameters inside (lo, hi) where the chain's coefficients are not smooth (rays that
+    /// met an earlier dielectric at exactly the critical angle), increasing: quadrature over
+    /// the beam's rays is split there.
+    pub kinks: Arc<Vec<f64>>,
 }
 
 impl Beam {

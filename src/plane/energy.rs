@@ -114,7 +114,6 @@ struct RayInfo {
     t: f64,
     t_start: f64,
     t_hit: f64,
-    cos_i: f64,
 }
 
 impl Integrand<'_> {
@@ -125,7 +124,7 @@ impl Integrand<'_> {
         let medium = &self.scene.media()[self.beam.medium].properties;
         let n = exact_to_f64(&medium.index);
         let mu = exact_to_f64(&medium.absorption);
-        let (len, cos_i, r, t) = match self.hit {
+        let (len, r, t) = match self.hit {
             Some((seg, front)) => {
                 let mut r1 = r0.clone();
                 let e = Event {
@@ -139,11 +138,11 @@ impl Integrand<'_> {
                 let len = r1.legs.last()?.1.max(0.0);
                 let ci = r1.cos_in.last()?.clamp(0.0, 1.0);
                 let (rr, tt) = split(self.scene, &e, ci);
-                (len, ci, rr, tt)
+                (len, rr, tt)
             }
             None => {
                 let len = self.world.exit((r0.ox, r0.oy), (r0.dx, r0.dy));
-                (len, 1.0, 0.0, 0.0)
+                (len, 0.0, 0.0)
             }
         };
         let absorb = if mu > 0.0 { (-mu * len).exp() } else { 1.0 };
@@ -154,7 +153,6 @@ impl Integrand<'_> {
             t,
             t_start,
             t_hit: t_start + n * len,
-            cos_i,
         })
     }
 
@@ -302,6 +300,61 @@ fn crossings(g: &dyn Fn(f64) -> Option<f64>, a: f64, b: f64) -> Vec<f64> {
     out
 }
 
+/// The signed sine of the angle of incidence of ray `u` of `beam` on segment `seg`:
+/// `(d × n)/(|d||n|)` for the ray's unit direction `d` and the segment's front normal `n`.
+///
+/// Over a sub-beam it is monotone in `u`: the rays' directions turn one way (a point fan's
+/// rotate; a flat mirror or a flat Snell interface maps incidence angles monotonically to
+/// outgoing angles, and a beam's rays never cross in front of its window), and every ray
+/// meets the segment from the same side.
+fn incidence_sine(scene: &Scene, beam: &Beam, events: &[Event], seg: usize, u: f64) -> Option<f64> {
+    let r = trace(scene, &beam.launch, events, &u)?;
+    let (nx, ny) = scene.segments()[seg].normal.to_f64();
+    let s = (r.dx * ny - r.dy * nx) / (r.dx.hypot(r.dy) * nx.hypot(ny));
+    s.is_finite().then_some(s)
+}
+
+/// The rays of sub-beam `[a, b]` of `beam` that meet segment `seg` exactly at the critical
+/// angle `sin θc = s_c` (at most two: `sin θ = ±s_c`; [`incidence_sine`] is monotone, so each
+/// root is unique and is found by bisection from a bracket of opposite signs, never by
+/// sampling, which can step over a narrow window between the two). Each root is returned as
+/// its final bracket `(x, y)`, in increasing order.
+pub(crate) fn critical_rays(
+    scene: &Scene,
+    beam: &Beam,
+    events: &[Event],
+    seg: usize,
+    (a, b): (f64, f64),
+    s_c: f64,
+) -> Vec<(f64, f64)> {
+    let sine = |u: f64| incidence_sine(scene, beam, events, seg, u);
+    let (Some(sa), Some(sb)) = (sine(a), sine(b)) else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    for target in [-s_c, s_c] {
+        let (ga, gb) = (sa - target, sb - target);
+        if ga == 0.0 || gb == 0.0 || (ga < 0.0) == (gb < 0.0) {
+            continue;
+        }
+        let (mut x, mut y) = (a, b);
+        for _ in 0..200 {
+            let m = x / 2.0 + y / 2.0;
+            if m <= x || m >= y {
+                break;
+            }
+            match sine(m) {
+                Some(v) if (v - target < 0.0) == (ga < 0.0) => x = m,
+                Some(_) => y = m,
+                None => break,
+            }
+        }
+        out.push((x, y));
+    }
+    out.sort_by(|p, q| p.0.total_cmp(&q.0));
+    out
+}
+
 /// The energies of sub-beam `sub` of `beam`.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn leg_energy(
@@ -365,11 +418,17 @@ pub(crate) fn leg_energy(
             error: 0.0,
         };
     }
-    // Breakpoints: the critical angle, the horizon crossings.
+    // Breakpoints: where the chain's earlier coefficients have kinks (critical angles met
+    // before: the Fresnel reflectance is not smooth there, and a quadrature rule whose nodes
+    // all fall on one side reports no error for a window it never saw), the critical angle at
+    // this hit, the horizon crossings.
     let mut cuts = vec![a, b];
+    cuts.extend(beam.kinks.iter().copied().filter(|&k| a < k && k < b));
     if n_ratio < 1.0 {
-        let cos_c = (1.0 - n_ratio * n_ratio).max(0.0).sqrt();
-        cuts.extend(crossings(&|u| ig.info(u).map(|i| i.cos_i - cos_c), a, b));
+        if let Some((seg, _)) = sub.hit {
+            let roots = critical_rays(scene, beam, events, seg, (a, b), n_ratio);
+            cuts.extend(roots.iter().map(|&(x, y)| x / 2.0 + y / 2.0));
+        }
     }
     if let Some(h) = horizon {
         if horizon_inside {

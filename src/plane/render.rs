@@ -22,7 +22,7 @@ use super::beam::{candidates, split_exact, split_traced, Beam, Param, Sub, Undec
 use super::chain::{push, Event, EventKind, Launch, LaunchKind};
 use super::chain_time::ChainTime;
 use super::emitter::EmitterShape;
-use super::energy::{leg_energy, LegEnergy, WorldBox};
+use super::energy::{critical_rays, leg_energy, LegEnergy, WorldBox};
 use super::fan::{ExactFan, Window};
 use super::geometry::{cross_sign, dot_sign, Point};
 use super::material::Material;
@@ -482,71 +482,40 @@ struct Ctx<'a> {
     record: bool,
 }
 
+/// The part of sub-beam `sub` whose rays meet segment `seg` below the critical angle (not
+/// totally reflected), with the critical rays found by [`critical_rays`]. The sine of
+/// incidence is monotone along a sub-beam, so that part is one interval (or empty).
 fn critical_cut(
     scene: &Scene,
     beam: &Beam,
     events: &[Event],
     sub: &Sub,
     seg: usize,
-    front: bool,
     n_ratio: f64,
+    roots: &[(f64, f64)],
 ) -> Vec<(Param, Param)> {
-    // The parts of [lo, hi] where cos θi ≥ cos θc (not totally reflected).
-    let cos_c = (1.0 - n_ratio * n_ratio).max(0.0).sqrt();
-    let cos_at = |u: f64| -> Option<f64> {
-        let mut r = super::chain::trace(scene, &beam.launch, events, &u)?;
-        let e = Event {
-            seg,
-            kind: EventKind::Pass,
-            from_front: front,
-            medium_before: beam.medium,
-            medium_after: beam.medium,
-        };
-        super::chain::step(scene, &mut r, &e)?;
-        r.cos_in.last().copied()
-    };
-    let (a, b) = (sub.lo.mid(), sub.hi.mid());
-    const N: usize = 17;
-    let xs: Vec<f64> = (0..N)
-        .map(|i| a + (b - a) * i as f64 / (N - 1) as f64)
-        .collect();
-    let ok: Vec<bool> = xs
-        .iter()
-        .map(|&u| cos_at(u).is_some_and(|c| c > cos_c))
-        .collect();
+    let mut bounds: Vec<Param> = vec![sub.lo.clone()];
+    bounds.extend(roots.iter().map(|&(x, y)| Param::Approx(x, y)));
+    bounds.push(sub.hi.clone());
     let mut out: Vec<(Param, Param)> = Vec::new();
-    let mut start: Option<Param> = None;
-    let refine = |x: f64, y: f64, ok_at_x: bool| -> Param {
-        let (mut x, mut y) = (x, y);
-        for _ in 0..60 {
-            let m = x / 2.0 + y / 2.0;
-            if m <= x || m >= y {
-                break;
-            }
-            if cos_at(m).is_some_and(|c| c > cos_c) == ok_at_x {
-                x = m;
-            } else {
-                y = m;
-            }
+    for w in bounds.windows(2) {
+        let (x, y) = (w[0].mid(), w[1].mid());
+        if x.partial_cmp(&y) != Some(Ordering::Less) {
+            continue;
         }
-        Param::Approx(x.min(y), x.max(y))
-    };
-    for i in 0..N {
-        if ok[i] && start.is_none() {
-            start = Some(if i == 0 {
-                sub.lo.clone()
-            } else {
-                refine(xs[i - 1], xs[i], false)
-            });
+        let m = x / 2.0 + y / 2.0;
+        let Some(r) = super::chain::trace(scene, &beam.launch, events, &m) else {
+            continue;
+        };
+        let (nx, ny) = scene.segments()[seg].normal.to_f64();
+        let sine = (r.dx * ny - r.dy * nx) / (r.dx.hypot(r.dy) * nx.hypot(ny));
+        if sine.abs() >= n_ratio {
+            continue;
         }
-        if !ok[i] {
-            if let Some(s) = start.take() {
-                out.push((s, refine(xs[i - 1], xs[i], true)));
-            }
+        match out.last_mut() {
+            Some(last) if last.1 == w[0] => last.1 = w[1].clone(),
+            _ => out.push((w[0].clone(), w[1].clone())),
         }
-    }
-    if let Some(s) = start {
-        out.push((s, sub.hi.clone()));
     }
     out
 }
@@ -635,6 +604,28 @@ fn process(ctx: &Ctx, beam: &Beam) -> Out {
             .is_some_and(|f| f.parallel && dot_sign(&f.e0, &s.dir) == Ordering::Equal);
         let mut kids: Vec<Kid> = Vec::new();
         let mut booked = 0.0;
+        // The rays at the critical angle of this hit (a kink of every descendant's chain
+        // factor), and the kinks of this sub-beam's rays so far.
+        let (sa, sb) = (sub.lo.mid(), sub.hi.mid());
+        let roots = match &s.material {
+            Material::Dielectric if n1 != n2 && !normal_parallel => {
+                let ratio = exact_to_f64(n2) / exact_to_f64(n1);
+                if ratio < 1.0 {
+                    critical_rays(scene, beam, &events, seg, (sa, sb), ratio)
+                } else {
+                    Vec::new()
+                }
+            }
+            _ => Vec::new(),
+        };
+        let mut sub_kinks: Vec<f64> = beam
+            .kinks
+            .iter()
+            .copied()
+            .filter(|&k| sa < k && k < sb)
+            .collect();
+        sub_kinks.extend(roots.iter().map(|&(x, y)| x / 2.0 + y / 2.0));
+        sub_kinks.sort_by(f64::total_cmp);
         match &s.material {
             Material::Boundary => {
                 out.escaped_seg.push((seg, le.arrived));
@@ -665,7 +656,7 @@ fn process(ctx: &Ctx, beam: &Beam) -> Out {
                     } else {
                         let ratio = exact_to_f64(n2) / exact_to_f64(n1);
                         let ranges = if ratio < 1.0 {
-                            critical_cut(scene, beam, &events, sub, seg, front, ratio)
+                            critical_cut(scene, beam, &events, sub, seg, ratio, &roots)
                         } else {
                             vec![(sub.lo.clone(), sub.hi.clone())]
                         };
@@ -747,7 +738,20 @@ fn process(ctx: &Ctx, beam: &Beam) -> Out {
             };
             let fan = fan.filter(|_| kind != EventKind::Refract || normal_parallel);
             let n_ranges = ranges.len().max(1) as f64;
+            if ranges.is_empty() {
+                // Energy the quadrature gave to rays that do not exist (every ray totally
+                // reflected): a difference between a beam and its children.
+                out.residual += energy;
+            }
             for (lo, hi) in ranges {
+                let (ca, cb) = (lo.mid(), hi.mid());
+                let kinks: Arc<Vec<f64>> = Arc::new(
+                    sub_kinks
+                        .iter()
+                        .copied()
+                        .filter(|&k| ca < k && k < cb)
+                        .collect(),
+                );
                 let child = Beam {
                     id: 0,
                     parent: Some(beam.id),
@@ -774,6 +778,7 @@ fn process(ctx: &Ctx, beam: &Beam) -> Out {
                     },
                     varying: beam.varying || !clear || !constant,
                     min_time: beam.min_time,
+                    kinks: kinks.clone(),
                 };
                 if ctx.max_bounces.is_some_and(|m| bounces > m) {
                     out.held.push(child);
@@ -784,7 +789,7 @@ fn process(ctx: &Ctx, beam: &Beam) -> Out {
         }
         out.absorbed_seg.push((seg, le.arrived - booked));
     }
-    out.residual = beam.energy - start_sum;
+    out.residual += beam.energy - start_sum;
     out.undecided = und.count;
     out
 }
@@ -870,6 +875,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
             factor_exact: Some(Exact::one()),
             varying: false,
             min_time: 0.0,
+            kinks: Arc::new(Vec::new()),
         });
         next_id += 1;
     }

@@ -211,3 +211,124 @@ pub fn brute_force(scene: &Scene, src: V, phi: f64, m: usize, det: Detector, dep
     }
     counts
 }
+
+/// What [`brute_ledger`] found: the energy that left the world, that was absorbed, and that
+/// was still in flight when a ray's next scattering would pass the bounce limit.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct BruteLedger {
+    pub escaped: f64,
+    pub absorbed: f64,
+    pub in_flight: f64,
+}
+
+/// An independent ledger of a point source's energy `phi` at `src`: `m` rays, stratified in
+/// angle (midpoint rule), each split at every mirror, sheet and dielectric into its reflected
+/// and transmitted parts (unpolarised Fresnel, Snell, total internal reflection) with no
+/// energy threshold. A ray part that meets nothing escapes; the part of a ray whose next
+/// scattering would be number `depth + 1` is in flight (the crate's bounce limit holds such
+/// beams back with the energy they carry on); black segments and the unreflected part at a
+/// mirror or sheet are absorbed. Clear media only.
+pub fn brute_ledger(scene: &Scene, src: V, phi: f64, m: usize, depth: u32) -> BruteLedger {
+    let segs: Vec<Seg> = scene
+        .segments()
+        .iter()
+        .map(|s| {
+            let a = s.a.to_f64();
+            let b = s.b.to_f64();
+            let d = sub(b, a);
+            let len = dot(d, d).sqrt();
+            Seg {
+                a,
+                b,
+                n: (-d.1 / len, d.0 / len),
+                material: s.material.clone(),
+                n_front: exact_to_f64(&scene.media()[s.front_medium].properties.index),
+                n_back: exact_to_f64(&scene.media()[s.back_medium].properties.index),
+            }
+        })
+        .collect();
+    let mut out = BruteLedger::default();
+    let w0 = phi / m as f64;
+    // Origin, direction, energy, bounces, the segment left from.
+    let mut stack: Vec<(V, V, f64, u32, Option<usize>)> = Vec::new();
+    for j in 0..m {
+        let phi_j = 2.0 * std::f64::consts::PI * (j as f64 + 0.5) / m as f64;
+        stack.push((src, (phi_j.cos(), phi_j.sin()), w0, 0, None));
+        while let Some((o, d, w, k, from)) = stack.pop() {
+            let mut best: Option<(f64, usize)> = None;
+            for (i, s) in segs.iter().enumerate() {
+                if Some(i) == from {
+                    continue;
+                }
+                let sd = sub(s.b, s.a);
+                let den = cross(d, sd);
+                if den.abs() < 1e-300 {
+                    continue;
+                }
+                let t = cross(sub(s.a, o), sd) / den;
+                let v = cross(sub(s.a, o), d) / den;
+                if t > 1e-12 && (0.0..=1.0).contains(&v) && best.is_none_or(|(bt, _)| t < bt) {
+                    best = Some((t, i));
+                }
+            }
+            let Some((t, i)) = best else {
+                out.escaped += w;
+                continue;
+            };
+            let s = &segs[i];
+            let x = (o.0 + t * d.0, o.1 + t * d.1);
+            let c = dot(d, s.n);
+            let front = c < 0.0;
+            let ci = c.abs();
+            let refl = (d.0 - 2.0 * c * s.n.0, d.1 - 2.0 * c * s.n.1);
+            let k2 = k + !matches!(s.material, Material::Virtual) as u32;
+            // (direction, fraction) of the parts carried on.
+            let mut parts: Vec<(V, f64)> = Vec::new();
+            match &s.material {
+                Material::Mirror {
+                    from_front,
+                    from_back,
+                } => parts.push((refl, exact_to_f64(if front { from_front } else { from_back }))),
+                Material::Thin {
+                    from_front,
+                    from_back,
+                } => {
+                    let cf = if front { from_front } else { from_back };
+                    parts.push((refl, exact_to_f64(&cf.reflectance)));
+                    parts.push((d, exact_to_f64(&cf.transmittance)));
+                }
+                Material::Virtual => parts.push((d, 1.0)),
+                Material::Dielectric => {
+                    let (n1, n2) = if front {
+                        (s.n_front, s.n_back)
+                    } else {
+                        (s.n_back, s.n_front)
+                    };
+                    let (r, ct) = fresnel(n1, n2, ci);
+                    parts.push((refl, r));
+                    if let Some(ct) = ct {
+                        let eta = n1 / n2;
+                        let mm = if c < 0.0 { s.n } else { (-s.n.0, -s.n.1) };
+                        let kk = eta * ci - ct;
+                        parts.push(((eta * d.0 + kk * mm.0, eta * d.1 + kk * mm.1), 1.0 - r));
+                    }
+                }
+                Material::Boundary => {
+                    out.escaped += w;
+                    continue;
+                }
+                _ => {}
+            }
+            let carried: f64 = parts.iter().map(|p| p.1).sum();
+            out.absorbed += w * (1.0 - carried);
+            for (dir, f) in parts {
+                if k2 > depth {
+                    out.in_flight += w * f;
+                } else {
+                    stack.push((x, dir, w * f, k2, Some(i)));
+                }
+            }
+        }
+    }
+    out
+}
