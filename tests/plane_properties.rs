@@ -103,19 +103,21 @@ fn run(scene: &Scene) -> PlaneRender {
 }
 
 proptest! {
-    // A fixed seed: random seeds found a scene whose ledger residual is 1.19e-6 against a
-    // quadrature error of 2.5e-12 (2D energy is lost somewhere in refracted beams; an open bug
-    // of issue 9, recorded in its note). Until that is fixed the run is reproducible.
-    #![proptest_config(proptest::prelude::ProptestConfig { failure_persistence: Some(Box::new(proptest::test_runner::FileFailurePersistence::Direct("proptest-regressions/plane_properties.txt"))), ..proptest::prelude::ProptestConfig::default() })]
+    // Random seeds (proptest's default), 48 cases, or PROPTEST_CASES. A fixed seed was used
+    // while a random one could find the ledger bug fixed above (see
+    // `glass_triangle_critical_window_keeps_its_energy`); after the fix 2 × 2000 random cases
+    // of both properties passed, so CI explores new scenes on every run: a failure there is a
+    // real bug, and proptest saves its shrunk case in proptest-regressions/ to be replayed.
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: std::env::var("PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(48), failure_persistence: Some(Box::new(proptest::test_runner::FileFailurePersistence::Direct("proptest-regressions/plane_properties.txt"))), ..proptest::prelude::ProptestConfig::default() })]
 
     #[test]
     fn causality_occluders_ledger_and_lengths(r in raw()) {
         let Some(scene) = build(&r, false) else { return Ok(()) };
         let out = run(&scene);
         prop_assert!(out.balanced(), "{:?}", out.ledger());
-        // The balance includes the residual between beams and their sub-beams; a lost ray
-        // range would make it large (quadrature differences are far below 10⁻⁶).
-        prop_assert!(out.ledger_error.residual.abs() <= 2.0 * out.ledger_error.quadrature_error + 1e-13, "{:?}", out.ledger_error);
+        // The residual between beams and their sub-beams is not part of the stated bound: a
+        // lost or doubled ray range unbalances the ledger.
+        prop_assert!(out.ledger_error.residual.abs() <= out.error_bound(), "{:?}", out.ledger_error);
         let s = scene.emitters()[0].anchor().clone();
         let o = scene.observers()[0].position().clone();
         let (n_min, _) = scene.index_range();
@@ -257,14 +259,18 @@ fn cones_and_collimated_beams_balance_the_ledger() {
 fn glass_triangle_critical_window_keeps_its_energy() {
     let verts = vec![pt(1, -19, 5), pt(-19, -19, 5), pt(-18, 5, 5)];
     let scene = SceneSpec::new("glass triangle")
-        .polygon(shapes::prism("glass", verts, MediumProperties::clear(ratio(2, 1))))
+        .polygon(shapes::prism(
+            "glass",
+            verts,
+            MediumProperties::clear(ratio(2, 1)),
+        ))
         .emitter(Emitter::point("e", pt(-11, 1, 7)))
         .observer(Observer::Point(PointObserver::fluence("o", pt(0, 0, 7))))
         .build()
         .unwrap();
     let out = run(&scene);
     let e = out.ledger_error;
-    assert!(e.residual.abs() <= 2.0 * e.quadrature_error + 1e-13, "{e:?}");
+    assert!(e.residual.abs() <= out.error_bound(), "{e:?}");
     assert!(out.balanced(), "{:?}", out.ledger());
     let l = out.ledger();
     let b = plane_support::brute_ledger(&scene, (-11.0 / 7.0, 1.0 / 7.0), 1.0, 1_000_000, 3);

@@ -12,10 +12,12 @@
 //! `max_terms` (arrivals), also checked after each level.
 //!
 //! **The ledger**: emitted = absorbed (per segment and per medium) + escaped (per boundary
-//! segment, and out of the world's bounding box) + in flight, up to the stated error: the
-//! quadrature error estimates of varying sub-beams, the residual between a beam's energy and
-//! the sum over its sub-beams ([`LedgerError::residual`], quadrature-sized unless a ray range
-//! went missing), and rounding (closed forms where nothing varies along a beam).
+//! segment, and out of the world's bounding box) + in flight, up to the stated error
+//! ([`LedgerError::bound`]): the quadrature error estimates of varying sub-beams and the
+//! rounding of the sums (closed forms where nothing varies along a beam). The residual
+//! between a beam's energy and the sum over its sub-beams ([`LedgerError::residual`]) is not
+//! part of the bound: both are quadratures of the same rays' energy, so it is covered by
+//! their error estimates, and a lost or doubled ray range shows as an unbalanced ledger.
 
 use super::arrival::{arrive_exact, arrive_traced, coefficient_exact, Arrival};
 use super::beam::{candidates, split_exact, split_traced, Beam, Param, Sub, Undecided};
@@ -154,19 +156,26 @@ pub struct LedgerError {
     /// Σ (a beam's energy − Σ its sub-beams' energies): zero in exact arithmetic, rounding and
     /// quadrature differences here.
     pub residual: f64,
+    /// How many energies were summed into the ledger (sub-beams and launches), for the
+    /// rounding part of the bound.
+    pub sums: u64,
 }
 
 impl LedgerError {
-    /// The stated bound on |imbalance|: the quadrature errors, the residual, and rounding.
+    /// The stated bound on |imbalance|: the quadrature error estimates, plus the rounding of
+    /// `sums` recursive summations of energies that total at most the emitted energy per
+    /// generation (≤ 8·ε·(sums + accounts)·max(emitted, 1), with a factor 8 for the few
+    /// rounded operations behind each energy).
     ///
-    /// The residual is in the bound because a beam's energy and the quadrature over its
-    /// sub-beams differ by quadrature error that the estimates do not always cover; so a
-    /// balanced ledger alone does not prove that no ray range went missing. Check
-    /// [`LedgerError::residual`] too: it is small (quadrature-sized) unless energy was lost
-    /// between a beam and its sub-beams.
+    /// The imbalance is the residual between beams and their sub-beams plus that rounding; the
+    /// residual is the difference of two quadratures of the same rays' energy (the parent's
+    /// reflected or transmitted part, the child's own integral), so its size is covered by
+    /// their error estimates. The estimates are Gauss–Kronrod (7–15) differences on pieces
+    /// split at every kink of the integrand (critical angles met now or earlier, horizon
+    /// crossings): estimates, not proofs, but reliable on such smooth pieces.
     pub fn bound(&self, ledger: &EnergyLedger<f64>) -> f64 {
-        let n = (ledger.absorbed.len() + ledger.escaped.len() + 8) as f64;
-        self.quadrature_error + self.residual.abs() + 1e-14 * n * ledger.emitted.abs().max(1.0)
+        let n = (ledger.absorbed.len() + ledger.escaped.len()) as f64 + self.sums as f64;
+        self.quadrature_error + 8.0 * f64::EPSILON * n * ledger.emitted.abs().max(1.0)
     }
 }
 
@@ -1005,6 +1014,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
     let ledger_error = LedgerError {
         quadrature_error: ledger.quadrature_error,
         residual: ledger.residual,
+        sums: stats.sub_beams + stats.beams + 1,
     };
     let accounts = |v: &[f64], element: fn(usize) -> Element| {
         v.iter()

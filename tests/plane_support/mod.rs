@@ -288,7 +288,10 @@ pub fn brute_ledger(scene: &Scene, src: V, phi: f64, m: usize, depth: u32) -> Br
                 Material::Mirror {
                     from_front,
                     from_back,
-                } => parts.push((refl, exact_to_f64(if front { from_front } else { from_back }))),
+                } => parts.push((
+                    refl,
+                    exact_to_f64(if front { from_front } else { from_back }),
+                )),
                 Material::Thin {
                     from_front,
                     from_back,
