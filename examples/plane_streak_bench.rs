@@ -2,7 +2,7 @@
 //! dielectrics) from a 256-pixel camera into 1024 bins, with chains up to 8 bounces.
 //!
 //! Run with `cargo run --release --example plane_streak_bench` (add `-- --sequential` for
-//! one thread, `-- --no-glass` to make the glass blocks mirrors: exact fans only, which
+//! one thread, `-- --once` for one run instead of the best of 3, `-- --no-glass` to make the glass blocks mirrors: exact fans only, which
 //! separates the cost of traced refraction). It prints the wall time (best of 3), beams and terms per second, and the time
 //! per pixel, for the render and for the streak image (binning through the sensor).
 //!
@@ -102,7 +102,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sensor = ideal_sensor(bins)?;
     let mut best: Option<(f64, f64)> = None;
     let mut last = None;
-    for _ in 0..3 {
+    let runs = if std::env::args().any(|a| a == "--once") {
+        1
+    } else {
+        3
+    };
+    for _ in 0..runs {
         let t0 = Instant::now();
         let r = render(&scene, &opts)?;
         let t1 = Instant::now();
@@ -129,7 +134,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "scene: {} segments, camera 256 pixels, 1024 bins of 1/16, max 8 bounces, {threads} thread(s)\n\
          stop: {:?}; beams {}, sub-beams {}, arrivals {}, terms {terms}, peak live beams {}, \
          lit pixels {lit}; ledger imbalance {:.3e} (bound {:.3e})\n\
-         wall time (best of 3): {:.3} s = render {:.3} s + streak image {:.3} s\n\
+         wall time (best of {runs}): {:.3} s = render {:.3} s + streak image {:.3} s\n\
          beams/s {:.0}, terms/s {:.0}, time per pixel {:.3} ms",
         scene.segments().len(),
         r.stop().reason,

@@ -13,6 +13,12 @@ pub(crate) trait Num: Clone + Send + Sync + std::fmt::Debug {
     type Ctx: Copy + Send + Sync;
     /// An enclosure of an exact rational.
     fn exact(ctx: Self::Ctx, x: &Exact) -> Self;
+    /// An enclosure of `x`, given a cached `f64` enclosure `iv` of it (used as is where the
+    /// type is `f64`-based, so no rational is converted on hot paths).
+    fn cached(ctx: Self::Ctx, iv: F64Interval, x: &Exact) -> Self {
+        let _ = iv;
+        Self::exact(ctx, x)
+    }
     /// An enclosure of a small integer.
     fn int(ctx: Self::Ctx, x: i64) -> Self {
         Self::exact(ctx, &Exact::from_integer(x.into()))
@@ -65,6 +71,18 @@ impl Num for F64Interval {
     fn exact(_: (), x: &Exact) -> Self {
         F64Interval::from_exact(x)
     }
+    fn cached(_: (), iv: F64Interval, _: &Exact) -> Self {
+        iv
+    }
+    fn int(_: (), x: i64) -> Self {
+        let v = x as f64;
+        if v as i64 == x {
+            F64Interval::point(v)
+                .unwrap_or_else(|_| F64Interval::from_exact(&Exact::from_integer(x.into())))
+        } else {
+            F64Interval::from_exact(&Exact::from_integer(x.into()))
+        }
+    }
     fn ctx(&self) {}
     fn entire(_: ()) -> Option<Self> {
         Some(F64Interval::ENTIRE)
@@ -110,6 +128,12 @@ impl Num for f64 {
     type Ctx = ();
     fn exact(_: (), x: &Exact) -> Self {
         crate::scalar::exact_to_f64(x)
+    }
+    fn cached(_: (), iv: F64Interval, _: &Exact) -> Self {
+        iv.midpoint()
+    }
+    fn int(_: (), x: i64) -> Self {
+        x as f64
     }
     fn ctx(&self) {}
     fn entire(_: ()) -> Option<Self> {

@@ -153,7 +153,13 @@ pub(crate) struct Traced<N> {
 }
 
 fn pt<N: Num>(ctx: N::Ctx, p: &Point) -> (N, N) {
-    (N::exact(ctx, p.x()), N::exact(ctx, p.y()))
+    let (ix, iy) = p.intervals();
+    (N::cached(ctx, ix, p.x()), N::cached(ctx, iy, p.y()))
+}
+
+/// Medium `k`'s refractive index.
+fn index<N: Num>(ctx: N::Ctx, scene: &Scene, k: usize) -> N {
+    pt::<N>(ctx, scene.index_point(k)).0
 }
 
 /// Starts ray `u` of a launch.
@@ -221,8 +227,8 @@ pub(crate) fn step<N: Num>(scene: &Scene, r: &mut Traced<N>, e: &Event) -> Optio
     let t = t.max_zero();
     r.ox = r.ox.add(&t.mul(&r.dx));
     r.oy = r.oy.add(&t.mul(&r.dy));
-    let n1 = &scene.media()[e.medium_before].properties.index;
-    r.optical = r.optical.add(&t.mul(&N::exact(ctx, n1)));
+    let n1n = index::<N>(ctx, scene, e.medium_before);
+    r.optical = r.optical.add(&t.mul(&n1n));
     r.w = r.w.add(&t.mul(&r.sigma));
     r.legs.push((e.medium_before, t));
     let slen = sx.square().add(&sy.square()).sqrt()?;
@@ -239,8 +245,8 @@ pub(crate) fn step<N: Num>(scene: &Scene, r: &mut Traced<N>, e: &Event) -> Optio
         }
         EventKind::Pass => r.cos_out.push(ci),
         EventKind::Refract => {
-            let n2 = &scene.media()[e.medium_after].properties.index;
-            let eta = N::exact(ctx, &(n1 / n2));
+            let n2n = index::<N>(ctx, scene, e.medium_after);
+            let eta = n1n.div(&n2n)?;
             let one = N::int(ctx, 1);
             let st2 = eta.square().mul(&one.sub(&ci.square()));
             let ct2 = one.sub(&st2);
@@ -258,8 +264,6 @@ pub(crate) fn step<N: Num>(scene: &Scene, r: &mut Traced<N>, e: &Event) -> Optio
             r.dx = eta.mul(&r.dx).add(&k.mul(&mx));
             r.dy = eta.mul(&r.dy).add(&k.mul(&my));
             // The tube at grazing emergence (θt → 90°) is unbounded; the ray itself is not.
-            let n1n = N::exact(ctx, n1);
-            let n2n = N::exact(ctx, n2);
             match (ct.div(&ci), n1n.mul(&ci).div(&n2n.mul(&ct))) {
                 (Some(a), Some(b)) => {
                     r.w = r.w.mul(&a);

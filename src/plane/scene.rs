@@ -472,6 +472,9 @@ pub struct Scene {
     media: Vec<Medium>,
     emitter_media: Vec<usize>,
     observer_media: Vec<usize>,
+    /// Each medium's refractive index as a point `(n, 0)`, whose `f64` enclosure is cached
+    /// (ray tracing converts it once, not at every step).
+    index_points: Vec<Point>,
 }
 
 fn seg_field(i: usize) -> String {
@@ -691,12 +694,17 @@ impl Scene {
             segments.push(seg);
         }
 
+        let index_points = media
+            .iter()
+            .map(|m| Point::new(m.properties.index.clone(), Exact::zero()))
+            .collect();
         let mut scene = Scene {
             spec,
             segments,
             media,
             emitter_media: Vec::new(),
             observer_media: Vec::new(),
+            index_points,
         };
         scene.check_points()?;
         Ok(scene)
@@ -720,6 +728,11 @@ impl Scene {
     /// The media; medium 0 is the ambient medium.
     pub fn media(&self) -> &[Medium] {
         &self.media
+    }
+
+    /// Medium `k`'s refractive index with its cached `f64` enclosure (as the x of a point).
+    pub(crate) fn index_point(&self, k: usize) -> &Point {
+        &self.index_points[k]
     }
 
     /// The emitters.
