@@ -12,17 +12,19 @@
 //! `max_terms` (arrivals), also checked after each level.
 //!
 //! **The ledger**: emitted = absorbed (per segment and per medium) + escaped (per boundary
-//! segment, and out of the world's bounding box) + in flight, up to the stated error: the
-//! quadrature error estimates of varying sub-beams, the residual between a beam's energy and
-//! the sum over its sub-beams ([`LedgerError::residual`], quadrature-sized unless a ray range
-//! went missing), and rounding (closed forms where nothing varies along a beam).
+//! segment, and out of the world's bounding box) + in flight, up to the stated error
+//! ([`LedgerError::bound`]): the quadrature error estimates of varying sub-beams and the
+//! rounding of the sums (closed forms where nothing varies along a beam). The residual
+//! between a beam's energy and the sum over its sub-beams ([`LedgerError::residual`]) is not
+//! part of the bound: both are quadratures of the same rays' energy, so it is covered by
+//! their error estimates, and a lost or doubled ray range shows as an unbalanced ledger.
 
 use super::arrival::{arrive_exact, arrive_traced, coefficient_exact, Arrival};
 use super::beam::{candidates, split_exact, split_traced, Beam, Param, Sub, Undecided};
 use super::chain::{push, Event, EventKind, Launch, LaunchKind};
 use super::chain_time::ChainTime;
 use super::emitter::EmitterShape;
-use super::energy::{leg_energy, LegEnergy, WorldBox};
+use super::energy::{critical_rays, leg_energy, LegEnergy, WorldBox};
 use super::fan::{ExactFan, Window};
 use super::geometry::{cross_sign, dot_sign, Point};
 use super::material::Material;
@@ -154,19 +156,26 @@ pub struct LedgerError {
     /// Σ (a beam's energy − Σ its sub-beams' energies): zero in exact arithmetic, rounding and
     /// quadrature differences here.
     pub residual: f64,
+    /// How many energies were summed into the ledger (sub-beams and launches), for the
+    /// rounding part of the bound.
+    pub sums: u64,
 }
 
 impl LedgerError {
-    /// The stated bound on |imbalance|: the quadrature errors, the residual, and rounding.
+    /// The stated bound on |imbalance|: the quadrature error estimates, plus the rounding of
+    /// `sums` recursive summations of energies that total at most the emitted energy per
+    /// generation (≤ 8·ε·(sums + accounts)·max(emitted, 1), with a factor 8 for the few
+    /// rounded operations behind each energy).
     ///
-    /// The residual is in the bound because a beam's energy and the quadrature over its
-    /// sub-beams differ by quadrature error that the estimates do not always cover; so a
-    /// balanced ledger alone does not prove that no ray range went missing. Check
-    /// [`LedgerError::residual`] too: it is small (quadrature-sized) unless energy was lost
-    /// between a beam and its sub-beams.
+    /// The imbalance is the residual between beams and their sub-beams plus that rounding; the
+    /// residual is the difference of two quadratures of the same rays' energy (the parent's
+    /// reflected or transmitted part, the child's own integral), so its size is covered by
+    /// their error estimates. The estimates are Gauss–Kronrod (7–15) differences on pieces
+    /// split at every kink of the integrand (critical angles met now or earlier, horizon
+    /// crossings): estimates, not proofs, but reliable on such smooth pieces.
     pub fn bound(&self, ledger: &EnergyLedger<f64>) -> f64 {
-        let n = (ledger.absorbed.len() + ledger.escaped.len() + 8) as f64;
-        self.quadrature_error + self.residual.abs() + 1e-14 * n * ledger.emitted.abs().max(1.0)
+        let n = (ledger.absorbed.len() + ledger.escaped.len()) as f64 + self.sums as f64;
+        self.quadrature_error + 8.0 * f64::EPSILON * n * ledger.emitted.abs().max(1.0)
     }
 }
 
@@ -482,71 +491,40 @@ struct Ctx<'a> {
     record: bool,
 }
 
+/// The part of sub-beam `sub` whose rays meet segment `seg` below the critical angle (not
+/// totally reflected), with the critical rays found by [`critical_rays`]. The sine of
+/// incidence is monotone along a sub-beam, so that part is one interval (or empty).
 fn critical_cut(
     scene: &Scene,
     beam: &Beam,
     events: &[Event],
     sub: &Sub,
     seg: usize,
-    front: bool,
     n_ratio: f64,
+    roots: &[(f64, f64)],
 ) -> Vec<(Param, Param)> {
-    // The parts of [lo, hi] where cos θi ≥ cos θc (not totally reflected).
-    let cos_c = (1.0 - n_ratio * n_ratio).max(0.0).sqrt();
-    let cos_at = |u: f64| -> Option<f64> {
-        let mut r = super::chain::trace(scene, &beam.launch, events, &u)?;
-        let e = Event {
-            seg,
-            kind: EventKind::Pass,
-            from_front: front,
-            medium_before: beam.medium,
-            medium_after: beam.medium,
-        };
-        super::chain::step(scene, &mut r, &e)?;
-        r.cos_in.last().copied()
-    };
-    let (a, b) = (sub.lo.mid(), sub.hi.mid());
-    const N: usize = 17;
-    let xs: Vec<f64> = (0..N)
-        .map(|i| a + (b - a) * i as f64 / (N - 1) as f64)
-        .collect();
-    let ok: Vec<bool> = xs
-        .iter()
-        .map(|&u| cos_at(u).is_some_and(|c| c > cos_c))
-        .collect();
+    let mut bounds: Vec<Param> = vec![sub.lo.clone()];
+    bounds.extend(roots.iter().map(|&(x, y)| Param::Approx(x, y)));
+    bounds.push(sub.hi.clone());
     let mut out: Vec<(Param, Param)> = Vec::new();
-    let mut start: Option<Param> = None;
-    let refine = |x: f64, y: f64, ok_at_x: bool| -> Param {
-        let (mut x, mut y) = (x, y);
-        for _ in 0..60 {
-            let m = x / 2.0 + y / 2.0;
-            if m <= x || m >= y {
-                break;
-            }
-            if cos_at(m).is_some_and(|c| c > cos_c) == ok_at_x {
-                x = m;
-            } else {
-                y = m;
-            }
+    for w in bounds.windows(2) {
+        let (x, y) = (w[0].mid(), w[1].mid());
+        if x.partial_cmp(&y) != Some(Ordering::Less) {
+            continue;
         }
-        Param::Approx(x.min(y), x.max(y))
-    };
-    for i in 0..N {
-        if ok[i] && start.is_none() {
-            start = Some(if i == 0 {
-                sub.lo.clone()
-            } else {
-                refine(xs[i - 1], xs[i], false)
-            });
+        let m = x / 2.0 + y / 2.0;
+        let Some(r) = super::chain::trace(scene, &beam.launch, events, &m) else {
+            continue;
+        };
+        let (nx, ny) = scene.segments()[seg].normal.to_f64();
+        let sine = (r.dx * ny - r.dy * nx) / (r.dx.hypot(r.dy) * nx.hypot(ny));
+        if sine.abs() >= n_ratio {
+            continue;
         }
-        if !ok[i] {
-            if let Some(s) = start.take() {
-                out.push((s, refine(xs[i - 1], xs[i], true)));
-            }
+        match out.last_mut() {
+            Some(last) if last.1 == w[0] => last.1 = w[1].clone(),
+            _ => out.push((w[0].clone(), w[1].clone())),
         }
-    }
-    if let Some(s) = start {
-        out.push((s, sub.hi.clone()));
     }
     out
 }
@@ -635,6 +613,28 @@ fn process(ctx: &Ctx, beam: &Beam) -> Out {
             .is_some_and(|f| f.parallel && dot_sign(&f.e0, &s.dir) == Ordering::Equal);
         let mut kids: Vec<Kid> = Vec::new();
         let mut booked = 0.0;
+        // The rays at the critical angle of this hit (a kink of every descendant's chain
+        // factor), and the kinks of this sub-beam's rays so far.
+        let (sa, sb) = (sub.lo.mid(), sub.hi.mid());
+        let roots = match &s.material {
+            Material::Dielectric if n1 != n2 && !normal_parallel => {
+                let ratio = exact_to_f64(n2) / exact_to_f64(n1);
+                if ratio < 1.0 {
+                    critical_rays(scene, beam, &events, seg, (sa, sb), ratio)
+                } else {
+                    Vec::new()
+                }
+            }
+            _ => Vec::new(),
+        };
+        let mut sub_kinks: Vec<f64> = beam
+            .kinks
+            .iter()
+            .copied()
+            .filter(|&k| sa < k && k < sb)
+            .collect();
+        sub_kinks.extend(roots.iter().map(|&(x, y)| x / 2.0 + y / 2.0));
+        sub_kinks.sort_by(f64::total_cmp);
         match &s.material {
             Material::Boundary => {
                 out.escaped_seg.push((seg, le.arrived));
@@ -665,7 +665,7 @@ fn process(ctx: &Ctx, beam: &Beam) -> Out {
                     } else {
                         let ratio = exact_to_f64(n2) / exact_to_f64(n1);
                         let ranges = if ratio < 1.0 {
-                            critical_cut(scene, beam, &events, sub, seg, front, ratio)
+                            critical_cut(scene, beam, &events, sub, seg, ratio, &roots)
                         } else {
                             vec![(sub.lo.clone(), sub.hi.clone())]
                         };
@@ -747,7 +747,20 @@ fn process(ctx: &Ctx, beam: &Beam) -> Out {
             };
             let fan = fan.filter(|_| kind != EventKind::Refract || normal_parallel);
             let n_ranges = ranges.len().max(1) as f64;
+            if ranges.is_empty() {
+                // Energy the quadrature gave to rays that do not exist (every ray totally
+                // reflected): a difference between a beam and its children.
+                out.residual += energy;
+            }
             for (lo, hi) in ranges {
+                let (ca, cb) = (lo.mid(), hi.mid());
+                let kinks: Arc<Vec<f64>> = Arc::new(
+                    sub_kinks
+                        .iter()
+                        .copied()
+                        .filter(|&k| ca < k && k < cb)
+                        .collect(),
+                );
                 let child = Beam {
                     id: 0,
                     parent: Some(beam.id),
@@ -774,6 +787,7 @@ fn process(ctx: &Ctx, beam: &Beam) -> Out {
                     },
                     varying: beam.varying || !clear || !constant,
                     min_time: beam.min_time,
+                    kinks: kinks.clone(),
                 };
                 if ctx.max_bounces.is_some_and(|m| bounces > m) {
                     out.held.push(child);
@@ -784,7 +798,7 @@ fn process(ctx: &Ctx, beam: &Beam) -> Out {
         }
         out.absorbed_seg.push((seg, le.arrived - booked));
     }
-    out.residual = beam.energy - start_sum;
+    out.residual += beam.energy - start_sum;
     out.undecided = und.count;
     out
 }
@@ -880,6 +894,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
             factor_exact: Some(Exact::one()),
             varying: false,
             min_time: 0.0,
+            kinks: Arc::new(Vec::new()),
         });
         next_id += 1;
     }
@@ -1022,6 +1037,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
     let ledger_error = LedgerError {
         quadrature_error: ledger.quadrature_error,
         residual: ledger.residual,
+        sums: stats.sub_beams + stats.beams + 1,
     };
     let accounts = |v: &[f64], element: fn(usize) -> Element| {
         v.iter()
