@@ -15,7 +15,8 @@ pub mod solve;
 pub use report::{
     steady_json, AccountReport, ContinuousEntry, LedgerReport, LedgerReportV1, Number,
     ObserverReport, ObserverReportV1, RenderReport, RenderReportV1, ReportError, SteadyReport,
-    TermReport, TermReportV1, TimeReport, RENDER_FORMAT, RENDER_FORMAT_V1,
+    TermReport, TermReportV1, TimeReport, CLOSED_FORM_LAYER_COST, CLOSED_FORM_TAIL_BITS,
+    RENDER_FORMAT, RENDER_FORMAT_V1,
 };
 
 use crate::line::world::{World, WorldError, WorldSpec};

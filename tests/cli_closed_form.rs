@@ -154,6 +154,11 @@ fn render_by_the_recurrence_matches_the_event_engine() {
     let steady = tprf::parse_exact(o["steady_total"]["exact"].as_str().unwrap()).unwrap();
     let missing = tprf::parse_exact(o["missing"]["exact"].as_str().unwrap()).unwrap();
     assert_eq!(steady - total, missing);
+    // The event engine's tprf-render/2 report states the same exact energy after the
+    // horizon, from the closed form's tail (its 1000-bounce limit does not bind by t = 12).
+    let eo = &e["observers"][0];
+    let after = tprf::parse_exact(eo["after_horizon"]["exact"].as_str().unwrap()).unwrap();
+    assert_eq!(after, missing);
     // Without a horizon: a clear error.
     let (code, _, err) = tprf(&[
         "render",

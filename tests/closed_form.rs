@@ -308,6 +308,48 @@ fn poly_rem(a: &[Exact], b: &[Exact]) -> Vec<Exact> {
     r
 }
 
+/// The degree of gcd(a, b) over ℚ, by Euclid's algorithm here (b non-zero).
+fn gcd_degree(a: &[Exact], b: &[Exact]) -> usize {
+    let trim = |mut v: Vec<Exact>| {
+        while v.last().is_some_and(|x| x.is_zero()) {
+            v.pop();
+        }
+        v
+    };
+    let (mut a, mut b) = (trim(a.to_vec()), trim(b.to_vec()));
+    while !b.is_empty() {
+        let r = poly_rem(&a, &b);
+        a = b;
+        b = r;
+    }
+    a.len().saturating_sub(1)
+}
+
+proptest! {
+    #![proptest_config(config(64))]
+
+    /// Every transfer function is normalised and in lowest terms: Q(0) = 1, P(0) ≠ 0 (the
+    /// shift carries the leading zeros) and gcd(P, Q) = 1 over ℚ, checked by Euclid here;
+    /// and Q divides the world's determinant det(I − S·D(z)).
+    #[test]
+    fn transfers_are_in_lowest_terms(g in world(false)) {
+        let w = build(&g);
+        let cf = closed(&w);
+        let det = cf.determinant();
+        for t in cf.transfers() {
+            let p = t.numerator();
+            let qd = t.denominator();
+            prop_assert_eq!(&qd[0], &q(1, 1));
+            if p.is_empty() {
+                continue;
+            }
+            prop_assert!(!p[0].is_zero());
+            prop_assert_eq!(gcd_degree(&p, &qd), 0, "{}", t);
+            prop_assert!(poly_rem(&det, &qd).is_empty(), "Q ∤ det: {}", t);
+        }
+    }
+}
+
 /// a / b over ℚ, for b dividing a.
 fn poly_div(a: &[Exact], b: &[Exact]) -> Vec<Exact> {
     let mut r = a.to_vec();

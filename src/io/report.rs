@@ -20,6 +20,16 @@ use serde::{Deserialize, Serialize};
 /// The format tag of render reports.
 pub const RENDER_FORMAT: &str = "tprf-render/2";
 
+/// The largest exact tail (in bits of its integers, see
+/// [`crate::line::closed_form::Transfer::tail_cost_bits`]) [`RenderReport::with_closed_form`]
+/// computes.
+pub const CLOSED_FORM_TAIL_BITS: u64 = 1 << 20;
+
+/// The largest bounce-layer computation (in rational operations, see
+/// [`crate::line::closed_form::ClosedForm::bounce_layers_cost`])
+/// [`RenderReport::with_closed_form`] does.
+pub const CLOSED_FORM_LAYER_COST: u128 = 20_000_000;
+
 /// The format tag of the legacy 1D render reports.
 pub const RENDER_FORMAT_V1: &str = "tprf-render/1";
 
@@ -142,6 +152,16 @@ pub struct ObserverReport {
     /// total / steady_total: how much of the whole the truncated train holds.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fraction_of_steady: Option<f64>,
+    /// The exact energy this observer still reads after the budget's horizon,
+    /// T(1) − Σ_{t ≤ horizon} w, from the closed form's exact tail (1D renders with a
+    /// horizon; see [`RenderReport::with_closed_form`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub after_horizon: Option<Number>,
+    /// The exact energy of the paths with more scatterings than the bounce limit that arrive
+    /// by the horizon (at any time, without one): what the bounce limit left out (1D renders
+    /// with a bounce limit; from the closed form's bounce layers).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beyond_bounce_limit: Option<Number>,
     /// Pairs of terms whose order or equality could not be decided (kept apart).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub unresolved_times: usize,
@@ -366,6 +386,8 @@ impl RenderReport {
                     let s = exact_to_f64(s);
                     (s != 0.0).then(|| total.to_f64() / s)
                 }),
+                after_horizon: None,
+                beyond_bounce_limit: None,
                 unresolved_times: tprf.terms.unresolved(),
                 terms: tprf
                     .terms
@@ -393,6 +415,58 @@ impl RenderReport {
             observers,
             ledger: LedgerReport::of(&render.ledger),
         })
+    }
+
+    /// Adds what the closed form of the 1D world knows exactly about the energy the train
+    /// misses: each observer's [`ObserverReport::after_horizon`] (with a horizon) and
+    /// [`ObserverReport::beyond_bounce_limit`] (with a bounce limit). In an exact render
+    /// that is complete up to its horizon, total + after_horizon + beyond_bounce_limit is
+    /// the steady total, exactly; the ledger's in-flight energy is only a bound on it.
+    ///
+    /// Where the closed form is not available the fields stay absent: 2D reports, worlds
+    /// past the default degree limit, lossless loops (no finite total), horizons whose exact
+    /// tail needs integers of more than [`CLOSED_FORM_TAIL_BITS`] bits, and bounce limits
+    /// whose layers cost more than [`CLOSED_FORM_LAYER_COST`] rational operations.
+    pub fn with_closed_form(mut self, world: &World, budget: &Budget) -> Self {
+        use crate::line::closed_form::{ClosedForm, ClosedFormOptions, Transfer};
+        if self.dimension != 1 {
+            return self;
+        }
+        let Ok(cf) = ClosedForm::new(world, &ClosedFormOptions::default()) else {
+            return self;
+        };
+        let affordable = |t: &Transfer, h: &Exact| {
+            t.tail_cost_bits(h) <= num_bigint::BigUint::from(CLOSED_FORM_TAIL_BITS)
+        };
+        let layers = budget.max_bounces.and_then(|k| {
+            (cf.bounce_layers_cost(k) <= CLOSED_FORM_LAYER_COST)
+                .then(|| cf.bounce_layers(k).ok())
+                .flatten()
+        });
+        for o in &mut self.observers {
+            let Some(i) = cf
+                .transfers()
+                .iter()
+                .position(|t| t.observer() == o.observer)
+            else {
+                continue;
+            };
+            let t = &cf.transfers()[i];
+            if let Some(h) = &budget.horizon {
+                if affordable(t, h) {
+                    o.after_horizon = t.tail(h).map(|x| Number::of(&x));
+                }
+            }
+            if let Some(layers) = &layers {
+                let beyond = layers[i].beyond();
+                o.beyond_bounce_limit = match &budget.horizon {
+                    Some(h) if affordable(beyond, h) => Some(Number::of(&beyond.partial_sum(h))),
+                    Some(_) => None,
+                    None => beyond.steady().map(|x| Number::of(&x)),
+                };
+            }
+        }
+        self
     }
 
     /// Parses a report from JSON.

@@ -171,9 +171,15 @@ fn render_report<S: Scalar>(
             .map_err(|e| e.to_string())?
             .to_json()
     } else {
-        RenderReport::new(world.name(), budget, &r, s.as_ref())
-            .map_err(|e| e.to_string())?
-            .to_json()
+        let report =
+            RenderReport::new(world.name(), budget, &r, s.as_ref()).map_err(|e| e.to_string())?;
+        // With the steady state, the closed form's exact missing energies too.
+        if steady {
+            report.with_closed_form(world, budget)
+        } else {
+            report
+        }
+        .to_json()
     })
 }
 

@@ -62,12 +62,14 @@
 mod ball;
 mod chain;
 mod expr;
+mod layers;
 mod measure;
 mod pole;
 mod poly;
 mod series;
 
 pub use expr::{Families, Family, HeadTerm};
+pub use layers::{BounceLayers, Layer};
 pub use measure::CompleteMeasurement;
 pub use pole::{DominantPole, PoleKind};
 pub use series::Enclosure;
@@ -156,6 +158,8 @@ pub struct ClosedForm {
     quantum: Exact,
     determinant: QPoly,
     transfers: Vec<Transfer>,
+    chain: Arc<Chain>,
+    max_degree: usize,
 }
 
 /// One observer's transfer function T(z) = z^shift · P(z)/Q(z), Q(0) = 1, in lowest terms:
@@ -203,25 +207,62 @@ impl ClosedForm {
             let raw = chain::observer_numerator(&chain, &solved, tap);
             let (shift, p, q) =
                 lowest_terms(&raw.num, &raw.num_den, &solved.det_num, &chain.origin);
-            let one_minus_z = ZPoly::from_coeffs(vec![BigInt::one(), -BigInt::one()]);
-            let cq = QPoly::new(q.numerator().mul(&one_minus_z), q.denominator().clone());
-            transfers.push(Transfer {
-                observer: observer.name.clone(),
-                quantum: chain.quantum.clone(),
-                shift,
-                cumulative: Series::new(p.clone(), cq),
-                series: Series::new(p, q),
-                chain: Arc::clone(&chain),
+            transfers.push(Transfer::from_parts(
+                observer.name.clone(),
+                Arc::clone(&chain),
                 index,
-                beta: beta.clone(),
-                longest_hop,
-            });
+                (beta.clone(), longest_hop),
+                shift,
+                p,
+                q,
+            ));
         }
         Ok(ClosedForm {
             quantum: chain.quantum.clone(),
             determinant: det_q,
             transfers,
+            chain,
+            max_degree: options.max_degree,
         })
+    }
+
+    /// Every observer's bounce layers 0..=`up_to` (the paths with exactly k scatterings,
+    /// each a polynomial transfer function) and the rational transfer function of the paths
+    /// with more than `up_to` (see [`BounceLayers`]).
+    ///
+    /// Errors: [`ClosedFormError::DegreeLimit`] when `up_to` × the longest crossing exceeds
+    /// the degree limit the closed form was computed with.
+    ///
+    /// ```
+    /// use tprf::{parse_exact as q};
+    /// use tprf::line::{Emitter, Interface, Observer, WorldSpec};
+    /// use tprf::line::closed_form::{ClosedForm, ClosedFormOptions};
+    /// // The seed's two walls (R = 1/2 at ±1), an observer at 1/2 reading right-going light:
+    /// // the k-th arrival, at t = 1/2 + 2k, has met k walls (REFERENCE.md §2).
+    /// let world = WorldSpec::new("two walls")
+    ///     .interface(Interface::partial(q("-1")?, q("1/2")?, q("0")?))
+    ///     .interface(Interface::partial(q("1")?, q("1/2")?, q("0")?))
+    ///     .emitter(Emitter::new(q("0")?, q("1")?, q("1")?))
+    ///     .observer(Observer::new("o", q("1/2")?, q("1")?, q("0")?))
+    ///     .build().unwrap();
+    /// let cf = ClosedForm::new(&world, &ClosedFormOptions::default()).unwrap();
+    /// let layers = &cf.bounce_layers(2).unwrap()[0];
+    /// let printed: Vec<String> = layers.layers().iter().map(|l| l.transfer_function()).collect();
+    /// assert_eq!(printed, ["z", "(1/2)z^5", "(1/4)z^9"]); // q = 1/2
+    /// // More than 2 walls: Σ_{k≥3} 2⁻ᵏ z^(1+4k) = (1/8)z^13 / (1 − z⁴/2), total 1/4.
+    /// assert_eq!(layers.beyond().to_string(), "1/8·z^13/(1 − (1/2)z^4)");
+    /// assert_eq!(layers.beyond().steady(), Some(q("1/4")?));
+    /// # Ok::<(), tprf::scalar::ParseRationalError>(())
+    /// ```
+    pub fn bounce_layers(&self, up_to: u32) -> Result<Vec<BounceLayers>, ClosedFormError> {
+        layers::bounce_layers(&self.chain, &self.transfers, up_to, self.max_degree)
+    }
+
+    /// An estimate of the rational operations [`ClosedForm::bounce_layers`] takes for
+    /// `up_to` layers: up_to × (real interfaces) × (the span of the last layer).
+    pub fn bounce_layers_cost(&self, up_to: u32) -> u128 {
+        let k = u128::from(up_to);
+        k * (self.chain.ports.len() as u128) * (k * self.chain.longest_gap().max(1) as u128)
     }
 
     /// The time quantum q: every term is at an integer multiple of it.
@@ -391,6 +432,44 @@ pub struct Expression {
 }
 
 impl Transfer {
+    /// A transfer function z^shift · P/Q of the observer `index` of `chain`.
+    fn from_parts(
+        observer: String,
+        chain: Arc<Chain>,
+        index: usize,
+        (beta, longest_hop): (Exact, usize),
+        shift: BigInt,
+        p: QPoly,
+        q: QPoly,
+    ) -> Transfer {
+        let one_minus_z = ZPoly::from_coeffs(vec![BigInt::one(), -BigInt::one()]);
+        let cq = QPoly::new(q.numerator().mul(&one_minus_z), q.denominator().clone());
+        Transfer {
+            observer,
+            quantum: chain.quantum.clone(),
+            shift,
+            cumulative: Series::new(p.clone(), cq),
+            series: Series::new(p, q),
+            chain,
+            index,
+            beta,
+            longest_hop,
+        }
+    }
+
+    /// Another transfer function of the same observer (a part of its paths).
+    fn with_parts(&self, shift: BigInt, p: QPoly, q: QPoly) -> Transfer {
+        Transfer::from_parts(
+            self.observer.clone(),
+            Arc::clone(&self.chain),
+            self.index,
+            (self.beta.clone(), self.longest_hop),
+            shift,
+            p,
+            q,
+        )
+    }
+
     /// The observer's name.
     pub fn observer(&self) -> &str {
         &self.observer
@@ -493,6 +572,16 @@ impl Transfer {
         match self.local(&n) {
             Some(k) => self.cumulative.coefficient(&k),
             None => Exact::zero(),
+        }
+    }
+
+    /// The size in bits of the integers [`Transfer::partial_sum`] and [`Transfer::tail`]
+    /// compute with at `horizon` (they grow linearly with it).
+    pub fn tail_cost_bits(&self, horizon: &Exact) -> BigUint {
+        let n = (horizon / &self.quantum).floor().to_integer();
+        match self.local(&n) {
+            Some(k) => self.cumulative.exact_bits(&k),
+            None => BigUint::zero(),
         }
     }
 
@@ -605,6 +694,13 @@ impl Transfer {
             rate_per_unit_time: rate,
             consistent,
         }
+    }
+
+    /// The exact train up to `horizon` by the recurrence, in at most `max_steps` steps (one
+    /// per quantum): (train, whether it reached the horizon).
+    pub fn train(&self, horizon: &Exact, max_steps: u64) -> (ImpulseTrain<Exact>, bool) {
+        let (train, stop, _) = self.run::<Exact>(horizon, max_steps, usize::MAX);
+        (train, stop.is_none())
     }
 
     /// Renders the train up to `horizon` by the recurrence: (train, stop, steps).
