@@ -1,47 +1,39 @@
 //! The inverse applications: range finding, hidden interfaces (layers), subsurface scattering.
-//! They wrap `tprf::inverse` exactly as `tprf solve` does and return the same report fields.
+//! They wrap `tprf::inverse` exactly as `tprf solve` does and return its typed report
+//! (`tprf::io::solve`, format `tprf-solve/1`) serialised to Python objects, with the fitted
+//! measurement beside it.
 
-use crate::convert::{
-    error, fraction, fractions, from_json, opt_exact, threaded_interruptible, SolveError,
-};
+use crate::convert::{error, fraction, opt_exact, threaded_interruptible, to_py, SolveError};
 use crate::measure::{make_sensor, parse_bins, parse_envelope};
 use crate::world::World;
 use numpy::PyArray1;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
-use serde_json::{json, Map, Value};
+use pyo3::types::PyTuple;
 use tprf::inverse::layers::{layered_world, recover_exact, recover_noisy};
-use tprf::inverse::matching::MatchReport;
 use tprf::inverse::ranging::{estimate_range, RangeSetup};
 use tprf::inverse::sss::{SssSetup, MICRO_DELAY};
 use tprf::inverse::InverseError;
+use tprf::io::solve::{
+    DepthOutcome, ExactLayersReport, LayersReport, RangeEstimators, RangeReport, SolveReport,
+    SssReport, Stack,
+};
 use tprf::line::render as line_render;
 use tprf::scalar::exact_to_f64;
 use tprf::sensor::{Envelope, Sensor};
 use tprf::{Budget, Exact};
 
-fn named(names: &[&str], values: &[f64]) -> Value {
-    let mut m = Map::new();
-    for (n, v) in names.iter().zip(values) {
-        m.insert(n.to_string(), json!(v));
-    }
-    Value::Object(m)
-}
-
-/// The matching report in the command line's form.
-fn match_json(r: &MatchReport) -> Value {
-    json!({
-        "estimate": named(&r.parameters, &r.estimate),
-        "uncertainty": {
-            "crb_std": r.crb_std.as_ref().map(|c| named(&r.parameters, c)),
-            "curvature_std": r.curvature_std.as_ref().map(|c| named(&r.parameters, c)),
-        },
-        "nll": r.nll,
-        "stop": r.stop,
-        "grid_evaluations": r.grid_evaluations,
-        "evaluations": r.evaluations,
-        "profiles": r.profiles,
-    })
+/// (the report as `tprf solve` writes it, as Python objects; the fitted measurement).
+fn report_and_fit<'py>(
+    py: Python<'py>,
+    report: &SolveReport,
+    fitted: Option<Vec<f64>>,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let d = to_py(py, report)?;
+    let f: Bound<'py, PyAny> = match fitted {
+        Some(f) => PyArray1::from_vec(py, f).into_any(),
+        None => py.None().into_bound(py),
+    };
+    PyTuple::new(py, [d, f])
 }
 
 fn inverse_field(e: &InverseError) -> Option<String> {
@@ -127,7 +119,7 @@ pub fn solve_range<'py>(
     response: &str,
     depth_range: (f64, f64),
     reflectance_range: (f64, f64),
-) -> PyResult<Bound<'py, PyAny>> {
+) -> PyResult<Bound<'py, PyTuple>> {
     let bins = parse_bins(py, bins)?;
     let pulse = parse_envelope(py, pulse, "pulse")?;
     let response = parse_envelope(py, response, "response")?;
@@ -143,38 +135,18 @@ pub fn solve_range<'py>(
     setup.matcher().map_err(|e| solve_err(py, e))?;
     let est = threaded_interruptible(py, move || estimate_range(&samples, &setup))?
         .map_err(|e| solve_err(py, e))?;
-    let depth = |r: &Result<f64, String>| match r {
-        Ok(d) => json!({ "depth": d }),
-        Err(e) => json!({ "error": e }),
-    };
-    let mut v = json!({
-        "application": "range",
-        "estimators": {
-            "cfd": depth(&est.cfd),
-            "gaussian_fit": depth(&est.gaussian),
-            "matching": depth(&est.matching),
+    // The report of `tprf solve range MEASUREMENT` (no truth: a measurement, no world).
+    let report = RangeReport::new(
+        RangeEstimators {
+            cfd: DepthOutcome::from(&est.cfd),
+            gaussian_fit: DepthOutcome::from(&est.gaussian),
+            matching: DepthOutcome::from(&est.matching),
         },
-    });
+        None,
+        est.report.as_ref(),
+    );
     let fitted = est.report.as_ref().map(|r| r.fitted.clone());
-    if let Some(r) = &est.report {
-        v["matching"] = match_json(r);
-        v["estimate"] = v["matching"]["estimate"].clone();
-        v["uncertainty"] = v["matching"]["uncertainty"].clone();
-        v["stop"] = json!(r.stop);
-    }
-    with_fitted(py, &v, fitted)
-}
-
-fn with_fitted<'py>(
-    py: Python<'py>,
-    v: &Value,
-    fitted: Option<Vec<f64>>,
-) -> PyResult<Bound<'py, PyAny>> {
-    let d = from_json(py, v)?;
-    if let Some(f) = fitted {
-        d.set_item("fitted", PyArray1::from_vec(py, f))?;
-    }
-    Ok(d)
+    report_and_fit(py, &SolveReport::Range(report), fitted)
 }
 
 /// Exact layer peeling of a lossless stack's exact train (see `tprf.solve.layers_exact`).
@@ -185,7 +157,7 @@ pub fn solve_layers_exact<'py>(
     world: &World,
     interfaces: Option<usize>,
     horizon: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<Bound<'py, PyTuple>> {
     let w = world.inner.clone();
     let last = w
         .interfaces()
@@ -216,14 +188,18 @@ pub fn solve_layers_exact<'py>(
         Ok((p, rs, recovered.interfaces == w.spec().interfaces))
     })?;
     let (p, rs, equal) = out.map_err(|e| error::<SolveError>(py, e, None))?;
-    let d = PyDict::new(py);
-    d.set_item("application", "layers")?;
-    d.set_item("method", "exact peeling")?;
-    d.set_item("positions", fractions(py, &p)?)?;
-    d.set_item("reflectances", fractions(py, &rs)?)?;
-    d.set_item("horizon", fraction(py, &horizon)?)?;
-    d.set_item("recovered_world_equals_original", equal)?;
-    Ok(d)
+    // The report of `tprf solve layers --simulate WORLD --exact`.
+    let report = ExactLayersReport::new(
+        Stack {
+            positions: p.iter().map(tprf::format_exact).collect(),
+            reflectances: rs.iter().map(tprf::format_exact).collect(),
+        },
+        Stack::partials(&world.inner),
+        equal,
+    );
+    // (the report, the horizon it peeled up to)
+    let d = to_py(py, &SolveReport::ExactLayers(report))?;
+    PyTuple::new(py, [d, fraction(py, &horizon)?])
 }
 
 /// Hidden interfaces from a noisy measurement (see `tprf.solve.layers`).
@@ -239,7 +215,7 @@ pub fn solve_layers<'py>(
     interfaces: usize,
     response: &str,
     ambient: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PyAny>> {
+) -> PyResult<Bound<'py, PyTuple>> {
     let bins = parse_bins(py, bins)?;
     let pulse = parse_envelope(py, pulse, "pulse")?;
     let response = parse_envelope(py, response, "response")?;
@@ -252,17 +228,13 @@ pub fn solve_layers<'py>(
         recover_noisy(&samples, &sensor, sigma_pulse, sigma, interfaces)
     })?
     .map_err(|e| solve_err(py, e))?;
-    let mut v = json!({
-        "application": "layers",
-        "method": "Gaussian deconvolution, approximate peeling, matching",
-        "deconvolved_impulses": est.impulses,
-        "initial": {"positions": est.initial_positions, "reflectances": est.initial_reflectances},
-        "estimate": {"positions": est.positions, "reflectances": est.reflectances},
-        "stop": est.report.stop,
-    });
-    v["matching"] = match_json(&est.report);
-    v["uncertainty"] = v["matching"]["uncertainty"].clone();
-    with_fitted(py, &v, Some(est.report.fitted.clone()))
+    // The report of `tprf solve layers MEASUREMENT` (no truth).
+    let report = LayersReport::new(&est, None);
+    report_and_fit(
+        py,
+        &SolveReport::Layers(report),
+        Some(est.report.fitted.clone()),
+    )
 }
 
 /// Subsurface scattering: (μa, μb) of a 1D rod (see `tprf.solve.sss`).
@@ -282,7 +254,7 @@ pub fn solve_sss<'py>(
     mu_a: (f64, f64),
     mu_b: (f64, f64),
     steps: usize,
-) -> PyResult<Bound<'py, PyAny>> {
+) -> PyResult<Bound<'py, PyTuple>> {
     let bins = parse_bins(py, bins)?;
     let pulse = parse_envelope(py, pulse, "pulse")?;
     let response = parse_envelope(py, response, "response")?;
@@ -299,14 +271,7 @@ pub fn solve_sss<'py>(
     let matcher = setup.matcher().map_err(|e| solve_err(py, e))?;
     let r = threaded_interruptible(py, move || matcher.solve(&samples))?
         .map_err(|e| solve_err(py, e))?;
-    let mj = match_json(&r);
-    let v = json!({
-        "application": "sss",
-        "estimate": mj["estimate"].clone(),
-        "uncertainty": mj["uncertainty"].clone(),
-        "stop": mj["stop"].clone(),
-        "mean_free_path": 1.0 / (r.estimate[0] + r.estimate[1]),
-        "matching": mj,
-    });
-    with_fitted(py, &v, Some(r.fitted.clone()))
+    // The report of `tprf solve sss MEASUREMENT` (no truth).
+    let report = SssReport::new(None, &r);
+    report_and_fit(py, &SolveReport::Sss(report), Some(r.fitted.clone()))
 }

@@ -142,8 +142,41 @@ def test_solve_range_matches_cli(cli_json, tmp_path):
     m.save(meas)
     report = cli_json("solve", "range", meas)
     py = tprf.solve.range(tprf.Measurement.from_json(meas))
+    # The same typed tprf-solve/1 report, field for field (floats bit for bit).
+    assert py.report == report
+    assert report["format"] == "tprf-solve/1" and report["application"] == "range"
     for name in ("cfd", "gaussian_fit", "matching"):
         assert py.estimators[name] == report["estimators"][name], name
+    assert py.estimate == report["estimate"] and py.stop == report["stop"]
+    assert py.fitted.shape == (400,)
+
+
+# The layered geometry of tprf::inverse::layers (boundary at −1, emitter at −1/2, observer at
+# −1/4) with two hidden lossless interfaces.
+LAYERED = {"interfaces": [
+    {"position": -1, "type": "boundary"},
+    {"position": 0, "type": "partial",
+     "from_left": {"reflectance": "1/4", "transmittance": "3/4"}},
+    {"position": "1/2", "type": "partial",
+     "from_left": {"reflectance": "1/2", "transmittance": "1/2"}}],
+    "emitters": [{"position": "-1/2", "to_right": 1}],
+    "observers": [{"name": "probe", "position": "-1/4", "from_right": 1}]}
+
+
+def test_solve_layers_and_sss_match_cli(cli_json, tmp_path):
+    meas = tmp_path / "m.json"
+    m = tprf.measure(tprf.World.from_dict(LAYERED), (0, 0.01, 300), pulse="gaussian:0.02",
+                     noise=["gaussian:0.001"], seed=11)
+    m.save(meas)
+    report = cli_json("solve", "layers", meas, "--interfaces", "2")
+    py = tprf.solve.layers(tprf.Measurement.from_json(meas), interfaces=2)
+    assert py.report == report
+    assert report["application"] == "layers" and "truth" in report and report["truth"] is None
+    assert py.estimate == report["estimate"] and py.fitted.shape == (300,)
+    report = cli_json("solve", "sss", meas)
+    py = tprf.solve.sss(tprf.Measurement.from_json(meas))
+    assert py.report == report
+    assert report["application"] == "sss" and py.mean_free_path == report["mean_free_path"]
 
 
 def test_solve_layers_exact_matches_cli(cli_json, tmp_path):
@@ -166,6 +199,10 @@ def test_solve_layers_exact_matches_cli(cli_json, tmp_path):
     assert py.positions == [0, Fraction(1, 2)] and py.reflectances == [Fraction(1, 4),
                                                                        Fraction(1, 2)]
     assert py.recovered_world_equals_original is report["recovered_world_equals_original"]
+    # The whole report is the CLI's (truth included: the world's own stack).
+    assert py.report == report
+    assert report["truth"] == {"positions": [0.0, 0.5], "reflectances": [0.25, 0.5]}
+    assert py.horizon == Fraction(3, 4) + 2 * Fraction(1, 2) + 2
 
 
 def test_world_round_trip_and_properties():

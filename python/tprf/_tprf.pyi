@@ -128,10 +128,10 @@ def solve_range(
     response: str = "dirac",
     depth_range: Tuple[float, float] = (0.1, 1.9),
     reflectance_range: Tuple[float, float] = (0.02, 1.0),
-) -> Dict[str, Any]: ...
+) -> Tuple[Dict[str, Any], Optional[np.ndarray]]: ...
 def solve_layers_exact(
     world: World, interfaces: Optional[int] = None, horizon: Optional[_Number] = None
-) -> Dict[str, Any]: ...
+) -> Tuple[Dict[str, Any], Fraction]: ...
 def solve_layers(
     samples: Sequence[float],
     bins: _Bins,
@@ -140,7 +140,7 @@ def solve_layers(
     interfaces: int,
     response: str = "dirac",
     ambient: Optional[_Number] = None,
-) -> Dict[str, Any]: ...
+) -> Tuple[Dict[str, Any], np.ndarray]: ...
 def solve_sss(
     samples: Sequence[float],
     bins: _Bins,
@@ -153,7 +153,7 @@ def solve_sss(
     mu_a: Tuple[float, float] = (0.0, 1.5),
     mu_b: Tuple[float, float] = (0.2, 5.0),
     steps: int = 11,
-) -> Dict[str, Any]: ...
+) -> Tuple[Dict[str, Any], np.ndarray]: ...
 def mitsuba_export(
     world: World,
     bins: _Bins,

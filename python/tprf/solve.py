@@ -5,8 +5,9 @@ Each solver takes a :class:`tprf.Measurement` (from :func:`tprf.measure` or
 :meth:`tprf.Measurement.from_json`, e.g. a ``tprf measure`` file) or raw ``samples`` with the
 sensor that took them (``bins``, ``pulse``, ``response``, ``ambient``), and returns a
 dataclass with the estimate, its uncertainty (Cramér–Rao and likelihood-curvature standard
-deviations), the stop reason and the raw report (``report``, the same fields as the command
-line's JSON). The read-noise σ of the likelihood defaults to the measurement's Gaussian noise.
+deviations), the stop reason and ``report``: the command line's report itself (the library's
+typed ``tprf-solve/1`` report, serialised: ``report == json.load(tprf solve … output)`` for a
+measurement file). ``fitted`` (the expected measurement at the estimate) is not part of it. The read-noise σ of the likelihood defaults to the measurement's Gaussian noise.
 
 The geometries are those of ``tprf::inverse``: for ``range`` an emitter at 0 and the observer
 at −1/1024 (depth = (t − 1/1024)/2); for ``layers`` the emitter at −1/2, the observer at −1/4
@@ -56,6 +57,7 @@ class ExactLayers:
     reflectances: List[Fraction]
     horizon: Fraction
     recovered_world_equals_original: bool
+    report: Dict[str, Any]
 
 
 @dataclass(frozen=True)
@@ -121,10 +123,11 @@ def range(measurement: Optional[Measurement] = None, *, samples: Any = None, bin
     candidate matching over (depth, reflectance) (``tprf solve range``). Needs a Gaussian
     pulse and a Dirac response."""
     s, b, p, r, _, sigma = _setup(measurement, samples, bins, pulse, response, None, noise_sigma)
-    d = _tprf.solve_range(s, b, p, float(sigma), r, tuple(depth_range), tuple(reflectance_range))
+    d, fitted = _tprf.solve_range(s, b, p, float(sigma), r, tuple(depth_range),
+                                  tuple(reflectance_range))
     return RangeReport(estimators=d["estimators"], estimate=d.get("estimate"),
                        uncertainty=d.get("uncertainty"), stop=d.get("stop"),
-                       fitted=d.get("fitted"), report=d)
+                       fitted=fitted, report=d)
 
 
 def layers_exact(world: Any, *, interfaces: Optional[int] = None,
@@ -132,10 +135,12 @@ def layers_exact(world: Any, *, interfaces: Optional[int] = None,
     """Exact layer peeling (``tprf solve layers --exact``): renders ``world`` (a lossless
     stack in the layered geometry) exactly up to ``horizon`` (default: 3/4 + 2·last + 2) and
     peels its train back to every interface position and reflectance, as Fractions."""
-    d = _tprf.solve_layers_exact(world, interfaces, horizon)
-    return ExactLayers(positions=d["positions"], reflectances=d["reflectances"],
-                       horizon=d["horizon"],
-                       recovered_world_equals_original=d["recovered_world_equals_original"])
+    d, h = _tprf.solve_layers_exact(world, interfaces, horizon)
+    return ExactLayers(positions=[Fraction(x) for x in d["estimate"]["positions"]],
+                       reflectances=[Fraction(x) for x in d["estimate"]["reflectances"]],
+                       horizon=h,
+                       recovered_world_equals_original=d["recovered_world_equals_original"],
+                       report=d)
 
 
 def layers(measurement: Optional[Measurement] = None, *, interfaces: int,
@@ -145,10 +150,10 @@ def layers(measurement: Optional[Measurement] = None, *, interfaces: int,
     """Hidden interfaces (1 to 8) from a noisy measurement (``tprf solve layers``)."""
     s, b, p, r, a, sigma = _setup(measurement, samples, bins, pulse, response, ambient,
                                   noise_sigma)
-    d = _tprf.solve_layers(s, b, p, float(sigma), int(interfaces), r, a)
+    d, fitted = _tprf.solve_layers(s, b, p, float(sigma), int(interfaces), r, a)
     return LayersReport(estimate=d["estimate"], initial=d["initial"],
                         deconvolved_impulses=[tuple(x) for x in d["deconvolved_impulses"]],
-                        uncertainty=d["uncertainty"], stop=d["stop"], fitted=d["fitted"],
+                        uncertainty=d["uncertainty"], stop=d["stop"], fitted=fitted,
                         report=d)
 
 
@@ -165,7 +170,7 @@ def sss(measurement: Optional[Measurement] = None, *, samples: Any = None, bins:
     s, b, p, r, a, sigma = _setup(measurement, samples, bins, pulse, response, ambient,
                                   noise_sigma)
     extra = {} if delay is None else {"delay": float(delay)}
-    d = _tprf.solve_sss(s, b, p, float(sigma), r, a, energy=float(energy), mu_a=tuple(mu_a),
-                        mu_b=tuple(mu_b), steps=int(steps), **extra)
+    d, fitted = _tprf.solve_sss(s, b, p, float(sigma), r, a, energy=float(energy),
+                                mu_a=tuple(mu_a), mu_b=tuple(mu_b), steps=int(steps), **extra)
     return SssReport(estimate=d["estimate"], uncertainty=d["uncertainty"], stop=d["stop"],
-                     mean_free_path=d["mean_free_path"], fitted=d["fitted"], report=d)
+                     mean_free_path=d["mean_free_path"], fitted=fitted, report=d)

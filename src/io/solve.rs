@@ -22,7 +22,10 @@
 //! assert!(r.recovered_world_equals_original);
 //! ```
 
+use crate::inverse::layers::LayersEstimate;
 use crate::inverse::matching::{MatchReport, MatchStop};
+use crate::line::world::{InterfaceKind, World};
+use crate::scalar::exact_to_f64;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -221,6 +224,28 @@ pub struct Stack<V> {
     pub reflectances: Vec<V>,
 }
 
+impl Stack<f64> {
+    /// The partial interfaces of a world, in order: (position, reflectance from the left),
+    /// the `truth` of a layers report of a simulated world.
+    pub fn partials(world: &World) -> Self {
+        let (positions, reflectances) = world
+            .interfaces()
+            .iter()
+            .filter_map(|i| match &i.kind {
+                InterfaceKind::Partial { from_left, .. } => Some((
+                    exact_to_f64(&i.position),
+                    exact_to_f64(&from_left.reflectance),
+                )),
+                _ => None,
+            })
+            .unzip();
+        Stack {
+            positions,
+            reflectances,
+        }
+    }
+}
+
 /// The stop of an exact recovery.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -300,6 +325,41 @@ pub struct LayersReport {
 impl LayersReport {
     /// The method name of noisy recoveries.
     pub const METHOD: &'static str = "Gaussian deconvolution, approximate peeling, matching";
+
+    /// The report of a noisy recovery, with `errors` = estimate − truth when the truth has
+    /// as many interfaces as were recovered.
+    pub fn new(est: &LayersEstimate, truth: Option<Stack<f64>>) -> Self {
+        let n = est.positions.len();
+        let errors = truth
+            .as_ref()
+            .filter(|t| t.positions.len() == n)
+            .map(|t| Stack {
+                positions: (0..n).map(|j| est.positions[j] - t.positions[j]).collect(),
+                reflectances: (0..n)
+                    .map(|j| est.reflectances[j] - t.reflectances[j])
+                    .collect(),
+            });
+        let matching = MatchSummary::from(&est.report);
+        LayersReport {
+            format: SOLVE_FORMAT.into(),
+            application: Application::Layers,
+            method: Self::METHOD.into(),
+            deconvolved_impulses: est.impulses.clone(),
+            initial: Stack {
+                positions: est.initial_positions.clone(),
+                reflectances: est.initial_reflectances.clone(),
+            },
+            estimate: Stack {
+                positions: est.positions.clone(),
+                reflectances: est.reflectances.clone(),
+            },
+            truth,
+            errors,
+            uncertainty: matching.uncertainty.clone(),
+            stop: matching.stop,
+            matching,
+        }
+    }
 }
 
 /// The truth of a subsurface simulation.
