@@ -182,6 +182,71 @@ fn sub(graph: &Graph, keep: &[bool]) -> Sub {
 }
 
 impl Sub {
+    /// The edges inside strongly connected components only. The spectral radius of M(x) is
+    /// the largest over its irreducible diagonal blocks, so this sub-graph has the same pole;
+    /// dropping the edges between components keeps the `f64` Collatz–Wielandt vector of
+    /// [`Sub::solve`] well scaled (long acyclic delays would otherwise swamp its margin).
+    fn cyclic_part(self) -> Sub {
+        let n = self.n;
+        let mut out: Vec<Vec<usize>> = vec![Vec::new(); n];
+        let mut inn: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for (t, f, _, _) in &self.edges {
+            out[*f].push(*t);
+            inn[*t].push(*f);
+        }
+        // Kosaraju, iteratively: finishing order on the graph, then components on the reverse.
+        let mut order = Vec::with_capacity(n);
+        let mut seen = vec![false; n];
+        for root in 0..n {
+            if seen[root] {
+                continue;
+            }
+            seen[root] = true;
+            let mut stack = vec![(root, 0usize)];
+            while let Some((v, i)) = stack.pop() {
+                if i < out[v].len() {
+                    stack.push((v, i + 1));
+                    let w = out[v][i];
+                    if !seen[w] {
+                        seen[w] = true;
+                        stack.push((w, 0));
+                    }
+                } else {
+                    order.push(v);
+                }
+            }
+        }
+        let mut comp = vec![usize::MAX; n];
+        let mut c = 0;
+        for &root in order.iter().rev() {
+            if comp[root] != usize::MAX {
+                continue;
+            }
+            comp[root] = c;
+            let mut stack = vec![root];
+            while let Some(v) = stack.pop() {
+                for &w in &inn[v] {
+                    if comp[w] == usize::MAX {
+                        comp[w] = c;
+                        stack.push(w);
+                    }
+                }
+            }
+            c += 1;
+        }
+        let (edges, gains_f64) = self
+            .edges
+            .into_iter()
+            .zip(self.gains_f64)
+            .filter(|((t, f, _, _), _)| comp[*t] == comp[*f])
+            .unzip();
+        Sub {
+            n,
+            edges,
+            gains_f64,
+        }
+    }
+
     fn has_cycle(&self) -> bool {
         // Kahn's algorithm.
         let mut indeg = vec![0usize; self.n];
@@ -338,7 +403,7 @@ pub(crate) fn dominant_pole(
     }
     let g = graph(chain);
     let keep = relevant(chain, &g, tap);
-    let s = sub(&g, &keep);
+    let s = sub(&g, &keep).cyclic_part();
     if !s.has_cycle() {
         // Cannot happen for a non-constant reduced Q; report what is certain.
         return none(PoleKind::Outside, Some(one), None, f64::NAN);
