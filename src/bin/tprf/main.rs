@@ -280,9 +280,15 @@ fn render_report<S: Scalar>(
     if version == 1 {
         json_text(&RenderReportV1::new(world, budget, &r, s.as_ref()).map_err(|e| e.to_string())?)
     } else {
-        json_text(
-            &RenderReport::new(world.name(), budget, &r, s.as_ref()).map_err(|e| e.to_string())?,
-        )
+        let report =
+            RenderReport::new(world.name(), budget, &r, s.as_ref()).map_err(|e| e.to_string())?;
+        // With the steady state, the closed form's exact missing energies too.
+        let report = if steady {
+            report.with_closed_form(world, budget)
+        } else {
+            report
+        };
+        json_text(&report)
     }
 }
 
