@@ -13,9 +13,9 @@ mod report;
 pub mod solve;
 
 pub use report::{
-    steady_json, AccountReport, ContinuousEntry, LedgerReport, LedgerReportV1, Number,
+    steady_json, AccountReport, ContinuousEntry, DispersionReport, LedgerReport, LedgerReportV1, Number,
     ObserverReport, ObserverReportV1, RenderReport, RenderReportV1, ReportError, SteadyReport,
-    TermReport, TermReportV1, TimeReport, RENDER_FORMAT, RENDER_FORMAT_V1,
+    TermReport, TermReportV1, TimeReport, WavelengthReport, RENDER_FORMAT, RENDER_FORMAT_V1,
 };
 
 use crate::line::world::{World, WorldError, WorldSpec};

@@ -126,6 +126,10 @@ pub struct ObserverReport {
     /// The camera pixel, for cameras.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pixel: Option<usize>,
+    /// The wavelength (nm) of this train, in spectral reports (one train per wavelength and
+    /// observer).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wavelength: Option<Number>,
     /// What the observer's reading means (REFERENCE §12), where the scene says: `"cosine"`,
     /// `"two_sided"` or `"fluence"` with a sentence, e.g. `"cosine: one-sided cosine meter:
     /// …"` (2D scenes; 1D observers read the energy passing them).
@@ -264,8 +268,66 @@ pub struct RenderReport {
     pub stop: Stop,
     /// One TPRF per observer (or pixel).
     pub observers: Vec<ObserverReport>,
-    /// Where the energy went.
+    /// Where the energy went (spectral reports: summed over the wavelengths, each of which
+    /// emits the emitters' energy once).
     pub ledger: LedgerReport,
+    /// Spectral reports: per wavelength, the media's indices, the stop and the ledger.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub spectral: Vec<WavelengthReport>,
+}
+
+/// One wavelength of a spectral render, in a report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WavelengthReport {
+    /// The wavelength (nm).
+    pub wavelength: Number,
+    /// Whether every index was the model's exact value (false: a Sellmeier `f64`
+    /// evaluation).
+    pub exact_indices: bool,
+    /// Per medium, the phase index n (Fresnel) and group index n_g (delays).
+    pub media: Vec<DispersionReport>,
+    /// Why and when this wavelength's run stopped.
+    pub stop: Stop,
+    /// Its ledger.
+    pub ledger: LedgerReport,
+}
+
+/// A medium's indices at one wavelength, in a report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DispersionReport {
+    /// The phase index.
+    pub n: Number,
+    /// The group index.
+    pub n_g: Number,
+}
+
+/// The sum of ledgers of one scene (accounts line up element by element).
+fn sum_ledgers<S: Scalar>(ledgers: &[&EnergyLedger<S>]) -> EnergyLedger<S> {
+    let add = |a: &mut Vec<Account<S>>, b: &Vec<Account<S>>| {
+        for acc in b {
+            match a.iter_mut().find(|x| x.element == acc.element) {
+                Some(x) => x.energy = x.energy.clone() + acc.energy.clone(),
+                None => a.push(acc.clone()),
+            }
+        }
+    };
+    let mut total = EnergyLedger {
+        emitted: S::zero(),
+        absorbed: Vec::new(),
+        escaped: Vec::new(),
+        in_flight: S::zero(),
+        work: Vec::new(),
+    };
+    for l in ledgers {
+        total.emitted = total.emitted.clone() + l.emitted.clone();
+        total.in_flight = total.in_flight.clone() + l.in_flight.clone();
+        add(&mut total.absorbed, &l.absorbed);
+        add(&mut total.escaped, &l.escaped);
+        add(&mut total.work, &l.work);
+    }
+    total
 }
 
 /// Why a report cannot be written or read back.
@@ -358,6 +420,7 @@ impl RenderReport {
             observers.push(ObserverReport {
                 observer: tprf.observer.clone(),
                 pixel: tprf.pixel,
+                wavelength: None,
                 definition: None,
                 total: Number::of(&total),
                 continuous_total,
@@ -392,6 +455,104 @@ impl RenderReport {
             stop: render.stop.clone(),
             observers,
             ledger: LedgerReport::of(&render.ledger),
+            spectral: Vec::new(),
+        })
+    }
+
+    /// The report of a spectral render (1D): one train per wavelength and observer (each
+    /// observer entry names its `wavelength`), wavelength by wavelength in the render's order;
+    /// `spectral` holds each wavelength's indices, stop and ledger. The top-level ledger is
+    /// their sum (every wavelength emits the emitters' energy once, so it balances as each
+    /// does); the top-level stop is that of the wavelength complete for the shortest time
+    /// (the first one if all are complete), with the events summed and the peak the largest.
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::io::RenderReport;
+    /// use tprf::line::spectral::{render_spectral, SpectralInterface, SpectralWorldSpec};
+    /// use tprf::line::{Emitter, Observer};
+    /// use tprf::{Budget, Exact, parse_exact as q};
+    /// let world = SpectralWorldSpec::new("gap")
+    ///     .interface(SpectralInterface::virtual_at(q("0")?))
+    ///     .interface(SpectralInterface::virtual_at(q("2")?))
+    ///     .emitter(Emitter::new(q("1/2")?, q("0")?, q("1")?))
+    ///     .observer(Observer::new("o", q("3/2")?, q("1")?, q("0")?))
+    ///     .build()?;
+    /// let budget = Budget::new();
+    /// let r = render_spectral::<Exact>(&world, &[q("450")?, q("650")?], &budget)?;
+    /// let report = RenderReport::spectral("gap", &budget, &r)?;
+    /// assert_eq!(report.observers.len(), 2);
+    /// assert_eq!(report.observers[1].wavelength.as_ref().unwrap().exact.as_deref(), Some("650"));
+    /// assert_eq!(report.ledger.emitted.exact.as_deref(), Some("2"));
+    /// assert_eq!(report.ledger.imbalance.exact.as_deref(), Some("0"));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn spectral<W: Scalar>(
+        name: &str,
+        budget: &Budget,
+        render: &crate::line::spectral::SpectralRender<W>,
+    ) -> Result<Self, ReportError> {
+        let mut observers = Vec::new();
+        let mut spectral = Vec::new();
+        let mut stop: Option<Stop> = None;
+        let (mut events, mut peak) = (0u64, 0usize);
+        for (k, r) in render.renders.iter().enumerate() {
+            let wavelength = Number::of(&render.wavelengths[k]);
+            let one = Self::new(name, budget, r, None)?;
+            for mut o in one.observers {
+                o.wavelength = Some(wavelength.clone());
+                observers.push(o);
+            }
+            let media = render.dispersion.get(k).map(Vec::as_slice).unwrap_or(&[]);
+            spectral.push(WavelengthReport {
+                wavelength,
+                exact_indices: media.iter().all(|d| d.exact),
+                media: media
+                    .iter()
+                    .map(|d| DispersionReport {
+                        n: Number::of(&d.n),
+                        n_g: Number::of(&d.n_g),
+                    })
+                    .collect(),
+                stop: r.stop.clone(),
+                ledger: one.ledger,
+            });
+            events = events.saturating_add(r.stop.events);
+            peak = peak.max(r.stop.peak_live_wavefronts);
+            let earlier = match (&stop, &r.stop.complete_until) {
+                (None, _) => true,
+                (Some(s), Some(c)) => s.complete_until.as_ref().is_none_or(|b| c < b),
+                (Some(_), None) => false,
+            };
+            if earlier {
+                stop = Some(r.stop.clone());
+            }
+        }
+        let mut stop = stop.ok_or_else(|| ReportError::Parse {
+            path: "wavelengths".into(),
+            message: "a spectral render with no wavelength".into(),
+        })?;
+        stop.events = events;
+        stop.peak_live_wavefronts = peak;
+        let quantum = render.renders[0].time_quantum.clone();
+        let same_quantum = render.renders.iter().all(|r| r.time_quantum == quantum);
+        let ledgers: Vec<&EnergyLedger<W>> = render.renders.iter().map(|r| &r.ledger).collect();
+        Ok(Self {
+            format: RENDER_FORMAT.to_string(),
+            dimension: 1,
+            scene: name.to_string(),
+            mode: W::MODE.to_string(),
+            time_kind: <Exact as Time>::KIND.to_string(),
+            time_unit: "optical path length (c = 1)".to_string(),
+            time_quantum: quantum
+                .as_ref()
+                .filter(|_| same_quantum)
+                .map(format_exact),
+            budget: budget.clone(),
+            stop,
+            observers,
+            ledger: LedgerReport::of(&sum_ledgers(&ledgers)),
+            spectral,
         })
     }
 

@@ -21,7 +21,10 @@
 //! - The ledger gains the work of each moving interface, w·R·(D − 1) per reflection of a
 //!   wavefront of energy w, so that emitted + work = absorbed + escaped + in flight exactly.
 //! - Every term carries its Doppler factor (the product of the factors of its reflections),
-//!   hence its wavelength λ₀/D for an emitted wavelength λ₀.
+//!   hence its wavelength λ₀/D for an emitted wavelength λ₀ and its pulse duration scale
+//!   1/D. [`MotionRender::measure`] applies that scale in the sensor (each term's light
+//!   envelope stretched by 1/D); [`MotionRender::measure_by_wavelength`] also bins by
+//!   wavelength.
 //!
 //! **Validation.** Interfaces may not cross each other, an emitter or an observer between
 //! t = min(0, earliest pulse) and the horizon; the error names the time and the two
@@ -55,7 +58,8 @@
 //! ```
 
 use crate::line::world::{ScatteringKernel, World, WorldError, WorldSpec};
-use crate::response::{LayeredImpulse, LayeredTrain};
+use crate::response::{ImpulseTrain, LayeredImpulse, LayeredTrain};
+use crate::sensor::{Measurement, Sensor};
 use crate::scalar::{format_exact, serde_exact, Exact, Scalar};
 use crate::transport::{
     check_budget, Account, Budget, Element, EnergyLedger, Render, Stop, StopReason, Tprf,
@@ -149,6 +153,14 @@ pub enum MotionError {
     /// A budget error.
     #[error(transparent)]
     Transport(#[from] TransportError),
+    /// A measurement of the render could not be made (the field and why).
+    #[error("{field}: {message}")]
+    Measure {
+        /// The argument or field.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 impl MotionWorld {
@@ -341,6 +353,108 @@ pub struct MotionRender<S> {
     pub doppler: Vec<Vec<DopplerTerm<S>>>,
     /// The emitted wavelength (nm), if the world gives one.
     pub emitted_wavelength: Option<Exact>,
+}
+
+impl<S: Scalar> MotionRender<S> {
+    /// Observer `observer`'s terms measured with `sensor`, each term's light pulse stretched
+    /// by the inverse of its Doppler factor (a reflection of Doppler factor D scales the
+    /// pulse's duration by 1/D; [`Sensor::measure_stretched`]); the detector response is
+    /// not stretched. With every β = 0 this is `sensor.measure` of the observer's train.
+    pub fn measure(
+        &self,
+        observer: usize,
+        sensor: &Sensor,
+        seed: u64,
+    ) -> Result<Measurement, MotionError> {
+        let terms = self.observer_terms(observer)?;
+        self.measure_terms(terms.iter(), sensor, seed)
+    }
+
+    /// Observer `observer`'s terms binned by time and by wavelength: band i holds the terms
+    /// whose wavelength λ₀/D lies in [edges[i], edges[i+1]) (nm; λ₀ the world's emitted
+    /// wavelength), each band measured as [`MotionRender::measure`] does, with the seed
+    /// `seed + i` (wrapping). Terms outside every band are not measured.
+    pub fn measure_by_wavelength(
+        &self,
+        observer: usize,
+        sensor: &Sensor,
+        edges: &[Exact],
+        seed: u64,
+    ) -> Result<Vec<Measurement>, MotionError> {
+        let terms = self.observer_terms(observer)?;
+        let emitted = self
+            .emitted_wavelength
+            .as_ref()
+            .ok_or_else(|| MotionError::Measure {
+                field: "emitted_wavelength".into(),
+                message: "binning by wavelength needs the world's emitted wavelength".into(),
+            })?;
+        if edges.len() < 2 {
+            return Err(MotionError::Measure {
+                field: "edges".into(),
+                message: format!("{} band edges given; need at least 2", edges.len()),
+            });
+        }
+        for (i, pair) in edges.windows(2).enumerate() {
+            if pair[1] <= pair[0] || !pair[0].is_positive() {
+                return Err(MotionError::Measure {
+                    field: format!("edges[{}]", i + 1),
+                    message: format!(
+                        "{} nm after {} nm; band edges must be positive and strictly increasing",
+                        format_exact(&pair[1]),
+                        format_exact(&pair[0])
+                    ),
+                });
+            }
+        }
+        (0..edges.len() - 1)
+            .map(|i| {
+                let band = terms.iter().filter(|t| {
+                    let l = t.wavelength(emitted);
+                    l >= edges[i] && l < edges[i + 1]
+                });
+                self.measure_terms(band, sensor, seed.wrapping_add(i as u64))
+            })
+            .collect()
+    }
+
+    fn observer_terms(&self, observer: usize) -> Result<&[DopplerTerm<S>], MotionError> {
+        self.doppler
+            .get(observer)
+            .map(Vec::as_slice)
+            .ok_or_else(|| MotionError::Measure {
+                field: "observer".into(),
+                message: format!(
+                    "index {observer}, but the world has {} observers",
+                    self.doppler.len()
+                ),
+            })
+    }
+
+    fn measure_terms<'a>(
+        &self,
+        terms: impl Iterator<Item = &'a DopplerTerm<S>>,
+        sensor: &Sensor,
+        seed: u64,
+    ) -> Result<Measurement, MotionError> {
+        let mut groups: BTreeMap<Exact, Vec<(Exact, S)>> = BTreeMap::new();
+        for t in terms {
+            groups
+                .entry(t.doppler.clone())
+                .or_default()
+                .push((t.time.clone(), t.weight.clone()));
+        }
+        let groups: Vec<(Exact, ImpulseTrain<Exact, S>)> = groups
+            .into_iter()
+            .map(|(d, pairs)| (Exact::one() / d, ImpulseTrain::from_pairs(pairs)))
+            .collect();
+        sensor
+            .measure_stretched(&groups, seed)
+            .map_err(|e| MotionError::Measure {
+                field: "sensor".into(),
+                message: e.to_string(),
+            })
+    }
 }
 
 type Key = (usize, i8, u32, Exact); // interface, direction (+1/−1), bounces, doppler

@@ -86,6 +86,45 @@ impl Envelope {
     }
 }
 
+impl Envelope {
+    /// The same shape stretched in time by `factor` > 0 (still of unit area): a box of width
+    /// w becomes w·factor, σ becomes σ·factor, a decay d becomes d·factor; a Dirac stays a
+    /// Dirac. A pulse reflected by a moving mirror of Doppler factor D has its duration
+    /// scaled by 1/D: its envelope is `stretched(1/D)`.
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::sensor::Envelope;
+    /// use tprf::parse_exact as q;
+    /// let e: Envelope = "box:1".parse()?;
+    /// assert_eq!(e.stretched(&q("2")?)?, "box:2".parse()?);
+    /// assert!(e.stretched(&q("0")?).is_err());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn stretched(&self, factor: &Exact) -> Result<Envelope> {
+        if !factor.is_positive() {
+            return Err(invalid(
+                "Envelope::stretched.factor",
+                format_exact(factor),
+                "a time stretch must be strictly positive",
+            ));
+        }
+        let f = factor.clone();
+        Ok(match self {
+            Envelope::Dirac => Envelope::Dirac,
+            Envelope::Box { width } => Envelope::Box {
+                width: width.clone() * f,
+            },
+            Envelope::Gaussian { sigma } => Envelope::Gaussian {
+                sigma: sigma.clone() * f,
+            },
+            Envelope::Exponential { decay } => Envelope::Exponential {
+                decay: decay.clone() * f,
+            },
+        })
+    }
+}
+
 impl fmt::Display for Envelope {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {

@@ -187,6 +187,81 @@ impl Sensor {
     }
 }
 
+impl Sensor {
+    /// A noisy measurement of groups of terms whose light pulses are stretched in time: group
+    /// (f, train) is measured with the pulse envelope [`Envelope::stretched`] by f (the
+    /// detector response is not stretched), the expectations are summed with the ambient
+    /// light, and the noise is applied once to the total. A term reflected by moving mirrors
+    /// with Doppler factor D has the stretch 1/D (its duration scales by 1/D).
+    ///
+    /// # Example
+    /// A box pulse of width 1 stretched by 2 (D = 1/2) under an impulse of 1/2 at t = 5/2
+    /// covers [5/2, 9/2) with density 1/4: bins of width 1 read 1/8, 1/4, 1/8.
+    /// ```
+    /// use tprf::sensor::{Bins, Envelope, Sensor};
+    /// use tprf::{parse_exact as q, ImpulseTrain};
+    /// let sensor = Sensor::new("box:1".parse()?, Envelope::Dirac, "2,1,3".parse::<Bins>()?.into())?;
+    /// let train = ImpulseTrain::from_pairs([(q("5/2")?, q("1/2")?)]);
+    /// let m = sensor.measure_stretched(&[(q("2")?, train)], 0)?;
+    /// assert_eq!(m.expected_exact.unwrap(), vec![q("1/8")?, q("1/4")?, q("1/8")?]);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn measure_stretched<T: Time, W: Scalar>(
+        &self,
+        groups: &[(Exact, ImpulseTrain<T, W>)],
+        seed: u64,
+    ) -> Result<Measurement> {
+        // The ambient light once, from an empty train through this sensor.
+        let mut total = self.expected(&ImpulseTrain::<T, W>::default())?;
+        for (factor, train) in groups {
+            let pulse = self.pulse.stretched(factor)?;
+            let kernel = Kernel::new(&[pulse.clone(), self.response.clone()])?;
+            let part = Signal::new(train, kernel)?.expectation(&self.sampling);
+            for (v, p) in total.values.iter_mut().zip(&part.values) {
+                *v += p;
+            }
+            total.exact = match (total.exact.take(), part.exact) {
+                (Some(mut a), Some(b)) => {
+                    for (x, y) in a.iter_mut().zip(&b) {
+                        *x += y;
+                    }
+                    Some(a)
+                }
+                _ => None,
+            };
+            if let Some(e) = part.error {
+                let mine = total
+                    .error
+                    .get_or_insert_with(|| vec![0.0; total.values.len()]);
+                for (x, y) in mine.iter_mut().zip(&e) {
+                    *x += y;
+                }
+            }
+            total.evaluations = total.evaluations.saturating_add(part.evaluations);
+        }
+        if let Some(exact) = &total.exact {
+            for (v, x) in total.values.iter_mut().zip(exact) {
+                *v = exact_to_f64(x);
+            }
+        }
+        let lengths = self.sampling.lengths_f64();
+        let noisy = noise::apply(&self.noise, &total.values, &lengths, seed)?;
+        Ok(Measurement {
+            pulse: self.pulse.clone(),
+            response: self.response.clone(),
+            sampling: self.sampling.clone(),
+            ambient: self.ambient.clone(),
+            noise: self.noise.clone(),
+            seed,
+            expected: total.values,
+            expected_exact: total.exact,
+            expected_error: total.error,
+            noisy,
+            evaluations: total.evaluations,
+        })
+    }
+}
+
 /// One simulated measurement: the setup, the noise-free expectation and the noisy samples.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Measurement {

@@ -48,11 +48,14 @@
 //! # Ok::<(), tprf::scalar::ParseRationalError>(())
 //! ```
 
+pub mod colour;
 mod index;
+mod streak;
 mod wavelengths;
 
 pub use index::{Dispersion, IndexModel, SellmeierTerm, SpectralValue, TablePoint};
 use index::check_wavelength;
+pub use streak::{spectral_streak, SpectralStreak};
 pub use wavelengths::{parse_wavelengths, NAMED_LINES};
 
 use crate::line::world::{
@@ -540,6 +543,17 @@ pub enum SpectralError {
     /// A wavelength list that could not be read.
     #[error("wavelengths: {0}")]
     Parse(String),
+    /// The sensor rejected a measurement (its message).
+    #[error("sensor: {0}")]
+    Sensor(String),
+    /// No observer of that name.
+    #[error("observer {name:?}: no such observer; the world has: {available}")]
+    UnknownObserver {
+        /// The name asked for.
+        name: String,
+        /// The observers there are.
+        available: String,
+    },
 }
 
 /// The render of a spectral world: one [`Render`] (one train per observer, a ledger, a stop)
