@@ -13,9 +13,10 @@ mod report;
 pub mod solve;
 
 pub use report::{
-    steady_json, AccountReport, ContinuousEntry, DispersionReport, LedgerReport, LedgerReportV1, Number,
-    ObserverReport, ObserverReportV1, RenderReport, RenderReportV1, ReportError, SteadyReport,
-    TermReport, TermReportV1, TimeReport, WavelengthReport, RENDER_FORMAT, RENDER_FORMAT_V1,
+    steady_json, AccountReport, ContinuousEntry, DispersionReport, LedgerReport, LedgerReportV1,
+    Number, ObserverReport, ObserverReportV1, RenderReport, RenderReportV1, ReportError,
+    SteadyReport, TermReport, TermReportV1, TimeReport, WavelengthReport, RENDER_FORMAT,
+    RENDER_FORMAT_V1,
 };
 
 use crate::line::world::{World, WorldError, WorldSpec};

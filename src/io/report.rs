@@ -544,10 +544,7 @@ impl RenderReport {
             mode: W::MODE.to_string(),
             time_kind: <Exact as Time>::KIND.to_string(),
             time_unit: "optical path length (c = 1)".to_string(),
-            time_quantum: quantum
-                .as_ref()
-                .filter(|_| same_quantum)
-                .map(format_exact),
+            time_quantum: quantum.as_ref().filter(|_| same_quantum).map(format_exact),
             budget: budget.clone(),
             stop,
             observers,

@@ -59,8 +59,8 @@
 
 use crate::line::world::{ScatteringKernel, World, WorldError, WorldSpec};
 use crate::response::{ImpulseTrain, LayeredImpulse, LayeredTrain};
-use crate::sensor::{Measurement, Sensor};
 use crate::scalar::{format_exact, serde_exact, Exact, Scalar};
+use crate::sensor::{Measurement, Sensor};
 use crate::transport::{
     check_budget, Account, Budget, Element, EnergyLedger, Render, Stop, StopReason, Tprf,
     TransportError,

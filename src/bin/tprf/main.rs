@@ -6,6 +6,7 @@ mod export;
 mod measure;
 mod plane;
 mod solve;
+mod spectral;
 
 use clap::{Args, Parser, Subcommand};
 use std::path::PathBuf;
@@ -99,6 +100,9 @@ enum Command {
     /// Exact references for other renderers: `export mitsuba` writes a mitransient scene and
     /// the exact histogram it converges to.
     Export(export::ExportArgs),
+    /// Render a spectral 1D world at a list of wavelengths (one train per wavelength and
+    /// observer) and optionally measure a spectral streak image with its CIE colour.
+    Spectral(spectral::SpectralArgs),
 }
 
 #[derive(Args)]
@@ -234,6 +238,7 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Measure(args) => measure::run(*args),
         Command::Solve(args) => solve::run(&args),
         Command::Export(args) => export::run(&args),
+        Command::Spectral(args) => spectral::run(&args),
     }
 }
 

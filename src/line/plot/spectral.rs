@@ -15,7 +15,7 @@ use std::path::Path;
 
 struct SpectralFigure<'a> {
     streak: &'a SpectralStreak,
-    /// Per time bin: the exposed display colour, and the same at full brightness (hue).
+    // Per time bin: the exposed display colour, and the same at full brightness (hue).
     colours: Vec<[u8; 3]>,
     hues: Vec<[u8; 3]>,
     illuminant: Illuminant,
@@ -24,7 +24,8 @@ struct SpectralFigure<'a> {
 /// Draws a spectral streak image (wavelength × time, log colour scale) with two colour
 /// strips under it: the sRGB colour of each time bin's spectrum (emitters of spectrum
 /// `illuminant`; the brightest bin at the white level) and the same colours each at full
-/// brightness (their hue). PNG or SVG by the extension.
+/// brightness (their hue; bins below 10⁻³ of the brightest stay black). PNG or SVG by the
+/// extension.
 ///
 /// Errors: an empty image, repeated or no visible wavelengths, or a file that cannot be
 /// written.
@@ -42,13 +43,18 @@ pub fn plot_spectral_streak(
     let xyz = streak
         .xyz(illuminant)
         .map_err(|e| invalid("streak.wavelengths", &e.to_string()))?;
+    // Bins below 1e-3 of the brightest are left black in the hue strip (their hue would be
+    // that of a pulse's far tails).
+    let brightest = xyz.iter().map(|c| c[1]).fold(0.0, f64::max);
     let hues = xyz
         .iter()
         .map(|c| {
             let rgb = crate::line::spectral::colour::xyz_to_linear_srgb(*c).map(|v| v.max(0.0));
             let top = rgb.iter().copied().fold(0.0, f64::max);
-            if top > 0.0 {
-                rgb.map(|v| (crate::line::spectral::colour::srgb_encode(v / top) * 255.0).round() as u8)
+            if top > 0.0 && c[1] >= 1e-3 * brightest {
+                rgb.map(|v| {
+                    (crate::line::spectral::colour::srgb_encode(v / top) * 255.0).round() as u8
+                })
             } else {
                 [0, 0, 0]
             }
@@ -119,7 +125,10 @@ impl Figure for SpectralFigure<'_> {
             (
                 b + 14,
                 b + 64,
-                format!("colour ({:?} emitters; brightest bin = white level)", self.illuminant),
+                format!(
+                    "colour ({:?} emitters; brightest bin = white level)",
+                    self.illuminant
+                ),
                 &self.colours,
             ),
             (

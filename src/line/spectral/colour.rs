@@ -330,7 +330,13 @@ mod tests {
         assert!(colour_weights(&[-1.0], Illuminant::D65).is_err());
         assert!(colour_weights(&[1000.0, 1100.0], Illuminant::D65).is_err());
         // Uneven spacing: interior samples get half their neighbours' distance.
-        assert_eq!(widths(&[400.0, 420.0, 410.0]).unwrap(), vec![10.0, 10.0, 10.0]);
-        assert_eq!(widths(&[400.0, 410.0, 440.0]).unwrap(), vec![10.0, 20.0, 30.0]);
+        assert_eq!(
+            widths(&[400.0, 420.0, 410.0]).unwrap(),
+            vec![10.0, 10.0, 10.0]
+        );
+        assert_eq!(
+            widths(&[400.0, 410.0, 440.0]).unwrap(),
+            vec![10.0, 20.0, 30.0]
+        );
     }
 }

@@ -378,4 +378,3 @@ impl From<Exact> for SpectralValue {
         SpectralValue::Constant(x)
     }
 }
-

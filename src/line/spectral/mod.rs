@@ -53,8 +53,8 @@ mod index;
 mod streak;
 mod wavelengths;
 
-pub use index::{Dispersion, IndexModel, SellmeierTerm, SpectralValue, TablePoint};
 use index::check_wavelength;
+pub use index::{Dispersion, IndexModel, SellmeierTerm, SpectralValue, TablePoint};
 pub use streak::{spectral_streak, SpectralStreak};
 pub use wavelengths::{parse_wavelengths, NAMED_LINES};
 

@@ -137,13 +137,12 @@ pub fn spectral_streak<S: Scalar>(
         .first()
         .map(|r| r.tprfs.iter().map(|t| t.observer.as_str()).collect())
         .unwrap_or_default();
-    let o = names
-        .iter()
-        .position(|n| *n == observer)
-        .ok_or_else(|| SpectralError::UnknownObserver {
+    let o = names.iter().position(|n| *n == observer).ok_or_else(|| {
+        SpectralError::UnknownObserver {
             name: observer.to_string(),
             available: names.join(", "),
-        })?;
+        }
+    })?;
     let mut measurements = Vec::with_capacity(render.renders.len());
     for (k, r) in render.renders.iter().enumerate() {
         let m = sensor
