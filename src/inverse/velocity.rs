@@ -24,7 +24,7 @@
 use crate::inverse::fisher::{crb_std, fisher_gaussian};
 use crate::inverse::matching::{FnModel, Likelihood, MatchReport, Matcher, ParameterRange};
 use crate::inverse::InverseError;
-use crate::line::motion::{render_motion, MotionWorld};
+use crate::line::motion::{render_motion, MotionWorld, MotionWorldSpec, Velocity};
 use crate::line::{Emitter, Interface, Observer, WorldSpec};
 use crate::scalar::{exact_to_f64, Exact};
 use crate::sensor::{Bins, Envelope, Sampling, Sensor};
@@ -241,4 +241,284 @@ pub fn precision_table(
             })
         })
         .collect()
+}
+
+/// A world whose interface `moving` moves at the unknown velocity β (every other interface
+/// keeps the velocity its spec gives): the forward model of the estimators for any world
+/// with moving interfaces, not only [`cavity_world`].
+///
+/// The time-train model is `render_motion(world(β))` measured through the sensor with each
+/// term's pulse stretched by 1/D ([`crate::line::motion::MotionRender::measure`]); the
+/// spectral model is the wavelengths λ₀/D of the observer's first k Doppler-shifted terms
+/// (D ≠ 1) in time order.
+#[derive(Debug, Clone)]
+pub struct VelocityModel {
+    spec: MotionWorldSpec,
+    moving: usize,
+    observer: usize,
+}
+
+impl VelocityModel {
+    /// The model of `spec` with unknown velocity on interface `moving` (default: the one
+    /// interface the spec gives a non-zero velocity), read by observer `observer`.
+    ///
+    /// Errors: an invalid world, no or several moving interfaces without `moving`, an index
+    /// out of range.
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::inverse::velocity::{cavity_world, VelocityModel};
+    /// use tprf::line::motion::{MotionWorldSpec, Velocity};
+    /// use tprf::parse_exact as q;
+    /// let cavity = cavity_world(&q("9/10")?, &q("1/10")?).unwrap();
+    /// let spec = MotionWorldSpec {
+    ///     world: cavity.world().spec().clone(),
+    ///     velocities: cavity.velocities().iter().cloned().map(Velocity).collect(),
+    ///     emitted_wavelength: Some(q("500")?),
+    /// };
+    /// let model = VelocityModel::new(spec, None, 0).unwrap();
+    /// assert_eq!((model.moving(), model.truth()), (2, 0.1));
+    /// // The first two returns' wavelengths: 500/D and 500/D² with D = 0.9/1.1.
+    /// let w = model.wavelengths(0.1, 2, 500.0, 20.0).unwrap();
+    /// assert!((w[0] - 500.0 * 1.1 / 0.9).abs() < 1e-9 && (w[1] - 500.0 * (1.1f64 / 0.9).powi(2)).abs() < 1e-9);
+    /// # Ok::<(), tprf::scalar::ParseRationalError>(())
+    /// ```
+    pub fn new(
+        spec: MotionWorldSpec,
+        moving: Option<usize>,
+        observer: usize,
+    ) -> Result<Self, InverseError> {
+        let world = MotionWorld::from_spec(spec.clone()).map_err(|e| forward("world", e))?;
+        let n = world.velocities().len();
+        let moving = match moving {
+            Some(i) if i < n => i,
+            Some(i) => {
+                return Err(InverseError::InvalidParameter {
+                    name: "moving",
+                    value: i.to_string(),
+                    why: "is not an interface index of the world",
+                })
+            }
+            None => {
+                let m: Vec<usize> = (0..n)
+                    .filter(|&i| !world.velocities()[i].is_zero())
+                    .collect();
+                match m.as_slice() {
+                    [i] => *i,
+                    _ => {
+                        return Err(InverseError::InvalidParameter {
+                            name: "moving",
+                            value: format!("{} moving interfaces", m.len()),
+                            why: "name the interface whose velocity is estimated (exactly one moves by default)",
+                        })
+                    }
+                }
+            }
+        };
+        if observer >= world.world().observers().len() {
+            return Err(InverseError::InvalidParameter {
+                name: "observer",
+                value: observer.to_string(),
+                why: "is not an observer index of the world",
+            });
+        }
+        Ok(Self {
+            spec,
+            moving,
+            observer,
+        })
+    }
+
+    /// The interface whose velocity is estimated.
+    pub fn moving(&self) -> usize {
+        self.moving
+    }
+
+    /// The observer read.
+    pub fn observer(&self) -> usize {
+        self.observer
+    }
+
+    /// The velocity the spec itself gives the moving interface (a simulation's truth).
+    pub fn truth(&self) -> f64 {
+        let n = self.spec.world.interfaces.len();
+        self.spec
+            .velocities
+            .get(self.moving)
+            .filter(|_| self.spec.velocities.len() == n)
+            .map_or(0.0, |v| exact_to_f64(&v.0))
+    }
+
+    /// The world with the moving interface at β.
+    pub fn world(&self, beta: f64) -> Result<MotionWorld, InverseError> {
+        let b = Exact::from_float(beta).ok_or(InverseError::InvalidParameter {
+            name: "beta",
+            value: format!("{beta}"),
+            why: "must be finite",
+        })?;
+        let mut spec = self.spec.clone();
+        let n = spec.world.interfaces.len();
+        if spec.velocities.len() != n {
+            spec.velocities = vec![Velocity(Exact::zero()); n];
+        }
+        spec.velocities[self.moving] = Velocity(b);
+        MotionWorld::from_spec(spec).map_err(|e| forward("world", e))
+    }
+
+    /// The expected measurement at β through `sensor` (noise-free; pulses stretched by 1/D).
+    pub fn expected(&self, sensor: &Sensor, beta: f64) -> Result<Vec<f64>, InverseError> {
+        let world = self.world(beta)?;
+        let r = render_motion::<f64>(&world, &Budget::new().with_horizon(sensor.horizon()))
+            .map_err(|e| forward("render", e))?;
+        Ok(r.measure(self.observer, sensor, 0)
+            .map_err(|e| forward("sensor", e))?
+            .expected)
+    }
+
+    /// The wavelengths λ₀/D (nm, λ₀ = `emitted`) of the observer's first `k` terms with
+    /// D ≠ 1, in time order, up to the time `horizon`. Errors when fewer arrive.
+    pub fn wavelengths(
+        &self,
+        beta: f64,
+        k: usize,
+        emitted: f64,
+        horizon: f64,
+    ) -> Result<Vec<f64>, InverseError> {
+        let h = Exact::from_float(horizon).ok_or(InverseError::InvalidParameter {
+            name: "horizon",
+            value: format!("{horizon}"),
+            why: "must be finite",
+        })?;
+        let r = render_motion::<f64>(&self.world(beta)?, &Budget::new().with_horizon(h))
+            .map_err(|e| forward("render", e))?;
+        let w: Vec<f64> = r.doppler[self.observer]
+            .iter()
+            .filter(|t| !t.doppler.is_one() && t.weight != 0.0)
+            .take(k)
+            .map(|t| emitted / exact_to_f64(&t.doppler))
+            .collect();
+        if w.len() < k {
+            return Err(InverseError::InvalidParameter {
+                name: "returns",
+                value: k.to_string(),
+                why: "more Doppler-shifted returns than reach the observer before the horizon",
+            });
+        }
+        Ok(w)
+    }
+}
+
+impl VelocitySetup {
+    /// β from a time-train measurement (binned by `sensor`) of the world of `model`.
+    pub fn estimate_time_in(
+        &self,
+        model: &VelocityModel,
+        sensor: &Sensor,
+        measured: &[f64],
+    ) -> Result<MatchReport, InverseError> {
+        let fm = FnModel::new(vec!["beta"], sensor.sampling().len(), |th: &[f64]| {
+            model.expected(sensor, th[0])
+        });
+        let mut m = Matcher::new(
+            fm,
+            Likelihood::Gaussian {
+                sigma: self.noise_sigma,
+            },
+            vec![self.range()?],
+        )?;
+        m.profile_points = 0;
+        m.solve(measured)
+    }
+
+    /// β from the measured wavelengths of the first returns of the world of `model` (the
+    /// model renders up to `horizon`).
+    pub fn estimate_spectral_in(
+        &self,
+        model: &VelocityModel,
+        measured: &[f64],
+        horizon: f64,
+    ) -> Result<MatchReport, InverseError> {
+        let k = measured.len();
+        let fm = FnModel::new(vec!["beta"], k, |th: &[f64]| {
+            model.wavelengths(th[0], k, self.wavelength, horizon)
+        });
+        let mut m = Matcher::new(
+            fm,
+            Likelihood::Gaussian {
+                sigma: self.wavelength_sigma,
+            },
+            vec![self.range()?],
+        )?;
+        m.profile_points = 0;
+        m.solve(measured)
+    }
+}
+
+impl VelocitySetup {
+    /// The CRBs of β at `beta` in the world of `model` for the first 1, …, `max_returns`
+    /// returns: the time-train CRB of `bins` cut off halfway between return k and k + 1
+    /// (the whole of `bins` for the last), measured with `pulse` and `response`, and the
+    /// spectral CRB of the first k returns' wavelengths.
+    pub fn precision_in(
+        &self,
+        model: &VelocityModel,
+        pulse: &Envelope,
+        response: &Envelope,
+        bins: &Bins,
+        beta: f64,
+        max_returns: usize,
+    ) -> Result<Vec<PrecisionRow>, InverseError> {
+        let full = Sensor::new(pulse.clone(), response.clone(), Sampling::from(bins.clone()))
+            .map_err(|e| forward("sensor", e))?;
+        let horizon = exact_to_f64(&full.horizon());
+        let r = render_motion::<f64>(
+            &model.world(beta)?,
+            &Budget::new().with_horizon(full.horizon()),
+        )
+        .map_err(|e| forward("render", e))?;
+        let times: Vec<f64> = r.doppler[model.observer]
+            .iter()
+            .filter(|t| !t.doppler.is_one() && t.weight != 0.0)
+            .map(|t| exact_to_f64(&t.time))
+            .collect();
+        let (start, width) = (bins.start_f64(), bins.width_f64());
+        (1..=max_returns)
+            .map(|k| {
+                let count = match (times.get(k - 1), times.get(k)) {
+                    (Some(a), Some(b)) => ((0.5 * (a + b) - start) / width).ceil() as usize,
+                    _ => bins.count(),
+                }
+                .clamp(1, bins.count());
+                let sensor = Sensor::new(
+                    pulse.clone(),
+                    response.clone(),
+                    Sampling::from(
+                        Bins::new(bins.start().clone(), bins.width().clone(), count)
+                            .map_err(|e| forward("sensor", e))?,
+                    ),
+                )
+                .map_err(|e| forward("sensor", e))?;
+                let time_model =
+                    |th: &[f64]| model.expected(&sensor, th[0]).unwrap_or_default();
+                let f = fisher_gaussian(&time_model, &[beta], self.noise_sigma, Some(&[1e-5]))?;
+                let crb_time = crb_std(&f)?[0];
+                let spectral_model = |th: &[f64]| {
+                    model
+                        .wavelengths(th[0], k, self.wavelength, horizon)
+                        .unwrap_or_default()
+                };
+                let f = fisher_gaussian(
+                    &spectral_model,
+                    &[beta],
+                    self.wavelength_sigma,
+                    Some(&[1e-6]),
+                )?;
+                Ok(PrecisionRow {
+                    returns: k,
+                    crb_time,
+                    crb_spectral: crb_std(&f)?[0],
+                })
+            })
+            .collect()
+    }
 }

@@ -29,6 +29,8 @@ use tprf::sensor::{Bins, Envelope, Noise, Sampling, Sensor};
 use tprf::{Budget, Exact};
 
 /// `tprf solve …`.
+mod velocity;
+
 #[derive(Args)]
 pub struct SolveArgs {
     #[command(subcommand)]
@@ -91,6 +93,30 @@ enum App {
 
 #[derive(Args)]
 struct VelocityArgs {
+    /// A measurement JSON (`tprf measure` output) of the observer's time train, to estimate
+    /// β from (the model world is --world, default the cavity); needs --measured-wavelengths.
+    measurement: Option<PathBuf>,
+    /// Simulate the measurement of this world with moving interfaces instead of the built-in
+    /// cavity (JSON: {"world": WORLD, "velocities": [...], "emitted_wavelength": NM}); the
+    /// truth is its moving interface's velocity. Needs --bins.
+    #[arg(long)]
+    simulate: Option<PathBuf>,
+    /// The model world of a measurement file (same JSON as --simulate).
+    #[arg(long)]
+    world: Option<PathBuf>,
+    /// The interface whose velocity is estimated (default: the one that moves).
+    #[arg(long)]
+    moving: Option<usize>,
+    /// The observer (index) read.
+    #[arg(long, default_value_t = 0)]
+    observer: usize,
+    /// The bins of a --simulate run, "start,width,count".
+    #[arg(long)]
+    bins: Option<String>,
+    /// The measured wavelengths (nm) of the first returns, comma-separated (measurement
+    /// files).
+    #[arg(long, value_delimiter = ',')]
+    measured_wavelengths: Vec<f64>,
     /// The mirror's true velocity β (units of c, exact) of the simulation.
     #[arg(long, default_value = "1/10")]
     beta: String,
@@ -134,6 +160,10 @@ fn exact_arg(name: &str, text: &str) -> Result<Exact, String> {
 }
 
 fn solve_velocity(a: &VelocityArgs) -> Result<SolveReport, String> {
+    if a.measurement.is_some() || a.simulate.is_some() {
+        return velocity::solve(a);
+    }
+    velocity::check_cavity_args(a)?;
     use tprf::inverse::velocity::{cavity_world, precision_table, VelocitySetup};
     use tprf::line::motion::render_motion;
     let beta = exact_arg("beta", &a.beta)?;
