@@ -468,8 +468,12 @@ impl VelocitySetup {
         beta: f64,
         max_returns: usize,
     ) -> Result<Vec<PrecisionRow>, InverseError> {
-        let full = Sensor::new(pulse.clone(), response.clone(), Sampling::from(bins.clone()))
-            .map_err(|e| forward("sensor", e))?;
+        let full = Sensor::new(
+            pulse.clone(),
+            response.clone(),
+            Sampling::from(bins.clone()),
+        )
+        .map_err(|e| forward("sensor", e))?;
         let horizon = exact_to_f64(&full.horizon());
         let r = render_motion::<f64>(
             &model.world(beta)?,
@@ -498,8 +502,7 @@ impl VelocitySetup {
                     ),
                 )
                 .map_err(|e| forward("sensor", e))?;
-                let time_model =
-                    |th: &[f64]| model.expected(&sensor, th[0]).unwrap_or_default();
+                let time_model = |th: &[f64]| model.expected(&sensor, th[0]).unwrap_or_default();
                 let f = fisher_gaussian(&time_model, &[beta], self.noise_sigma, Some(&[1e-5]))?;
                 let crb_time = crb_std(&f)?[0];
                 let spectral_model = |th: &[f64]| {

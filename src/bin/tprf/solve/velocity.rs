@@ -6,7 +6,9 @@
 use super::{exact_arg, pair, VelocityArgs};
 use std::path::Path;
 use tprf::inverse::velocity::{cavity_world, VelocityModel, VelocitySetup};
-use tprf::io::solve::{MatchSummary, SolveReport, SpectralEstimate, VelocityPrecision, VelocityReport};
+use tprf::io::solve::{
+    MatchSummary, SolveReport, SpectralEstimate, VelocityPrecision, VelocityReport,
+};
 use tprf::line::motion::{render_motion, MotionWorldSpec, Velocity};
 use tprf::plot::{plot_lines, Series};
 use tprf::scalar::exact_to_f64;
@@ -84,8 +86,8 @@ pub(super) fn solve(a: &VelocityArgs) -> Result<SolveReport, String> {
         }
         (None, None) => (cavity_spec(&front)?, "the built-in cavity".to_string()),
     };
-    let model = VelocityModel::new(spec, a.moving, a.observer)
-        .map_err(|e| format!("{origin}: {e}"))?;
+    let model =
+        VelocityModel::new(spec, a.moving, a.observer).map_err(|e| format!("{origin}: {e}"))?;
     // The data: a time train through a sensor, and the returns' wavelengths.
     let (sensor, bins, data, wavelengths, truth) = if let Some(path) = &a.measurement {
         let text = std::fs::read_to_string(path)
@@ -106,7 +108,9 @@ pub(super) fn solve(a: &VelocityArgs) -> Result<SolveReport, String> {
             .iter()
             .find(|w| !(w.is_finite() && **w > 0.0))
         {
-            return Err(format!("--measured-wavelengths: {w} is not a positive wavelength"));
+            return Err(format!(
+                "--measured-wavelengths: {w} is not a positive wavelength"
+            ));
         }
         let sensor = Sensor::new(m.pulse.clone(), m.response.clone(), m.sampling.clone())
             .and_then(|s| s.with_ambient(m.ambient.clone()))
@@ -122,7 +126,9 @@ pub(super) fn solve(a: &VelocityArgs) -> Result<SolveReport, String> {
         let bins: Bins = a
             .bins
             .as_ref()
-            .ok_or("--simulate: give the bins of the simulated sensor with --bins START,WIDTH,COUNT")?
+            .ok_or(
+                "--simulate: give the bins of the simulated sensor with --bins START,WIDTH,COUNT",
+            )?
             .parse()
             .map_err(|e| format!("--bins: {e}"))?;
         let sensor = Sensor::new(
@@ -145,7 +151,12 @@ pub(super) fn solve(a: &VelocityArgs) -> Result<SolveReport, String> {
             .measure(model.observer(), &noisy, a.seed)
             .map_err(|e| e.to_string())?;
         let exact = model
-            .wavelengths(truth, a.returns, a.wavelength, exact_to_f64(&sensor.horizon()))
+            .wavelengths(
+                truth,
+                a.returns,
+                a.wavelength,
+                exact_to_f64(&sensor.horizon()),
+            )
             .map_err(|e| format!("--returns: {e}"))?;
         // Seeded Gaussian wavelength error (seed + 1, independent of the time train's).
         let measured = tprf::sensor::noise::apply(
