@@ -1,17 +1,22 @@
 //! A dispersive slab rendered over the visible band: delays follow the group index
 //! n_g = A + 3B/λ², Fresnel weights the phase index n = A + B/λ², all exact. Prints a table
-//! and writes the chromatic-delay plot `out/spectral-chromatic-delay.png`.
+//! and writes the chromatic-delay plot `out/spectral-chromatic-delay.png`; then renders
+//! examples/worlds/spectral-slab.json and writes its spectral streak image with the CIE colour
+//! of the time-resolved spectrum, `out/spectral-streak.png`.
 //!
 //! Run with `cargo run --release --example spectral`.
 
 use std::error::Error;
+use tprf::line::plot::plot_spectral_streak;
+use tprf::line::spectral::colour::Illuminant;
 use tprf::line::spectral::{
-    parse_wavelengths, render_spectral, IndexModel, SpectralInterface, SpectralMedium,
-    SpectralWorldSpec,
+    parse_wavelengths, render_spectral, spectral_streak, IndexModel, SpectralInterface,
+    SpectralMedium, SpectralWorld, SpectralWorldSpec,
 };
 use tprf::line::{Emitter, Observer};
 use tprf::plot::{plot_lines, Series};
 use tprf::scalar::exact_to_f64;
+use tprf::sensor::{Bins, Envelope, Sensor};
 use tprf::{format_exact, parse_exact, Budget, Exact};
 
 fn main() -> Result<(), Box<dyn Error>> {
@@ -66,5 +71,19 @@ fn main() -> Result<(), Box<dyn Error>> {
         false,
     )?;
     println!("wrote out/spectral-chromatic-delay.png");
+
+    // The spectral streak image and colour of examples/worlds/spectral-slab.json: a strongly
+    // dispersive slab (B = 20000 nm²) with a red-reflecting back coating, read in front.
+    let text = std::fs::read_to_string("examples/worlds/spectral-slab.json")?;
+    let slab = SpectralWorld::new(serde_json::from_str::<SpectralWorldSpec>(&text)?)?;
+    let r = render_spectral::<Exact>(&slab, &wavelengths, &Budget::new().with_max_bounces(6))?;
+    let sensor = Sensor::new(
+        "gaussian:0.1".parse()?,
+        Envelope::Dirac,
+        "0,0.25,240".parse::<Bins>()?.into(),
+    )?;
+    let streak = spectral_streak(&r, "front", &sensor, 0)?;
+    plot_spectral_streak("out/spectral-streak.png", &streak, Illuminant::D65)?;
+    println!("wrote out/spectral-streak.png");
     Ok(())
 }
