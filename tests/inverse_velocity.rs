@@ -53,7 +53,8 @@ fn the_time_estimator_is_unbiased_and_follows_the_crb() {
     let n = 24;
     let estimates: Vec<f64> = (0..n)
         .map(|seed| {
-            let m = noisy.measure(&r.render.tprfs[0], seed).unwrap();
+            // The measurement stretches each return's pulse by 1/D, as the model does.
+            let m = r.measure(0, &noisy, seed).unwrap();
             s.estimate_time(&sensor, &m.noisy).unwrap().estimate[0]
         })
         .collect();

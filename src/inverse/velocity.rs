@@ -13,9 +13,10 @@
 //!
 //! **Estimators.**
 //! - *Time train*: the returns measured through the shared [`Sensor`] (Gaussian pulse,
-//!   bins, Gaussian read noise) over a window that holds the first k returns; β is found by
-//!   [`Matcher`] (grid, then Nelder–Mead) on μ(β) = `sensor.expected(render_motion(world(β)))`,
-//!   with the Cramér–Rao bound of that window.
+//!   bins, Gaussian read noise) over a window that holds the first k returns, each return's
+//!   pulse stretched by 1/D^k (the Doppler duration scaling; [`crate::line::motion::MotionRender::measure`]);
+//!   β is found by [`Matcher`] (grid, then Nelder–Mead) on μ(β), the expected measurement of
+//!   `render_motion(world(β))`, with the Cramér–Rao bound of that window.
 //! - *Spectral*: the wavelengths λ_j = λ₀/D^j of the first k returns, each measured with
 //!   Gaussian error σ_λ, matched the same way (the model is the exact Doppler factor).
 //!
@@ -134,10 +135,10 @@ impl VelocitySetup {
         let world = cavity_world(&self.front, &b)?;
         let r = render_motion::<f64>(&world, &Budget::new().with_horizon(sensor.horizon()))
             .map_err(|e| forward("render", e))?;
-        Ok(sensor
-            .expected(&r.render.tprfs[0])
+        // Each return's pulse is stretched by 1/D (MotionRender::measure).
+        Ok(r.measure(0, sensor, 0)
             .map_err(|e| forward("sensor", e))?
-            .values)
+            .expected)
     }
 
     /// The wavelengths of the first `k` returns at β: λ₀/D^j.

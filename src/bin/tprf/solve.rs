@@ -205,9 +205,7 @@ fn solve_velocity(a: &VelocityArgs) -> Result<SolveReport, String> {
         .map_err(|e| e.to_string())?;
     let r = render_motion::<f64>(&world, &Budget::new().with_horizon(sensor.horizon()))
         .map_err(|e| e.to_string())?;
-    let m = noisy
-        .measure(&r.render.tprfs[0], a.seed)
-        .map_err(|e| e.to_string())?;
+    let m = r.measure(0, &noisy, a.seed).map_err(|e| e.to_string())?;
     let time = setup
         .estimate_time(&sensor, &m.noisy)
         .map_err(|e| e.to_string())?;
