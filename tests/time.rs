@@ -253,7 +253,13 @@ proptest! {
         let mag = independent(&abs, 20).1 + Exact::one();
         prop_assert!(&hi - &lo <= &mag * Exact::new(BigInt::one(), BigInt::one() << (prec - 4)));
         let wide = ta.enclosure(40).unwrap().to_exact_bounds();
-        prop_assert!(wide.0 <= ia.0 && ia.1 <= wide.1);
+        if wide.0 == wide.1 {
+            // A point enclosure is the exact value (a rational sum, e.g. 2√45 − (2/3)√405 =
+            // 6√5 − 6√5 = 0): it lies in the bracket, which cannot lie in it.
+            prop_assert!(ia.0 <= wide.0 && wide.0 <= ia.1);
+        } else {
+            prop_assert!(wide.0 <= ia.0 && ia.1 <= wide.1);
+        }
         // The f64 filter bounds are sound too.
         let (fl, fh) = ta.bounds();
         prop_assert!(Exact::from_float(fl).unwrap() <= ia.1 && ia.0 <= Exact::from_float(fh).unwrap());

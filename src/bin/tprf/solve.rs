@@ -35,6 +35,8 @@ use tprf::sensor::{Bins, Completeness, Envelope, Noise, Sampling, Sensor};
 use tprf::{Budget, Exact};
 
 /// `tprf solve …`.
+mod velocity;
+
 #[derive(Args)]
 pub struct SolveArgs {
     #[command(subcommand)]
@@ -97,6 +99,30 @@ enum App {
 
 #[derive(Args)]
 struct VelocityArgs {
+    /// A measurement JSON (`tprf measure` output) of the observer's time train, to estimate
+    /// β from (the model world is --world, default the cavity); needs --measured-wavelengths.
+    measurement: Option<PathBuf>,
+    /// Simulate the measurement of this world with moving interfaces instead of the built-in
+    /// cavity (JSON: {"world": WORLD, "velocities": [...], "emitted_wavelength": NM}); the
+    /// truth is its moving interface's velocity. Needs --bins.
+    #[arg(long)]
+    simulate: Option<PathBuf>,
+    /// The model world of a measurement file (same JSON as --simulate).
+    #[arg(long)]
+    world: Option<PathBuf>,
+    /// The interface whose velocity is estimated (default: the one that moves).
+    #[arg(long)]
+    moving: Option<usize>,
+    /// The observer (index) read.
+    #[arg(long, default_value_t = 0)]
+    observer: usize,
+    /// The bins of a --simulate run, "start,width,count".
+    #[arg(long)]
+    bins: Option<String>,
+    /// The measured wavelengths (nm) of the first returns, comma-separated (measurement
+    /// files).
+    #[arg(long, value_delimiter = ',')]
+    measured_wavelengths: Vec<f64>,
     /// The mirror's true velocity β (units of c, exact) of the simulation.
     #[arg(long, default_value = "1/10", allow_hyphen_values = true)]
     beta: String,
@@ -145,6 +171,10 @@ fn solve_velocity(
     a: &VelocityArgs,
     figure: Option<ImageFormat>,
 ) -> Result<(SolveReport, Option<Vec<u8>>), String> {
+    if a.measurement.is_some() || a.simulate.is_some() {
+        return velocity::solve(a, figure);
+    }
+    velocity::check_cavity_args(a)?;
     use tprf::inverse::velocity::{cavity_world, precision_table, VelocitySetup};
     use tprf::line::motion::render_motion;
     let beta = exact_arg("beta", &a.beta)?;
@@ -186,9 +216,7 @@ fn solve_velocity(
         .map_err(|e| e.to_string())?;
     let r = render_motion::<f64>(&world, &Budget::new().with_horizon(sensor.horizon()))
         .map_err(|e| e.to_string())?;
-    let m = noisy
-        .measure(&r.render.tprfs[0], a.seed)
-        .map_err(|e| e.to_string())?;
+    let m = r.measure(0, &noisy, a.seed).map_err(|e| e.to_string())?;
     let time = setup
         .estimate_time(&sensor, &m.noisy)
         .map_err(|e| e.to_string())?;
@@ -222,27 +250,9 @@ fn solve_velocity(
             crb_spectral: row.crb_spectral,
         })
         .collect();
-    let mut image = None;
-    if let Some(format) = figure {
-        let line = |f: fn(&VelocityPrecision) -> f64| -> Vec<(f64, f64)> {
-            precision.iter().map(|p| (p.returns as f64, f(p))).collect()
-        };
-        let mut drawn = Image::new(format);
-        plot_lines(
-            &mut drawn,
-            "velocity: Cramér–Rao bound of β against returns used",
-            "returns used (1 = first return only)",
-            "CRB standard deviation of β",
-            &[
-                Series::markers("time train", line(|p| p.crb_time)),
-                Series::markers("wavelength shift", line(|p| p.crb_spectral)),
-            ],
-            false,
-            true,
-        )
-        .map_err(|e| format!("--plot: {e}"))?;
-        image = Some(drawn.bytes);
-    }
+    let image = figure
+        .map(|format| precision_figure(&precision, format))
+        .transpose()?;
     let report = SolveReport::Velocity(VelocityReport::new(
         Some(beta_f),
         a.returns,
@@ -254,6 +264,31 @@ fn solve_velocity(
         precision,
     ));
     Ok((report, image))
+}
+
+/// The velocity precision figure (CRB of β against returns used), drawn in memory.
+fn precision_figure(
+    precision: &[VelocityPrecision],
+    format: ImageFormat,
+) -> Result<Vec<u8>, String> {
+    let line = |f: fn(&VelocityPrecision) -> f64| -> Vec<(f64, f64)> {
+        precision.iter().map(|p| (p.returns as f64, f(p))).collect()
+    };
+    let mut drawn = Image::new(format);
+    plot_lines(
+        &mut drawn,
+        "velocity: Cramér–Rao bound of β against returns used",
+        "returns used (1 = first return only)",
+        "CRB standard deviation of β",
+        &[
+            Series::markers("time train", line(|p| p.crb_time)),
+            Series::markers("wavelength shift", line(|p| p.crb_spectral)),
+        ],
+        false,
+        true,
+    )
+    .map_err(|e| format!("--plot: {e}"))?;
+    Ok(drawn.bytes)
 }
 
 #[derive(Args)]
