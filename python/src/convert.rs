@@ -95,6 +95,8 @@ pub fn world_error_field(e: &tprf::line::WorldError) -> Option<String> {
             };
             (p != "." && !p.is_empty() && !p.starts_with("line ")).then(|| p.to_string())
         }
+        // A world file's error (the file's name first): the field of the error inside.
+        W::InFile { error, .. } => world_error_field(error),
         #[allow(unreachable_patterns)]
         _ => None,
     }

@@ -8,6 +8,10 @@
 mod convert;
 mod export;
 mod measure;
+// A scene error names the field, the value and the segments involved (a few strings wide, as
+// in the library's `plane::scene`); it is made once per validation, never in a hot loop.
+#[allow(clippy::result_large_err)]
+mod plane;
 mod render;
 mod solve;
 mod world;
@@ -30,10 +34,14 @@ fn _tprf(m: &Bound<'_, PyModule>) -> PyResult<()> {
         .setattr("field", py.None())?;
     m.add_class::<world::World>()?;
     m.add_class::<measure::Measurement>()?;
+    m.add_class::<plane::Scene>()?;
     m.add_function(wrap_pyfunction!(render::render, m)?)?;
     m.add_function(wrap_pyfunction!(render::steady_state, m)?)?;
     m.add_function(wrap_pyfunction!(render::parse_number, m)?)?;
     m.add_function(wrap_pyfunction!(measure::measure, m)?)?;
+    m.add_function(wrap_pyfunction!(plane::render_scene, m)?)?;
+    m.add_function(wrap_pyfunction!(plane::render_scene_report, m)?)?;
+    m.add_function(wrap_pyfunction!(plane::measure_scene, m)?)?;
     m.add_function(wrap_pyfunction!(solve::solve_range, m)?)?;
     m.add_function(wrap_pyfunction!(solve::solve_layers_exact, m)?)?;
     m.add_function(wrap_pyfunction!(solve::solve_layers, m)?)?;

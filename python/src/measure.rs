@@ -274,6 +274,31 @@ pub fn measure<'py>(
     })
 }
 
+impl Measurement {
+    /// The measurement of a render's observer (the 2D path: `plane::measure_scene`).
+    pub fn of_render(
+        inner: SensorMeasurement,
+        world: &str,
+        observer: &str,
+        mode: &'static str,
+        stop: Stop,
+        train_terms: usize,
+        warnings: Vec<String>,
+    ) -> Self {
+        Measurement {
+            inner,
+            origin: Some(Origin {
+                world: world.to_string(),
+                observer: observer.to_string(),
+                mode,
+                stop,
+                train_terms,
+            }),
+            warnings,
+        }
+    }
+}
+
 fn json_err(e: impl std::fmt::Display) -> PyErr {
     pyo3::exceptions::PyRuntimeError::new_err(format!("serialising the measurement: {e}"))
 }

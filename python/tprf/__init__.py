@@ -18,6 +18,15 @@ Quick start::
                      noise=["gaussian:0.0005"], seed=7)
     m.expected, m.noisy                            # bit-identical to `tprf measure`
 
+2D scenes (segments in the plane: mirrors, dielectrics, cameras) go through the same calls::
+
+    scene = tprf.Scene.from_json("examples/scenes/mirror-corner.json")
+    r = tprf.render(scene, horizon=16, bounces=8)  # float weights, exact/certified times
+    r["o"].times, r["o"].time_exact                # 4.0, …; '4', 'sqrt(29)', …
+    r["cam"].pixels                                # the camera pixel of every term
+    s = tprf.measure(scene, (0, "1/32", 512), observer="cam")
+    s.noisy.shape                                  # (64, 512): the streak image
+
 Modules: :mod:`tprf.solve` (the inverse applications) and :mod:`tprf.mitsuba` (exact
 references for mitransient). Bad input raises :class:`TprfError` subclasses whose ``field``
 names the offending field. Long calls release the GIL and stop on Ctrl-C.
@@ -37,6 +46,7 @@ from ._tprf import (
     BudgetError,
     ExportError,
     Measurement,
+    Scene,
     SensorError,
     SolveError,
     TprfError,
@@ -56,13 +66,16 @@ string form accepts time units: ``"0,10ps,2000"``)."""
 
 __all__ = [
     "World",
+    "Scene",
     "Measurement",
+    "StreakMeasurement",
     "Render",
     "Response",
     "Ledger",
     "Stop",
     "SteadyState",
     "render",
+    "render_report",
     "steady_state",
     "measure",
     "TprfError",
@@ -99,7 +112,10 @@ class Ledger:
 
     In exact mode the values are :class:`~fractions.Fraction` and ``imbalance`` is exactly 0;
     in float mode they are floats. ``absorbed_by`` and ``escaped_by`` map elements
-    (``"interfaces[0]"``, ``"media[1]"``) to their energy, every element listed.
+    (``"interfaces[0]"``, ``"media[1]"``; ``"segments[0]"`` in 2D) to their energy, every
+    element listed. 2D renders are float and their ledger balances to ``error_bound`` (the
+    certified bound on the quadrature error and round-off): ``|imbalance| <= error_bound``;
+    it is None for 1D renders.
     """
 
     emitted: Any
@@ -109,6 +125,7 @@ class Ledger:
     imbalance: Any
     absorbed_by: Dict[str, Any]
     escaped_by: Dict[str, Any]
+    error_bound: Optional[float] = None
 
     @classmethod
     def _of(cls, d: Mapping[str, Any]) -> "Ledger":
@@ -124,6 +141,15 @@ class Response:
     object arrays of :class:`~fractions.Fraction`. Terms are sorted by time, then bounces; a
     time appears once per bounce count that reaches it. ``continuous`` lists the continuous
     terms (densities) as dicts (none for 1D renders).
+
+    2D scenes (:class:`Scene`): one Response per scene observer; a camera's Response holds
+    every pixel's terms, pixel by pixel, and ``pixels`` gives each term's pixel index
+    (None for point observers; :meth:`of_pixel` picks one pixel). ``times`` are the nearest
+    float64 of each exact time; ``time_exact`` is its exact text where the library has one
+    (``"4"``, ``"sqrt(29)"``, ``"3/2+1/4*sqrt(5)"``; None for a time known only by a
+    certified enclosure) and ``[time_lo, time_hi]`` its outward-rounded enclosure — the
+    ``time`` fields of ``tprf render``'s report. ``definition`` names what the reading means
+    (``"fluence"``, ``"cosine"``, ``"two_sided"``).
     """
 
     name: str
@@ -132,6 +158,31 @@ class Response:
     weights: np.ndarray
     bounces: np.ndarray
     continuous: List[Dict[str, Any]] = field(default_factory=list)
+    pixels: Optional[np.ndarray] = None
+    time_exact: Optional[List[Optional[str]]] = None
+    time_lo: Optional[np.ndarray] = None
+    time_hi: Optional[np.ndarray] = None
+    definition: Optional[str] = None
+
+    def _subset(self, keep: np.ndarray, continuous: List[Dict[str, Any]]) -> "Response":
+        def cut(a: Optional[np.ndarray]) -> Optional[np.ndarray]:
+            return None if a is None else a[keep]
+
+        text = None
+        if self.time_exact is not None:
+            text = [t for t, k in zip(self.time_exact, keep) if k]
+        return Response(self.name, self.pixel, self.times[keep], self.weights[keep],
+                        self.bounces[keep], continuous, cut(self.pixels), text,
+                        cut(self.time_lo), cut(self.time_hi), self.definition)
+
+    def of_pixel(self, pixel: int) -> "Response":
+        """A camera pixel's terms (2D cameras only), with ``pixel`` set."""
+        if self.pixels is None:
+            raise TypeError(f"observer {self.name!r} is not a camera: it has no pixels")
+        r = self._subset(self.pixels == pixel,
+                         [c for c in self.continuous if c.get("pixel") == pixel])
+        return Response(r.name, pixel, r.times, r.weights, r.bounces, r.continuous, r.pixels,
+                        r.time_exact, r.time_lo, r.time_hi, r.definition)
 
     def __len__(self) -> int:
         return len(self.times)
@@ -144,9 +195,7 @@ class Response:
 
     def layer(self, bounces: int) -> "Response":
         """The terms of one bounce count (the ``bounces``-th Neumann term)."""
-        keep = self.bounces == bounces
-        return Response(self.name, self.pixel, self.times[keep], self.weights[keep],
-                        self.bounces[keep], [])
+        return self._subset(self.bounces == bounces, [])
 
     def train(self) -> Tuple[np.ndarray, np.ndarray]:
         """(times, weights) summed over bounce counts: one term per distinct time."""
@@ -178,8 +227,9 @@ class Render:
     """The result of :func:`render`: one :class:`Response` per observer (in the world's
     order; index by name with ``r["name"]``), the :class:`Ledger` and the :class:`Stop`.
 
-    ``mode`` is ``"exact"`` or ``"f64"``; ``time_quantum`` is the world's time quantum (every
-    time is an integer multiple of it).
+    ``mode`` is ``"exact"`` or ``"f64"``; ``dimension`` 1 (a :class:`World`) or 2 (a
+    :class:`Scene`); ``time_quantum`` is the world's time quantum (every time is an integer
+    multiple of it; None in 2D).
     """
 
     mode: str
@@ -201,11 +251,16 @@ class Render:
         for o in d["observers"]:
             observers[o["name"]] = Response(
                 name=o["name"],
-                pixel=o["pixel"],
+                pixel=o.get("pixel"),
                 times=_array(o["times"]),
                 weights=_array(o["weights"]),
                 bounces=o["bounces"],
                 continuous=o["continuous"],
+                pixels=o.get("pixels"),
+                time_exact=o.get("time_exact"),
+                time_lo=o.get("time_lo"),
+                time_hi=o.get("time_hi"),
+                definition=o.get("definition"),
             )
         return cls(
             mode=d["mode"],
@@ -226,8 +281,46 @@ class SteadyState:
     ledger: Ledger
 
 
+_MAX_MEMORY = 2 << 30
+"""The command line's default memory budget (``--max-memory 2GiB``), for 2D scenes."""
+
+
+def _error(kind: type, message: str, field_name: Optional[str]) -> Exception:
+    e = kind(message)
+    e.field = field_name
+    return e
+
+
+@dataclass(frozen=True)
+class StreakMeasurement:
+    """A camera of a 2D scene measured through the sensor: a streak image, ``pixels × bins``.
+
+    ``expected``, ``expected_error`` and ``noisy`` are float64 arrays of shape
+    ``(pixels, temporal_bins)``, row p being pixel p (whose noise uses the seed ``seed + p``),
+    bin i covering ``[start + i*w, start + (i+1)*w)`` for ``bins == (start_opl,
+    bin_width_opl, temporal_bins)``. They are bit-identical to ``tprf measure SCENE.json
+    --observer CAM`` (its JSON ``expected``/``noisy``; ``noisy`` is its ``--format npy``).
+    """
+
+    scene: str
+    camera: str
+    definition: str
+    mode: str
+    stop: Dict[str, Any]
+    train_terms: int
+    pixels: int
+    bins: Tuple[Fraction, Fraction, int]
+    pulse: str
+    response: str
+    seed: int
+    expected: np.ndarray
+    expected_error: np.ndarray
+    noisy: np.ndarray
+    warnings: List[str] = field(default_factory=list)
+
+
 def render(
-    world: World,
+    world: Union[World, Scene],
     *,
     horizon: Optional[Number] = None,
     bounces: Optional[int] = 64,
@@ -235,6 +328,7 @@ def render(
     max_events: int = 10_000_000,
     max_terms: Optional[int] = None,
     exact: bool = False,
+    max_memory: Optional[int] = _MAX_MEMORY,
 ) -> Render:
     """Renders every observer's TPRF: the Neumann series summed in time order, with
     wavefronts merged on exact times, until a budget binds.
@@ -247,6 +341,13 @@ def render(
 
     The GIL is released while it runs, and Ctrl-C stops it (raising KeyboardInterrupt).
 
+    A 2D :class:`Scene` is beam-traced as ``tprf render SCENE.json`` does (same budgets,
+    same numbers): weights are float64 (``exact=True`` raises :class:`BudgetError`), times
+    are exact or certified (``time_exact``, ``time_lo``, ``time_hi``), cameras give one
+    Response with a pixel index per term, and the ledger carries its ``error_bound``.
+    ``max_memory`` (bytes, None for no limit; default 2 GiB as on the command line) applies
+    to 2D scenes only.
+
     >>> w = World.builtin("seed-two-walls")
     >>> r = render(w, horizon=5, exact=True)
     >>> [str(t) for t in r["o"].times], [str(x) for x in r["o"].weights]
@@ -254,8 +355,40 @@ def render(
     >>> r.ledger.imbalance
     Fraction(0, 1)
     """
+    if isinstance(world, Scene):
+        if exact:
+            raise _error(BudgetError, "exact: 2D renders have float64 weights (their times are "
+                         "exact or certified); use exact=False", "exact")
+        d = _tprf.render_scene(world, horizon, bounces, energy_threshold, max_events,
+                               max_terms, max_memory)
+        return Render._of(d)
     d = _tprf.render(world, horizon, bounces, energy_threshold, max_events, max_terms, exact)
     return Render._of(d)
+
+
+def render_report(
+    scene: Scene,
+    *,
+    horizon: Optional[Number] = None,
+    bounces: Optional[int] = 64,
+    energy_threshold: Optional[Number] = None,
+    max_events: int = 10_000_000,
+    max_terms: Optional[int] = None,
+    max_memory: Optional[int] = _MAX_MEMORY,
+) -> str:
+    """The ``tprf-render/2`` report of a 2D scene as JSON text: the text ``tprf render
+    SCENE.json`` writes for the same budget (every pixel its own entry, times with their
+    exact text and enclosure, the ledger with its error bound).
+
+    >>> import json
+    >>> rep = json.loads(render_report(Scene.builtin("mirror-corner"), horizon=16, bounces=8))
+    >>> rep["format"], rep["dimension"], rep["observers"][0]["terms"][0]["time"]["exact"]
+    ('tprf-render/2', 2, 'sqrt(5)')
+    """
+    if not isinstance(scene, Scene):
+        raise _error(TprfError, f"render_report takes a 2D Scene, not {scene!r}", "scene")
+    return _tprf.render_scene_report(scene, horizon, bounces, energy_threshold, max_events,
+                                     max_terms, max_memory)
 
 
 def steady_state(world: World) -> SteadyState:
@@ -271,7 +404,7 @@ def steady_state(world: World) -> SteadyState:
 
 
 def measure(
-    world: World,
+    world: Union[World, Scene],
     bins: Bins,
     *,
     pulse: str = "dirac",
@@ -286,7 +419,8 @@ def measure(
     max_events: int = 10_000_000,
     max_terms: Optional[int] = None,
     exact: bool = True,
-) -> Measurement:
+    max_memory: Optional[int] = _MAX_MEMORY,
+) -> Union[Measurement, StreakMeasurement]:
     """Measures one observer's TPRF with a simulated sensor, exactly as ``tprf measure``
     does (same options, same defaults, same numbers: the expected and noisy histograms are
     bit-identical to the command line's for the same seed).
@@ -302,12 +436,28 @@ def measure(
 
     Returns a :class:`Measurement` (``expected``, ``noisy``, ``expected_exact``, …).
 
+    A 2D :class:`Scene` is measured as ``tprf measure SCENE.json`` does: a point observer
+    gives a :class:`Measurement`, a camera a :class:`StreakMeasurement` (``pixels × bins``
+    arrays, pixel p's noise seeded with ``seed + p``). 2D trains are float64 whatever
+    ``exact`` says; ``max_memory`` (bytes, default 2 GiB as on the command line) applies to
+    2D scenes only.
+
     >>> m = measure(World.builtin("seed-two-walls"), (0, 1, 4))
     >>> [str(x) for x in m.expected_exact]
     ['1', '0', '1/2', '0']
     """
-    m = _tprf.measure(world, bins, pulse, response, ambient, list(noise), seed, observer,
-                      horizon, bounces, energy_threshold, max_events, max_terms, exact)
+    if isinstance(world, Scene):
+        out = _tprf.measure_scene(world, bins, pulse, response, ambient, list(noise), seed,
+                                  observer, horizon, bounces, energy_threshold, max_events,
+                                  max_terms, max_memory)
+        if isinstance(out, dict):
+            for w in out["warnings"]:
+                _warnings.warn(w, stacklevel=2)
+            return StreakMeasurement(**out)
+        m = out
+    else:
+        m = _tprf.measure(world, bins, pulse, response, ambient, list(noise), seed, observer,
+                          horizon, bounces, energy_threshold, max_events, max_terms, exact)
     for w in m.warnings:
         _warnings.warn(w, stacklevel=2)
     return m

@@ -48,6 +48,29 @@ class World:
     def to_dict(self) -> Dict[str, Any]: ...
     def __eq__(self, other: object) -> bool: ...
 
+class Scene:
+    """A validated 2D scene."""
+
+    @staticmethod
+    def from_json(source: Union[str, os.PathLike[str]]) -> Scene: ...
+    @staticmethod
+    def from_dict(spec: Dict[str, Any]) -> Scene: ...
+    @staticmethod
+    def builtin(name: str) -> Scene: ...
+    @staticmethod
+    def builtin_names() -> List[str]: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def observers(self) -> List[str]: ...
+    @property
+    def cameras(self) -> List[Tuple[str, int]]: ...
+    @property
+    def segments(self) -> List[str]: ...
+    def to_json(self) -> str: ...
+    def to_dict(self) -> Dict[str, Any]: ...
+    def __eq__(self, other: object) -> bool: ...
+
 class Measurement:
     """A simulated or loaded sensor measurement."""
 
@@ -120,6 +143,40 @@ def measure(
     max_terms: Optional[int] = None,
     exact: bool = True,
 ) -> Measurement: ...
+def render_scene(
+    scene: Scene,
+    horizon: Optional[_Number] = None,
+    bounces: Optional[int] = 64,
+    energy_threshold: Optional[_Number] = None,
+    max_events: int = 10_000_000,
+    max_terms: Optional[int] = None,
+    max_memory: Optional[int] = 2147483648,
+) -> Dict[str, Any]: ...
+def render_scene_report(
+    scene: Scene,
+    horizon: Optional[_Number] = None,
+    bounces: Optional[int] = 64,
+    energy_threshold: Optional[_Number] = None,
+    max_events: int = 10_000_000,
+    max_terms: Optional[int] = None,
+    max_memory: Optional[int] = 2147483648,
+) -> str: ...
+def measure_scene(
+    scene: Scene,
+    bins: _Bins,
+    pulse: str = "dirac",
+    response: str = "dirac",
+    ambient: Optional[_Number] = None,
+    noise: List[str] = ...,
+    seed: int = 0,
+    observer: Optional[str] = None,
+    horizon: Optional[_Number] = None,
+    bounces: Optional[int] = 64,
+    energy_threshold: Optional[_Number] = None,
+    max_events: int = 10_000_000,
+    max_terms: Optional[int] = None,
+    max_memory: Optional[int] = 2147483648,
+) -> Union[Measurement, Dict[str, Any]]: ...
 def solve_range(
     samples: Sequence[float],
     bins: _Bins,
