@@ -30,10 +30,27 @@ struct MeasureReport<'a> {
     measurement: &'a SensorMeasurement,
 }
 
+/// The JSON of `tprf measure SCENE.json` for a point observer of a 2D scene: the CLI's
+/// 2D header (scene, observer, definition), then the measurement (flattened).
+#[derive(Serialize)]
+struct SceneMeasureReport<'a> {
+    scene: &'a str,
+    observer: &'a str,
+    definition: &'a str,
+    mode: &'a str,
+    stop: &'a Stop,
+    train_terms: usize,
+    #[serde(flatten)]
+    measurement: &'a SensorMeasurement,
+}
+
 /// Where a measurement's train came from (absent for a measurement read from a file).
 #[derive(Clone)]
 struct Origin {
+    /// The world's (or 2D scene's) name.
     world: String,
+    /// A 2D scene's observer definition (`"fluence"`, …); None for 1D worlds.
+    definition: Option<&'static str>,
     observer: String,
     mode: &'static str,
     stop: Stop,
@@ -171,6 +188,7 @@ fn measure_with<S: Scalar>(
             Origin {
                 world: w.name().to_string(),
                 observer: tprf.observer.clone(),
+                definition: None,
                 mode: r.mode,
                 stop: r.stop.clone(),
                 train_terms: train.terms().len(),
@@ -280,6 +298,7 @@ impl Measurement {
         inner: SensorMeasurement,
         world: &str,
         observer: &str,
+        definition: &'static str,
         mode: &'static str,
         stop: Stop,
         train_terms: usize,
@@ -290,6 +309,7 @@ impl Measurement {
             origin: Some(Origin {
                 world: world.to_string(),
                 observer: observer.to_string(),
+                definition: Some(definition),
                 mode,
                 stop,
                 train_terms,
@@ -469,9 +489,22 @@ impl Measurement {
         self.warnings.clone()
     }
 
-    /// The JSON `tprf measure` writes (`-o FILE.json`): the same fields, the same text.
+    /// The JSON `tprf measure` writes (`-o FILE.json`): the same fields, the same text (for a
+    /// 2D scene's point observer, the 2D header: `scene`, `observer`, `definition`).
     fn to_json(&self) -> PyResult<String> {
         match &self.origin {
+            Some(o) if o.definition.is_some() => {
+                serde_json::to_string_pretty(&SceneMeasureReport {
+                    scene: &o.world,
+                    observer: &o.observer,
+                    definition: o.definition.unwrap_or_default(),
+                    mode: o.mode,
+                    stop: &o.stop,
+                    train_terms: o.train_terms,
+                    measurement: &self.inner,
+                })
+                .map_err(json_err)
+            }
             Some(o) => serde_json::to_string_pretty(&MeasureReport {
                 world: &o.world,
                 observer: &o.observer,

@@ -493,6 +493,7 @@ pub fn measure_scene<'py>(
                 m,
                 scene.inner.name(),
                 o.name(),
+                o.definition().name(),
                 mode,
                 stop,
                 train_terms,

@@ -178,6 +178,9 @@ def test_measure_point_observer_matches_cli(cli, tmp_path):
     assert list(m.expected) == want["expected"]
     assert list(m.noisy) == want["noisy"]
     assert m.train_terms == want["train_terms"]
+    # The JSON is the command line's file, byte for byte (its 2D header included).
+    assert m.to_json() + "\n" == out.read_text()
+    assert m.world == want["scene"] and want["definition"] == "fluence"
 
 
 def test_scene_from_dict_equals_from_json_and_round_trips():
