@@ -294,6 +294,7 @@ pub fn measure<'py>(
 
 impl Measurement {
     /// The measurement of a render's observer (the 2D path: `plane::measure_scene`).
+    #[allow(clippy::too_many_arguments)]
     pub fn of_render(
         inner: SensorMeasurement,
         world: &str,
