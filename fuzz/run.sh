@@ -11,10 +11,16 @@ set -euo pipefail
 cd "$(dirname "$0")"
 per_target="${1:-60}"
 export RUSTC_BOOTSTRAP=1
+# Every target runs even if an earlier one crashed; the exit status is 1 if any did.
+failed=""
 for target in world measurement specs extreme_worlds; do
   mkdir -p "corpus/$target"
   echo "== fuzz $target for ${per_target}s"
   cargo fuzz run --release "$target" "corpus/$target" "seeds/$target" -- \
     -max_total_time="$per_target" -rss_limit_mb=2048 -max_len=65536 -timeout=20 \
-    -print_final_stats=1
+    -print_final_stats=1 || failed="$failed $target"
 done
+if [ -n "$failed" ]; then
+  echo "== crashed:$failed (inputs under fuzz/artifacts/)"
+  exit 1
+fi

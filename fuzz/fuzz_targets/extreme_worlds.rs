@@ -7,6 +7,7 @@
 
 use arbitrary::Arbitrary;
 use libfuzzer_sys::fuzz_target;
+use num_traits::Signed;
 use tprf::line::steady::steady_state_within;
 use tprf::line::{Coefficients, Emitter, Interface, Medium, Observer, WorldSpec};
 use tprf::scalar::ratio;
@@ -129,8 +130,9 @@ fuzz_target!(|g: Generated| {
         .with_max_terms(5_000);
     if g.f64_mode {
         if let Ok(r) = tprf::line::render::<f64>(&world, &budget) {
-            let report = tprf::io::RenderReport::new(&world, &budget, &r, None);
-            let _ = tprf::io::json::to_json(&report);
+            if let Ok(report) = tprf::io::RenderReport::new(world.name(), &budget, &r, None) {
+                let _ = tprf::io::json::to_json(&report);
+            }
         }
     } else if let Ok(r) = tprf::line::render::<Exact>(&world, &budget) {
         assert!(num_traits::Zero::is_zero(&r.ledger.imbalance()));
@@ -138,7 +140,8 @@ fuzz_target!(|g: Generated| {
         if let Some(s) = &steady {
             assert_eq!(s.ledger.emitted, s.ledger.absorbed() + s.ledger.escaped());
         }
-        let report = tprf::io::RenderReport::new(&world, &budget, &r, steady.as_ref());
+        let report = tprf::io::RenderReport::new(world.name(), &budget, &r, steady.as_ref())
+            .expect("the steady state is this world's and a 1D render has no continuous terms");
         if let Err(e) = tprf::io::json::to_json(&report) {
             assert!(!e.path.is_empty(), "a refused report names its field: {e}");
         }

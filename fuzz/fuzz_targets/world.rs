@@ -14,7 +14,7 @@ fuzz_target!(|data: &[u8]| {
     let Ok(world) = tprf::io::parse_world(text) else {
         return;
     };
-    let again = serde_json::to_string(world.spec()).expect("a world serialises");
+    let again = tprf::io::json::to_json(world.spec()).expect("a world serialises");
     assert_eq!(
         tprf::io::parse_world(&again).expect("a written world reads back"),
         world
@@ -28,7 +28,8 @@ fuzz_target!(|data: &[u8]| {
         .with_max_terms(2_000);
     if let Ok(r) = tprf::line::render::<Exact>(&world, &budget) {
         assert!(num_traits::Zero::is_zero(&r.ledger.imbalance()));
-        let report = tprf::io::RenderReport::new(&world, &budget, &r, None);
-        let _ = tprf::io::json::to_json(&report);
+        if let Ok(report) = tprf::io::RenderReport::new(world.name(), &budget, &r, None) {
+            let _ = tprf::io::json::to_json(&report);
+        }
     }
 });
