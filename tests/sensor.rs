@@ -194,6 +194,25 @@ fn box_box_is_the_hand_derived_trapezoid() {
 }
 
 #[test]
+fn float_density_is_never_negative_at_the_support_end() {
+    // Fuzz find (fuzz/ specs target, input `\x01box:1|box:3`): the f64 density of
+    // box(1) ∗ box(3) at the right end t = 4 came out as −5.6·10⁻¹⁷, a cancellation in the
+    // alternating sum over shifts. The trapezoid is 1/3 on [1,3] and falls as (4 − t)/3 on
+    // [3,4] (hand-derived like the case above); boxes are open on the right, so it is 0 at 4.
+    let k = Kernel::new(&[env("box:1"), env("box:3")]).unwrap();
+    assert_eq!(k.density_exact(&q("4").unwrap()), Some(q("0").unwrap()));
+    let d = k.density(4.0).unwrap();
+    assert!(d >= 0.0 && d < 1e-15, "density(4) = {d}");
+    // Just inside the end it stays non-negative and within rounding of the exact value.
+    for i in 1..=64 {
+        let t = 4.0 - f64::EPSILON * 4.0 * i as f64;
+        let want = (4.0 - t) / 3.0;
+        let d = k.density(t).unwrap();
+        assert!(d >= 0.0 && (d - want).abs() < 1e-14, "density({t}) = {d}, want {want}");
+    }
+}
+
+#[test]
 fn gaussians_add_variances() {
     // σ² = (3/10)² + (2/5)² = 9/100 + 16/100 = 1/4, so the pair is the Gaussian of σ = 1/2.
     let pair = Kernel::new(&[env("gaussian:3/10"), env("gaussian:2/5")]).unwrap();

@@ -377,7 +377,13 @@ impl Kernel {
             Shape::Dirac => None,
             _ if t < f.lo || t > f.hi => Some(0.0),
             Shape::Gaussian => Some(f.area * gaussian_density(t, f.sigma)),
-            Shape::General => Some(f.area * f.raw(f.order, t, true)),
+            // A convolution of non-negative densities with area ≥ 0 is non-negative, but
+            // the alternating sum over shifts cancels to a rounding error near the support's
+            // end (box:1 ∗ box:3 gave −5.6·10⁻¹⁷ at t = 4): clamp it, keeping a NaN visible.
+            Shape::General => {
+                let d = f.area * f.raw(f.order, t, true);
+                Some(if d < 0.0 { 0.0 } else { d })
+            }
         }
     }
 
