@@ -208,7 +208,10 @@ fn float_density_is_never_negative_at_the_support_end() {
         let t = 4.0 - f64::EPSILON * 4.0 * i as f64;
         let want = (4.0 - t) / 3.0;
         let d = k.density(t).unwrap();
-        assert!(d >= 0.0 && (d - want).abs() < 1e-14, "density({t}) = {d}, want {want}");
+        assert!(
+            d >= 0.0 && (d - want).abs() < 1e-14,
+            "density({t}) = {d}, want {want}"
+        );
     }
 }
 
