@@ -202,7 +202,7 @@ fn float_density_is_never_negative_at_the_support_end() {
     let k = Kernel::new(&[env("box:1"), env("box:3")]).unwrap();
     assert_eq!(k.density_exact(&q("4").unwrap()), Some(q("0").unwrap()));
     let d = k.density(4.0).unwrap();
-    assert!(d >= 0.0 && d < 1e-15, "density(4) = {d}");
+    assert!((0.0..1e-15).contains(&d), "density(4) = {d}");
     // Just inside the end it stays non-negative and within rounding of the exact value.
     for i in 1..=64 {
         let t = 4.0 - f64::EPSILON * 4.0 * i as f64;
