@@ -93,10 +93,18 @@ fuzz_target!(|g: Generated| {
         });
         if i > 0 {
             let index = value(l.index).abs();
-            let transmittance = if l.absorbing { ratio(9, 10) } else { ratio(1, 1) };
+            let transmittance = if l.absorbing {
+                ratio(9, 10)
+            } else {
+                ratio(1, 1)
+            };
             clear.push(!l.absorbing);
             spec = spec.medium(Medium {
-                index: if index > Exact::from_integer(0.into()) { index } else { ratio(1, 1) },
+                index: if index > Exact::from_integer(0.into()) {
+                    index
+                } else {
+                    ratio(1, 1)
+                },
                 transmittance,
             });
         }
@@ -118,7 +126,12 @@ fuzz_target!(|g: Generated| {
     }
     for (n, (k, l, r)) in g.observers.iter().take(8).enumerate() {
         if let Some(p) = point(*k, 100 + n as i64) {
-            spec = spec.observer(Observer::new(&format!("o{n}"), p, value(*l).abs(), value(*r).abs()));
+            spec = spec.observer(Observer::new(
+                &format!("o{n}"),
+                p,
+                value(*l).abs(),
+                value(*r).abs(),
+            ));
         }
     }
     let Ok(world) = spec.build() else {

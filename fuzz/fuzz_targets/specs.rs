@@ -29,7 +29,10 @@ fuzz_target!(|data: &[u8]| {
                     let (lo, hi) = k.support();
                     for t in [lo, 0.0, 0.5 * (lo + hi), hi, 1.0] {
                         let c = k.cdf(t);
-                        assert!(c.is_finite() && (-1e-9..=1.0 + 1e-9).contains(&c), "cdf({t}) = {c}");
+                        assert!(
+                            c.is_finite() && (-1e-9..=1.0 + 1e-9).contains(&c),
+                            "cdf({t}) = {c}"
+                        );
                         if let Some(d) = k.density(t) {
                             assert!(d.is_finite() && d >= 0.0, "density({t}) = {d}");
                         }
