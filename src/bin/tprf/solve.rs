@@ -24,9 +24,9 @@ use tprf::io::output::Outputs;
 use tprf::io::solve::{
     DepthOutcome, ExactLayersReport, LayersReport, MatchSummary, RangeEstimators, RangeReport,
     RangeTruth, SolveReport, SpectralEstimate, SssReport, SssTruth, Stack, VelocityPrecision,
-    VelocityReport, SOLVE_FORMAT,
+    VelocityReport,
 };
-use tprf::line::{render, InterfaceKind, World};
+use tprf::line::{render, World};
 use tprf::plot::{plot_lines, Image, ImageFormat, ImageTarget, Series};
 use tprf::response::WithContinuous;
 use tprf::scalar::exact_to_f64;
@@ -165,26 +165,11 @@ fn exact_arg(name: &str, text: &str) -> Result<Exact, String> {
     tprf::parse_exact(text).map_err(|e| format!("--{name}: {text:?}: {e}"))
 }
 
-/// `tprf solve velocity`: the report, and the figure's file when `figure` (its format) is
-/// given.
-fn solve_velocity(
+/// The checked options common to every `solve velocity` mode, as the estimator's setup.
+fn velocity_setup(
     a: &VelocityArgs,
-    figure: Option<ImageFormat>,
-) -> Result<(SolveReport, Option<Vec<u8>>), String> {
-    if a.measurement.is_some() || a.simulate.is_some() {
-        return velocity::solve(a, figure);
-    }
-    velocity::check_cavity_args(a)?;
-    use tprf::inverse::velocity::{cavity_world, precision_table, VelocitySetup};
-    use tprf::line::motion::render_motion;
-    let beta = exact_arg("beta", &a.beta)?;
-    let front = exact_arg("front-reflectance", &a.front_reflectance)?;
-    if !(front > Exact::from_integer(0.into()) && front < Exact::from_integer(1.into())) {
-        return Err(format!(
-            "--front-reflectance: {} must lie strictly between 0 and 1",
-            a.front_reflectance
-        ));
-    }
+    front: Exact,
+) -> Result<tprf::inverse::velocity::VelocitySetup, String> {
     if !(1..=40).contains(&a.returns) {
         return Err(format!("--returns: {} must be between 1 and 40", a.returns));
     }
@@ -198,15 +183,38 @@ fn solve_velocity(
         }
     }
     let range = pair("beta-range", &a.beta_range)?;
-    let setup = VelocitySetup {
-        front: front.clone(),
+    Ok(tprf::inverse::velocity::VelocitySetup {
+        front,
         pulse_sigma: exact_arg("pulse-sigma", &a.pulse_sigma)?,
         bin_width: exact_arg("bin-width", &a.bin_width)?,
         noise_sigma: a.sigma,
         wavelength: a.wavelength,
         wavelength_sigma: a.wavelength_sigma,
         beta_range: (range.0, range.1, 31),
-    };
+    })
+}
+
+/// `tprf solve velocity`: the report, and the figure's file when `figure` (its format) is
+/// given.
+fn solve_velocity(
+    a: &VelocityArgs,
+    figure: Option<ImageFormat>,
+) -> Result<(SolveReport, Option<Vec<u8>>), String> {
+    if a.measurement.is_some() || a.simulate.is_some() {
+        return velocity::solve(a, figure);
+    }
+    velocity::check_cavity_args(a)?;
+    use tprf::inverse::velocity::{cavity_world, precision_table};
+    use tprf::line::motion::render_motion;
+    let beta = exact_arg("beta", &a.beta)?;
+    let front = exact_arg("front-reflectance", &a.front_reflectance)?;
+    if !(front > Exact::from_integer(0.into()) && front < Exact::from_integer(1.into())) {
+        return Err(format!(
+            "--front-reflectance: {} must lie strictly between 0 and 1",
+            a.front_reflectance
+        ));
+    }
+    let setup = velocity_setup(a, front.clone())?;
     let world = cavity_world(&front, &beta).map_err(|e| e.to_string())?;
     let beta_f = exact_to_f64(&beta);
     let sensor = setup.sensor(beta_f, a.returns).map_err(|e| e.to_string())?;
@@ -512,26 +520,12 @@ fn check_completeness(m: &Measurement) -> Result<(), String> {
     }
 }
 
-/// The stack of (position, reflectance) pairs.
-fn stack(t: &[(f64, f64)]) -> Stack<f64> {
-    Stack {
-        positions: t.iter().map(|x| x.0).collect(),
-        reflectances: t.iter().map(|x| x.1).collect(),
-    }
-}
-
-/// The partial interfaces of a world: (position, reflectance from the left).
-fn partials(world: &World) -> Vec<(f64, f64)> {
-    world
-        .interfaces()
+/// (position, reflectance) pairs of a stack, for figures.
+fn pairs(t: &Stack<f64>) -> Vec<(f64, f64)> {
+    t.positions
         .iter()
-        .filter_map(|i| match &i.kind {
-            InterfaceKind::Partial { from_left, .. } => Some((
-                exact_to_f64(&i.position),
-                exact_to_f64(&from_left.reflectance),
-            )),
-            _ => None,
-        })
+        .copied()
+        .zip(t.reflectances.iter().copied())
         .collect()
 }
 
@@ -595,7 +589,7 @@ fn solve_layers(
             );
         }
         let world = input.world()?;
-        let truth = partials(&world);
+        let truth = Stack::partials(&world);
         let last = world
             .interfaces()
             .last()
@@ -629,7 +623,7 @@ fn solve_layers(
                 positions: p.iter().map(tprf::format_exact).collect(),
                 reflectances: rs.iter().map(tprf::format_exact).collect(),
             },
-            stack(&truth),
+            truth,
             equal,
         ));
         let measurement = input
@@ -653,31 +647,10 @@ fn solve_layers(
     let sigma = input.noise_sigma(m)?;
     let sensor = sensor_of(m)?;
     let est = recover_noisy(&m.noisy, &sensor, sigma_pulse, sigma, n).map_err(|e| e.to_string())?;
-    let truth = data.world.as_ref().map(partials);
-    let errors = truth.as_ref().filter(|t| t.len() == n).map(|t| Stack {
-        positions: (0..n).map(|j| est.positions[j] - t[j].0).collect(),
-        reflectances: (0..n).map(|j| est.reflectances[j] - t[j].1).collect(),
-    });
-    let matching = MatchSummary::from(&est.report);
-    let v = SolveReport::Layers(LayersReport {
-        format: SOLVE_FORMAT.into(),
-        application: tprf::io::solve::Application::Layers,
-        method: LayersReport::METHOD.into(),
-        deconvolved_impulses: est.impulses.clone(),
-        initial: Stack {
-            positions: est.initial_positions.clone(),
-            reflectances: est.initial_reflectances.clone(),
-        },
-        estimate: Stack {
-            positions: est.positions.clone(),
-            reflectances: est.reflectances.clone(),
-        },
-        truth: truth.as_deref().map(stack),
-        errors,
-        uncertainty: matching.uncertainty.clone(),
-        stop: matching.stop,
-        matching,
-    });
+    let v = SolveReport::Layers(LayersReport::new(
+        &est,
+        data.world.as_ref().map(Stack::partials),
+    ));
     Ok((v, Some(est.report), data))
 }
 
@@ -946,15 +919,9 @@ pub fn demo(stage: &mut Stage) -> Result<(), String> {
                 &r.fitted,
             )
         })?;
-        let truth = partials(&w);
+        let truth = pairs(&Stack::partials(&w));
         let recovered: Vec<(f64, f64)> = match &v {
-            SolveReport::Layers(l) => l
-                .estimate
-                .positions
-                .iter()
-                .copied()
-                .zip(l.estimate.reflectances.iter().copied())
-                .collect(),
+            SolveReport::Layers(l) => pairs(&l.estimate),
             _ => Vec::new(),
         };
         let series = [

@@ -3,9 +3,9 @@
 //! `tprf::inverse::velocity::VelocityModel`), from a measurement file or a simulation, with
 //! the same typed report as the built-in cavity.
 
-use super::{exact_arg, pair, VelocityArgs};
+use super::{exact_arg, VelocityArgs};
 use std::path::Path;
-use tprf::inverse::velocity::{cavity_world, VelocityModel, VelocitySetup};
+use tprf::inverse::velocity::{cavity_world, VelocityModel};
 use tprf::io::solve::{
     MatchSummary, SolveReport, SpectralEstimate, VelocityPrecision, VelocityReport,
 };
@@ -53,29 +53,8 @@ pub(super) fn solve(
     if a.measurement.is_some() && a.simulate.is_some() {
         return Err("give a measurement file or --simulate WORLD.json, not both".into());
     }
-    if !(1..=40).contains(&a.returns) {
-        return Err(format!("--returns: {} must be between 1 and 40", a.returns));
-    }
-    for (name, v) in [
-        ("sigma", a.sigma),
-        ("wavelength", a.wavelength),
-        ("wavelength-sigma", a.wavelength_sigma),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(format!("--{name}: {v} must be a positive number"));
-        }
-    }
     let front = exact_arg("front-reflectance", &a.front_reflectance)?;
-    let range = pair("beta-range", &a.beta_range)?;
-    let setup = VelocitySetup {
-        front: front.clone(),
-        pulse_sigma: exact_arg("pulse-sigma", &a.pulse_sigma)?,
-        bin_width: exact_arg("bin-width", &a.bin_width)?,
-        noise_sigma: a.sigma,
-        wavelength: a.wavelength,
-        wavelength_sigma: a.wavelength_sigma,
-        beta_range: (range.0, range.1, 31),
-    };
+    let setup = super::velocity_setup(a, front.clone())?;
     let (spec, origin) = match (&a.simulate, &a.world) {
         (Some(path), None) => (load_spec(path)?, path.display().to_string()),
         (None, Some(path)) => (load_spec(path)?, path.display().to_string()),
