@@ -133,6 +133,36 @@ pub fn parse_noise(py: Python<'_>, noise: &[String]) -> PyResult<Vec<Noise>> {
         .collect()
 }
 
+/// The index of the observer named `observer` among `names` (the first when `None`), or a
+/// `SensorError` naming the `owner` (a world or scene called `owner_name`) and the names it
+/// has.
+pub fn observer_index(
+    py: Python<'_>,
+    names: &[&str],
+    owner_name: &str,
+    owner: &str,
+    observer: Option<&str>,
+) -> PyResult<usize> {
+    match observer {
+        None if names.is_empty() => Err(error::<SensorError>(
+            py,
+            format!("{owner_name}: the {owner} has no observer to measure"),
+            Some("observer"),
+        )),
+        None => Ok(0),
+        Some(name) => names.iter().position(|n| *n == name).ok_or_else(|| {
+            error::<SensorError>(
+                py,
+                format!(
+                    "observer {name}: no such observer in {owner_name}; it has {}",
+                    names.join(", ")
+                ),
+                Some("observer"),
+            )
+        }),
+    }
+}
+
 /// The sensor of the options, with the command line's messages.
 pub fn make_sensor(
     py: Python<'_>,
@@ -230,30 +260,7 @@ pub fn measure<'py>(
         .iter()
         .map(|o| o.name.as_str())
         .collect();
-    let index = match observer {
-        None if names.is_empty() => {
-            return Err(error::<SensorError>(
-                py,
-                format!(
-                    "{}: the world has no observer to measure",
-                    world.inner.name()
-                ),
-                Some("observer"),
-            ))
-        }
-        None => 0,
-        Some(name) => names.iter().position(|n| *n == name).ok_or_else(|| {
-            error::<SensorError>(
-                py,
-                format!(
-                    "observer {name}: no such observer in {}; it has {}",
-                    world.inner.name(),
-                    names.join(", ")
-                ),
-                Some("observer"),
-            )
-        })?,
-    };
+    let index = observer_index(py, &names, world.inner.name(), "world", observer)?;
     let sensor = make_sensor(
         py,
         &pulse,

@@ -4,7 +4,9 @@
 use crate::convert::{
     detached_interruptible, error, repr, to_json, to_py, SensorError, WorldError,
 };
-use crate::measure::{make_sensor, parse_bins, parse_envelope, parse_noise, Measurement};
+use crate::measure::{
+    make_sensor, observer_index, parse_bins, parse_envelope, parse_noise, Measurement,
+};
 use crate::render::{ledger_dict, BudgetArgs};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
@@ -411,30 +413,7 @@ pub fn measure_scene<'py>(
     let noise = parse_noise(py, &noise)?;
     let ambient = crate::convert::opt_exact(ambient, "ambient")?;
     let names: Vec<&str> = scene.inner.observers().iter().map(|o| o.name()).collect();
-    let k = match observer {
-        None if names.is_empty() => {
-            return Err(error::<SensorError>(
-                py,
-                format!(
-                    "{}: the scene has no observer to measure",
-                    scene.inner.name()
-                ),
-                Some("observer"),
-            ))
-        }
-        None => 0,
-        Some(name) => names.iter().position(|n| *n == name).ok_or_else(|| {
-            error::<SensorError>(
-                py,
-                format!(
-                    "observer {name}: no such observer in {}; it has {}",
-                    scene.inner.name(),
-                    names.join(", ")
-                ),
-                Some("observer"),
-            )
-        })?,
-    };
+    let k = observer_index(py, &names, scene.inner.name(), "scene", observer)?;
     let sensor = make_sensor(
         py,
         &pulse,
