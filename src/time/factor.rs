@@ -165,47 +165,81 @@ fn is_prime_u32(n: u64, d: u64, s: u32) -> bool {
     true
 }
 
-/// A non-trivial factor of the odd composite `n` by Pollard–Brent rho, or `None` within the
-/// iteration budget.
-fn rho_u64(n: u64, c: u64, budget: u64) -> Option<u64> {
-    let f = |x: u64| ((x as u128 * x as u128 + c as u128) % n as u128) as u64;
-    let (mut y, mut r, mut q, mut g) = (2u64 % n, 1u64, 1u64, 1u64);
+/// A machine word that Brent's cycle search runs on.
+trait Word: Copy + Ord + From<u8> {
+    fn abs_diff(self, other: Self) -> Self;
+}
+
+impl Word for u64 {
+    fn abs_diff(self, other: Self) -> Self {
+        u64::abs_diff(self, other)
+    }
+}
+
+impl Word for u128 {
+    fn abs_diff(self, other: Self) -> Self {
+        u128::abs_diff(self, other)
+    }
+}
+
+/// Brent's cycle search of Pollard's rho for a non-trivial factor of `n`: the iteration `f`
+/// from `start`, with the running product of differences kept by `mul` from `one` (both in
+/// whatever representation `f` works in, e.g. Montgomery form) and split off by `gcd` in
+/// batches of 64. `None` when `budget` iterations pass without a factor.
+fn brent<T: Word>(
+    n: T,
+    start: T,
+    one: T,
+    budget: u64,
+    f: impl Fn(T) -> T,
+    mul: impl Fn(T, T) -> T,
+    gcd: impl Fn(T, T) -> T,
+) -> Option<T> {
+    let unit = T::from(1);
+    let (mut y, mut r, mut q, mut g) = (start, 1u64, one, unit);
     let mut x = y;
     let mut ys = y;
     let batch = 64u64;
     let mut iterations = 0u64;
-    while g == 1 {
+    while g == unit {
         x = y;
         for _ in 0..r {
             y = f(y);
         }
         let mut k = 0;
-        while k < r && g == 1 {
+        while k < r && g == unit {
             ys = y;
             for _ in 0..batch.min(r - k) {
                 y = f(y);
-                q = mulmod(q, x.abs_diff(y), n);
+                q = mul(q, x.abs_diff(y));
             }
-            g = gcd_u64(q, n);
+            g = gcd(q, n);
             k += batch;
         }
         iterations += r;
         r *= 2;
-        if iterations + r > budget && g == 1 {
+        if iterations + r > budget && g == unit {
             return None;
         }
     }
     if g == n {
-        g = 1;
+        g = unit;
         for _ in 0..(2 * r + batch) {
             ys = f(ys);
-            g = gcd_u64(x.abs_diff(ys), n);
-            if g > 1 {
+            g = gcd(x.abs_diff(ys), n);
+            if g > unit {
                 break;
             }
         }
     }
-    (g > 1 && g < n).then_some(g)
+    (g > unit && g < n).then_some(g)
+}
+
+/// A non-trivial factor of the odd composite `n` by Pollard–Brent rho, or `None` within the
+/// iteration budget.
+fn rho_u64(n: u64, c: u64, budget: u64) -> Option<u64> {
+    let f = |x: u64| ((x as u128 * x as u128 + c as u128) % n as u128) as u64;
+    brent(n, 2 % n, 1, budget, f, |a, b| mulmod(a, b, n), gcd_u64)
 }
 
 /// The prime factors of `n` with multiplicity (complete for every `u64`; the `false` flag
@@ -400,43 +434,15 @@ fn rho_u128(n: u128, c: u128, budget: u64) -> Option<u128> {
             y
         }
     };
-    let (mut y, mut r, mut q, mut g) = (m.to_mont(2), 1u64, m.one, 1u128);
-    let mut x = y;
-    let mut ys = y;
-    let batch = 64u64;
-    let mut iterations = 0u64;
-    while g == 1 {
-        x = y;
-        for _ in 0..r {
-            y = f(y);
-        }
-        let mut k = 0;
-        while k < r && g == 1 {
-            ys = y;
-            for _ in 0..batch.min(r - k) {
-                y = f(y);
-                q = m.mul(q, x.abs_diff(y));
-            }
-            g = gcd_u128(q, n);
-            k += batch;
-        }
-        iterations += r;
-        r *= 2;
-        if iterations + r > budget && g == 1 {
-            return None;
-        }
-    }
-    if g == n {
-        g = 1;
-        for _ in 0..(2 * r + batch) {
-            ys = f(ys);
-            g = gcd_u128(x.abs_diff(ys), n);
-            if g > 1 {
-                break;
-            }
-        }
-    }
-    (g > 1 && g < n).then_some(g)
+    brent(
+        n,
+        m.to_mont(2),
+        m.one,
+        budget,
+        f,
+        |a, b| m.mul(a, b),
+        gcd_u128,
+    )
 }
 
 fn split_u128(n: u128, out: &mut Vec<(BigUint, bool)>) {
