@@ -199,6 +199,9 @@ pub struct WriteError {
 /// assert!(tprf::io::json::to_json(&R { values: vec![0.5] }).is_ok());
 /// let e = tprf::io::json::to_json(&R { values: vec![0.5, f64::INFINITY] }).unwrap_err();
 /// assert_eq!(e.path, "values[1]");
+/// // Tuples are checked element by element too.
+/// let e = tprf::io::json::to_json(&(1.0, f64::NAN)).unwrap_err();
+/// assert_eq!(e.path, "[1]"); // the second element
 /// ```
 pub fn to_json<T: Serialize + ?Sized>(value: &T) -> Result<String, WriteError> {
     serde_path_to_error::serialize(value, FiniteCheck).map_err(|e| WriteError {
@@ -340,49 +343,28 @@ impl ser::Serializer for FiniteCheck {
     }
 }
 
-impl ser::SerializeSeq for FiniteCheck {
-    type Ok = ();
-    type Error = NotFinite;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), NotFinite> {
-        v.serialize(FiniteCheck)
-    }
-    fn end(self) -> Result<(), NotFinite> {
-        Ok(())
-    }
+/// The sequence-like compounds: each element is checked in turn.
+macro_rules! check_elements {
+    ($($trait:ident :: $method:ident),*) => {$(
+        impl ser::$trait for FiniteCheck {
+            type Ok = ();
+            type Error = NotFinite;
+            fn $method<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), NotFinite> {
+                v.serialize(FiniteCheck)
+            }
+            fn end(self) -> Result<(), NotFinite> {
+                Ok(())
+            }
+        }
+    )*};
 }
 
-impl ser::SerializeTuple for FiniteCheck {
-    type Ok = ();
-    type Error = NotFinite;
-    fn serialize_element<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), NotFinite> {
-        v.serialize(FiniteCheck)
-    }
-    fn end(self) -> Result<(), NotFinite> {
-        Ok(())
-    }
-}
-
-impl ser::SerializeTupleStruct for FiniteCheck {
-    type Ok = ();
-    type Error = NotFinite;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), NotFinite> {
-        v.serialize(FiniteCheck)
-    }
-    fn end(self) -> Result<(), NotFinite> {
-        Ok(())
-    }
-}
-
-impl ser::SerializeTupleVariant for FiniteCheck {
-    type Ok = ();
-    type Error = NotFinite;
-    fn serialize_field<T: Serialize + ?Sized>(&mut self, v: &T) -> Result<(), NotFinite> {
-        v.serialize(FiniteCheck)
-    }
-    fn end(self) -> Result<(), NotFinite> {
-        Ok(())
-    }
-}
+check_elements!(
+    SerializeSeq::serialize_element,
+    SerializeTuple::serialize_element,
+    SerializeTupleStruct::serialize_field,
+    SerializeTupleVariant::serialize_field
+);
 
 impl ser::SerializeMap for FiniteCheck {
     type Ok = ();
