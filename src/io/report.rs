@@ -202,7 +202,8 @@ pub struct LedgerReport {
     pub escaped: Number,
     /// In flight at the stop.
     pub in_flight: Number,
-    /// emitted + work − absorbed − escaped − in flight (exactly 0 in exact mode).
+    /// emitted + work − absorbed − escaped − in flight − handed to diffuse transport
+    /// (exactly 0 in exact mode).
     pub imbalance: Number,
     /// A bound on |imbalance| the render proves, where it is not exact (2D: the certified
     /// error of the beams' energies).
@@ -215,6 +216,10 @@ pub struct LedgerReport {
     /// The work done on the light by each moving element (absent for static scenes).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub work_by: Vec<AccountReport>,
+    /// Handed to diffuse transport at each Lambertian segment (absent without them); the
+    /// imbalance subtracts it too.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub diffused_by: Vec<AccountReport>,
 }
 
 impl LedgerReport {
@@ -238,6 +243,7 @@ impl LedgerReport {
             absorbed_by: list(&ledger.absorbed),
             escaped_by: list(&ledger.escaped),
             work_by: list(&ledger.work),
+            diffused_by: list(&ledger.diffused),
         }
     }
 
@@ -260,6 +266,7 @@ impl LedgerReport {
             escaped: list(&self.escaped_by, "escaped_by")?,
             in_flight: self.in_flight.value("ledger.in_flight")?,
             work: list(&self.work_by, "work_by")?,
+            diffused: list(&self.diffused_by, "diffused_by")?,
         })
     }
 }
@@ -339,6 +346,7 @@ fn sum_ledgers<S: Scalar>(ledgers: &[&EnergyLedger<S>]) -> EnergyLedger<S> {
         escaped: Vec::new(),
         in_flight: S::zero(),
         work: Vec::new(),
+        diffused: Vec::new(),
     };
     for l in ledgers {
         total.emitted = total.emitted.clone() + l.emitted.clone();
@@ -346,6 +354,7 @@ fn sum_ledgers<S: Scalar>(ledgers: &[&EnergyLedger<S>]) -> EnergyLedger<S> {
         add(&mut total.absorbed, &l.absorbed);
         add(&mut total.escaped, &l.escaped);
         add(&mut total.work, &l.work);
+        add(&mut total.diffused, &l.diffused);
     }
     total
 }

@@ -13,8 +13,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Coefficients {
-    /// The specularly reflected fraction.
-    #[serde(with = "serde_exact", default = "zero")]
+    /// The specularly reflected fraction (for a Lambertian segment: the diffuse albedo ρ;
+    /// `"albedo"` is accepted as its name in JSON).
+    #[serde(with = "serde_exact", default = "zero", alias = "albedo")]
     pub reflectance: Exact,
     /// The fraction passed straight through.
     #[serde(with = "serde_exact", default = "zero")]
@@ -78,9 +79,16 @@ impl Coefficients {
 /// | `{"type": "black"}` | absorbs everything |
 /// | `{"type": "virtual"}` | the identity: only separates cells (and media of equal index) |
 /// | `{"type": "boundary"}` | the edge of the world: light that reaches it leaves |
+/// | `{"type": "lambertian", "albedo": "1/2"}` | an opaque diffuse reflector of albedo ρ on both sides (BRDF ρ/2 in flatland); or `"from_front": {"albedo": …}, "from_back": {…}` |
+/// | `{"type": "lambertian", "albedo": "1/4", "transmittance": "1/2"}` | a diffuse transmitter: ρ scattered back diffusely (BRDF ρ/2), τ scattered through diffusely (BTDF τ/2), per side with `from_front`/`from_back` |
 ///
-/// More materials (Lambertian segments) come with diffuse transport; code matching on this
-/// enum outside the crate must have a catch-all arm.
+/// A Lambertian segment has no specular part: the beam tracer books the energy it scatters
+/// (ρ + τ of what arrives) to the ledger's diffuse hand-off account
+/// ([`EnergyLedger::diffused`](crate::transport::EnergyLedger::diffused)) and the rest as
+/// absorbed; the diffuse transport ([`super::diffuse`]) carries it on. In `from_front` /
+/// `from_back`, `"albedo"` and `"reflectance"` name the same number.
+///
+/// Code matching on this enum outside the crate must have a catch-all arm.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(try_from = "RawMaterial", into = "RawMaterial")]
 #[non_exhaustive]
@@ -107,6 +115,15 @@ pub enum Material {
     Virtual,
     /// The world's edge: light leaves.
     Boundary,
+    /// A Lambertian (diffuse) segment, per side: `reflectance` is the albedo ρ (BRDF ρ/2),
+    /// `transmittance` the diffuse transmittance τ (BTDF τ/2, zero for an opaque segment);
+    /// 1 − ρ − τ is absorbed.
+    Lambertian {
+        /// For light arriving from the front.
+        from_front: Coefficients,
+        /// For light arriving from the back.
+        from_back: Coefficients,
+    },
 }
 
 impl Material {
@@ -127,6 +144,41 @@ impl Material {
         }
     }
 
+    /// An opaque Lambertian segment of albedo `albedo` on both sides.
+    pub fn lambertian(albedo: Exact) -> Self {
+        let c = Coefficients::new(albedo, Exact::zero());
+        Material::Lambertian {
+            from_front: c.clone(),
+            from_back: c,
+        }
+    }
+
+    /// A two-sided diffuse transmitter: albedo ρ back, τ through, both Lambertian.
+    pub fn diffuse_transmitter(albedo: Exact, transmittance: Exact) -> Self {
+        let c = Coefficients::new(albedo, transmittance);
+        Material::Lambertian {
+            from_front: c.clone(),
+            from_back: c,
+        }
+    }
+
+    /// Whether it scatters diffusely (a Lambertian segment).
+    pub fn is_diffuse(&self) -> bool {
+        matches!(self, Material::Lambertian { .. })
+    }
+
+    /// The diffuse albedo ρ and transmittance τ for light arriving from one side
+    /// (`front = true` for the front), for Lambertian segments; `None` otherwise.
+    pub fn diffuse(&self, front: bool) -> Option<&Coefficients> {
+        match self {
+            Material::Lambertian {
+                from_front,
+                from_back,
+            } => Some(if front { from_front } else { from_back }),
+            _ => None,
+        }
+    }
+
     /// The JSON tag, e.g. `"mirror"`.
     pub fn tag(&self) -> &'static str {
         match self {
@@ -136,6 +188,7 @@ impl Material {
             Material::Black => "black",
             Material::Virtual => "virtual",
             Material::Boundary => "boundary",
+            Material::Lambertian { .. } => "lambertian",
         }
     }
 
@@ -144,6 +197,10 @@ impl Material {
     pub fn passes_straight(&self) -> bool {
         match self {
             Material::Thin {
+                from_front,
+                from_back,
+            }
+            | Material::Lambertian {
                 from_front,
                 from_back,
             } => !from_front.transmittance.is_zero() || !from_back.transmittance.is_zero(),
@@ -158,9 +215,10 @@ impl Material {
         !matches!(self, Material::Virtual)
     }
 
-    /// The fixed coefficients for light arriving from one side (`front = true` for the
-    /// front), or `None` for dielectrics (whose coefficients depend on the angle) and
-    /// boundaries (where light leaves).
+    /// The fixed specular coefficients for light arriving from one side (`front = true` for
+    /// the front), or `None` for dielectrics (whose coefficients depend on the angle) and
+    /// boundaries (where light leaves). A Lambertian segment has no specular part (R = T = 0
+    /// here; its diffuse coefficients are [`Material::diffuse`]).
     pub fn coefficients(&self, front: bool) -> Option<Coefficients> {
         let pick = |f: &Coefficients, b: &Coefficients| if front { f.clone() } else { b.clone() };
         match self {
@@ -179,7 +237,9 @@ impl Material {
                 from_front,
                 from_back,
             } => Some(pick(from_front, from_back)),
-            Material::Black => Some(Coefficients::new(Exact::zero(), Exact::zero())),
+            Material::Black | Material::Lambertian { .. } => {
+                Some(Coefficients::new(Exact::zero(), Exact::zero()))
+            }
             Material::Virtual => Some(Coefficients::new(Exact::zero(), Exact::one())),
             Material::Dielectric | Material::Boundary => None,
         }
@@ -207,6 +267,32 @@ impl Material {
                 ("from_front", from_front.clone()),
                 ("from_back", from_back.clone()),
             ],
+            Material::Lambertian {
+                from_front,
+                from_back,
+            } => {
+                for (side, c) in [("from_front", from_front), ("from_back", from_back)] {
+                    for (name, v) in [("albedo", &c.reflectance), ("transmittance", &c.transmittance)] {
+                        if v.is_negative() || *v > Exact::one() {
+                            return Err((
+                                format!("{side}.{name}"),
+                                format!("{} is outside [0, 1]; a Lambertian {name} is a fraction of the arriving energy", format_exact(v)),
+                            ));
+                        }
+                    }
+                    let sum = &c.reflectance + &c.transmittance;
+                    if sum > Exact::one() {
+                        return Err((
+                            side.to_string(),
+                            format!(
+                                "albedo + transmittance = {} > 1, which would create energy; ρ + τ must be ≤ 1",
+                                format_exact(&sum)
+                            ),
+                        ));
+                    }
+                }
+                vec![]
+            }
             _ => vec![],
         };
         for (side, c) in sides {
@@ -232,6 +318,7 @@ enum MaterialTag {
     Black,
     Virtual,
     Boundary,
+    Lambertian,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -250,6 +337,12 @@ struct RawMaterial {
         with = "serde_exact::option",
         skip_serializing_if = "Option::is_none"
     )]
+    albedo: Option<Exact>,
+    #[serde(
+        default,
+        with = "serde_exact::option",
+        skip_serializing_if = "Option::is_none"
+    )]
     transmittance: Option<Exact>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     from_front: Option<Coefficients>,
@@ -259,7 +352,19 @@ struct RawMaterial {
 
 impl TryFrom<RawMaterial> for Material {
     type Error = String;
-    fn try_from(r: RawMaterial) -> Result<Self, String> {
+    fn try_from(mut r: RawMaterial) -> Result<Self, String> {
+        if let Some(albedo) = r.albedo.take() {
+            if r.tag != MaterialTag::Lambertian {
+                return Err(format!(
+                    "\"albedo\" is for Lambertian segments; a {} segment takes \"reflectance\"",
+                    format!("{:?}", r.tag).to_lowercase()
+                ));
+            }
+            if r.reflectance.is_some() {
+                return Err("give \"albedo\" or \"reflectance\" (the same number), not both".into());
+            }
+            r.reflectance = Some(albedo);
+        }
         let coefficient_fields = r.reflectance.is_some()
             || r.transmittance.is_some()
             || r.from_front.is_some()
@@ -309,6 +414,19 @@ impl TryFrom<RawMaterial> for Material {
                     from_back: b,
                 }
             }
+            MaterialTag::Lambertian => {
+                if r.reflectance.is_none() && r.from_front.is_none() {
+                    return Err(
+                        "a lambertian segment needs \"albedo\" (or \"from_front\": {\"albedo\": …})"
+                            .into(),
+                    );
+                }
+                let (f, b) = both(&r, "lambertian segment")?;
+                Material::Lambertian {
+                    from_front: f,
+                    from_back: b,
+                }
+            }
             other => {
                 if coefficient_fields {
                     return Err(format!(
@@ -332,6 +450,7 @@ impl From<Material> for RawMaterial {
         let mut raw = RawMaterial {
             tag: MaterialTag::Black,
             reflectance: None,
+            albedo: None,
             transmittance: None,
             from_front: None,
             from_back: None,
@@ -357,6 +476,21 @@ impl From<Material> for RawMaterial {
                 if from_front == from_back {
                     raw.reflectance = Some(from_front.reflectance);
                     raw.transmittance = Some(from_front.transmittance);
+                } else {
+                    raw.from_front = Some(from_front);
+                    raw.from_back = Some(from_back);
+                }
+            }
+            Material::Lambertian {
+                from_front,
+                from_back,
+            } => {
+                raw.tag = MaterialTag::Lambertian;
+                if from_front == from_back {
+                    raw.albedo = Some(from_front.reflectance);
+                    if !from_front.transmittance.is_zero() {
+                        raw.transmittance = Some(from_front.transmittance);
+                    }
                 } else {
                     raw.from_front = Some(from_front);
                     raw.from_back = Some(from_back);
@@ -396,5 +530,51 @@ mod tests {
         ] {
             assert!(serde_json::from_str::<Material>(bad).is_err(), "{bad}");
         }
+    }
+
+    #[test]
+    fn lambertian_json_forms_and_checks() {
+        use crate::scalar::ratio;
+        let m: Material =
+            serde_json::from_str(r#"{"type": "lambertian", "albedo": "1/2"}"#).unwrap();
+        assert_eq!(m, Material::lambertian(ratio(1, 2)));
+        assert!(m.is_diffuse() && !m.passes_straight());
+        assert_eq!(m.diffuse(false).unwrap().reflectance, ratio(1, 2));
+        // No specular part.
+        assert_eq!(m.coefficients(true).unwrap(), Coefficients::new(Exact::zero(), Exact::zero()));
+        let back = serde_json::to_string(&m).unwrap();
+        assert_eq!(back, r#"{"type":"lambertian","albedo":"1/2"}"#);
+        let t: Material = serde_json::from_str(
+            r#"{"type": "lambertian", "from_front": {"albedo": "1/4", "transmittance": "1/2"}, "from_back": {"albedo": 1}}"#,
+        )
+        .unwrap();
+        assert!(t.passes_straight());
+        assert_eq!(t.diffuse(true).unwrap().transmittance, ratio(1, 2));
+        assert_eq!(t.diffuse(false).unwrap().reflectance, Exact::one());
+        let back = serde_json::to_string(&t).unwrap();
+        assert_eq!(serde_json::from_str::<Material>(&back).unwrap(), t);
+        let dt = Material::diffuse_transmitter(ratio(1, 4), ratio(1, 4));
+        let back = serde_json::to_string(&dt).unwrap();
+        assert_eq!(serde_json::from_str::<Material>(&back).unwrap(), dt);
+        for bad in [
+            r#"{"type": "lambertian"}"#,
+            r#"{"type": "lambertian", "albedo": 1, "reflectance": 1}"#,
+            r#"{"type": "mirror", "albedo": 1}"#,
+            r#"{"type": "lambertian", "albedo": 1, "from_front": {"albedo": 1}}"#,
+        ] {
+            assert!(serde_json::from_str::<Material>(bad).is_err(), "{bad}");
+        }
+        // Validation names the field and the value.
+        let (f, why) = Material::lambertian(ratio(3, 2)).check().unwrap_err();
+        assert_eq!(f, "from_front.albedo");
+        assert!(why.contains("3/2") && why.contains("[0, 1]"), "{why}");
+        let (f, _) = Material::lambertian(ratio(-1, 2)).check().unwrap_err();
+        assert_eq!(f, "from_front.albedo");
+        let (f, why) = Material::diffuse_transmitter(ratio(3, 4), ratio(1, 2))
+            .check()
+            .unwrap_err();
+        assert_eq!(f, "from_front");
+        assert!(why.contains("5/4"), "{why}");
+        assert!(Material::diffuse_transmitter(ratio(1, 2), ratio(1, 2)).check().is_ok());
     }
 }

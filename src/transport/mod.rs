@@ -299,6 +299,12 @@ pub struct EnergyLedger<S> {
     /// The work done on the light by each moving element (signed; empty in static scenes).
     #[serde(default = "Vec::new", skip_serializing_if = "Vec::is_empty")]
     pub work: Vec<Account<S>>,
+    /// Handed to diffuse transport at each element (2D Lambertian segments): the part of
+    /// the arriving energy (ρ + τ) that a Lambertian segment scatters diffusely. The
+    /// specular tracer stops there; the diffuse transport
+    /// ([`crate::plane::diffuse`]) carries it on. Empty without diffuse segments.
+    #[serde(default = "Vec::new", skip_serializing_if = "Vec::is_empty")]
+    pub diffused: Vec<Account<S>>,
 }
 
 impl<S: Scalar> EnergyLedger<S> {
@@ -328,7 +334,13 @@ impl<S: Scalar> EnergyLedger<S> {
             escaped: accounts(escaped_by_interface, Element::Interface),
             in_flight,
             work: Vec::new(),
+            diffused: Vec::new(),
         }
+    }
+
+    /// All energy handed to diffuse transport.
+    pub fn diffused(&self) -> S {
+        sum(&self.diffused)
     }
 
     /// All work done on the light by moving elements (zero in static scenes).
@@ -374,13 +386,14 @@ impl<S: Scalar> EnergyLedger<S> {
             .collect()
     }
 
-    /// emitted + work − absorbed − escaped − in flight: zero in exact mode, rounding-small
-    /// in f64.
+    /// emitted + work − absorbed − escaped − in flight − handed to diffuse transport: zero
+    /// in exact mode, rounding-small in f64.
     pub fn imbalance(&self) -> S {
         self.emitted.clone() + self.work()
             - self.absorbed()
             - self.escaped()
             - self.in_flight.clone()
+            - self.diffused()
     }
 
     /// The same ledger in `f64`.
@@ -399,6 +412,7 @@ impl<S: Scalar> EnergyLedger<S> {
             escaped: f(&self.escaped),
             in_flight: self.in_flight.to_f64(),
             work: f(&self.work),
+            diffused: f(&self.diffused),
         }
     }
 }
@@ -524,6 +538,14 @@ pub enum TransportError {
         nodes: usize,
         /// The bounce limit asked for.
         max_bounces: u32,
+    },
+    /// A configuration a solver does not handle.
+    #[error("{what}: {why}")]
+    Unsupported {
+        /// The solver or element involved.
+        what: String,
+        /// Why.
+        why: String,
     },
     /// A negative horizon or threshold.
     #[error("{field}: {value} is negative; it must be ≥ 0")]

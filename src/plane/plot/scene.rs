@@ -105,6 +105,7 @@ fn segment_style(m: &Material) -> (RGBColor, u32) {
         Material::Black => (RGBColor(0, 0, 0), 4),
         Material::Virtual => (RGBColor(190, 190, 190), 1),
         Material::Boundary => (RGBColor(220, 60, 60), 1),
+        Material::Lambertian { .. } => (RGBColor(200, 150, 60), 4),
     }
 }
 
@@ -300,6 +301,10 @@ impl Figure for SceneFigure<'_> {
                 )),
             ),
             ("black", segment_style(&Material::Black)),
+            (
+                "lambertian",
+                segment_style(&Material::lambertian(crate::scalar::ratio(1, 2))),
+            ),
             ("virtual", segment_style(&Material::Virtual)),
             ("boundary", segment_style(&Material::Boundary)),
         ];

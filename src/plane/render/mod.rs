@@ -364,6 +364,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
         absorbed_by_segment: vec![0.0; nseg],
         absorbed_by_medium: vec![0.0; scene.media().len()],
         escaped_by_segment: vec![0.0; nseg],
+        diffused_by_segment: vec![0.0; nseg],
         escaped_to_infinity: 0.0,
         in_flight: 0.0,
         quadrature_error: 0.0,
@@ -433,6 +434,9 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
                 }
                 for (s, e) in o.escaped_seg {
                     ledger.escaped_by_segment[s] += e;
+                }
+                for (s, e) in o.diffused_seg {
+                    ledger.diffused_by_segment[s] += e;
                 }
                 ledger.escaped_to_infinity += o.escaped_inf;
                 ledger.in_flight += o.pending;
@@ -560,8 +564,31 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
         escaped,
         in_flight: ledger.in_flight,
         work: Vec::new(),
+        // Accounts for the Lambertian segments only (none without them).
+        diffused: ledger
+            .diffused_by_segment
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| scene.segments()[*i].material.is_diffuse())
+            .map(|(i, &energy)| Account {
+                element: Element::Segment(i),
+                energy,
+            })
+            .collect(),
     };
-    let (tprfs, chains, observer_of) = collect(&scene, arrivals, &mut stats);
+    let (mut tprfs, chains, observer_of) = collect(&scene, arrivals, &mut stats);
+    // The diffuse single bounce (one scattering event) of every Lambertian segment, as
+    // continuous terms of each channel.
+    if budget.max_bounces.is_none_or(|m| m >= 1) {
+        let set = super::diffuse::single_bounce_terms(&scene, budget.horizon.as_ref().map(exact_to_f64))
+            .map_err(|e| TransportError::Unsupported {
+                what: "diffuse transport".into(),
+                why: e.to_string(),
+            })?;
+        for (t, terms) in tprfs.iter_mut().zip(set.channels) {
+            t.continuous.extend(terms);
+        }
+    }
     Ok(PlaneRender {
         render: Render {
             mode: "f64",
@@ -585,6 +612,7 @@ struct Acc {
     absorbed_by_segment: Vec<f64>,
     absorbed_by_medium: Vec<f64>,
     escaped_by_segment: Vec<f64>,
+    diffused_by_segment: Vec<f64>,
     escaped_to_infinity: f64,
     in_flight: f64,
     quadrature_error: f64,

@@ -33,6 +33,7 @@ pub(super) struct Out {
     pub(super) children: Vec<Beam>,
     pub(super) held: Vec<Beam>,
     pub(super) absorbed_seg: Vec<(usize, f64)>,
+    pub(super) diffused_seg: Vec<(usize, f64)>,
     pub(super) absorbed_med: Vec<(usize, f64)>,
     pub(super) escaped_seg: Vec<(usize, f64)>,
     pub(super) escaped_inf: f64,
@@ -205,6 +206,16 @@ pub(super) fn process(ctx: &Ctx, beam: &Beam) -> Out {
             }
             Material::Black => {
                 out.absorbed_seg.push((seg, le.arrived));
+                continue;
+            }
+            Material::Lambertian { .. } => {
+                // No specular part: ρ + τ of what arrives is handed to diffuse transport
+                // (the ledger's diffused account), the rest absorbed.
+                let k = s.material.diffuse(front).map_or(0.0, |c| {
+                    exact_to_f64(&c.reflectance) + exact_to_f64(&c.transmittance)
+                });
+                out.diffused_seg.push((seg, le.arrived * k));
+                out.absorbed_seg.push((seg, le.arrived - le.arrived * k));
                 continue;
             }
             Material::Dielectric if n1 != n2 => {

@@ -1,0 +1,59 @@
+//! Diffuse (Lambertian) transport in 2D: the exact single-bounce response of a Lambertian
+//! segment as a continuous term of the shared response.
+//!
+//! # The single bounce (REFERENCE §5)
+//!
+//! A point source a of intensity I (per radian), a Lambertian segment x(s) = p0 + s·(p1 − p0),
+//! s ∈ [0, 1], of albedo ρ (BRDF ρ/2 in flatland) or diffuse transmittance τ, and an
+//! observer b with weighting W(ω) (its [`Definition`](crate::plane::Definition), sectors,
+//! or a camera pixel's window). Light leaving at t = 0 reaches b by way of x(s) after the
+//! optical path length L(s) = n_a|x − a| + n_b|x − b|; per unit s it brings
+//!
+//! g(s) = (k/2) · I cos θin / r_a · cos θout · W(ω) / r_b · |p1 − p0|   (k = ρ or τ).
+//!
+//! The response is the density h(t) = Σᵢ g(sᵢ)/|dL/ds(sᵢ)| over the roots of L(sᵢ) = t: the
+//! points where the ellipse with foci a and b (of "radius" t) meets the segment.
+//!
+//! - L is convex in s (a sum of distances to fixed points along a line), so each visible
+//!   piece of the segment splits at its Fermat (specular) point s* into at most two monotone
+//!   parts. Where s* is inside a piece, dL/ds = 0 there and h has an integrable 1/√(t − t*)
+//!   singularity ([`BreakpointKind::Singularity`](crate::response::BreakpointKind)).
+//! - The ends of the pieces (segment ends, visibility cuts, cone and pixel window edges,
+//!   sector edges, a one-sided meter's horizon) make h jump.
+//! - The cuts are **exact**: each is where a line through a, b or an occluder's endpoint (in
+//!   rational directions) meets the segment's line, a rational parameter; every sub-interval
+//!   between cuts is classified at its exact rational midpoint (unoccluded from the source
+//!   and from the observer, inside the windows), so partial occlusion is exact. The pieces'
+//!   ends are those rationals rounded to `f64`.
+//!
+//! # Binning without sampling h
+//!
+//! A sensor reads [`ContinuousTerm::mass_in`](crate::response::ContinuousTerm::mass_in):
+//!
+//! - with a Dirac kernel, ∫ g(s) ds over the s where L(s) ∈ [a, b); on each monotone part the
+//!   limits are the roots of L(s) = a and L(s) = b (safeguarded Newton inside a bracket, to a
+//!   few ulps), and the integral is adaptive Gauss–Kronrod over s, where g is smooth — the
+//!   1/√ onset in t is only the Jacobian of s ↦ L(s), so it never has to be sampled;
+//! - with a box, Gaussian or other kernel of cumulative F, ∫ g(s)·[F(b − L(s)) − F(a − L(s))] ds
+//!   over the s where it is not zero, with the kernel's support ends as breakpoints.
+//!
+//! The stated error of each window is the sum of the Gauss–Kronrod estimates (relative
+//! tolerance 10⁻¹¹, [`crate::numerics::quadrature`]) and 8ε·(g at the root limits) for the
+//! roots. The term's total mass (its time integral) is ∫ g ds over the visible pieces: the
+//! steady-state single-bounce reading.
+//!
+//! # What is and is not computed
+//!
+//! [`single_bounce_terms`] builds the terms of a scene for point and cone emitters. Every
+//! non-virtual segment occludes the direct legs. Not computed yet (and listed in
+//! [`SingleBounceSet::omitted`] where a scene has them): collimated emitters on diffuse
+//! segments; chains with specular events before or after the diffuse bounce (mirror, sheet or
+//! refraction: virtual sources and observers); two or more diffuse bounces. The specular
+//! tracer books what reaches a Lambertian segment to the ledger's diffuse hand-off account
+//! ([`EnergyLedger::diffused`](crate::transport::EnergyLedger::diffused)).
+
+mod build;
+mod single;
+
+pub use build::{single_bounce_terms, DiffuseError, SingleBounceSet};
+pub use single::{Meter, Piece, SingleBounce};
