@@ -36,7 +36,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             Material::Black,
         ))
         .emitter(Emitter::point("pulse", Point::new_i(0, 2)))
-        .observer(Observer::Point(PointObserver::fluence("eye", Point::new_i(2, 2))))
+        .observer(Observer::Point(PointObserver::fluence(
+            "eye",
+            Point::new_i(2, 2),
+        )))
         .build()?;
     let r = render(&scene, &RenderOptions::new(tprf::Budget::new()))?;
     let tprf = &r.render.tprfs[0];
@@ -78,7 +81,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ledger.imbalance()
     )?;
     writeln!(text, "Monte Carlo: {paths} paths in {mc_time:.2} s")?;
-    writeln!(text, "bin  start   deterministic    monte carlo ± σ       (mc − det)/σ")?;
+    writeln!(
+        text,
+        "bin  start   deterministic    monte carlo ± σ       (mc − det)/σ"
+    )?;
     let mut worst: f64 = 0.0;
     for (k, (d, (mv, s))) in det
         .values
@@ -102,23 +108,28 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     print!("{text}");
     // The figure: bin masses per unit time, and the density h(t).
     let w = 0.25;
-    let det_pts: Vec<(f64, f64)> = det
+    let single = sensor.expected(&tprf::response::WithContinuous(
+        &tprf::ImpulseTrain::<f64>::empty(),
+        &tprf.continuous,
+    ))?;
+    let det_pts: Vec<(f64, f64)> = single
         .values
         .iter()
         .enumerate()
         .map(|(k, v)| ((k as f64 + 0.5) * w, v / w))
-        .filter(|p| p.0 > 2.1)
+        .filter(|p| p.1 > 0.0)
         .collect();
-    let mc_pts: Vec<(f64, f64)> = c
-        .layers[1]
+    let mc_pts: Vec<(f64, f64)> = c.layers[1]
         .iter()
         .enumerate()
         .map(|(k, v)| ((k as f64 + 0.5) * w, v / w))
+        .filter(|p| p.1 > 0.0)
         .collect();
     let (lo, hi) = term.support();
     let dens: Vec<(f64, f64)> = (1..2000)
         .map(|i| lo + (hi - lo) * i as f64 / 2000.0)
         .map(|t| (t, term.density(t)))
+        .filter(|p| p.1 > 0.0)
         .collect();
     plot_lines(
         out.join("diffuse-single.png"),
@@ -131,7 +142,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             Series::points("Monte Carlo, 1 bounce", mc_pts),
         ],
         false,
-        false,
+        true,
     )?;
     Ok(())
 }

@@ -42,7 +42,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             Material::lambertian(half),
         ))
         .emitter(Emitter::point("light", Point::new_i(0, 0)))
-        .observer(Observer::Point(PointObserver::fluence("eye", Point::new_i(1, 0))))
+        .observer(Observer::Point(PointObserver::fluence(
+            "eye",
+            Point::new_i(1, 0),
+        )))
         .build()?;
     let r = render(&scene, &RenderOptions::new(tprf::Budget::new()))?;
     let tprf = &r.render.tprfs[0];
@@ -71,7 +74,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let c = &mc.channels[0];
     let mut text = String::new();
     use std::fmt::Write;
-    writeln!(text, "seed 2D world: {paths} Monte Carlo paths in {secs:.2} s")?;
+    writeln!(
+        text,
+        "seed 2D world: {paths} Monte Carlo paths in {secs:.2} s"
+    )?;
     let l = r.ledger();
     writeln!(
         text,
@@ -93,7 +99,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             chi += z * z;
             n += 1;
             if k % 8 == 0 {
-                writeln!(text, "bin {k:3}: exact k=1 {d:.6e}, MC k=1 {m:.6e} ± {s:.1e} (z = {z:+.2})")?;
+                writeln!(
+                    text,
+                    "bin {k:3}: exact k=1 {d:.6e}, MC k=1 {m:.6e} ± {s:.1e} (z = {z:+.2})"
+                )?;
             }
         }
     }
@@ -104,8 +113,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     for k in 1..=max_bounces as usize {
         let total: f64 = c.layers[k].iter().sum();
-        let se: f64 = c.layer_std_error[k].iter().map(|s| s * s).sum::<f64>().sqrt();
-        writeln!(text, "layer {k}: total {total:.6e} (± {se:.1e}, bins summed in quadrature)")?;
+        let se: f64 = c.layer_std_error[k]
+            .iter()
+            .map(|s| s * s)
+            .sum::<f64>()
+            .sqrt();
+        writeln!(
+            text,
+            "layer {k}: total {total:.6e} (± {se:.1e}, bins summed in quadrature)"
+        )?;
     }
     let exact_total: f64 = exact1.iter().sum();
     writeln!(text, "exact layer 1 total in the bins: {exact_total:.6e}")?;
@@ -120,7 +136,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let mut series = vec![Series::line("k = 1, exact", centres(&exact1))];
     for k in 1..=4 {
-        series.push(Series::points(&format!("k = {k}, Monte Carlo"), centres(&c.layers[k])));
+        series.push(Series::points(
+            &format!("k = {k}, Monte Carlo"),
+            centres(&c.layers[k]),
+        ));
     }
     plot_lines(
         out.join("layers.png"),

@@ -94,7 +94,10 @@ fn co_located_closed_form_onset_shape_tail_and_bins() {
     // Total mass and bins (Dirac kernel): M(b) − M(a), within the stated error.
     let m = term.mass().unwrap();
     let total = c.cumulative(end + 1.0);
-    assert!((m.value - total).abs() <= m.error + 1e-15, "{m:?} vs {total}");
+    assert!(
+        (m.value - total).abs() <= m.error + 1e-15,
+        "{m:?} vs {total}"
+    );
     let bins = Bins::from_f64(2.0, 0.125, 200).unwrap();
     let got = term.binned(&dirac(), &bins.windows_f64()).unwrap();
     let mut sum = 0.0;
@@ -181,8 +184,19 @@ fn time_integral_is_the_steady_state_irradiance() {
     let m = term.mass().unwrap();
     // The meter's horizon: n·ω > 0 for ω = x − b = (x − 3, −1), n = (−1, −2): 3 − x + 2 > 0,
     // i.e. x < 5, so the whole segment is in view and g is smooth.
-    let steady = simpson_flatland([-1.0, 2.0], [3.0, 1.0], 0.0, 4.0, 0.7, 0.3, Some([-1.0, -2.0]));
-    assert!((m.value - steady).abs() < 1e-11 * steady, "{m:?} vs {steady}");
+    let steady = simpson_flatland(
+        [-1.0, 2.0],
+        [3.0, 1.0],
+        0.0,
+        4.0,
+        0.7,
+        0.3,
+        Some([-1.0, -2.0]),
+    );
+    assert!(
+        (m.value - steady).abs() < 1e-11 * steady,
+        "{m:?} vs {steady}"
+    );
     assert!(m.error < 1e-9 * steady);
     // Binned over bins covering the support, the masses add to the same.
     let bins = Bins::from_f64(0.0, 0.25, 60).unwrap();
@@ -255,7 +269,10 @@ fn floor_scene(blocker: bool) -> Scene {
             Material::lambertian(tprf::scalar::ratio(1, 2)),
         ))
         .emitter(Emitter::point("e", Point::new_i(0, 2)))
-        .observer(Observer::Point(PointObserver::fluence("o", Point::new_i(2, 2))));
+        .observer(Observer::Point(PointObserver::fluence(
+            "o",
+            Point::new_i(2, 2),
+        )));
     if blocker {
         spec = spec.segment(SegmentSpec::new(
             "blocker",
@@ -316,9 +333,7 @@ fn render_routes_the_term_and_books_the_diffuse_hand_off() {
     let l = r.ledger();
     let diffused = l.diffused();
     assert!((diffused - 0.5 * arriving).abs() < 1e-12, "{diffused}");
-    assert!(
-        (l.absorbed_by(tprf::transport::Element::Segment(0)) - 0.5 * arriving).abs() < 1e-12
-    );
+    assert!((l.absorbed_by(tprf::transport::Element::Segment(0)) - 0.5 * arriving).abs() < 1e-12);
     assert!(r.balanced(), "imbalance {}", l.imbalance());
     // Measured through the shared sensor path: the bins add the direct Dirac term (I/r at
     // t = 2) and the continuous term's mass.
@@ -332,7 +347,11 @@ fn render_routes_the_term_and_books_the_diffuse_hand_off() {
     let total: f64 = e.values.iter().sum();
     let direct = 1.0 / (2.0 * PI) / 2.0;
     let mass = tprf.continuous[0].term.mass().unwrap().value;
-    assert!((total - direct - mass).abs() < 1e-12, "{total} vs {}", direct + mass);
+    assert!(
+        (total - direct - mass).abs() < 1e-12,
+        "{total} vs {}",
+        direct + mass
+    );
     // With max_bounces = 0 the single bounce is left out.
     let r0 = render(
         &scene,
@@ -374,5 +393,8 @@ fn camera_pixels_cut_the_segment_at_their_edges() {
         seen.push((q["s0"].as_f64().unwrap(), q["s1"].as_f64().unwrap()));
     }
     seen.sort_by(|a, b| a.0.total_cmp(&b.0));
-    assert_eq!(seen, vec![(0.0, 0.25), (0.25, 0.5), (0.5, 0.75), (0.75, 1.0)]);
+    assert_eq!(
+        seen,
+        vec![(0.0, 0.25), (0.25, 0.5), (0.5, 0.75), (0.75, 1.0)]
+    );
 }

@@ -50,7 +50,10 @@ fn single_bounce_with_partial_occlusion_agrees_with_monte_carlo() {
             Material::Black,
         ))
         .emitter(Emitter::point("e", Point::new_i(0, 2)))
-        .observer(Observer::Point(PointObserver::fluence("o", Point::new_i(2, 2))))
+        .observer(Observer::Point(PointObserver::fluence(
+            "o",
+            Point::new_i(2, 2),
+        )))
         .build()
         .unwrap();
     let bins = Bins::from_f64(0.0, 0.25, 48).unwrap();
@@ -95,7 +98,10 @@ fn a_mirror_reflection_agrees_with_the_beam_tracer() {
             Material::mirror(tprf::scalar::ratio(1, 2)),
         ))
         .emitter(Emitter::point("e", Point::new_i(0, 2)))
-        .observer(Observer::Point(PointObserver::fluence("o", Point::new_i(2, 2))))
+        .observer(Observer::Point(PointObserver::fluence(
+            "o",
+            Point::new_i(2, 2),
+        )))
         .build()
         .unwrap();
     let bins = Bins::from_f64(0.0, 0.25, 24).unwrap();
@@ -131,7 +137,10 @@ fn runs_are_reproducible_and_seeds_matter() {
             Material::lambertian(tprf::scalar::ratio(1, 2)),
         ))
         .emitter(Emitter::point("e", Point::new_i(0, 2)))
-        .observer(Observer::Point(PointObserver::fluence("o", Point::new_i(2, 2))))
+        .observer(Observer::Point(PointObserver::fluence(
+            "o",
+            Point::new_i(2, 2),
+        )))
         .build()
         .unwrap();
     let opts = |seed| McOptions {
@@ -146,6 +155,20 @@ fn runs_are_reproducible_and_seeds_matter() {
     assert_eq!(a, b);
     let c = trace(&scene, &opts(4)).unwrap();
     assert_ne!(a.channels[0].mean, c.channels[0].mean);
-    assert!(trace(&scene, &McOptions { paths: 0, ..opts(1) }).is_err());
-    assert!(trace(&scene, &McOptions { detector: -1.0, ..opts(1) }).is_err());
+    assert!(trace(
+        &scene,
+        &McOptions {
+            paths: 0,
+            ..opts(1)
+        }
+    )
+    .is_err());
+    assert!(trace(
+        &scene,
+        &McOptions {
+            detector: -1.0,
+            ..opts(1)
+        }
+    )
+    .is_err());
 }

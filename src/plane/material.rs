@@ -272,7 +272,10 @@ impl Material {
                 from_back,
             } => {
                 for (side, c) in [("from_front", from_front), ("from_back", from_back)] {
-                    for (name, v) in [("albedo", &c.reflectance), ("transmittance", &c.transmittance)] {
+                    for (name, v) in [
+                        ("albedo", &c.reflectance),
+                        ("transmittance", &c.transmittance),
+                    ] {
                         if v.is_negative() || *v > Exact::one() {
                             return Err((
                                 format!("{side}.{name}"),
@@ -361,7 +364,9 @@ impl TryFrom<RawMaterial> for Material {
                 ));
             }
             if r.reflectance.is_some() {
-                return Err("give \"albedo\" or \"reflectance\" (the same number), not both".into());
+                return Err(
+                    "give \"albedo\" or \"reflectance\" (the same number), not both".into(),
+                );
             }
             r.reflectance = Some(albedo);
         }
@@ -541,7 +546,10 @@ mod tests {
         assert!(m.is_diffuse() && !m.passes_straight());
         assert_eq!(m.diffuse(false).unwrap().reflectance, ratio(1, 2));
         // No specular part.
-        assert_eq!(m.coefficients(true).unwrap(), Coefficients::new(Exact::zero(), Exact::zero()));
+        assert_eq!(
+            m.coefficients(true).unwrap(),
+            Coefficients::new(Exact::zero(), Exact::zero())
+        );
         let back = serde_json::to_string(&m).unwrap();
         assert_eq!(back, r#"{"type":"lambertian","albedo":"1/2"}"#);
         let t: Material = serde_json::from_str(
@@ -575,6 +583,8 @@ mod tests {
             .unwrap_err();
         assert_eq!(f, "from_front");
         assert!(why.contains("5/4"), "{why}");
-        assert!(Material::diffuse_transmitter(ratio(1, 2), ratio(1, 2)).check().is_ok());
+        assert!(Material::diffuse_transmitter(ratio(1, 2), ratio(1, 2))
+            .check()
+            .is_ok());
     }
 }

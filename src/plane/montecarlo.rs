@@ -238,8 +238,8 @@ impl World<'_> {
             if w == 0.0 || !self.visible(x, b, skip) {
                 continue;
             }
-            let value = per_radian([-omega[0], -omega[1]]) * w / r
-                * (-self.absorption[medium] * r).exp();
+            let value =
+                per_radian([-omega[0], -omega[1]]) * w / r * (-self.absorption[medium] * r).exp();
             let t = t0 + self.index[medium] * r;
             if let Some(bin) = self.bin(t) {
                 out.push((c, bin, bounces, value));
@@ -309,7 +309,8 @@ impl World<'_> {
                     // counts when it crosses it from the front (moving against n), or from
                     // either side for a two-sided meter.
                     let dn = dot(d, n);
-                    let two = matches!(ob, Observer::Point(po) if po.definition == Definition::TwoSided);
+                    let two =
+                        matches!(ob, Observer::Point(po) if po.definition == Definition::TwoSided);
                     if dn == 0.0 || (!two && dn > 0.0) {
                         continue;
                     }
@@ -333,8 +334,7 @@ impl World<'_> {
                             }
                         }
                     };
-                    let value =
-                        e * (-self.absorption[medium] * t).exp() * sens / self.detector;
+                    let value = e * (-self.absorption[medium] * t).exp() * sens / self.detector;
                     if let Some(bin) = self.bin(t0 + self.index[medium] * t) {
                         out.push((c, bin, bounces, value));
                     }
@@ -399,7 +399,7 @@ pub fn trace(scene: &Scene, opts: &McOptions) -> Result<McResult, McError> {
         opts.bins.width_f64(),
         opts.bins.count(),
     );
-    if !(width > 0.0) || bins == 0 {
+    if width.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) || bins == 0 {
         return Err(McError {
             field: "bins",
             value: format!("{start},{width},{bins}"),
@@ -471,7 +471,15 @@ pub fn trace(scene: &Scene, opts: &McOptions) -> Result<McResult, McError> {
             let mut merged: Vec<((usize, usize, usize), f64)> = Vec::new();
             for _ in 0..n {
                 out.clear();
-                path(&world, scene, &energies, total, opts.max_bounces, &mut rng, &mut out);
+                path(
+                    &world,
+                    scene,
+                    &energies,
+                    total,
+                    opts.max_bounces,
+                    &mut rng,
+                    &mut out,
+                );
                 // One path's total per cell (its scores in one cell add before squaring).
                 merged.clear();
                 for &(c, b, l, v) in &out {
@@ -646,7 +654,10 @@ fn path(
             let v = rng.random::<f64>();
             let dir = f2(direction);
             let l = dir[0].hypot(dir[1]);
-            ([f[0] + v * (t[0] - f[0]), f[1] + v * (t[1] - f[1])], [dir[0] / l, dir[1] / l])
+            (
+                [f[0] + v * (t[0] - f[0]), f[1] + v * (t[1] - f[1])],
+                [dir[0] / l, dir[1] / l],
+            )
         }
     };
     let mut e = total;
@@ -668,7 +679,11 @@ fn path(
         let s = world.segs[si];
         // Normal pointing back to where the light came from.
         let n_in = if front { s.n } else { [-s.n[0], -s.n[1]] };
-        let other = if front { seg.back_medium } else { seg.front_medium };
+        let other = if front {
+            seg.back_medium
+        } else {
+            seg.front_medium
+        };
         let ci = -dot(d, s.n);
         let reflect = |d: [f64; 2]| {
             let k = 2.0 * dot(d, s.n);
@@ -691,10 +706,7 @@ fn path(
         match &seg.material {
             Material::Mirror { .. } | Material::Thin { .. } => {
                 let c = seg.material.coefficients(front).unwrap_or_else(|| {
-                    crate::plane::material::Coefficients::new(
-                        Exact::zero(),
-                        Exact::zero(),
-                    )
+                    crate::plane::material::Coefficients::new(Exact::zero(), Exact::zero())
                 });
                 let (r, tr) = (exact_to_f64(&c.reflectance), exact_to_f64(&c.transmittance));
                 if r + tr <= 0.0 {
@@ -728,17 +740,13 @@ fn path(
             }
             Material::Lambertian { .. } => {
                 let c = seg.material.diffuse(front).cloned().unwrap_or_else(|| {
-                    crate::plane::material::Coefficients::new(
-                        Exact::zero(),
-                        Exact::zero(),
-                    )
+                    crate::plane::material::Coefficients::new(Exact::zero(), Exact::zero())
                 });
                 let (rho, tau) = (exact_to_f64(&c.reflectance), exact_to_f64(&c.transmittance));
                 // Next-event estimation from the vertex, to the observers on either side.
-                for (k, side_n, side_medium) in [
-                    (rho, n_in, medium),
-                    (tau, [-n_in[0], -n_in[1]], other),
-                ] {
+                for (k, side_n, side_medium) in
+                    [(rho, n_in, medium), (tau, [-n_in[0], -n_in[1]], other)]
+                {
                     if k > 0.0 {
                         world.connect(
                             x,
@@ -772,10 +780,7 @@ fn path(
                 let sn = 2.0 * rng.random::<f64>() - 1.0;
                 let cs = (1.0 - sn * sn).max(0.0).sqrt();
                 let tang = [-side_n[1], side_n[0]];
-                d = [
-                    cs * side_n[0] + sn * tang[0],
-                    cs * side_n[1] + sn * tang[1],
-                ];
+                d = [cs * side_n[0] + sn * tang[0], cs * side_n[1] + sn * tang[1]];
                 specular_origin = false;
             }
             _ => return,

@@ -37,8 +37,11 @@ pub struct SingleBounceSet {
     pub omitted: Vec<String>,
 }
 
+/// A point emitter's apex, intensity per radian and window (`None`: every direction).
+type PointSource = (Point, f64, Option<(Point, Point)>);
+
 /// The emitter's apex, intensity per radian and window (`None`: every direction).
-fn point_source(shape: &EmitterShape, energy: f64) -> Option<(Point, f64, Option<(Point, Point)>)> {
+fn point_source(shape: &EmitterShape, energy: f64) -> Option<PointSource> {
     match shape {
         EmitterShape::Point { position } => Some((
             position.clone(),
@@ -131,11 +134,9 @@ pub fn single_bounce_terms(
                     why: "the emitter and the segment's side are in media of different properties; a diffuse leg across a virtual segment between unlike media is not supported".into(),
                 });
             }
-            let coeff = seg
-                .material
-                .diffuse(a_front)
-                .cloned()
-                .unwrap_or_else(|| crate::plane::material::Coefficients::new(Exact::zero(), Exact::zero()));
+            let coeff = seg.material.diffuse(a_front).cloned().unwrap_or_else(|| {
+                crate::plane::material::Coefficients::new(Exact::zero(), Exact::zero())
+            });
             let mut slot = 0usize;
             for (k, o) in scene.observers().iter().enumerate() {
                 let first = slot;

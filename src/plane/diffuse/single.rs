@@ -156,7 +156,12 @@ impl SingleBounce {
 
     /// The same term in media of indices `index` and absorption `absorption` on the source's
     /// and the observer's legs, cut at `horizon` (builder style).
-    pub fn with_media(mut self, index: [f64; 2], absorption: [f64; 2], horizon: Option<f64>) -> Self {
+    pub fn with_media(
+        mut self,
+        index: [f64; 2],
+        absorption: [f64; 2],
+        horizon: Option<f64>,
+    ) -> Self {
         self.index = index;
         self.absorption = absorption;
         self.horizon = horizon;
@@ -232,7 +237,7 @@ impl SingleBounce {
     fn prepare(&mut self) {
         let mut parts = Vec::new();
         for p in &self.pieces {
-            if !(p.s1 > p.s0) || p.factor == 0.0 {
+            if p.s1.partial_cmp(&p.s0) != Some(std::cmp::Ordering::Greater) || p.factor == 0.0 {
                 continue;
             }
             let m = self.fermat(p.s0, p.s1);
@@ -348,7 +353,10 @@ impl SingleBounce {
             .map_err(err)?;
         // The roots are accurate to a few ulps of s: g·δs per cut end.
         let root_err = 8.0 * f64::EPSILON * (self.integrand(s0).abs() + self.integrand(s1).abs());
-        Ok((q.factor * i.value, q.factor.abs() * (i.abs_error + root_err)))
+        Ok((
+            q.factor * i.value,
+            q.factor.abs() * (i.abs_error + root_err),
+        ))
     }
 
     /// The mass the kernel spreads into [a, b) from part `q`:
@@ -364,7 +372,7 @@ impl SingleBounce {
         // F(b − L) − F(a − L) vanishes unless a − khi < L < b − klo.
         let (lmin, lmax) = (q.l0.min(q.l1), q.l0.max(q.l1));
         let (lo, hi) = ((a - khi).max(lmin), (b - klo).min(lmax));
-        if !(hi > lo) {
+        if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
             return Ok((0.0, 0.0));
         }
         let (sa, sb) = (self.root(q, lo), self.root(q, hi));

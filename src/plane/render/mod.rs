@@ -580,11 +580,12 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
     // The diffuse single bounce (one scattering event) of every Lambertian segment, as
     // continuous terms of each channel.
     if budget.max_bounces.is_none_or(|m| m >= 1) {
-        let set = super::diffuse::single_bounce_terms(&scene, budget.horizon.as_ref().map(exact_to_f64))
-            .map_err(|e| TransportError::Unsupported {
-                what: "diffuse transport".into(),
-                why: e.to_string(),
-            })?;
+        let set =
+            super::diffuse::single_bounce_terms(&scene, budget.horizon.as_ref().map(exact_to_f64))
+                .map_err(|e| TransportError::Unsupported {
+                    what: "diffuse transport".into(),
+                    why: e.to_string(),
+                })?;
         for (t, terms) in tprfs.iter_mut().zip(set.channels) {
             t.continuous.extend(terms);
         }
