@@ -398,3 +398,65 @@ fn camera_pixels_cut_the_segment_at_their_edges() {
         vec![(0.0, 0.25), (0.25, 0.5), (0.5, 0.75), (0.75, 1.0)]
     );
 }
+
+/// A mirror then a Lambertian floor: the floor y = 0, x ∈ [0, 8] (ρ = 1/2), a (R = 3/4)
+/// vertical mirror x = −1, y ∈ [0, 6], the source (1, 2), and a cosine meter at (3, 1)
+/// facing (1, −1): it sees light from ω with n·ω > 0, i.e. the floor at x > 2 and neither
+/// the source, the mirror nor the source's image. The image source is (−3, 2); its rays
+/// meet the mirror at y = 2 − 4/(x + 3) ∈ (0, 6) for every floor point, so the whole floor
+/// is lit by way of the mirror too.
+fn mirror_floor_scene() -> Scene {
+    SceneSpec::new("mirror then floor")
+        .segment(SegmentSpec::new(
+            "floor",
+            Point::new_i(0, 0),
+            Point::new_i(8, 0),
+            Material::lambertian(tprf::scalar::ratio(1, 2)),
+        ))
+        .segment(SegmentSpec::new(
+            "mirror",
+            Point::new_i(-1, 6),
+            Point::new_i(-1, 0),
+            Material::mirror(tprf::scalar::ratio(3, 4)),
+        ))
+        .emitter(Emitter::point("e", Point::new_i(1, 2)))
+        .observer(Observer::Point(PointObserver::cosine(
+            "o",
+            Point::new_i(3, 1),
+            Point::new_i(1, -1),
+        )))
+        .build()
+        .unwrap()
+}
+
+#[test]
+fn a_mirror_before_the_diffuse_bounce_is_its_image_source() {
+    let scene = mirror_floor_scene();
+    let set = single_bounce_terms(&scene, None).unwrap();
+    let terms = &set.channels[0];
+    assert_eq!(terms.len(), 2);
+    let direct = terms.iter().find(|t| t.bounces == Some(1)).unwrap();
+    let via = terms.iter().find(|t| t.bounces == Some(2)).unwrap();
+    // Both see the floor at x > 2 only (the meter's horizon): s ∈ (1/4, 1].
+    for t in [direct, via] {
+        let p = t.term.parameters();
+        assert_eq!(p["pieces"].as_array().unwrap().len(), 1);
+        assert_eq!(p["pieces"][0]["s0"].as_f64(), Some(0.25));
+        assert_eq!(p["pieces"][0]["s1"].as_f64(), Some(1.0));
+    }
+    let p = via.term.parameters();
+    assert_eq!(p["source"][0].as_f64(), Some(-3.0));
+    assert_eq!(p["source"][1].as_f64(), Some(2.0));
+    // Its coefficient is ρ·R = 1/2 · 3/4.
+    assert_eq!(p["coefficient"].as_f64(), Some(0.375));
+    // The image's Fermat point with the observer's image (3, −1) is at x = 1, outside the
+    // seen part, so the onset is a jump at x = 2: L = √29 + √2.
+    let (lo, _) = via.term.support();
+    assert!((lo - (29f64.sqrt() + 2f64.sqrt())).abs() < 1e-12, "{lo}");
+    assert_eq!(via.term.breakpoints()[0].kind, BreakpointKind::Onset);
+    // The direct term's Fermat point: the line from (1, 2) to (3, −1) meets y = 0 at
+    // x = 1 + 2·(2/3) = 7/3 > 2, inside: a singular onset at √13.
+    let b = direct.term.breakpoints();
+    assert_eq!(b[0].kind, BreakpointKind::Singularity);
+    assert!((b[0].time - 13f64.sqrt()).abs() < 1e-12);
+}

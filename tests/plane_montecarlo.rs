@@ -172,3 +172,71 @@ fn runs_are_reproducible_and_seeds_matter() {
     )
     .is_err());
 }
+
+#[test]
+fn a_mirror_then_diffuse_chain_agrees_with_monte_carlo() {
+    // The scene of tests/plane_diffuse.rs's mirror test: the meter sees only the floor, so
+    // Monte Carlo layer 1 is the direct diffuse bounce and layer 2 the mirror-then-diffuse
+    // chain (no detector needed: every scored path ends at a Lambertian vertex).
+    let scene = SceneSpec::new("mirror then floor")
+        .segment(SegmentSpec::new(
+            "floor",
+            Point::new_i(0, 0),
+            Point::new_i(8, 0),
+            Material::lambertian(tprf::scalar::ratio(1, 2)),
+        ))
+        .segment(SegmentSpec::new(
+            "mirror",
+            Point::new_i(-1, 6),
+            Point::new_i(-1, 0),
+            Material::mirror(tprf::scalar::ratio(3, 4)),
+        ))
+        .emitter(Emitter::point("e", Point::new_i(1, 2)))
+        .observer(Observer::Point(PointObserver::cosine(
+            "o",
+            Point::new_i(3, 1),
+            Point::new_i(1, -1),
+        )))
+        .build()
+        .unwrap();
+    let bins = Bins::from_f64(3.0, 0.25, 40).unwrap();
+    let r = render(&scene, &RenderOptions::new(tprf::Budget::new())).unwrap();
+    let sensor = Sensor::new(Envelope::Dirac, Envelope::Dirac, bins.clone().into()).unwrap();
+    let layer = |k: u32| {
+        let parts: Vec<_> = r.render.tprfs[0]
+            .continuous
+            .iter()
+            .filter(|c| c.bounces == Some(k))
+            .cloned()
+            .collect();
+        sensor
+            .expected(&tprf::response::WithContinuous(
+                &tprf::ImpulseTrain::<f64>::empty(),
+                &parts,
+            ))
+            .unwrap()
+            .values
+    };
+    let mc = trace(
+        &scene,
+        &McOptions {
+            paths: 300_000,
+            seed: 5,
+            max_bounces: 2,
+            detector: 0.0,
+            bins,
+        },
+    )
+    .unwrap();
+    let c = &mc.channels[0];
+    let scored1 = check(&c.layers[1], &c.layer_std_error[1], &layer(1), "direct");
+    let scored2 = check(
+        &c.layers[2],
+        &c.layer_std_error[2],
+        &layer(2),
+        "mirror then diffuse",
+    );
+    assert!(scored1 >= 15 && scored2 >= 15, "{scored1}, {scored2}");
+    let (m, d): (f64, f64) = (c.layers[2].iter().sum(), layer(2).iter().sum());
+    assert!((m / d - 1.0).abs() < 0.02, "{m} vs {d}");
+}

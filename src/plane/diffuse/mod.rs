@@ -44,11 +44,17 @@
 //!
 //! # What is and is not computed
 //!
-//! [`single_bounce_terms`] builds the terms of a scene for point and cone emitters. Every
-//! non-virtual segment occludes the direct legs. Not computed yet (and listed in
-//! [`SingleBounceSet::omitted`] where a scene has them): collimated emitters on diffuse
-//! segments; chains with specular events before or after the diffuse bounce (mirror, sheet or
-//! refraction: virtual sources and observers); two or more diffuse bounces. The specular
+//! [`single_bounce_terms`] builds the terms of a scene for point and cone emitters: each
+//! Lambertian segment lit directly (bounce count 1), and lit by way of one specular reflector
+//! (a mirror, or a thin sheet's reflection) through the emitter's mirror image, the virtual
+//! source of the image method (bounce count 2; coefficient ρ·R; the cuts then also include
+//! the mirror's ends and the shadows on the mirror, seen from the image, and each piece is
+//! checked along the real path apex → mirror → segment). Every non-virtual segment occludes
+//! the legs. Not computed yet (and listed in [`SingleBounceSet::omitted`] where a scene has
+//! them): collimated emitters on diffuse segments; chains with specular events after the
+//! diffuse bounce (virtual observers), with two or more before it, or through a sheet's
+//! transmission or a refraction;
+//! two or more diffuse bounces. The specular
 //! tracer books what reaches a Lambertian segment to the ledger's diffuse hand-off account
 //! ([`EnergyLedger::diffused`](crate::transport::EnergyLedger::diffused)).
 
