@@ -533,10 +533,13 @@ pub fn trace(scene: &Scene, opts: &McOptions) -> Result<McResult, McError> {
             },
         );
     let n = opts.paths as f64;
+    // The sample variance; a difference q/n − m² within the rounding of its two terms
+    // (8ε·m²: every path scored the same) is zero.
     let stat = |s: f64, q: f64| {
         let m = s / n;
-        let var = if n > 1.0 {
-            ((q / n - m * m).max(0.0)) * n / (n - 1.0)
+        let raw = q / n - m * m;
+        let var = if n > 1.0 && raw > 8.0 * f64::EPSILON * m * m {
+            raw * n / (n - 1.0)
         } else {
             0.0
         };
