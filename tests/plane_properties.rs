@@ -278,3 +278,74 @@ fn glass_triangle_critical_window_keeps_its_energy() {
     assert!((l.in_flight - b.in_flight).abs() < 1e-6, "{l:?} vs {b:?}");
     assert!(l.absorbed().abs() < 1e-15 && b.absorbed == 0.0);
 }
+
+/// The shipped mirror box at horizon 16 and 4 bounces: the image source after the chain
+/// bottom, top, bottom (at (1, −11) for the source (1, 1) in the 8 × 5 box) is exactly 16 below
+/// the top wall, so the horizon touches that sub-beam's time minimum (the ray perpendicular
+/// to the wall) and rays within ~√ε of it reach the wall by 16 or not by rounding noise.
+/// The parent beam and its reflected child decided that noisy window independently, the
+/// parent integrating one ray set and the child another: the ledger was off by −9.95e-12
+/// against its stated bound of 1.49e-12 (also found from Python). Children now inherit the
+/// parent's decision (`Beam::started`), so both integrate the same rays and the ledger must
+/// balance to its bound.
+#[test]
+fn mirror_box_horizon_tangent_to_a_beam_balances_the_ledger() {
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/scenes/mirror-box.json"
+    ))
+    .unwrap();
+    let scene = parse_scene(&text).unwrap();
+    let budget = Budget::new()
+        .with_horizon(q("16").unwrap())
+        .with_max_bounces(4);
+    let out = render(&scene, &RenderOptions::new(budget)).unwrap();
+    let l = out.ledger();
+    assert!(
+        out.balanced(),
+        "imbalance {} bound {}",
+        l.imbalance(),
+        out.error_bound()
+    );
+    assert!(out.ledger_error.residual.abs() <= out.error_bound());
+}
+
+/// A horizon crossing pair the old 9-point sampling stepped over. A point pulse (energy 1)
+/// at the origin and a mirror (R = 1/2) from (−6, −1) to (2, 3), on the line through (2, 3)
+/// with direction (2, 1), at distance d = |2·1 − 3·2|/√5 = 4/√5 ≈ 1.788854 from the source.
+/// With the horizon H = 1.7889 the rays that reach the mirror by H are those within
+/// acos(d/H) ≈ 0.0071 rad of the perpendicular (time d/cos φ), so the mirror absorbs
+/// (1 − R)·(1/2π)·2·acos(d/H). The perpendicular (−1, 2) lies in the emitter's wedge from
+/// (0, 1) to (−1, 0) at u = 1/3 (d(u) = (0, 1) + u·(−1, −1) ∥ (−1, 2)), between the samples
+/// u = 1/4 and 3/8 where the time is above H: the sampled search found no crossing and the
+/// mirror absorbed 0 (`tprf render` of this scene before the change: absorbed 0).
+#[test]
+fn horizon_dip_between_samples_is_found() {
+    let scene = SceneSpec::new("dip")
+        .segment(SegmentSpec::new(
+            "m",
+            Point::new_i(-6, -1),
+            Point::new_i(2, 3),
+            Material::mirror(ratio(1, 2)),
+        ))
+        .emitter(Emitter::point("e", Point::new_i(0, 0)))
+        .observer(Observer::Point(PointObserver::fluence(
+            "o",
+            Point::new_i(5, -3),
+        )))
+        .build()
+        .unwrap();
+    let budget = Budget::new()
+        .with_horizon(q("17889/10000").unwrap())
+        .with_max_bounces(2);
+    let out = render(&scene, &RenderOptions::new(budget)).unwrap();
+    let d = 4.0 / 5f64.sqrt();
+    let want = 0.5 * 2.0 * (d / 1.7889f64).acos() / (2.0 * std::f64::consts::PI);
+    let got = out
+        .ledger()
+        .absorbed_by(tprf::transport::Element::Segment(0));
+    // acos'(x) = −1/√(1 − x²) ≈ −141 at x = d/H, so rounding d/H (~2e-16) moves the
+    // expected value by ~3e-14; the engine bisects the crossings to adjacent floats.
+    assert!((got - want).abs() < 1e-12, "absorbed {got} want {want}");
+    assert!(out.balanced());
+}

@@ -73,16 +73,12 @@ def test_render_matches_cli_term_by_term(cli_json, path):
     assert r.ledger.error_bound == led["error_bound"]
 
 
-# The library's own claim, `|imbalance| <= error_bound`, checked through the bindings. It does
-# not hold for mirror-box at this budget, on the command line either (`tprf render
-# examples/scenes/mirror-box.json --horizon 16 --bounces 4`: imbalance -9.95e-12, error_bound
-# 1.49e-12; at --horizon 40 --bounces 8 it holds): a library finding, reported, kept visible
-# here as a strict xfail so that a fix shows up.
-@pytest.mark.parametrize("path", [
-    pytest.param(p, marks=pytest.mark.xfail(
-        strict=True, reason="library: mirror-box's ledger misses its stated bound at 16/4"))
-    if p.stem == "mirror-box" else p
-    for p in ALL_SCENES], ids=lambda p: p.stem)
+# The library's own claim, `|imbalance| <= error_bound`, checked through the bindings. It used
+# to fail for mirror-box at this budget (imbalance -9.95e-12 against error_bound 1.49e-12: the
+# horizon 16 touches a beam's time minimum exactly, and parent and child beams decided the
+# rounding-noise window independently); fixed in the library, with a Rust regression test
+# (tests/plane_properties.rs, mirror_box_horizon_tangent_to_a_beam_balances_the_ledger).
+@pytest.mark.parametrize("path", ALL_SCENES, ids=lambda p: p.stem)
 def test_ledger_balances_to_its_bound(path):
     r = tprf.render(tprf.Scene.from_json(path), horizon=16, bounces=4)
     assert abs(r.ledger.imbalance) <= r.ledger.error_bound

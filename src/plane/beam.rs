@@ -11,7 +11,7 @@
 //! side of a point relative to ray u changes exactly once, and a bracket whose two ends have
 //! certified opposite sides contains the one ray through the point.
 
-use super::chain::{trace, ChainNode, Event, Launch};
+use super::chain::{trace, ChainNode, Event, Launch, Traced};
 use super::fan::{first_hit, first_hit_iv, ExactFan, IvRay};
 use super::geometry::{dot_sign, side_of_line, Point};
 use super::scene::Scene;
@@ -90,6 +90,10 @@ pub(crate) struct Beam {
     /// met an earlier dielectric at exactly the critical angle), increasing: quadrature over
     /// the beam's rays is split there.
     pub kinks: Arc<Vec<f64>>,
+    /// With a horizon: the rays (disjoint increasing u-intervals) that left the window by it,
+    /// as the parent's quadrature decided (its [`LegEnergy::reached_by`](super::energy::LegEnergy)).
+    /// `None`: every ray of the beam did.
+    pub started: Option<Arc<Vec<(f64, f64)>>>,
 }
 
 impl Beam {
@@ -295,13 +299,24 @@ pub(crate) fn locate_traced(
     if sa == Ordering::Equal || sb == Ordering::Equal || sa == sb {
         return None;
     }
+    let side = |u: f64| traced_side(scene, launch, events, u, p);
+    bisect_sides(&side, (a, b), sa)
+}
+
+/// The certified bisection of [`locate_traced`] from `[a, b]`, whose low end is on side `sa`
+/// of the point, with `side(u)` the side of ray u (`None`: undecided).
+fn bisect_sides(
+    side: &dyn Fn(f64) -> Option<Ordering>,
+    (a, b): (f64, f64),
+    sa: Ordering,
+) -> Option<(f64, f64, Ordering)> {
     let (mut x, mut y) = (a, b);
     for _ in 0..80 {
         let m = x / 2.0 + y / 2.0;
         if m <= x || m >= y {
             break;
         }
-        match traced_side(scene, launch, events, m, p) {
+        match side(m) {
             Some(s) if s == sa => x = m,
             Some(Ordering::Equal) => return Some((m, m, sa)),
             Some(_) => y = m,
@@ -312,8 +327,7 @@ pub(crate) fn locate_traced(
                 let mut d = (y - x) * 1e-12;
                 while d < y - x {
                     let (l, r) = ((m - d).max(x), (m + d).min(y));
-                    let sl = traced_side(scene, launch, events, l, p);
-                    let sr = traced_side(scene, launch, events, r, p);
+                    let (sl, sr) = (side(l), side(r));
                     if sl == Some(sa) && sr.is_some_and(|s| s != sa && s != Ordering::Equal) {
                         return Some((l, r, sa));
                     }
@@ -324,6 +338,120 @@ pub(crate) fn locate_traced(
         }
     }
     Some((x, y, sa))
+}
+
+/// [`locate_traced`] for the cuts of a traced beam, with the rays at the beam's ends traced
+/// once (`ends`) and the ray through `p` found by the Illinois variant of regula falsi on
+/// `dir × (p − origin)` instead of bisection: about ten traces instead of fifty to eighty.
+/// Every bracket end is kept only when its side is certified (in `f64` intervals). The
+/// bisection of [`locate_traced`] is then replayed from `[a, b]`: its decisions at rays
+/// outside the certified bracket follow from the side changing once along the beam, and only
+/// rays inside it are traced, so the result is [`locate_traced`]'s bracket, bit for bit
+/// whenever that bisection's decisions outside the bracket were certified (rays farther from
+/// `p` than certified ones; the sub-beams and every term downstream are then unchanged), at a
+/// fraction of the traces. Ends
+/// whose side is undecided defer to [`locate_traced`].
+fn locate_cut(
+    scene: &Scene,
+    launch: &Launch,
+    events: &[Event],
+    (a, b): (f64, f64),
+    ends: &(Option<Traced<F64Interval>>, Option<Traced<F64Interval>>),
+    p: &Point,
+) -> Option<(f64, f64, Ordering)> {
+    let sa = ends.0.as_ref().and_then(|r| r.side(p));
+    let sb = ends.1.as_ref().and_then(|r| r.side(p));
+    let (sa, sb) = match (sa, sb) {
+        (Some(x), Some(y)) if x != Ordering::Equal && y != Ordering::Equal => (x, y),
+        _ => return locate_traced(scene, launch, events, a, b, p),
+    };
+    if sa == sb {
+        return None;
+    }
+    let value = |u: f64| -> Option<(f64, Ordering)> {
+        let r = trace(scene, launch, events, &F64Interval::point(u).ok()?)?;
+        let v = r.side_value(p);
+        Some((v.midpoint(), v.sign()?))
+    };
+    let mid = |r: &Option<Traced<F64Interval>>| r.as_ref().map(|r| r.side_value(p).midpoint());
+    let (Some(fx), Some(fy)) = (mid(&ends.0), mid(&ends.1)) else {
+        return locate_traced(scene, launch, events, a, b, p);
+    };
+    let (xc, yc) = illinois(&value, (a, b), (fx, fy), sa, &|u| {
+        traced_side(scene, launch, events, u, p)
+    })?;
+    if xc == yc {
+        // The ray through xc meets p exactly: bisect as [`locate_traced`] does.
+        return locate_traced(scene, launch, events, a, b, p);
+    }
+    let side = |u: f64| {
+        if u <= xc {
+            Some(sa)
+        } else if u >= yc {
+            Some(sb)
+        } else {
+            traced_side(scene, launch, events, u, p)
+        }
+    };
+    bisect_sides(&side, (a, b), sa)
+}
+
+/// A certified bracket `(x, y)` of the one sign change of `value` on `[a, b]` (the Illinois
+/// variant of regula falsi on the midpoints of its enclosures; `fx, fy` at the ends, whose
+/// sides are certified `sa` and its opposite). `(z, z)` when the ray through z meets the
+/// point exactly.
+fn illinois(
+    value: &dyn Fn(f64) -> Option<(f64, Ordering)>,
+    (a, b): (f64, f64),
+    (mut fx, mut fy): (f64, f64),
+    sa: Ordering,
+    side: &dyn Fn(f64) -> Option<Ordering>,
+) -> Option<(f64, f64)> {
+    let (mut x, mut y) = (a, b);
+    // Which end moved last (Illinois: halve the other end's value when one end repeats).
+    let mut last = 0i8;
+    for _ in 0..200 {
+        let m = x / 2.0 + y / 2.0;
+        if m <= x || m >= y {
+            break;
+        }
+        let mut z = x - fx * (y - x) / (fy - fx);
+        if !(z > x && z < y) {
+            z = m;
+        }
+        match value(z) {
+            Some((_, Ordering::Equal)) => return Some((z, z)),
+            Some((v, s)) if s == sa => {
+                (x, fx) = (z, v);
+                if last == 1 {
+                    fy /= 2.0;
+                }
+                last = 1;
+            }
+            Some((v, _)) => {
+                (y, fy) = (z, v);
+                if last == -1 {
+                    fx /= 2.0;
+                }
+                last = -1;
+            }
+            None => {
+                // The ray through z passes within rounding of p: enclose the cut by the
+                // nearest certified rays on either side of z inside the certified [x, y].
+                let mut d = (y - x) * 1e-12;
+                while d < y - x {
+                    let (l, r) = ((z - d).max(x), (z + d).min(y));
+                    let (sl, sr) = (side(l), side(r));
+                    if sl == Some(sa) && sr.is_some_and(|s| s != sa && s != Ordering::Equal) {
+                        return Some((l, r));
+                    }
+                    d *= 16.0;
+                }
+                break;
+            }
+        }
+    }
+    Some((x, y))
 }
 
 /// The first hit of traced ray `u` among `cands` (t > 0, hit inside the segment), with a
@@ -406,6 +534,8 @@ pub(crate) fn split_traced(
     }
     let launch = &*beam.launch;
     let window = beam.window;
+    let ray = |u: f64| trace(scene, launch, events, &F64Interval::point(u).ok()?);
+    let ends = (ray(a), ray(b));
     let mut cuts: Vec<(f64, f64)> = Vec::new();
     for &k in cands {
         let s = &scene.segments()[k];
@@ -416,7 +546,7 @@ pub(crate) fn split_traced(
                     continue;
                 }
             }
-            if let Some((x, y, _)) = locate_traced(scene, launch, events, a, b, p) {
+            if let Some((x, y, _)) = locate_cut(scene, launch, events, (a, b), &ends, p) {
                 cuts.push((x, y));
             }
         }

@@ -15,6 +15,7 @@
 use super::arith::Num;
 use super::geometry::Point;
 use super::scene::Scene;
+use crate::numerics::interval::F64Interval;
 use crate::scalar::Exact;
 use std::cmp::Ordering;
 use std::sync::Arc;
@@ -22,10 +23,33 @@ use std::sync::Arc;
 /// How a launch's rays are parametrised.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum LaunchKind {
-    /// Rays from `apex` in the directions `d0 + u·(d1 − d0)` (counter-clockwise, < π).
-    Point { apex: Point, d0: Point, d1: Point },
+    /// Rays from `apex` in the directions `d0 + u·(d1 − d0)` (counter-clockwise, < π), with
+    /// `d0 × d1` and its enclosure (built once by [`LaunchKind::point`]: every traced ray
+    /// needs it, and an exact rational product per ray dominated the tracing time).
+    Point {
+        apex: Point,
+        d0: Point,
+        d1: Point,
+        cross: Exact,
+        cross_iv: F64Interval,
+    },
     /// Rays from `o0 + u·(o1 − o0)` in direction `dir`.
     Parallel { o0: Point, o1: Point, dir: Point },
+}
+
+impl LaunchKind {
+    /// The rays from `apex` in the directions `d0 + u·(d1 − d0)`.
+    pub fn point(apex: Point, d0: Point, d1: Point) -> Self {
+        let cross = Point::cross(&d0, &d1);
+        let cross_iv = F64Interval::from_exact(&cross);
+        LaunchKind::Point {
+            apex,
+            d0,
+            d1,
+            cross,
+            cross_iv,
+        }
+    }
 }
 
 /// One wedge (or the whole source segment) of an emitter.
@@ -166,7 +190,13 @@ fn index<N: Num>(ctx: N::Ctx, scene: &Scene, k: usize) -> N {
 pub(crate) fn start<N: Num>(launch: &Launch, u: &N) -> Option<Traced<N>> {
     let ctx = u.ctx();
     let (ox, oy, dx, dy, w, sigma) = match &launch.kind {
-        LaunchKind::Point { apex, d0, d1 } => {
+        LaunchKind::Point {
+            apex,
+            d0,
+            d1,
+            cross,
+            cross_iv,
+        } => {
             let (ax, ay) = pt::<N>(ctx, apex);
             let (x0, y0) = pt::<N>(ctx, d0);
             let (x1, y1) = pt::<N>(ctx, d1);
@@ -174,7 +204,7 @@ pub(crate) fn start<N: Num>(launch: &Launch, u: &N) -> Option<Traced<N>> {
             let dy = y0.add(&u.mul(&y1.sub(&y0)));
             let len2 = dx.square().add(&dy.square());
             let len = len2.sqrt()?;
-            let cross = N::exact(ctx, &Point::cross(d0, d1));
+            let cross = N::cached(ctx, *cross_iv, cross);
             let sigma = cross.div(&len2)?;
             (ax, ay, dx.div(&len)?, dy.div(&len)?, N::int(ctx, 0), sigma)
         }
@@ -298,12 +328,16 @@ pub(crate) fn trace<N: Num>(
 impl<N: Num> Traced<N> {
     /// The sign of `dir × (p − origin)`: which side of the ray `p` is on.
     pub fn side(&self, p: &Point) -> Option<Ordering> {
+        self.side_value(p).sign()
+    }
+
+    /// `dir × (p − origin)`, whose sign is [`Traced::side`].
+    pub fn side_value(&self, p: &Point) -> N {
         let ctx = self.ox.ctx();
         let (px, py) = pt::<N>(ctx, p);
         self.dx
             .mul(&py.sub(&self.oy))
             .sub(&self.dy.mul(&px.sub(&self.ox)))
-            .sign()
     }
 
     /// Where the ray meets segment `seg`'s line: (distance along the ray, position along the

@@ -4,13 +4,15 @@
 //! per unit u and Π the chain's coefficients and media transmittances so far. Over its leg the
 //! medium keeps `exp(−μℓ(u))`; at the segment it meets, a fraction R(u) is reflected and T(u)
 //! passed on (Fresnel at a dielectric, with total internal reflection). With a horizon H,
-//! only rays that left the window by H (`T_start(u) ≤ H`) or reached the segment by H
-//! (`T_hit(u) ≤ H`) count as such; the rest is still in flight.
+//! only rays that left the window by H (`T_start(u) ≤ H`, as the parent beam decided it:
+//! [`Beam::started`]) or reached the segment by H (`T_hit(u) ≤ H`) count as such; the rest
+//! is still in flight.
 //!
 //! When nothing varies along the sub-beam (constant coefficients, clear media, no horizon
 //! inside it) the energies are closed forms, `Π·I·Δφ` or `Π·Φ·Δu`. Otherwise they are
 //! integrated by adaptive Gauss–Kronrod (7–15) on pieces split at the critical angle and at
-//! the horizon crossings; all components share the nodes, so the split at each segment
+//! the horizon crossings (found on the pieces where the times are monotone, never by
+//! sampling); all components share the nodes, so the split at each segment
 //! balances to rounding, and the quadrature error estimate is reported.
 
 use super::arrival::{chain_factor, coefficient};
@@ -21,7 +23,7 @@ use super::scene::Scene;
 use crate::scalar::exact_to_f64;
 
 /// The energies of one sub-beam.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Default)]
 pub(crate) struct LegEnergy {
     /// Energy that left the window by the horizon.
     pub start: f64,
@@ -35,6 +37,11 @@ pub(crate) struct LegEnergy {
     pub transmitted: f64,
     /// The quadrature error estimate (0 for closed forms).
     pub error: f64,
+    /// With a horizon inside the sub-beam: the rays (disjoint, increasing u-intervals) that
+    /// reached the segment by the horizon, the pieces `reached` was integrated over. Their
+    /// children inherit them as the rays that left their window by the horizon
+    /// ([`Beam::started`]). `None`: every ray that left the window reached it.
+    pub reached_by: Option<Vec<(f64, f64)>>,
 }
 
 /// The world's bounding box (of every segment, emitter and observer): rays that meet nothing
@@ -112,7 +119,6 @@ struct RayInfo {
     absorb: f64,
     r: f64,
     t: f64,
-    t_start: f64,
     t_hit: f64,
 }
 
@@ -151,7 +157,6 @@ impl Integrand<'_> {
             absorb,
             r,
             t,
-            t_start,
             t_hit: t_start + n * len,
         })
     }
@@ -268,34 +273,106 @@ fn adaptive(f: &dyn Fn(f64) -> Values, a: f64, b: f64, tol: f64, depth: u32) -> 
     (s, el + er)
 }
 
-/// Where `g` changes sign on `[a, b]` (sampled at 9 points, then bisected).
-fn crossings(g: &dyn Fn(f64) -> Option<f64>, a: f64, b: f64) -> Vec<f64> {
-    const N: usize = 9;
-    let xs: Vec<f64> = (0..N)
-        .map(|i| a + (b - a) * i as f64 / (N - 1) as f64)
-        .collect();
+/// A root of `g` on `[x, y]`, where `g(x) ≤ 0` is `neg_at_x` and `g(y)` has the other sign,
+/// by bisection to adjacent floats (the midpoint of the final bracket).
+fn bisect(g: &dyn Fn(f64) -> Option<f64>, mut x: f64, mut y: f64, neg_at_x: bool) -> f64 {
+    for _ in 0..1100 {
+        let m = x / 2.0 + y / 2.0;
+        if m <= x || m >= y {
+            break;
+        }
+        match g(m) {
+            Some(v) if (v <= 0.0) == neg_at_x => x = m,
+            Some(_) => y = m,
+            None => break,
+        }
+    }
+    x / 2.0 + y / 2.0
+}
+
+/// Where `g` changes sign on `[a, b]`, given points `splits` between which `g` is monotone:
+/// on each monotone piece a sign change is one root, found by bisection, and a piece whose
+/// ends have one sign has none. Nothing is sampled, so two roots close together (a time
+/// dipping under the horizon between two samples) are not stepped over.
+fn monotone_crossings(g: &dyn Fn(f64) -> Option<f64>, a: f64, b: f64, splits: &[f64]) -> Vec<f64> {
+    let mut xs = vec![a];
+    xs.extend(splits.iter().copied().filter(|&s| a < s && s < b));
+    xs.push(b);
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
     let vs: Vec<Option<f64>> = xs.iter().map(|&x| g(x)).collect();
     let mut out = Vec::new();
-    for i in 0..N - 1 {
+    for i in 0..xs.len() - 1 {
         let (Some(va), Some(vb)) = (vs[i], vs[i + 1]) else {
             continue;
         };
         if (va <= 0.0) == (vb <= 0.0) {
             continue;
         }
-        let (mut x, mut y, neg_at_x) = (xs[i], xs[i + 1], va <= 0.0);
-        for _ in 0..60 {
-            let m = x / 2.0 + y / 2.0;
-            if m <= x || m >= y {
-                break;
-            }
-            match g(m) {
-                Some(v) if (v <= 0.0) == neg_at_x => x = m,
-                Some(_) => y = m,
-                None => break,
+        out.push(bisect(g, xs[i], xs[i + 1], va <= 0.0));
+    }
+    out
+}
+
+/// The rays of `[a, b]` where `g` (monotone along the sub-beam) changes sign: at most one,
+/// found by bisection from ends of opposite signs.
+fn monotone_root(g: &dyn Fn(f64) -> Option<f64>, a: f64, b: f64) -> Option<f64> {
+    let (ga, gb) = (g(a)?, g(b)?);
+    if ga == 0.0 || gb == 0.0 || (ga < 0.0) == (gb < 0.0) {
+        return None;
+    }
+    Some(bisect(g, a, b, ga <= 0.0))
+}
+
+/// The rays of sub-beam `[a, b]` between which the time its rays reach the segment met (or
+/// the world's box) is monotone in u.
+///
+/// The time at which the wavefront reaches a point of a line is the arrival-time field `T`
+/// there, and along the line `dT/ds = n·(d · ŝ)` (the eikonal equation: rays are normal to
+/// wavefronts, Malus–Dupin, through every flat reflection and refraction), with `d` the
+/// ray's unit direction and `ŝ` the line's. A sub-beam's rays meet the line at points that
+/// move one way as u grows, and their directions turn one way over less than a half turn,
+/// so `d · ŝ` changes sign at most once: the time is unimodal, with its extremum at the ray
+/// perpendicular to the line (found by bisection, [`monotone_root`]). Rays that meet no
+/// segment leave through the world's box, whose exit edge changes where a ray passes one of
+/// its corners (each corner is passed once: the rays sweep the plane one way); between such
+/// rays and the rays parallel to the box's axes, the exit time is monotone too.
+fn monotone_splits(ig: &Integrand, a: f64, b: f64) -> Vec<f64> {
+    let ray = |u: f64| trace(ig.scene, &ig.beam.launch, ig.events, &u);
+    let along = |sx: f64, sy: f64| {
+        move |u: f64| {
+            ray(u).and_then(|r| {
+                let v = r.dx * sx + r.dy * sy;
+                v.is_finite().then_some(v)
+            })
+        }
+    };
+    let mut lines: Vec<(f64, f64)> = Vec::new();
+    let mut out = Vec::new();
+    match ig.hit {
+        Some((seg, _)) => lines.push(ig.scene.segments()[seg].dir.to_f64()),
+        None => {
+            lines.push((1.0, 0.0));
+            lines.push((0.0, 1.0));
+            let w = ig.world;
+            for (cx, cy) in [
+                (w.min.0, w.min.1),
+                (w.max.0, w.min.1),
+                (w.max.0, w.max.1),
+                (w.min.0, w.max.1),
+            ] {
+                let side = |u: f64| {
+                    ray(u).and_then(|r| {
+                        let v = r.dx * (cy - r.oy) - r.dy * (cx - r.ox);
+                        v.is_finite().then_some(v)
+                    })
+                };
+                out.extend(monotone_root(&side, a, b));
             }
         }
-        out.push(x / 2.0 + y / 2.0);
+    }
+    for (sx, sy) in lines {
+        out.extend(monotone_root(&along(sx, sy), a, b));
     }
     out
 }
@@ -397,13 +474,19 @@ pub(crate) fn leg_energy(
         }
         None => (true, 1.0),
     };
+    // The rays that left the window by the horizon, as the parent's quadrature decided them
+    // (inherited, never re-decided: where the horizon touches the times' extremum, the sign
+    // of t − h is rounding noise over a window ~√ε wide, and two independent decisions of it
+    // would not agree), clipped to this sub-beam.
+    let started: Option<Vec<(f64, f64)>> = beam.started.as_ref().and_then(|v| {
+        let clipped = clip_intervals(v, a, b);
+        (clipped != [(a, b)]).then_some(clipped)
+    });
     // Times at the ends, to see whether the horizon cuts the sub-beam.
     let ends = [ig.info(a), ig.info(b)];
     let horizon_inside = match horizon {
         None => false,
-        Some(h) => ends
-            .iter()
-            .any(|i| i.as_ref().is_none_or(|i| i.t_hit > h || i.t_start > h)),
+        Some(h) => started.is_some() || ends.iter().any(|i| i.as_ref().is_none_or(|i| i.t_hit > h)),
     };
     if !beam.varying && clear && constant_hit && !horizon_inside {
         let e = beam.factor * beam.launch.energy_between(a, b);
@@ -416,6 +499,7 @@ pub(crate) fn leg_energy(
             reflected: e * r,
             transmitted: e * t,
             error: 0.0,
+            reached_by: None,
         };
     }
     // Breakpoints: where the chain's earlier coefficients have kinks (critical angles met
@@ -432,26 +516,44 @@ pub(crate) fn leg_energy(
     }
     if let Some(h) = horizon {
         if horizon_inside {
-            cuts.extend(crossings(&|u| ig.info(u).map(|i| i.t_start - h), a, b));
-            cuts.extend(crossings(&|u| ig.info(u).map(|i| i.t_hit - h), a, b));
+            let splits = monotone_splits(&ig, a, b);
+            cuts.extend(splits.iter().copied());
+            if let Some(v) = &started {
+                cuts.extend(v.iter().flat_map(|&(x, y)| [x, y]));
+            }
+            let hit = |u: f64| ig.info(u).map(|i| i.t_hit - h);
+            cuts.extend(monotone_crossings(&hit, a, b, &splits));
         }
     }
     cuts.sort_by(f64::total_cmp);
     cuts.dedup();
     let mut total = [0.0; 5];
     let mut error = 0.0;
+    let mut reached_by: Vec<(f64, f64)> = Vec::new();
     for w in cuts.windows(2) {
         let (x, y) = (w[0], w[1]);
         if x.partial_cmp(&y) != Some(std::cmp::Ordering::Less) {
             continue;
         }
-        let (m0, m1) = match horizon {
-            Some(h) if horizon_inside => match ig.info(x / 2.0 + y / 2.0) {
-                Some(i) => ((i.t_start <= h) as u8 as f64, (i.t_hit <= h) as u8 as f64),
-                None => (1.0, 1.0),
-            },
-            _ => (1.0, 1.0),
+        let mid = x / 2.0 + y / 2.0;
+        // Rays that did not leave the window by the horizon reach nothing by it.
+        let m0 = match &started {
+            Some(v) => v.iter().any(|&(p, q)| p <= mid && mid <= q) as u8 as f64,
+            None => 1.0,
         };
+        let m1 = match horizon {
+            Some(h) if horizon_inside && m0 > 0.0 => match ig.info(mid) {
+                Some(i) => (i.t_hit <= h) as u8 as f64,
+                None => 1.0,
+            },
+            _ => m0,
+        };
+        if m1 > 0.0 {
+            match reached_by.last_mut() {
+                Some(last) if last.1 == x => last.1 = y,
+                _ => reached_by.push((x, y)),
+            }
+        }
         if m0 == 0.0 && m1 == 0.0 {
             continue;
         }
@@ -470,5 +572,14 @@ pub(crate) fn leg_energy(
         reflected,
         transmitted,
         error,
+        reached_by: horizon_inside.then_some(reached_by),
     }
+}
+
+/// The parts of the disjoint increasing intervals `v` inside `[a, b]`.
+pub(crate) fn clip_intervals(v: &[(f64, f64)], a: f64, b: f64) -> Vec<(f64, f64)> {
+    v.iter()
+        .map(|&(x, y)| (x.max(a), y.min(b)))
+        .filter(|&(x, y)| x < y)
+        .collect()
 }

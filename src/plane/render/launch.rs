@@ -65,11 +65,7 @@ pub(super) fn launches(scene: &Scene) -> Vec<(Launch, ExactFan)> {
                     out.push((
                         Launch {
                             emitter: i,
-                            kind: LaunchKind::Point {
-                                apex: position.clone(),
-                                d0: d0.clone(),
-                                d1: d1.clone(),
-                            },
+                            kind: LaunchKind::point(position.clone(), d0.clone(), d1.clone()),
                             medium,
                             density,
                             density_exact: None,
@@ -108,11 +104,7 @@ pub(super) fn launches(scene: &Scene) -> Vec<(Launch, ExactFan)> {
                     out.push((
                         Launch {
                             emitter: i,
-                            kind: LaunchKind::Point {
-                                apex: position.clone(),
-                                d0: w[0].clone(),
-                                d1: w[1].clone(),
-                            },
+                            kind: LaunchKind::point(position.clone(), w[0].clone(), w[1].clone()),
                             medium,
                             density,
                             density_exact: None,

@@ -394,6 +394,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
             varying: false,
             min_time: 0.0,
             kinks: Arc::new(Vec::new()),
+            started: None,
         });
         next_id += 1;
     }

@@ -5,7 +5,7 @@ use super::BeamLeg;
 use crate::plane::arrival::{arrive_exact, arrive_traced, coefficient_exact, Arrival};
 use crate::plane::beam::{candidates, split_exact, split_traced, Beam, Param, Sub, Undecided};
 use crate::plane::chain::{push, Event, EventKind, Launch};
-use crate::plane::energy::{critical_rays, leg_energy, LegEnergy, WorldBox};
+use crate::plane::energy::{clip_intervals, critical_rays, leg_energy, LegEnergy, WorldBox};
 use crate::plane::fan::ExactFan;
 use crate::plane::geometry::{dot_sign, Point};
 use crate::plane::material::Material;
@@ -351,6 +351,10 @@ pub(super) fn process(ctx: &Ctx, beam: &Beam) -> Out {
                     varying: beam.varying || !clear || !constant,
                     min_time: beam.min_time,
                     kinks: kinks.clone(),
+                    started: le
+                        .reached_by
+                        .as_ref()
+                        .map(|v| Arc::new(clip_intervals(v, ca, cb))),
                 };
                 if ctx.max_bounces.is_some_and(|m| bounces > m) {
                     out.held.push(child);
