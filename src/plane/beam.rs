@@ -437,15 +437,16 @@ fn illinois(
             }
             None => {
                 // The ray through z passes within rounding of p: enclose the cut by the
-                // nearest certified rays on either side of z inside the certified [x, y].
-                let mut d = (y - x) * 1e-12;
+                // nearest certified rays on either side of z inside the certified [x, y],
+                // from a few ulps out (a tight bracket leaves the replay little to trace).
+                let mut d = 4.0 * f64::EPSILON * z.abs().max(f64::MIN_POSITIVE);
                 while d < y - x {
                     let (l, r) = ((z - d).max(x), (z + d).min(y));
                     let (sl, sr) = (side(l), side(r));
                     if sl == Some(sa) && sr.is_some_and(|s| s != sa && s != Ordering::Equal) {
                         return Some((l, r));
                     }
-                    d *= 16.0;
+                    d *= 4.0;
                 }
                 break;
             }

@@ -319,6 +319,9 @@ pub(crate) fn trace<N: Num>(
     u: &N,
 ) -> Option<Traced<N>> {
     let mut r = start(launch, u)?;
+    r.legs.reserve_exact(events.len());
+    r.cos_in.reserve_exact(events.len());
+    r.cos_out.reserve_exact(events.len());
     for e in events {
         step(scene, &mut r, e)?;
     }
