@@ -909,7 +909,7 @@ fn check_index(field: &str, x: &Exact) -> Result<(), WorldError> {
     Ok(())
 }
 
-fn check_coefficients(field: &str, c: &Coefficients) -> Result<(), WorldError> {
+pub(crate) fn check_coefficients(field: &str, c: &Coefficients) -> Result<(), WorldError> {
     check_nonnegative(&format!("{field}.reflectance"), &c.reflectance)?;
     check_nonnegative(&format!("{field}.transmittance"), &c.transmittance)?;
     let sum = c.reflectance.clone() + c.transmittance.clone();

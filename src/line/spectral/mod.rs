@@ -59,12 +59,13 @@ pub use streak::{spectral_streak, SpectralStreak};
 pub use wavelengths::{parse_wavelengths, NAMED_LINES};
 
 use crate::line::world::{
-    fresnel_normal, Coefficients, Emitter, Interface, InterfaceKind, Medium, Observer, World,
+    check_coefficients, fresnel_normal, Coefficients, Emitter, Interface, InterfaceKind, Medium, Observer, World,
     WorldError, WorldSpec,
 };
 use crate::scalar::{format_exact, serde_exact, Exact, Scalar};
 use crate::transport::{check_budget, Budget, Render, TransportError};
-use num_traits::One;
+use crate::sided::TwoSided;
+use num_traits::{One, Signed, Zero};
 use serde::{Deserialize, Serialize};
 
 /// Wavelength-dependent reflectance and transmittance for light from one side.
@@ -110,6 +111,15 @@ pub struct SpectralInterface {
 }
 
 impl SpectralInterface {
+    /// Whether its coefficients depend on the wavelength (a partial interface with a table).
+    pub fn depends_on_wavelength(&self) -> bool {
+        let table = |v: &SpectralValue| matches!(v, SpectralValue::Table { .. });
+        [&self.from_left, &self.from_right]
+            .into_iter()
+            .flatten()
+            .any(|c| table(&c.reflectance) || table(&c.transmittance))
+    }
+
     fn of(position: Exact, kind: SpectralKind) -> Self {
         Self {
             position,
@@ -212,6 +222,12 @@ pub struct SpectralWorldSpec {
     /// The wavelengths (nm) to render when none are given.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub wavelengths: Vec<SerdeExact>,
+    /// None (all static) or one velocity per interface (units of c, |β| < 1, positions at
+    /// t = 0): a spectral world with moving interfaces, rendered by
+    /// [`crate::line::motion::render_motion_spectral`] (media next to a moving interface are
+    /// vacuum; its coefficients are evaluated in its rest frame).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub velocities: Vec<SerdeExact>,
 }
 
 /// An exact number in a JSON list.
@@ -230,7 +246,14 @@ impl SpectralWorldSpec {
             emitters: Vec::new(),
             observers: Vec::new(),
             wavelengths: Vec::new(),
+            velocities: Vec::new(),
         }
+    }
+
+    /// Sets one velocity per interface (builder style).
+    pub fn with_velocities(mut self, velocities: Vec<Exact>) -> Self {
+        self.velocities = velocities.into_iter().map(SerdeExact).collect();
+        self
     }
 
     /// Adds an interface (builder style).
@@ -319,6 +342,27 @@ impl SpectralWorld {
         for (k, w) in spec.wavelengths.iter().enumerate() {
             check_wavelength(&format!("wavelengths[{k}]"), &w.0)?;
         }
+        let n = spec.interfaces.len();
+        if !spec.velocities.is_empty() && spec.velocities.len() != n {
+            return Err(SpectralError::BadModel {
+                field: "velocities".into(),
+                message: format!(
+                    "{} given for {n} interfaces; give none (all static) or one per interface",
+                    spec.velocities.len()
+                ),
+            });
+        }
+        for (i, b) in spec.velocities.iter().enumerate() {
+            if b.0.abs() >= Exact::one() {
+                return Err(SpectralError::BadModel {
+                    field: format!("velocities[{i}]"),
+                    message: format!(
+                        "velocity {} has |β| ≥ 1; an interface must move slower than light (|β| < 1, in units of c)",
+                        format_exact(&b.0)
+                    ),
+                });
+            }
+        }
         let world = SpectralWorld { spec };
         // Structural checks (positions, media count, points) on a wavelength-free skeleton.
         World::new(world.skeleton()).map_err(SpectralError::World)?;
@@ -328,6 +372,52 @@ impl SpectralWorld {
     /// The spec.
     pub fn spec(&self) -> &SpectralWorldSpec {
         &self.spec
+    }
+
+    /// Whether any interface moves (a non-zero velocity).
+    pub fn is_moving(&self) -> bool {
+        self.spec.velocities.iter().any(|b| !b.0.is_zero())
+    }
+
+    /// The coefficients of the partial interface `i` (from each side) at `wavelength`,
+    /// checked (0 ≤ R, T and R + T ≤ 1 there). Other kinds are an error.
+    pub fn coefficients_at(
+        &self,
+        i: usize,
+        wavelength: &Exact,
+    ) -> Result<TwoSided<Coefficients>, SpectralError> {
+        let f = self
+            .spec
+            .interfaces
+            .get(i)
+            .ok_or_else(|| SpectralError::BadModel {
+                field: format!("interfaces[{i}]"),
+                message: format!("no such interface; the world has {}", self.spec.interfaces.len()),
+            })?;
+        let (Some(left), SpectralKind::Partial) = (&f.from_left, f.kind) else {
+            return Err(SpectralError::BadModel {
+                field: format!("interfaces[{i}]"),
+                message: "only a \"partial\" interface has its own coefficients".into(),
+            });
+        };
+        let eval = |side: &str, c: &SpectralCoefficients| -> Result<Coefficients, SpectralError> {
+            let field = format!("interfaces[{i}].{side}");
+            let c = Coefficients::new(
+                c.reflectance.at(&format!("{field}.reflectance"), wavelength)?,
+                c.transmittance.at(&format!("{field}.transmittance"), wavelength)?,
+            );
+            check_coefficients(&field, &c).map_err(|source| SpectralError::AtWavelength {
+                wavelength: format_exact(wavelength),
+                source: Box::new(source),
+            })?;
+            Ok(c)
+        };
+        let l = eval("from_left", left)?;
+        let r = match &f.from_right {
+            Some(c) => eval("from_right", c)?,
+            None => l.clone(),
+        };
+        Ok(TwoSided::new(l, r))
     }
 
     /// The world's name.
@@ -584,6 +674,12 @@ pub fn render_spectral<S: Scalar>(
     check_budget(budget)?;
     if wavelengths.is_empty() {
         return Err(SpectralError::NoWavelengths);
+    }
+    if world.is_moving() {
+        return Err(SpectralError::BadModel {
+            field: "velocities".into(),
+            message: "the world has moving interfaces: render it with line::motion::render_motion_spectral (tprf render)".into(),
+        });
     }
     let mut out = SpectralRender {
         wavelengths: Vec::new(),

@@ -57,6 +57,10 @@
 //! # Ok::<(), tprf::scalar::ParseRationalError>(())
 //! ```
 
+mod engine;
+pub use engine::render_motion;
+
+use crate::line::spectral::{IndexModel, SpectralValue, SpectralWorld};
 use crate::line::world::{ScatteringKernel, World, WorldError, WorldSpec};
 use crate::response::{ImpulseTrain, LayeredImpulse, LayeredTrain};
 use crate::scalar::{format_exact, serde_exact, Exact, Scalar};
@@ -93,12 +97,14 @@ pub struct MotionWorldSpec {
 #[serde(transparent)]
 pub struct Velocity(#[serde(with = "serde_exact")] pub Exact);
 
-/// A validated world with moving interfaces.
+/// A validated world with moving interfaces: a plain [`World`] (positions at t = 0), or a
+/// spectral world ([`SpectralWorld`] with velocities) at one emitted wavelength.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MotionWorld {
     world: World,
     velocities: Vec<Exact>,
     emitted_wavelength: Option<Exact>,
+    spectral: Option<SpectralWorld>,
 }
 
 /// Errors of worlds with moving interfaces.
@@ -150,6 +156,13 @@ pub enum MotionError {
     /// The emitted wavelength is not positive.
     #[error("emitted_wavelength: {0} nm is not positive; it must be > 0")]
     Wavelength(String),
+    /// A spectral model could not be evaluated at a wavelength the light reaches (e.g. a
+    /// table that does not cover a Doppler-shifted wavelength).
+    #[error("{message}")]
+    Spectral {
+        /// The spectral error, naming the field and the wavelength.
+        message: String,
+    },
     /// A budget error.
     #[error(transparent)]
     Transport(#[from] TransportError),
@@ -216,7 +229,82 @@ impl MotionWorld {
             world,
             velocities,
             emitted_wavelength: None,
+            spectral: None,
         })
+    }
+
+    /// A spectral world with moving interfaces (its `velocities`), emitting at `emitted` nm.
+    /// Media on both sides of a moving interface must be vacuum at every wavelength (a
+    /// constant index 1 and a constant transmittance 1; the exterior too at an end); the
+    /// interface's own coefficients may depend on the wavelength and are evaluated at the
+    /// wavelength seen in its rest frame. With no velocity this renders like
+    /// [`crate::line::spectral::render_spectral`] at `emitted`.
+    pub fn spectral(world: SpectralWorld, emitted: &Exact) -> Result<Self, MotionError> {
+        if !emitted.is_positive() {
+            return Err(MotionError::Wavelength(format_exact(emitted)));
+        }
+        let base = world.world_at(emitted).map_err(|e| MotionError::Spectral {
+            message: e.to_string(),
+        })?;
+        let spec = world.spec();
+        let velocities: Vec<Exact> = spec.velocities.iter().map(|v| v.0.clone()).collect();
+        let n = spec.interfaces.len();
+        let vacuum = |m: &IndexModel| matches!(m, IndexModel::Constant { n } if n.is_one());
+        let clear = |v: &SpectralValue| matches!(v, SpectralValue::Constant(t) if t.is_one());
+        for (i, b) in velocities.iter().enumerate() {
+            if b.is_zero() {
+                continue;
+            }
+            for side in [i.checked_sub(1), (i + 1 < n).then_some(i)] {
+                let (ok, field, medium) = match side {
+                    Some(j) => match spec.media.get(j) {
+                        Some(m) => (
+                            vacuum(&m.index) && clear(&m.transmittance),
+                            format!("media[{j}]"),
+                            format!("media[{j}]"),
+                        ),
+                        None => (true, String::new(), String::new()),
+                    },
+                    None => (
+                        vacuum(&spec.exterior_index),
+                        "exterior_index".to_string(),
+                        "the exterior".to_string(),
+                    ),
+                };
+                if !ok {
+                    return Err(MotionError::MovingNextToMedium {
+                        field,
+                        interface: i,
+                        velocity: format_exact(b),
+                        medium: format!("{medium} (a constant index 1 and transmittance 1 at every wavelength)"),
+                    });
+                }
+            }
+        }
+        let mut w = Self::new(base.spec().clone(), velocities)?;
+        w.emitted_wavelength = Some(emitted.clone());
+        w.spectral = Some(world);
+        Ok(w)
+    }
+
+    /// The same world emitting at `nm` instead (spectral worlds are resolved again there).
+    pub fn at_wavelength(&self, nm: &Exact) -> Result<Self, MotionError> {
+        match &self.spectral {
+            Some(s) => Self::spectral(s.clone(), nm),
+            None => {
+                if !nm.is_positive() {
+                    return Err(MotionError::Wavelength(format_exact(nm)));
+                }
+                let mut w = self.clone();
+                w.emitted_wavelength = Some(nm.clone());
+                Ok(w)
+            }
+        }
+    }
+
+    /// The spectral world, for spectral worlds with moving interfaces.
+    pub fn spectral_world(&self) -> Option<&SpectralWorld> {
+        self.spectral.as_ref()
     }
 
     /// Validates a [`MotionWorldSpec`].
@@ -249,9 +337,10 @@ impl MotionWorld {
         self.emitted_wavelength.as_ref()
     }
 
-    /// Sets the emitted wavelength (nm), builder style (ignored unless positive).
+    /// Sets the emitted wavelength (nm), builder style (ignored unless positive; for a
+    /// spectral world use [`MotionWorld::at_wavelength`], which resolves the media again).
     pub fn with_emitted_wavelength(mut self, nm: Exact) -> Self {
-        if nm.is_positive() {
+        if nm.is_positive() && self.spectral.is_none() {
             self.emitted_wavelength = Some(nm);
         }
         self
@@ -353,6 +442,11 @@ pub struct MotionRender<S> {
     pub doppler: Vec<Vec<DopplerTerm<S>>>,
     /// The emitted wavelength (nm), if the world gives one.
     pub emitted_wavelength: Option<Exact>,
+    /// Spectral worlds: how many rest-frame wavelengths of wavelength-dependent moving
+    /// interfaces were rounded to the nearest `f64` (taken exactly from there), because the
+    /// reflection's Doppler factor d is not the square of a rational (λ_rest = λ/√d). 0 means
+    /// every coefficient is the exact value of its model.
+    pub approximate_rest_wavelengths: usize,
 }
 
 impl<S: Scalar> MotionRender<S> {
@@ -457,428 +551,58 @@ impl<S: Scalar> MotionRender<S> {
     }
 }
 
-type Key = (usize, i8, u32, Exact); // interface, direction (+1/−1), bounces, doppler
 
-/// Where pending energy settles.
-#[derive(Debug, Clone, Copy)]
-enum Settle {
-    /// Absorbed by the medium of this cell.
-    Medium,
-    /// Escaped through this (virtual end) interface.
-    Escape,
-}
-
-struct Engine<'a> {
-    w: &'a MotionWorld,
-    budget: &'a Budget,
-    frontier: BTreeMap<Exact, HashMap<Key, Exact>>,
-    /// Energy that reaches a medium or leaves the world after the moment it was launched
-    /// (behind virtual interfaces): booked when the run's time reaches it, as the static
-    /// engine does, so a horizon leaves it in flight.
-    pending: BTreeMap<Exact, Vec<(Settle, usize, Exact)>>,
-    absorbed_interface: Vec<Exact>,
-    absorbed_medium: Vec<Exact>,
-    escaped: Vec<Exact>,
-    work: Vec<Exact>,
-    parked: Exact,
-    seen: Vec<HashMap<(Exact, u32, Exact), Exact>>,
-    terms: usize,
-    events: u64,
-    peak: usize,
-}
-
-impl Engine<'_> {
-    /// The estimated memory of the run, for [`Budget::max_memory`]: every live wavefront
-    /// (the peak so far) and every stored term at [`memory::TERM_BYTES`] plus three times the
-    /// digits of the current weight and its Doppler factor (those of the latest, deepest
-    /// level: weights and factors only grow with the bounce count).
-    fn memory_estimate(&self, weight: &Exact, doppler: &Exact) -> u64 {
-        let bytes = |x: &Exact| (x.numer().bits() + x.denom().bits()).div_ceil(8);
-        let per = memory::TERM_BYTES + 3 * (bytes(weight) + bytes(doppler));
-        ((self.peak + self.terms) as u64).saturating_mul(per)
-    }
-
-    fn live(&self) -> usize {
-        self.frontier.values().map(|m| m.len()).sum()
-    }
-
-    /// Light of energy `weight` leaves `x` at `t` in direction `s` inside cell `cell`; it is
-    /// read by observers, loses energy to media and arrives at the next real interface (or
-    /// leaves the world).
-    #[allow(clippy::too_many_arguments)]
-    fn propagate(
-        &mut self,
-        mut x: Exact,
-        mut t: Exact,
-        s: i8,
-        mut cell: usize,
-        level: u32,
-        doppler: &Exact,
-        mut weight: Exact,
-    ) {
-        let world = &self.w.world;
-        let n = world.interfaces().len();
-        let launched = t.clone();
-        loop {
-            let k = if s > 0 { cell + 1 } else { cell };
-            let medium = &world.media()[cell];
-            let index = &medium.index;
-            let inv = Exact::one() / index.clone();
-            let sign = Exact::from_integer(s.into());
-            let p = &world.interfaces()[k].position;
-            let beta = &self.w.velocities[k];
-            let tm = (p.clone() - x.clone() + sign.clone() * t.clone() * inv.clone())
-                / (sign.clone() * inv - beta.clone());
-            let xm = p.clone() + beta.clone() * tm.clone();
-            for (o, ob) in world.observers().iter().enumerate() {
-                let between = if s > 0 {
-                    ob.position > x && ob.position < xm
-                } else {
-                    ob.position < x && ob.position > xm
-                };
-                let sensitivity = if s > 0 { &ob.from_left } else { &ob.from_right };
-                if !between || sensitivity.is_zero() || weight.is_zero() {
-                    continue;
-                }
-                let at = t.clone() + index.clone() * (ob.position.clone() - x.clone()).abs();
-                if self.budget.horizon.as_ref().is_some_and(|h| at > *h) {
-                    continue;
-                }
-                let e = weight.clone() * sensitivity.clone();
-                let entry = self.seen[o].entry((at, level, doppler.clone()));
-                match entry {
-                    std::collections::hash_map::Entry::Occupied(mut v) => *v.get_mut() += e,
-                    std::collections::hash_map::Entry::Vacant(v) => {
-                        v.insert(e);
-                        self.terms += 1;
-                    }
-                }
-            }
-            if !medium.transmittance.is_one() {
-                let lost = weight.clone() * (Exact::one() - medium.transmittance.clone());
-                if t == launched {
-                    self.absorbed_medium[cell] += lost;
-                } else if !lost.is_zero() {
-                    // Entered through a virtual interface at t: booked when t is reached.
-                    self.pending
-                        .entry(t.clone())
-                        .or_default()
-                        .push((Settle::Medium, cell, lost));
-                }
-                weight *= &medium.transmittance;
-            }
-            match &world.kernels()[k] {
-                ScatteringKernel::Identity => {
-                    let next = if s > 0 {
-                        (k + 1 < n).then_some(k)
-                    } else {
-                        k.checked_sub(1)
-                    };
-                    match next {
-                        Some(c) => {
-                            cell = c;
-                            x = xm;
-                            t = tm;
-                        }
-                        None => {
-                            // Leaves the world through a virtual end at tm: booked then.
-                            if !weight.is_zero() {
-                                self.pending.entry(tm).or_default().push((
-                                    Settle::Escape,
-                                    k,
-                                    weight,
-                                ));
-                            }
-                            return;
-                        }
-                    }
-                }
-                _ => {
-                    if !weight.is_zero() {
-                        let slot = self.frontier.entry(tm).or_default();
-                        *slot
-                            .entry((k, s, level, doppler.clone()))
-                            .or_insert_with(Exact::zero) += weight;
-                    }
-                    return;
-                }
-            }
-        }
-    }
-
-    /// Light leaving interface `j` at `t` in direction `s`.
-    fn depart(&mut self, j: usize, t: &Exact, s: i8, level: u32, doppler: &Exact, weight: Exact) {
-        let n = self.w.world.interfaces().len();
-        let cell = if s > 0 {
-            (j + 1 < n).then_some(j)
-        } else {
-            j.checked_sub(1)
-        };
-        match cell {
-            Some(c) => self.propagate(
-                self.w.position(j, t),
-                t.clone(),
-                s,
-                c,
-                level,
-                doppler,
-                weight,
-            ),
-            None => self.escaped[j] += weight,
-        }
-    }
-
-    fn scatter(&mut self, t: &Exact, key: Key, weight: Exact) {
-        let (j, s, bounces, doppler) = key;
-        self.events += 1;
-        match &self.w.world.kernels()[j] {
-            ScatteringKernel::Escape | ScatteringKernel::Identity => self.escaped[j] += weight,
-            ScatteringKernel::Scatter(sides) => {
-                if self.budget.max_bounces.is_some_and(|m| bounces >= m) {
-                    self.parked += weight;
-                    return;
-                }
-                // Light travelling right (s > 0) arrives along the normal, on the left side.
-                let c = sides.arriving(s > 0);
-                let level = bounces + 1;
-                self.absorbed_interface[j] += weight.clone() * c.absorptance();
-                let beta = Exact::from_integer(s.into()) * self.w.velocities[j].clone();
-                let d = (Exact::one() - beta.clone()) / (Exact::one() + beta);
-                let reflected = weight.clone() * c.reflectance.clone();
-                self.work[j] += reflected.clone() * (d.clone() - Exact::one());
-                if !reflected.is_zero() {
-                    let dop = doppler.clone() * d.clone();
-                    self.depart(j, t, -s, level, &dop, reflected * d);
-                }
-                let transmitted = weight * c.transmittance.clone();
-                if !transmitted.is_zero() {
-                    self.depart(j, t, s, level, &doppler, transmitted);
-                }
-            }
-        }
-    }
-
-    fn in_flight(&self) -> Exact {
-        let mut total = self.parked.clone();
-        for p in self.pending.values().flatten() {
-            total += &p.2;
-        }
-        for m in self.frontier.values() {
-            for w in m.values() {
-                total += w;
-            }
-        }
-        total
-    }
-
-    fn run(&mut self) -> StopReason {
-        let one = Exact::one();
-        for e in self.w.world.emitters() {
-            let cell = self
-                .w
-                .world
-                .medium_at(&e.position)
-                .expect("validated: emitters lie inside a medium");
-            for (s, energy) in [(-1i8, &e.to_left), (1, &e.to_right)] {
-                if !energy.is_zero() {
-                    self.propagate(
-                        e.position.clone(),
-                        e.start_time.clone(),
-                        s,
-                        cell,
-                        0,
-                        &one,
-                        energy.clone(),
-                    );
-                }
-            }
-        }
-        self.peak = self.live();
-        let threshold = self.budget.energy_threshold.clone();
-        loop {
-            let next_event = self.frontier.first_key_value().map(|(t, _)| t.clone());
-            let next_settle = self.pending.first_key_value().map(|(t, _)| t.clone());
-            let next = match (&next_event, &next_settle) {
-                (Some(a), Some(b)) => a.min(b).clone(),
-                (Some(a), None) => a.clone(),
-                (None, Some(b)) => b.clone(),
-                (None, None) => {
-                    return if self.parked.is_zero() {
-                        StopReason::Exhausted
-                    } else {
-                        StopReason::BounceLimit
-                    };
-                }
-            };
-            if self.budget.horizon.as_ref().is_some_and(|h| next > *h) {
-                return StopReason::Horizon;
-            }
-            // Settlements first: they are booked whatever budget binds at this time.
-            if next_settle.as_ref() == Some(&next) {
-                let (_, due) = self.pending.pop_first().expect("non-empty");
-                for (kind, site, w) in due {
-                    match kind {
-                        Settle::Medium => self.absorbed_medium[site] += w,
-                        Settle::Escape => self.escaped[site] += w,
-                    }
-                }
-            }
-            if next_event.as_ref() != Some(&next) {
-                continue;
-            }
-            let (t, batch) = self.frontier.pop_first().expect("non-empty");
-            let mut batch: Vec<(Key, Exact)> = batch.into_iter().collect();
-            batch.sort_by(|a, b| {
-                (a.0 .0, a.0 .1, a.0 .2, &a.0 .3).cmp(&(b.0 .0, b.0 .1, b.0 .2, &b.0 .3))
-            });
-            let mut rest = batch.into_iter();
-            while let Some((key, weight)) = rest.next() {
-                let stop = if threshold.as_ref().is_some_and(|th| {
-                    // In flight now: what is still to be processed plus this entry.
-                    let mut flying = self.in_flight() + weight.clone();
-                    for (_, w) in rest.clone() {
-                        flying += w;
-                    }
-                    flying <= *th
-                }) {
-                    Some(StopReason::EnergyThreshold)
-                } else if self.events >= self.budget.max_events {
-                    Some(StopReason::EventLimit)
-                } else if self.budget.max_terms.is_some_and(|m| self.terms >= m) {
-                    Some(StopReason::TermLimit)
-                } else if self
-                    .budget
-                    .max_memory
-                    .is_some_and(|m| self.memory_estimate(&weight, &key.3) > m)
-                {
-                    Some(StopReason::MemoryLimit)
-                } else {
-                    None
-                };
-                if let Some(reason) = stop {
-                    let slot = self.frontier.entry(t.clone()).or_default();
-                    slot.insert(key, weight);
-                    for (k, w) in rest {
-                        slot.insert(k, w);
-                    }
-                    return reason;
-                }
-                self.scatter(&t, key, weight);
-                self.peak = self.peak.max(self.live() + rest.len());
-            }
-        }
-    }
-}
-
-/// Renders a world with moving interfaces, exactly, until a budget binds (crossings are
-/// checked up to the horizon first).
-pub fn render_motion<S: Scalar>(
+/// Renders a world with moving interfaces once per emitted wavelength (nm), each as
+/// [`render_motion`] of [`MotionWorld::at_wavelength`]: for a spectral world the media and
+/// static interfaces are resolved at each term's lab wavelength λ₀/D and the coefficients of
+/// moving interfaces at the wavelength seen in their rest frame.
+pub fn render_motion_spectral<S: Scalar>(
     world: &MotionWorld,
+    wavelengths: &[Exact],
     budget: &Budget,
-) -> Result<MotionRender<S>, MotionError> {
-    check_budget(budget)?;
-    world.check_crossings(budget.horizon.as_ref())?;
-    let n = world.world.interfaces().len();
-    let mut engine = Engine {
-        w: world,
-        budget,
-        frontier: BTreeMap::new(),
-        pending: BTreeMap::new(),
-        absorbed_interface: vec![Exact::zero(); n],
-        absorbed_medium: vec![Exact::zero(); world.world.media().len()],
-        escaped: vec![Exact::zero(); n],
-        work: vec![Exact::zero(); n],
-        parked: Exact::zero(),
-        seen: vec![HashMap::new(); world.world.observers().len()],
-        terms: 0,
-        events: 0,
-        peak: 0,
-    };
-    let reason = engine.run();
-    let conv = |v: &[Exact]| v.iter().map(S::from_exact).collect::<Vec<S>>();
-    let mut ledger = EnergyLedger::line(
-        S::from_exact(&world.world.emitted_energy()),
-        conv(&engine.absorbed_interface),
-        conv(&engine.absorbed_medium),
-        conv(&engine.escaped),
-        S::from_exact(&engine.in_flight()),
-    );
-    if world.velocities.iter().any(|b| !b.is_zero()) {
-        ledger.work = engine
-            .work
-            .iter()
-            .enumerate()
-            .map(|(i, w)| Account {
-                element: Element::Interface(i),
-                energy: S::from_exact(w),
-            })
-            .collect();
-    }
-    let complete_until = match reason {
-        StopReason::Exhausted | StopReason::BounceLimit => None,
-        StopReason::Horizon => budget.horizon.clone(),
-        _ => {
-            let e = engine.frontier.first_key_value().map(|(t, _)| t.clone());
-            let p = engine.pending.first_key_value().map(|(t, _)| t.clone());
-            match (e, p) {
-                (Some(a), Some(b)) => Some(a.min(b)),
-                (a, b) => a.or(b),
-            }
-        }
-    };
-    let mut doppler = Vec::new();
-    let mut tprfs = Vec::new();
-    for (o, seen) in world.world.observers().iter().zip(&engine.seen) {
-        let mut terms: Vec<DopplerTerm<S>> = seen
-            .iter()
-            .filter(|(_, w)| !w.is_zero())
-            .map(|((t, b, d), w)| DopplerTerm {
-                time: t.clone(),
-                bounces: *b,
-                doppler: d.clone(),
-                weight: S::from_exact(w),
-            })
-            .collect();
-        terms.sort_by(|a, b| {
-            (&a.time, a.bounces, &a.doppler).cmp(&(&b.time, b.bounces, &b.doppler))
+) -> Result<Vec<MotionRender<S>>, MotionError> {
+    if wavelengths.is_empty() {
+        return Err(MotionError::Spectral {
+            message: "wavelengths: none given; pass a list in nm (e.g. 450,550,650) or a band"
+                .into(),
         });
-        // The merged train sums exactly, then converts.
-        let mut merged: BTreeMap<(Exact, u32), Exact> = BTreeMap::new();
-        for ((t, b, _), w) in seen {
-            *merged.entry((t.clone(), *b)).or_insert_with(Exact::zero) += w;
-        }
-        tprfs.push(Tprf::impulses(
-            &o.name,
-            LayeredTrain::from_terms(
-                merged
-                    .into_iter()
-                    .map(|((time, bounces), w)| LayeredImpulse {
-                        time,
-                        bounces,
-                        weight: S::from_exact(&w),
-                    })
-                    .collect(),
-            ),
-        ));
-        doppler.push(terms);
     }
-    Ok(MotionRender {
-        render: Render {
-            mode: S::MODE,
-            dimension: 1,
-            tprfs,
-            ledger,
-            stop: Stop {
-                reason,
-                events: engine.events,
-                peak_live_wavefronts: engine.peak,
-                complete_until,
-            },
-            time_quantum: None,
-        },
-        doppler,
-        emitted_wavelength: world.emitted_wavelength.clone(),
-    })
+    wavelengths
+        .iter()
+        .enumerate()
+        .map(|(k, l)| {
+            if !l.is_positive() {
+                return Err(MotionError::Spectral {
+                    message: format!(
+                        "wavelengths[{k}]: wavelength {} nm is not positive; wavelengths must be > 0",
+                        format_exact(l)
+                    ),
+                });
+            }
+            render_motion(&world.at_wavelength(l)?, budget)
+        })
+        .collect()
+}
+
+/// Observer `observer`'s terms of every render in `renders` (e.g. one per emitted wavelength,
+/// as a panchromatic detector with a flat spectral response sees them) measured with
+/// `sensor` through [`Sensor::measure_stretched`]: each term's light pulse stretched by 1/D.
+/// One render gives [`MotionRender::measure`].
+pub fn measure_renders<S: Scalar>(
+    renders: &[MotionRender<S>],
+    observer: usize,
+    sensor: &Sensor,
+    seed: u64,
+) -> Result<Measurement, MotionError> {
+    let first = renders.first().ok_or_else(|| MotionError::Measure {
+        field: "renders".into(),
+        message: "no render to measure".into(),
+    })?;
+    let mut terms = Vec::new();
+    for r in renders {
+        terms.extend(r.observer_terms(observer)?.iter());
+    }
+    first.measure_terms(terms.into_iter(), sensor, seed)
 }
 
 /// The Doppler factor D = (1 − sβ)/(1 + sβ) of a reflection of light travelling in direction
