@@ -79,7 +79,7 @@ impl Engine<'_> {
         }
         let emitted = self.w.emitted_wavelength.as_ref().expect("spectral worlds emit at λ₀");
         let lab = emitted.clone() / doppler.clone();
-        let w = Rc::new(spectral.world_at(&lab).map_err(|e| MotionError::Spectral {
+        let w = Rc::new(spectral.lab_world_at(&lab).map_err(|e| MotionError::Spectral {
             message: format!(
                 "light Doppler-shifted by D = {} (at {} nm): {e}",
                 format_exact(doppler),

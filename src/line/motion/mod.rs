@@ -243,7 +243,7 @@ impl MotionWorld {
         if !emitted.is_positive() {
             return Err(MotionError::Wavelength(format_exact(emitted)));
         }
-        let base = world.world_at(emitted).map_err(|e| MotionError::Spectral {
+        let base = world.lab_world_at(emitted).map_err(|e| MotionError::Spectral {
             message: e.to_string(),
         })?;
         let spec = world.spec();

@@ -475,6 +475,18 @@ impl SpectralWorld {
     /// group indices (delays), Fresnel interfaces carry the coefficients of the phase
     /// indices, spectral values are evaluated.
     pub fn world_at(&self, wavelength: &Exact) -> Result<World, SpectralError> {
+        self.resolve(wavelength, false)
+    }
+
+    /// [`SpectralWorld::world_at`] for the light of a world with moving interfaces: the
+    /// wavelength-dependent coefficients of moving interfaces are not evaluated (they are
+    /// taken in the interface's rest frame, see [`SpectralWorld::coefficients_at`]) and stand
+    /// as R = 0, T = 1 in the resolved world.
+    pub fn lab_world_at(&self, wavelength: &Exact) -> Result<World, SpectralError> {
+        self.resolve(wavelength, true)
+    }
+
+    fn resolve(&self, wavelength: &Exact, skip_moving: bool) -> Result<World, SpectralError> {
         check_wavelength("wavelength", wavelength)?;
         let (media, exterior) = self.dispersion(wavelength)?;
         let n = self.spec.interfaces.len();
@@ -495,6 +507,13 @@ impl SpectralWorld {
                             from_right: None,
                         },
                     }
+                }
+                SpectralKind::Partial
+                    if skip_moving
+                        && f.depends_on_wavelength()
+                        && self.spec.velocities.get(i).is_some_and(|b| !b.0.is_zero()) =>
+                {
+                    Interface::partial(p, Exact::zero(), Exact::one())
                 }
                 SpectralKind::Partial => {
                     let eval = |side: &str,
