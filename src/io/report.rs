@@ -122,6 +122,15 @@ pub struct TermReport {
     pub bounces: u32,
     /// The weight.
     pub weight: Number,
+    /// Worlds with moving interfaces: the term's Doppler factor D, the product of the factors
+    /// (1 − sβ)/(1 + sβ) of its reflections: its frequency (and energy per photon) relative
+    /// to the emitted light; its pulse is stretched by 1/D.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub doppler: Option<Number>,
+    /// Worlds with moving interfaces that emit at a wavelength: the term's wavelength λ₀/D
+    /// (nm).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wavelength: Option<Number>,
 }
 
 /// A continuous term in a report (a typed entry; see [`ContinuousReport`]).
@@ -311,6 +320,22 @@ pub struct WavelengthReport {
     pub stop: Stop,
     /// Its ledger.
     pub ledger: LedgerReport,
+    /// Worlds with moving interfaces: how many rest-frame wavelengths were rounded to `f64`
+    /// (see [`crate::line::motion::MotionRender::approximate_rest_wavelengths`]; absent when
+    /// none was).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub approximate_rest_wavelengths: usize,
+}
+
+/// One wavelength of a render, before it is written into a report.
+struct Part<W: Scalar> {
+    wavelength: Exact,
+    report: RenderReport,
+    dispersion: Vec<crate::line::spectral::Dispersion>,
+    approximate: usize,
+    render_stop: Stop,
+    ledger: EnergyLedger<W>,
+    time_quantum: Option<Exact>,
 }
 
 /// A medium's indices at one wavelength, in a report.
@@ -461,6 +486,8 @@ impl RenderReport {
                         time: TimeReport::of(&t.time),
                         bounces: t.bounces,
                         weight: Number::of(&t.weight),
+                        doppler: None,
+                        wavelength: None,
                     })
                     .collect(),
                 continuous,
@@ -515,40 +542,146 @@ impl RenderReport {
         budget: &Budget,
         render: &crate::line::spectral::SpectralRender<W>,
     ) -> Result<Self, ReportError> {
+        let mut parts = Vec::new();
+        for (k, r) in render.renders.iter().enumerate() {
+            parts.push(Part {
+                wavelength: render.wavelengths[k].clone(),
+                report: Self::new(name, budget, r, None)?,
+                dispersion: render.dispersion.get(k).cloned().unwrap_or_default(),
+                approximate: 0,
+                render_stop: r.stop.clone(),
+                ledger: r.ledger.clone(),
+                time_quantum: r.time_quantum.clone(),
+            });
+        }
+        Self::of_parts(name, budget, parts)
+    }
+
+    /// The report of a world with moving interfaces: each term carries its Doppler factor
+    /// (`doppler`) and, when the world emits at a wavelength, its wavelength λ₀/D
+    /// (`wavelength`); the ledger has the work of each moving interface (`work_by`).
+    ///
+    /// One render with `by_wavelength` false gives a plain report (no `spectral` section).
+    /// Otherwise (a render per emitted wavelength, as
+    /// [`crate::line::motion::render_motion_spectral`] gives) it is laid out as
+    /// [`RenderReport::spectral`]: one train per wavelength and observer, a `spectral`
+    /// section (media indices at the emitted wavelength for spectral worlds), the summed
+    /// ledger.
+    ///
+    /// # Example
+    /// A mirror at 1 receding at β = 1/3: its echo has D = 1/2, so 1000 nm for 500 nm light.
+    /// ```
+    /// use tprf::io::RenderReport;
+    /// use tprf::line::motion::{render_motion, MotionWorld};
+    /// use tprf::line::{Emitter, Interface, Observer, WorldSpec};
+    /// use tprf::{Budget, Exact, parse_exact as q};
+    /// let spec = WorldSpec::new("receding mirror")
+    ///     .interface(Interface::boundary(q("-1")?))
+    ///     .interface(Interface::partial(q("1")?, q("1")?, q("0")?))
+    ///     .emitter(Emitter::new(q("0")?, q("0")?, q("1")?))
+    ///     .observer(Observer::new("o", q("1/2")?, q("0")?, q("1")?));
+    /// let world = MotionWorld::new(spec, vec![q("0")?, q("1/3")?])?.with_emitted_wavelength(q("500")?);
+    /// let budget = Budget::new();
+    /// let r = render_motion::<Exact>(&world, &budget)?;
+    /// let report = RenderReport::motion("receding mirror", &budget, &[r], false)?;
+    /// let term = &report.observers[0].terms[0];
+    /// assert_eq!(term.doppler.as_ref().unwrap().exact.as_deref(), Some("1/2"));
+    /// assert_eq!(term.wavelength.as_ref().unwrap().exact.as_deref(), Some("1000"));
+    /// assert_eq!(report.ledger.work_by[1].energy.exact.as_deref(), Some("-1/2"));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn motion<W: Scalar>(
+        name: &str,
+        budget: &Budget,
+        renders: &[crate::line::motion::MotionRender<W>],
+        by_wavelength: bool,
+    ) -> Result<Self, ReportError> {
+        let mut parts = Vec::new();
+        for r in renders {
+            let mut one = Self::new(name, budget, &r.render, None)?;
+            for (o, terms) in one.observers.iter_mut().zip(&r.doppler) {
+                o.terms = terms
+                    .iter()
+                    .map(|t| TermReport {
+                        time: TimeReport::of(&t.time),
+                        bounces: t.bounces,
+                        weight: Number::of(&t.weight),
+                        doppler: Some(Number::of(&t.doppler)),
+                        wavelength: r
+                            .emitted_wavelength
+                            .as_ref()
+                            .map(|l| Number::of(&t.wavelength(l))),
+                    })
+                    .collect();
+            }
+            if !by_wavelength && renders.len() == 1 {
+                return Ok(one);
+            }
+            let wavelength = r
+                .emitted_wavelength
+                .clone()
+                .ok_or_else(|| ReportError::Parse {
+                    path: "emitted_wavelength".into(),
+                    message: "a render per wavelength needs each render's emitted wavelength"
+                        .into(),
+                })?;
+            parts.push(Part {
+                wavelength,
+                report: one,
+                dispersion: r.dispersion.clone(),
+                approximate: r.approximate_rest_wavelengths,
+                render_stop: r.render.stop.clone(),
+                ledger: r.render.ledger.clone(),
+                time_quantum: r.render.time_quantum.clone(),
+            });
+        }
+        Self::of_parts(name, budget, parts)
+    }
+
+    /// One report of the renders at several wavelengths (see [`RenderReport::spectral`]).
+    fn of_parts<W: Scalar>(
+        name: &str,
+        budget: &Budget,
+        parts: Vec<Part<W>>,
+    ) -> Result<Self, ReportError> {
         let mut observers = Vec::new();
         let mut spectral = Vec::new();
         let mut stop: Option<Stop> = None;
         let (mut events, mut peak) = (0u64, 0usize);
-        for (k, r) in render.renders.iter().enumerate() {
-            let wavelength = Number::of(&render.wavelengths[k]);
-            let one = Self::new(name, budget, r, None)?;
-            for mut o in one.observers {
+        let quantum = parts.first().and_then(|p| p.time_quantum.clone());
+        let same_quantum = parts.iter().all(|p| p.time_quantum == quantum);
+        let ledgers: Vec<EnergyLedger<W>> = parts.iter().map(|p| p.ledger.clone()).collect();
+        for part in parts {
+            let wavelength = Number::of(&part.wavelength);
+            for mut o in part.report.observers {
                 o.wavelength = Some(wavelength.clone());
                 observers.push(o);
             }
-            let media = render.dispersion.get(k).map(Vec::as_slice).unwrap_or(&[]);
+            let r_stop = part.render_stop;
             spectral.push(WavelengthReport {
                 wavelength,
-                exact_indices: media.iter().all(|d| d.exact),
-                media: media
+                exact_indices: part.dispersion.iter().all(|d| d.exact),
+                media: part
+                    .dispersion
                     .iter()
                     .map(|d| DispersionReport {
                         n: Number::of(&d.n),
                         n_g: Number::of(&d.n_g),
                     })
                     .collect(),
-                stop: r.stop.clone(),
-                ledger: one.ledger,
+                stop: r_stop.clone(),
+                ledger: part.report.ledger,
+                approximate_rest_wavelengths: part.approximate,
             });
-            events = events.saturating_add(r.stop.events);
-            peak = peak.max(r.stop.peak_live_wavefronts);
-            let earlier = match (&stop, &r.stop.complete_until) {
+            events = events.saturating_add(r_stop.events);
+            peak = peak.max(r_stop.peak_live_wavefronts);
+            let earlier = match (&stop, &r_stop.complete_until) {
                 (None, _) => true,
                 (Some(s), Some(c)) => s.complete_until.as_ref().is_none_or(|b| c < b),
                 (Some(_), None) => false,
             };
             if earlier {
-                stop = Some(r.stop.clone());
+                stop = Some(r_stop);
             }
         }
         let mut stop = stop.ok_or_else(|| ReportError::Parse {
@@ -557,9 +690,7 @@ impl RenderReport {
         })?;
         stop.events = events;
         stop.peak_live_wavefronts = peak;
-        let quantum = render.renders[0].time_quantum.clone();
-        let same_quantum = render.renders.iter().all(|r| r.time_quantum == quantum);
-        let ledgers: Vec<&EnergyLedger<W>> = render.renders.iter().map(|r| &r.ledger).collect();
+        let ledgers: Vec<&EnergyLedger<W>> = ledgers.iter().collect();
         Ok(Self {
             format: RENDER_FORMAT.to_string(),
             dimension: 1,

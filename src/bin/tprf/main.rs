@@ -8,6 +8,7 @@ mod plane;
 mod solve;
 mod spectral;
 mod ui;
+mod worlds;
 
 use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
@@ -37,7 +38,9 @@ enum Command {
     ///
     /// A 2D scene (`"dimension": 2`) gives one TPRF per point observer and per camera
     /// pixel, with exact or certified times and f64 weights (--f64 and --no-steady do not
-    /// apply).
+    /// apply). A world with moving interfaces (`{"world": …, "velocities": […]}`) gives
+    /// every term its Doppler factor and the work in the ledger; a spectral world one train
+    /// per wavelength and observer (--wavelengths).
     Render {
         /// The world file (JSON; see the README for the format): a 1D world or a 2D scene.
         world: PathBuf,
@@ -61,6 +64,11 @@ enum Command {
         /// original 1D `tprf-render/1`).
         #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(1..=2))]
         report_format: u8,
+        /// Spectral worlds and worlds with moving interfaces: the (emitted) wavelengths in nm,
+        /// a list (450,550,F), a band START:END:COUNT or `visible`. Default: a spectral
+        /// world's own `wavelengths`, else `visible`; a moving world's `emitted_wavelength`.
+        #[arg(long)]
+        wavelengths: Option<String>,
         /// Write to this file instead of standard output (`-` is standard output; see the
         /// README for what happens at devices, FIFOs and links).
         #[arg(long, short)]
@@ -306,12 +314,34 @@ fn run(cli: Cli) -> Result<(), String> {
             closed_form,
             max_degree,
             report_format,
+            wavelengths,
             output,
         } => {
             let (outputs, id) = single_output(&[&world], &output)?;
             let text = tprf::io::json::read_input(&world).map_err(|e| e.to_string())?;
             if tprf::plane::is_scene_json(&text) {
+                if wavelengths.is_some() {
+                    return Err("--wavelengths: a 2D scene is not spectral".into());
+                }
                 return plane::render_cmd(&world, &text, &budget, report_format, outputs, id);
+            }
+            if let Some(kind) = worlds::detect(&world, &text)? {
+                if closed_form || report_format != 2 {
+                    return Err(format!(
+                        "{}: {} is for plain 1D worlds; this is a spectral world or one with moving interfaces (tprf-render/2 only)",
+                        world.display(),
+                        if closed_form { "--closed-form" } else { "--report-format 1" }
+                    ));
+                }
+                let budget = budget.budget()?;
+                let text = worlds::render_report(&kind, wavelengths.as_deref(), &budget, f64)?;
+                return finish(outputs, id, text);
+            }
+            if wavelengths.is_some() {
+                return Err(format!(
+                    "--wavelengths: {} is a plain 1D world (no index models or velocities); it is the same at every wavelength",
+                    world.display()
+                ));
             }
             let world = tprf::io::parse_world_file(&world, &text).map_err(|e| e.to_string())?;
             let budget = budget.budget()?;

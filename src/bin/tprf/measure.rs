@@ -103,6 +103,12 @@ pub struct MeasureArgs {
     /// With --closed-form or --complete: the largest degree of Q (in quanta) to accept.
     #[arg(long, default_value_t = tprf::line::closed_form::DEFAULT_MAX_DEGREE)]
     pub(crate) max_degree: usize,
+    /// Spectral worlds and worlds with moving interfaces: the emitted wavelengths in nm (a
+    /// list 450,550,F, a band START:END:COUNT, or `visible`), measured together as by a
+    /// detector with a flat spectral response. Default: the world's own (a spectral world's
+    /// `wavelengths`, else `visible`; a moving world's `emitted_wavelength`).
+    #[arg(long)]
+    pub(crate) wavelengths: Option<String>,
 }
 
 fn parse_flux(s: &str) -> Result<Exact, String> {
@@ -112,14 +118,14 @@ fn parse_flux(s: &str) -> Result<Exact, String> {
 /// The JSON report: where the train came from, then the measurement itself (flattened, so
 /// the document also reads back as a [`Measurement`]).
 #[derive(Serialize)]
-struct MeasureReport<'a> {
-    world: &'a str,
-    observer: &'a str,
-    mode: &'static str,
-    stop: &'a Stop,
-    train_terms: usize,
+pub(crate) struct MeasureReport<'a> {
+    pub(crate) world: &'a str,
+    pub(crate) observer: &'a str,
+    pub(crate) mode: &'static str,
+    pub(crate) stop: &'a Stop,
+    pub(crate) train_terms: usize,
     #[serde(flatten)]
-    measurement: &'a Measurement,
+    pub(crate) measurement: &'a Measurement,
 }
 
 /// The format to write: `--format`, else the extension of `-o`, else JSON.
@@ -456,7 +462,19 @@ pub fn run(args: MeasureArgs) -> Result<(), String> {
     outputs.input(&args.world);
     let text = tprf::io::json::read_input(&args.world).map_err(|e| e.to_string())?;
     if tprf::plane::is_scene_json(&text) {
+        if args.wavelengths.is_some() {
+            return Err("--wavelengths: a 2D scene is not spectral".into());
+        }
         return crate::plane::measure(&args, &text, format, outputs);
+    }
+    if let Some(kind) = crate::worlds::detect(&args.world, &text)? {
+        return crate::worlds::measure(&args, &kind, format, outputs);
+    }
+    if args.wavelengths.is_some() {
+        return Err(format!(
+            "--wavelengths: {} is a plain 1D world (no index models or velocities); it is the same at every wavelength",
+            args.world.display()
+        ));
     }
     if args.f64 {
         measure::<f64>(&args, &text, format, outputs)

@@ -459,6 +459,15 @@ pub fn render_motion<S: Scalar>(
         peak: 0,
     };
     let reason = engine.run()?;
+    let dispersion = match (&world.spectral, &world.emitted_wavelength) {
+        (Some(s), Some(l)) => s
+            .dispersion(l)
+            .map_err(|e| MotionError::Spectral {
+                message: e.to_string(),
+            })?
+            .0,
+        _ => Vec::new(),
+    };
     let conv = |v: &[Exact]| v.iter().map(S::from_exact).collect::<Vec<S>>();
     let mut ledger = EnergyLedger::line(
         S::from_exact(&world.world.emitted_energy()),
@@ -543,5 +552,6 @@ pub fn render_motion<S: Scalar>(
         doppler,
         emitted_wavelength: world.emitted_wavelength.clone(),
         approximate_rest_wavelengths: engine.approximate,
+        dispersion,
     })
 }

@@ -447,6 +447,9 @@ pub struct MotionRender<S> {
     /// reflection's Doppler factor d is not the square of a rational (λ_rest = λ/√d). 0 means
     /// every coefficient is the exact value of its model.
     pub approximate_rest_wavelengths: usize,
+    /// Spectral worlds: the phase and group index of every medium at the emitted wavelength
+    /// (empty for plain worlds).
+    pub dispersion: Vec<crate::line::spectral::Dispersion>,
 }
 
 impl<S: Scalar> MotionRender<S> {
