@@ -84,7 +84,10 @@ fn the_second_return_uses_the_rest_frame_reflectance_at_the_twice_shifted_wavele
     let err = render_motion::<Exact>(&world, &Budget::new().with_horizon(q(12, 1))).unwrap_err();
     let text = err.to_string();
     assert!(matches!(err, MotionError::Spectral { .. }), "{text}");
-    assert!(text.contains("interfaces[2]") && text.contains("rest frame"), "{text}");
+    assert!(
+        text.contains("interfaces[2]") && text.contains("rest frame"),
+        "{text}"
+    );
     assert!(text.contains("outside the table"), "{text}");
 }
 

@@ -13,9 +13,7 @@ use tprf::line::motion::{
     measure_renders, render_motion, render_motion_spectral, MotionRender, MotionWorld,
     MotionWorldSpec,
 };
-use tprf::line::spectral::{
-    parse_wavelengths, render_spectral, SpectralWorld, SpectralWorldSpec,
-};
+use tprf::line::spectral::{parse_wavelengths, render_spectral, SpectralWorld, SpectralWorldSpec};
 use tprf::response::ImpulseTrain;
 use tprf::sensor::{output, Completeness, OutputFormat};
 use tprf::{Budget, Exact, Scalar, Stop};
@@ -50,11 +48,19 @@ pub(crate) fn detect(path: &Path, text: &str) -> Result<Option<Kind>, String> {
             .map(|w| Some(Kind::Spectral(w)))
             .map_err(|e| in_file(&e)),
         Err(e) => {
-            let spectral = ["\"model\"", "\"table\"", "\"velocities\"", "\"wavelengths\""]
-                .iter()
-                .any(|k| text.contains(k));
+            let spectral = [
+                "\"model\"",
+                "\"table\"",
+                "\"velocities\"",
+                "\"wavelengths\"",
+            ]
+            .iter()
+            .any(|k| text.contains(k));
             if spectral {
-                Err(format!("{} (read as a spectral world): {e}", path.display()))
+                Err(format!(
+                    "{} (read as a spectral world): {e}",
+                    path.display()
+                ))
             } else {
                 Ok(None)
             }
@@ -84,7 +90,11 @@ fn names(kind: &Kind) -> (String, Vec<String>) {
     match kind {
         Kind::Motion(m) => (
             m.world().name().to_string(),
-            m.world().observers().iter().map(|o| o.name.clone()).collect(),
+            m.world()
+                .observers()
+                .iter()
+                .map(|o| o.name.clone())
+                .collect(),
         ),
         Kind::Spectral(s) => (
             s.name().to_string(),

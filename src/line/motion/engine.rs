@@ -77,15 +77,23 @@ impl Engine<'_> {
         if let Some(w) = self.lab.get(doppler) {
             return Ok(w.clone());
         }
-        let emitted = self.w.emitted_wavelength.as_ref().expect("spectral worlds emit at λ₀");
+        let emitted = self
+            .w
+            .emitted_wavelength
+            .as_ref()
+            .expect("spectral worlds emit at λ₀");
         let lab = emitted.clone() / doppler.clone();
-        let w = Rc::new(spectral.lab_world_at(&lab).map_err(|e| MotionError::Spectral {
-            message: format!(
-                "light Doppler-shifted by D = {} (at {} nm): {e}",
-                format_exact(doppler),
-                format_exact(&lab)
-            ),
-        })?);
+        let w = Rc::new(
+            spectral
+                .lab_world_at(&lab)
+                .map_err(|e| MotionError::Spectral {
+                    message: format!(
+                        "light Doppler-shifted by D = {} (at {} nm): {e}",
+                        format_exact(doppler),
+                        format_exact(&lab)
+                    ),
+                })?,
+        );
         self.lab.insert(doppler.clone(), w.clone());
         Ok(w)
     }
@@ -112,7 +120,11 @@ impl Engine<'_> {
         if let Some(kernel) = self.rest.get(&key) {
             return Ok(kernel.clone());
         }
-        let emitted = self.w.emitted_wavelength.as_ref().expect("spectral worlds emit at λ₀");
+        let emitted = self
+            .w
+            .emitted_wavelength
+            .as_ref()
+            .expect("spectral worlds emit at λ₀");
         let d = doppler_factor(s, beta);
         let lab_wavelength = emitted.clone() / doppler.clone();
         let rest = match exact_sqrt(&d) {
@@ -460,12 +472,13 @@ pub fn render_motion<S: Scalar>(
     };
     let reason = engine.run()?;
     let dispersion = match (&world.spectral, &world.emitted_wavelength) {
-        (Some(s), Some(l)) => s
-            .dispersion(l)
-            .map_err(|e| MotionError::Spectral {
-                message: e.to_string(),
-            })?
-            .0,
+        (Some(s), Some(l)) => {
+            s.dispersion(l)
+                .map_err(|e| MotionError::Spectral {
+                    message: e.to_string(),
+                })?
+                .0
+        }
         _ => Vec::new(),
     };
     let conv = |v: &[Exact]| v.iter().map(S::from_exact).collect::<Vec<S>>();

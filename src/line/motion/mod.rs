@@ -243,9 +243,11 @@ impl MotionWorld {
         if !emitted.is_positive() {
             return Err(MotionError::Wavelength(format_exact(emitted)));
         }
-        let base = world.lab_world_at(emitted).map_err(|e| MotionError::Spectral {
-            message: e.to_string(),
-        })?;
+        let base = world
+            .lab_world_at(emitted)
+            .map_err(|e| MotionError::Spectral {
+                message: e.to_string(),
+            })?;
         let spec = world.spec();
         let velocities: Vec<Exact> = spec.velocities.iter().map(|v| v.0.clone()).collect();
         let n = spec.interfaces.len();
@@ -276,7 +278,9 @@ impl MotionWorld {
                         field,
                         interface: i,
                         velocity: format_exact(b),
-                        medium: format!("{medium} (a constant index 1 and transmittance 1 at every wavelength)"),
+                        medium: format!(
+                            "{medium} (a constant index 1 and transmittance 1 at every wavelength)"
+                        ),
                     });
                 }
             }
@@ -553,7 +557,6 @@ impl<S: Scalar> MotionRender<S> {
             })
     }
 }
-
 
 /// Renders a world with moving interfaces once per emitted wavelength (nm), each as
 /// [`render_motion`] of [`MotionWorld::at_wavelength`]: for a spectral world the media and

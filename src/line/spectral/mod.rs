@@ -59,12 +59,12 @@ pub use streak::{spectral_streak, SpectralStreak};
 pub use wavelengths::{parse_wavelengths, NAMED_LINES};
 
 use crate::line::world::{
-    check_coefficients, fresnel_normal, Coefficients, Emitter, Interface, InterfaceKind, Medium, Observer, World,
-    WorldError, WorldSpec,
+    check_coefficients, fresnel_normal, Coefficients, Emitter, Interface, InterfaceKind, Medium,
+    Observer, World, WorldError, WorldSpec,
 };
 use crate::scalar::{format_exact, serde_exact, Exact, Scalar};
-use crate::transport::{check_budget, Budget, Render, TransportError};
 use crate::sided::TwoSided;
+use crate::transport::{check_budget, Budget, Render, TransportError};
 use num_traits::{One, Signed, Zero};
 use serde::{Deserialize, Serialize};
 
@@ -392,7 +392,10 @@ impl SpectralWorld {
             .get(i)
             .ok_or_else(|| SpectralError::BadModel {
                 field: format!("interfaces[{i}]"),
-                message: format!("no such interface; the world has {}", self.spec.interfaces.len()),
+                message: format!(
+                    "no such interface; the world has {}",
+                    self.spec.interfaces.len()
+                ),
             })?;
         let (Some(left), SpectralKind::Partial) = (&f.from_left, f.kind) else {
             return Err(SpectralError::BadModel {
@@ -403,8 +406,10 @@ impl SpectralWorld {
         let eval = |side: &str, c: &SpectralCoefficients| -> Result<Coefficients, SpectralError> {
             let field = format!("interfaces[{i}].{side}");
             let c = Coefficients::new(
-                c.reflectance.at(&format!("{field}.reflectance"), wavelength)?,
-                c.transmittance.at(&format!("{field}.transmittance"), wavelength)?,
+                c.reflectance
+                    .at(&format!("{field}.reflectance"), wavelength)?,
+                c.transmittance
+                    .at(&format!("{field}.transmittance"), wavelength)?,
             );
             check_coefficients(&field, &c).map_err(|source| SpectralError::AtWavelength {
                 wavelength: format_exact(wavelength),
