@@ -151,6 +151,22 @@ pub enum InverseError {
         /// The length the model needs.
         expected: usize,
     },
+    /// Two returns whose kernels overlap in the bins: no window holds the first k alone.
+    #[error("returns {first} and {next} overlap: return {first} (t = {time_first}) reaches the bins until {end} (the end of its kernel's support, rounded up to a bin edge), return {next} (t = {time_next}) from {start}; the precision of the first {first} returns alone is not defined (use a shorter pulse or response, or fewer returns)")]
+    OverlappingReturns {
+        /// The k of the first k returns (1-based).
+        first: usize,
+        /// The next return (k + 1).
+        next: usize,
+        /// Return k's arrival time.
+        time_first: f64,
+        /// The window end after return k's kernel.
+        end: f64,
+        /// Return k + 1's arrival time.
+        time_next: f64,
+        /// Where return k + 1's kernel starts.
+        start: f64,
+    },
     /// The forward model (the transport engine or the sensor) failed.
     #[error("the forward model failed in the {what}: {why}")]
     Forward {

@@ -99,13 +99,39 @@ pub struct VelocitySetup {
 }
 
 impl VelocitySetup {
-    /// The sensor whose bins hold the first `k` returns at β = `beta_nominal`: from 0 to
-    /// halfway between return k and k + 1.
+    /// The sensor whose bins hold the first `k` returns at β = `beta_nominal` and nothing of
+    /// the later ones: from 0 to the first bin edge at or after the end of return k's kernel
+    /// support ([`window_bins`]); an error when return k + 1's kernel starts before that edge
+    /// (the returns overlap and the first k cannot be measured alone).
     pub fn sensor(&self, beta_nominal: f64, k: usize) -> Result<Sensor, InverseError> {
+        if k == 0 {
+            return Err(InverseError::InvalidParameter {
+                name: "returns",
+                value: "0".into(),
+                why: "must be at least 1",
+            });
+        }
         let t = return_times(beta_nominal, k + 1);
-        let end = 0.5 * (t[k - 1] + t[k]);
+        let d = Exact::from_float((1.0 - beta_nominal) / (1.0 + beta_nominal)).ok_or(
+            InverseError::InvalidParameter {
+                name: "beta",
+                value: format!("{beta_nominal}"),
+                why: "must be finite with |β| < 1",
+            },
+        )?;
+        let mut factor = Exact::one();
+        let returns: Vec<(f64, Exact)> = t
+            .iter()
+            .map(|&time| {
+                factor = factor.clone() * d.clone();
+                (time, factor.clone())
+            })
+            .collect();
         let width = exact_to_f64(&self.bin_width);
-        let count = (end / width).ceil() as usize;
+        let pulse = Envelope::Gaussian {
+            sigma: self.pulse_sigma.clone(),
+        };
+        let count = window_bins(&returns, k, &pulse, &Envelope::Dirac, 0.0, width, None)?;
         if count == 0 || count > 1_000_000 {
             return Err(InverseError::InvalidParameter {
                 name: "bin_width",
@@ -207,6 +233,78 @@ impl VelocitySetup {
         let f = fisher_gaussian(&model, &[beta], self.wavelength_sigma, Some(&[1e-6]))?;
         Ok(crb_std(&f)?[0])
     }
+}
+
+/// The number of bins (of `width` from `start`) of the window that holds the first `k` of
+/// `returns` (β-dependent returns as (arrival time, Doppler factor D), sorted by time) and
+/// nothing of the later ones, for a sensor with `pulse` and `response`.
+///
+/// **Derivation.** Return j reaches the bins only within t_j + [lo_j, hi_j], the support of
+/// its kernel (the pulse stretched by 1/D_j, convolved with the response; Gaussians are cut
+/// at ±8σ as everywhere in the sensor, leaving out a mass below 1.3·10⁻¹⁵). The window ends
+/// at the first bin edge e_k ≥ t_k + hi_k. When return k + 1's kernel starts at or after e_k
+/// (t_{k+1} + lo_{k+1} ≥ e_k, or after the last bin), the window's bins see exactly returns
+/// 1, …, k, and since bins outside every support carry no signal (∂μ/∂β = 0 there) its
+/// Fisher information is that of the first k returns, Σ_{j ≤ k} I_j for disjoint supports.
+/// Otherwise the returns overlap and no window separates them: the error
+/// [`InverseError::OverlappingReturns`] says where. `limit` (the bins available), when
+/// given, caps the count; with fewer than k returns the window is all of them.
+pub fn window_bins(
+    returns: &[(f64, Exact)],
+    k: usize,
+    pulse: &Envelope,
+    response: &Envelope,
+    start: f64,
+    width: f64,
+    limit: Option<usize>,
+) -> Result<usize, InverseError> {
+    let support = |d: &Exact| -> Result<(f64, f64), InverseError> {
+        let stretched = pulse
+            .stretched(&(Exact::one() / d.clone()))
+            .map_err(|e| forward("sensor", e))?;
+        let one = Bins::new(Exact::zero(), Exact::one(), 1).map_err(|e| forward("sensor", e))?;
+        let s = Sensor::new(stretched, response.clone(), Sampling::from(one))
+            .map_err(|e| forward("sensor", e))?;
+        Ok(s.kernel().support())
+    };
+    if !(width > 0.0 && width.is_finite()) {
+        return Err(InverseError::InvalidParameter {
+            name: "bin_width",
+            value: format!("{width}"),
+            why: "must be positive and finite",
+        });
+    }
+    let bins_end = limit.map(|n| start + width * n as f64);
+    let Some((t_k, d_k)) = k.checked_sub(1).and_then(|i| returns.get(i)) else {
+        return Ok(limit.unwrap_or(0));
+    };
+    let (_, hi) = support(d_k)?;
+    let steps = ((t_k + hi - start) / width).ceil().max(1.0);
+    let edge = start + steps * width;
+    if let Some((t_next, d_next)) = returns.get(k) {
+        let (lo, _) = support(d_next)?;
+        let next_start = t_next + lo;
+        let seen_until = bins_end.map_or(edge, |b| b.min(edge));
+        if next_start < seen_until {
+            return Err(InverseError::OverlappingReturns {
+                first: k,
+                next: k + 1,
+                time_first: *t_k,
+                end: edge,
+                time_next: *t_next,
+                start: next_start,
+            });
+        }
+    }
+    let count = if steps > 1e9 {
+        usize::MAX
+    } else {
+        steps as usize
+    };
+    Ok(match limit {
+        Some(n) => count.min(n),
+        None => count,
+    })
 }
 
 fn forward(what: &'static str, e: impl std::fmt::Display) -> InverseError {
@@ -457,9 +555,11 @@ impl VelocitySetup {
 
 impl VelocitySetup {
     /// The CRBs of β at `beta` in the world of `model` for the first 1, …, `max_returns`
-    /// returns: the time-train CRB of `bins` cut off halfway between return k and k + 1
-    /// (the whole of `bins` for the last), measured with `pulse` and `response`, and the
-    /// spectral CRB of the first k returns' wavelengths.
+    /// returns: the time-train CRB of `bins` cut off after return k's kernel
+    /// ([`window_bins`]; at most the whole of `bins`), measured with
+    /// `pulse` and `response`, and the spectral CRB of the first k returns' wavelengths.
+    /// Returns whose kernels overlap in the bins are an error
+    /// ([`InverseError::OverlappingReturns`]).
     pub fn precision_in(
         &self,
         model: &VelocityModel,
@@ -481,19 +581,23 @@ impl VelocitySetup {
             &Budget::new().with_horizon(full.horizon()),
         )
         .map_err(|e| forward("render", e))?;
-        let times: Vec<f64> = r.doppler[model.observer]
+        let returns: Vec<(f64, Exact)> = r.doppler[model.observer]
             .iter()
             .filter(|t| !t.doppler.is_one() && t.weight != 0.0)
-            .map(|t| exact_to_f64(&t.time))
+            .map(|t| (exact_to_f64(&t.time), t.doppler.clone()))
             .collect();
         let (start, width) = (bins.start_f64(), bins.width_f64());
         (1..=max_returns)
             .map(|k| {
-                let count = match (times.get(k - 1), times.get(k)) {
-                    (Some(a), Some(b)) => ((0.5 * (a + b) - start) / width).ceil() as usize,
-                    _ => bins.count(),
-                }
-                .clamp(1, bins.count());
+                let count = window_bins(
+                    &returns,
+                    k,
+                    pulse,
+                    response,
+                    start,
+                    width,
+                    Some(bins.count()),
+                )?;
                 let sensor = Sensor::new(
                     pulse.clone(),
                     response.clone(),
