@@ -52,7 +52,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             t.wavelength.as_ref().map(|x| x.f64).unwrap_or(f64::NAN),
             t.weight.exact.as_deref().unwrap_or("?")
         );
-        factor = factor * d.clone();
+        factor *= d.clone();
     }
     assert_eq!(report.ledger.imbalance.exact.as_deref(), Some("0"));
     println!(

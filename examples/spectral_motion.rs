@@ -51,7 +51,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             let rest = lab.clone() / root.clone();
             let r_rest = reflectance(&rest);
             weight = weight * r_rest.clone() * d.clone();
-            lab = lab / d.clone();
+            lab /= d.clone();
             let seen = weight.clone() * half.clone(); // through the front
             assert_eq!(t.time, f.clone() + q("3/4")?);
             assert_eq!(t.wavelength(l0), lab);
@@ -66,7 +66,7 @@ fn main() -> Result<(), Box<dyn Error>> {
                 format_exact(&r_rest),
                 format_exact(&t.weight)
             );
-            weight = weight * half.clone(); // the front reflects the rest back in
+            weight *= half.clone(); // the front reflects the rest back in
         }
         assert_eq!(r.approximate_rest_wavelengths, 0);
         assert_eq!(r.render.ledger.imbalance(), Exact::from_integer(0.into()));

@@ -19,6 +19,7 @@ use tprf::sensor::{output, Completeness, OutputFormat};
 use tprf::{Budget, Exact, Scalar, Stop};
 
 /// A world file that is not a plain 1D world.
+#[allow(clippy::large_enum_variant)] // one per command, built once
 pub(crate) enum Kind {
     /// A world with moving interfaces (plain media).
     Motion(MotionWorld),
