@@ -5,8 +5,8 @@
 //! **Model.**
 //! - Interface i sits at pᵢ + βᵢ·t, with pᵢ its position at t = 0 and βᵢ its velocity in
 //!   units of c, rational with |βᵢ| < 1. Emitters and observers are fixed.
-//! - A moving interface has vacuum on both sides (index 1, transmittance 1; the exterior
-//!   index is 1 when it is an end). Media with other indices or absorption are allowed
+//! - A moving interface has vacuum on both sides (index 1, transmittance 1, at every
+//!   wavelength in a spectral world; the exterior index is 1 when it is an end). Media with other indices or absorption are allowed
 //!   between static interfaces. Light moving +x from x₀ at t₀ in a medium of index n meets
 //!   the interface at t = (p − x₀ + t₀/n)/(1/n − β) (for −x: (x₀ − p + t₀/n)/(1/n + β)); with
 //!   n = 1 this is REFERENCE.md §9's (m₀ − x₀ + t₀)/(1 − β). Every time is an exact rational.
@@ -15,9 +15,14 @@
 //!   interface, above 1 for an approaching one (photon number is conserved, so energy
 //!   scales like frequency; a pulse's duration scales by 1/D). Transmission through a thin
 //!   moving interface in vacuum leaves the frequency unchanged.
-//! - R and T are the interface's rest-frame coefficients and are taken as independent of
-//!   the frequency (the rest-frame frequency ν·√D is irrational in general, so
-//!   wavelength-dependent coefficients at moving interfaces are not modelled).
+//! - R and T are the interface's rest-frame coefficients. In a plain world they are
+//!   constants. In a spectral world with moving interfaces ([`MotionWorld::spectral`]) a
+//!   moving interface's coefficients may be tables over wavelength, evaluated at the
+//!   wavelength the light has in its rest frame, λ/√d (λ the light's lab wavelength, d the
+//!   reflection's Doppler factor; the rest-frame frequency is ν·√d): exact when d is the
+//!   square of a rational, else λ/√d rounded to the nearest `f64` and counted in
+//!   [`MotionRender::approximate_rest_wavelengths`]. Static parts of a spectral world are
+//!   resolved at each term's lab wavelength λ₀/D.
 //! - The ledger gains the work of each moving interface, w·R·(D − 1) per reflection of a
 //!   wavefront of energy w, so that emitted + work = absorbed + escaped + in flight exactly.
 //! - Every term carries its Doppler factor (the product of the factors of its reflections),
