@@ -44,28 +44,28 @@ pub(crate) fn detect(path: &Path, text: &str) -> Result<Option<Kind>, String> {
     if tprf::io::parse_world(text).is_ok() {
         return Ok(None);
     }
+    // Only a file with something spectral in it (index models, tables, velocities, a
+    // wavelength list) is read as a spectral world; any other file keeps the plain world's
+    // errors (a plain world with R + T > 1 is a plain world's error, named in its file).
+    let spectral = [
+        "\"model\"",
+        "\"table\"",
+        "\"velocities\"",
+        "\"wavelengths\"",
+    ]
+    .iter()
+    .any(|k| text.contains(k));
+    if !spectral {
+        return Ok(None);
+    }
     match tprf::io::json::from_str::<SpectralWorldSpec>(text) {
         Ok(spec) => SpectralWorld::new(spec)
             .map(|w| Some(Kind::Spectral(w)))
             .map_err(|e| in_file(&e)),
-        Err(e) => {
-            let spectral = [
-                "\"model\"",
-                "\"table\"",
-                "\"velocities\"",
-                "\"wavelengths\"",
-            ]
-            .iter()
-            .any(|k| text.contains(k));
-            if spectral {
-                Err(format!(
-                    "{} (read as a spectral world): {e}",
-                    path.display()
-                ))
-            } else {
-                Ok(None)
-            }
-        }
+        Err(e) => Err(format!(
+            "{} (read as a spectral world): {e}",
+            path.display()
+        )),
     }
 }
 
