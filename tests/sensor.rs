@@ -744,3 +744,148 @@ fn files_are_written_atomically() {
     assert_eq!(names_after.len(), 3, "{names_after:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// f64 → exact rational, its binary value exactly.
+fn exact_of(t: f64) -> Exact {
+    Exact::from_float(t).unwrap()
+}
+
+/// Checks the f64 CDF and density of a box-only kernel against its exact rational forms at
+/// `t`: the CDF to 1e-12 absolute (area 1), the density to 1e-12/W₁ plus what an f64
+/// rounding of the knots (≤ 8·ε·ΣW) can move it: |f′| ≤ 2/(W₁W₂) for the two widest boxes
+/// W₁ ≥ W₂ (f′ = (f₋(t) − f₋(t − W₁))/W₁ with f₋ the kernel without box 1, and
+/// f₋ ≤ 1/W₂).
+fn check_boxes_against_exact(k: &Kernel, widths: &[f64], t: f64) -> Result<(), String> {
+    let mut w = widths.to_vec();
+    w.sort_by(|a, b| b.total_cmp(a));
+    let sum: f64 = w.iter().sum();
+    let exact_cdf = tprf::scalar::exact_to_f64(&k.cdf_exact(&exact_of(t)).unwrap());
+    let c = k.cdf(t);
+    if !((c - exact_cdf).abs() <= 1e-12 && (0.0..=1.0).contains(&c)) {
+        return Err(format!("{widths:?}: cdf({t}) = {c}, exact {exact_cdf}"));
+    }
+    let exact_density = tprf::scalar::exact_to_f64(&k.density_exact(&exact_of(t)).unwrap());
+    let d = k.density(t).unwrap();
+    let slope = if w.len() >= 2 {
+        2.0 / (w[0] * w[1])
+    } else {
+        0.0
+    };
+    let tolerance = 1e-12 / w[0] + slope * 8.0 * f64::EPSILON * sum;
+    if !((d - exact_density).abs() <= tolerance && d >= 0.0) {
+        return Err(format!(
+            "{widths:?}: density({t}) = {d}, exact {exact_density}, tolerance {tolerance}"
+        ));
+    }
+    Ok(())
+}
+
+#[test]
+fn box_kernels_of_very_unequal_widths_are_stable_in_f64() {
+    // Fuzz find (specs target, `\x01box:1|box:.0000000000014305E1`): the closed form summed
+    // terms of size 1/(2·W₁W₂) ≈ 3.5·10¹⁰ that cancel, so cdf(1) came out as 1 + 6·10⁻⁸.
+    // Exact: on [W₂, 1] the CDF is (t − W₂/2)/W₁ (the trapezoid's left ramp has mass W₂/2),
+    // so cdf(1) = 1 − W₂/2 < 1, and the density there is 1.
+    let k = Kernel::new(&[env("box:1"), env("box:.0000000000014305E1")]).unwrap();
+    let w2 = 1.4305e-11;
+    assert!(k.cdf(1.0) <= 1.0, "cdf(1) = {}", k.cdf(1.0));
+    assert!((k.cdf(1.0) - (1.0 - w2 / 2.0)).abs() < 1e-15);
+    assert!((k.cdf(0.5) - (0.5 - w2 / 2.0)).abs() < 1e-15);
+    assert!((k.density(0.5).unwrap() - 1.0).abs() < 1e-15);
+    for t in [
+        1e-13,
+        5e-12,
+        1e-11,
+        0.25,
+        0.5,
+        1.0,
+        1.0 + 5e-12,
+        1.0 + 1.4e-11,
+    ] {
+        check_boxes_against_exact(&k, &[1.0, w2], t).unwrap();
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Box kernels with widths spanning up to 15 decades: the f64 path against the exact one
+    /// at random points of the support and at every knot's neighbourhood.
+    #[test]
+    fn box_kernels_over_many_decades_match_the_exact_form(
+        widths in prop::collection::vec((1u32..1000, -12i32..3), 2..=5),
+        fractions in prop::collection::vec(0.0f64..1.0, 8),
+    ) {
+        let text: Vec<String> = widths.iter().map(|(m, e)| format!("box:{m}e{e}")).collect();
+        let envelopes: Vec<Envelope> = text.iter().map(|s| env(s)).collect();
+        let k = Kernel::new(&envelopes).unwrap();
+        let w: Vec<f64> = widths.iter().map(|(m, e)| *m as f64 * 10f64.powi(*e)).collect();
+        let sum: f64 = w.iter().sum();
+        let mut points: Vec<f64> = fractions.iter().map(|f| f * sum).collect();
+        // Near the knots (subset sums) on both sides, where the pieces meet.
+        for mask in 1u32..(1 << w.len()) {
+            let s: f64 = (0..w.len()).filter(|j| mask & (1 << j) != 0).map(|j| w[j]).sum();
+            points.push(s * (1.0 + 1e-9));
+            points.push(s * (1.0 - 1e-9));
+        }
+        for t in points {
+            if let Err(e) = check_boxes_against_exact(&k, &w, t) {
+                prop_assert!(false, "{}", e);
+            }
+        }
+    }
+
+    /// A box much narrower than a Gaussian or exponential core: the kernel is the core
+    /// shifted by W/2 up to the box's variance W²/12 (second order, below 10⁻²⁰ here), so
+    /// the narrow kernel's CDF equals the core's at t − W/2.
+    #[test]
+    fn a_box_much_narrower_than_the_core_is_stable(
+        (m, e) in (1u32..1000, -14i32..-9),
+        core in prop::sample::select(vec!["gaussian:1", "exp:1", "gaussian:1/2|exp:1"]),
+        u in -0.9f64..0.99,
+    ) {
+        let w = m as f64 * 10f64.powi(e);
+        let core: Vec<Envelope> = core.split('|').map(env).collect();
+        let plain = Kernel::new(&core).unwrap();
+        let mut with_box = core.clone();
+        with_box.push(env(&format!("box:{m}e{e}")));
+        let k = Kernel::new(&with_box).unwrap();
+        let (lo, hi) = plain.support();
+        let t = lo + (u + 0.9) / 1.89 * (hi - lo) * 0.5;
+        let want = plain.cdf(t - w / 2.0);
+        prop_assert!((k.cdf(t) - want).abs() < 1e-12, "cdf({}) = {} want {}", t, k.cdf(t), want);
+        let dw = plain.density(t - w / 2.0).unwrap();
+        let d = k.density(t).unwrap();
+        prop_assert!((d - dw).abs() < 1e-9 * dw.max(1e-3), "density({}) = {} want {}", t, d, dw);
+    }
+}
+
+#[test]
+fn boxes_of_unequal_widths_with_a_narrow_gaussian_match_the_exact_boxes() {
+    // σ = 10⁻¹⁴ ≪ both boxes: F(t) = E[F_B(t − Z)] differs from the box CDF F_B by at most
+    // σ²·max|f_B′|/2 = 10⁻²⁸ · 1/(W₁W₂) ≈ 10⁻¹⁷, so the exact box CDF is the reference.
+    // The closed form cancelled terms of 1/(2W₁W₂) = 5·10¹⁰ here.
+    let boxes = [env("box:1"), env("box:1e-11")];
+    let exact = Kernel::new(&boxes).unwrap();
+    let mut with_gaussian = boxes.to_vec();
+    with_gaussian.push(env("gaussian:1e-14"));
+    let k = Kernel::new(&with_gaussian).unwrap();
+    for t in [0.3, 0.999, 1.0 + 5e-12] {
+        let want = tprf::scalar::exact_to_f64(&exact.cdf_exact(&exact_of(t)).unwrap());
+        assert!(
+            (k.cdf(t) - want).abs() < 1e-12,
+            "cdf({t}) = {} want {want}",
+            k.cdf(t)
+        );
+        // The density: to what an f64 rounding of the knots can move it, as in
+        // `check_boxes_against_exact` (2/(W₁W₂) · 8ε·ΣW ≈ 3.6·10⁻⁴), plus σ²/2 · max|f″|,
+        // far below that.
+        let d = k.density(t).unwrap();
+        let dw = tprf::scalar::exact_to_f64(&exact.density_exact(&exact_of(t)).unwrap());
+        let tolerance = 1e-12 + 2.0 / 1e-11 * 8.0 * f64::EPSILON * (1.0 + 1e-11);
+        assert!((d - dw).abs() < tolerance, "density({t}) = {d} want {dw}");
+    }
+    let (lo, hi) = k.support();
+    assert_eq!(k.cdf(hi), 1.0);
+    assert_eq!(k.cdf(lo), 0.0);
+}

@@ -41,9 +41,17 @@
 //! A Gaussian together with two or more exponentials of *equal* decay, and exponentials of
 //! mixed multiplicities (τ₁, τ₁, τ₂), are rejected with [`SensorError::UnsupportedKernel`].
 //! At most [`MAX_BOXES`] boxes. Exponentials of nearly equal but distinct decays are
-//! ill-conditioned (the partial-fraction terms cancel); a box much narrower than σ loses
-//! about log₁₀(σ/W) digits in the erf differences.
+//! ill-conditioned (the partial-fraction terms cancel).
+//!
+//! # Stable f64 evaluation
+//! The sum over box shifts cancels terms as large as (ΣW)ⁿ/(n!·ΠW), so for very unequal
+//! widths (or a box much narrower than σ) it would lose log₁₀ of that many digits
+//! (`box:1 ∗ box:1.43·10⁻¹¹` gave a CDF of 1 + 6·10⁻⁸). Box-only kernels are therefore
+//! evaluated in their exact local power form rounded once, and box kernels with a
+//! Gaussian or exponential core whose closed form would amplify rounding by more than 10⁴
+//! by quadrature against it (see the `piecewise` module).
 
+use super::piecewise::{integrate, ln_condition, Pieces, MAX_CONDITION};
 use super::{invalid, Envelope, Result, SensorError};
 use crate::numerics::special::{erfc, ln_normal_cdf};
 use crate::scalar::{exact_to_f64, format_exact, Exact};
@@ -105,6 +113,8 @@ enum Shape {
     Gaussian,
     /// Only Dirac factors.
     Dirac,
+    /// Boxes (and Diracs) only: the stable local power form [`Pieces`].
+    Boxes,
     /// Anything else: the general formula.
     General,
 }
@@ -130,6 +140,14 @@ struct FloatForm {
     hi: f64,
     /// −1/(σ√2), for the Gaussian fast path.
     erfc_scale: f64,
+    /// The boxes' stable local power form: of the whole kernel for [`Shape::Boxes`]; of the
+    /// boxes alone (unit area) when a [`Shape::General`] closed form is ill-conditioned and
+    /// the kernel is evaluated by quadrature against it instead.
+    pieces: Option<Pieces>,
+    /// The core's support [lo, hi] (Gaussian and exponential cut-offs) for the quadrature.
+    core: (f64, f64),
+    /// The core's smallest scale (σ or a decay), for the quadrature panels.
+    core_scale: f64,
 }
 
 impl Kernel {
@@ -274,14 +292,46 @@ impl Kernel {
         };
         let lo = -GAUSSIAN_CUTOFF_SIGMAS * sigma;
         let hi = exact_to_f64(&width_sum) + GAUSSIAN_CUTOFF_SIGMAS * sigma + exp_cut;
+        let factorial: Exact =
+            (1..=order as i64).fold(Exact::one(), |acc, k| acc * Exact::from_integer(k.into()));
         let shape = if order == 0 && decays.is_empty() {
             if variance.is_zero() {
                 Shape::Dirac
             } else {
                 Shape::Gaussian
             }
+        } else if decays.is_empty() && variance.is_zero() {
+            Shape::Boxes
         } else {
             Shape::General
+        };
+        let core = (lo, GAUSSIAN_CUTOFF_SIGMAS * sigma + exp_cut);
+        let core_scale = sorted.first().map(exact_to_f64).map_or(sigma, |d| {
+            if sigma > 0.0 {
+                d.min(sigma)
+            } else {
+                d
+            }
+        });
+        let box_widths: Vec<f64> = boxes.iter().map(exact_to_f64).collect();
+        let pieces = match shape {
+            Shape::Boxes => Some(Pieces::new(
+                order,
+                &(area.clone() / (width_product.clone() * factorial.clone())),
+                &shifts,
+                exact_to_f64(&area),
+            )),
+            Shape::General
+                if order > 0 && ln_condition(&box_widths, core.1 - core.0) > MAX_CONDITION.ln() =>
+            {
+                Some(Pieces::new(
+                    order,
+                    &(Exact::one() / (width_product.clone() * factorial.clone())),
+                    &shifts,
+                    1.0,
+                ))
+            }
+            _ => None,
         };
         let inverse_product = 1.0 / exact_to_f64(&width_product);
         let float = FloatForm {
@@ -301,16 +351,15 @@ impl Kernel {
             } else {
                 0.0
             },
+            pieces,
+            core,
+            core_scale,
         };
-        let exact = (variance.is_zero() && decays.is_empty()).then(|| {
-            let factorial: Exact =
-                (1..=order as i64).fold(Exact::one(), |acc, k| acc * Exact::from_integer(k.into()));
-            ExactForm {
-                order,
-                coefficient: area.clone() / (width_product * factorial),
-                shifts,
-                hi: width_sum,
-            }
+        let exact = (variance.is_zero() && decays.is_empty()).then(|| ExactForm {
+            order,
+            coefficient: area.clone() / (width_product * factorial),
+            shifts,
+            hi: width_sum,
         });
         Ok(Kernel {
             envelopes,
@@ -377,11 +426,12 @@ impl Kernel {
             Shape::Dirac => None,
             _ if t < f.lo || t > f.hi => Some(0.0),
             Shape::Gaussian => Some(f.area * gaussian_density(t, f.sigma)),
+            Shape::Boxes => Some(f.boxes().density(t)),
             // A convolution of non-negative densities with area ≥ 0 is non-negative, but
             // the alternating sum over shifts cancels to a rounding error near the support's
             // end (box:1 ∗ box:3 gave −5.6·10⁻¹⁷ at t = 4): clamp it, keeping a NaN visible.
             Shape::General => {
-                let d = f.area * f.raw(f.order, t, true);
+                let d = f.area * f.general(t, true);
                 Some(if d < 0.0 { 0.0 } else { d })
             }
         }
@@ -421,7 +471,8 @@ impl Kernel {
             Shape::Gaussian => f.area * 0.5 * erfc(t * f.erfc_scale),
             // A Dirac has lo = hi = 0, so only t = NaN gets here.
             Shape::Dirac => f64::NAN,
-            Shape::General => f.area * f.raw(f.order + 1, t, false),
+            Shape::Boxes => f.boxes().cdf(t),
+            Shape::General => (f.area * f.general(t, false)).clamp(0.0, f.area),
         }
     }
 
@@ -456,6 +507,65 @@ impl Kernel {
 }
 
 impl FloatForm {
+    /// The box form of a [`Shape::Boxes`] kernel (always built for that shape).
+    fn boxes(&self) -> &Pieces {
+        self.pieces
+            .as_ref()
+            .expect("a box kernel always has its local power form")
+    }
+
+    /// The unit-area density (`density`) or CDF of a [`Shape::General`] kernel: the closed
+    /// form where it is well-conditioned, otherwise the convolution integral of the boxes'
+    /// stable form against the core, `∫ B(u) K(t − u) du` where t − u lies in the core's
+    /// support, plus `F_B(t − core hi)` where K has reached its area 1.
+    fn general(&self, t: f64, density: bool) -> f64 {
+        let Some(boxes) = &self.pieces else {
+            return if density {
+                self.raw(self.order, t, true)
+            } else {
+                self.raw(self.order + 1, t, false)
+            };
+        };
+        let (core_lo, core_hi) = self.core;
+        let a = f64::max(0.0, t - core_hi);
+        let b = f64::min(boxes.hi(), t - core_lo);
+        let k = usize::from(!density);
+        let core = |x: f64| -> f64 {
+            self.components
+                .iter()
+                .map(|c| c.coefficient * self.core(c, k, x, true))
+                .sum()
+        };
+        let scale = self.core_scale;
+        let mut inner = 0.0;
+        for (i, (knot, next)) in boxes.windows().enumerate() {
+            let (lo, hi) = (knot.max(a), next.min(b));
+            if !(lo < hi) {
+                continue;
+            }
+            inner += if hi - lo <= scale {
+                // A window no longer than the core's scale: integrate in the boxes' variable,
+                // so that its ends are the exact f64 knots (the core is smooth across it).
+                integrate(lo, hi, &mut Vec::new(), t, scale, |u| {
+                    core(t - u) * boxes.density_on(i, u - knot)
+                })
+            } else {
+                // A long window: integrate in the core's variable x = t − u, where a narrow
+                // core is resolved next to its kink at 0; the box polynomial is evaluated in
+                // its own piece at (t − knot) − x.
+                let offset = t - knot;
+                integrate(t - hi, t - lo, &mut Vec::new(), 0.0, scale, |x| {
+                    core(x) * boxes.density_on(i, offset - x)
+                })
+            };
+        }
+        if density {
+            inner
+        } else {
+            inner + boxes.cdf(t - core_hi)
+        }
+    }
+
     /// Σ_components coefficient · Σ_shifts β · (k-th antiderivative of the core)(t − s).
     fn raw(&self, k: usize, t: f64, closed: bool) -> f64 {
         let mut total = 0.0;

@@ -71,6 +71,7 @@ mod kernel;
 mod measure;
 pub mod noise;
 pub mod output;
+mod piecewise;
 mod sampling;
 mod signal;
 
