@@ -443,6 +443,19 @@ fn lenient_inputs_are_errors_that_name_the_thing() {
                 .into(),
             vec!["observers[0].position", "coincides with emitters[0]"],
         ),
+        (
+            // Two observers at one point reading it the same way (0.5 is exactly 1/2, and
+            // both take the default from_left/from_right): one reading twice.
+            "duplicate-observers.json",
+            r#"{"interfaces": [{"position": 0, "type": "virtual"}, {"position": 1, "type": "virtual"}],
+                "observers": [{"name": "a", "position": "1/2"}, {"name": "b", "position": 0.5}]}"#
+                .into(),
+            vec![
+                "observers[1].position",
+                "coincides with observers[0]",
+                "duplicate reading",
+            ],
+        ),
     ];
     for (name, text, needles) in &cases {
         let w = write(&d, name, text);
@@ -450,6 +463,17 @@ fn lenient_inputs_are_errors_that_name_the_thing() {
         all.push(name);
         fails(&["render", s(&w)], &all);
     }
+    // One point read both ways is two readings, and allowed (README): it renders.
+    let pair = write(
+        &d,
+        "pair.json",
+        r#"{"interfaces": [{"position": 0, "type": "virtual"}, {"position": 1, "type": "virtual"}],
+            "emitters": [{"position": "1/4", "to_right": 1}],
+            "observers": [{"name": "l", "position": "1/2", "from_left": 1, "from_right": 0},
+                          {"name": "r", "position": "1/2", "from_left": 0, "from_right": 1}]}"#,
+    );
+    let (code, _, err) = run(&["render", s(&pair), "--bounces", "2"]);
+    assert_eq!(code, 0, "{err}");
     fails(
         &[
             "measure",
@@ -887,4 +911,71 @@ fn a_2d_render_stops_at_its_memory_budget_with_a_valid_report() {
         ],
         &["--max-nodes 100000000", "memory budget"],
     );
+}
+
+#[test]
+fn fits_refuse_bins_beyond_their_work_budget_before_any_work() {
+    // `solve sss` with 10⁵ bins ran for minutes and `solve layers` with 4·10⁵ for ~30 s:
+    // both now refuse bin counts beyond their work budget (--max-bins) before simulating or
+    // fitting, naming the budget. The refusal comes before any rendering, so it is immediate.
+    fails(
+        &[
+            "solve",
+            "sss",
+            "--rod",
+            "0.3,1",
+            "--noise",
+            "gaussian:0.001",
+            "--bins",
+            "0,0.001,100000",
+        ],
+        &[
+            "100000 bins",
+            "work budget",
+            "`solve sss`",
+            "4000 bins",
+            "--max-bins",
+        ],
+    );
+    fails(
+        &[
+            "solve",
+            "sss",
+            "--rod",
+            "0.3,1",
+            "--noise",
+            "gaussian:0.001",
+            "--bins",
+            "0,0.001,100000",
+            "--max-bins",
+            "50000",
+        ],
+        &["50000 bins", "--max-bins"],
+    );
+    let d = dir("layers-budget");
+    let stack = write(
+        &d,
+        "stack.json",
+        r#"{"interfaces": [{"position": -1, "type": "virtual"},
+            {"position": 0, "type": "partial", "from_left": {"reflectance": "1/4", "transmittance": "3/4"}, "from_right": {"reflectance": "1/4", "transmittance": "3/4"}},
+            {"position": 1, "type": "virtual"}],
+            "emitters": [{"position": "-1/2", "to_right": 1}],
+            "observers": [{"name": "o", "position": "-1/4", "from_right": 1}]}"#,
+    );
+    fails(
+        &[
+            "solve",
+            "layers",
+            "--simulate",
+            s(&stack),
+            "--interfaces",
+            "1",
+            "--noise",
+            "gaussian:0.001",
+            "--bins",
+            "0,0.00001,400000",
+        ],
+        &["400000 bins", "`solve layers`", "40000 bins", "--max-bins"],
+    );
+    std::fs::remove_dir_all(&d).unwrap();
 }

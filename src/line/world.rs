@@ -635,8 +635,10 @@ impl World {
         let left = &spec.interfaces[0].position;
         let right = &spec.interfaces[n - 1].position;
         // Every emitter position, to find coincident points in O(n log n): two emitters, or
-        // an observer and an emitter, may not share a point. Observers may share one (they
-        // do not disturb the light: one reading each direction is a common pair).
+        // an observer and an emitter, may not share a point. Observers may share one when
+        // they read it differently (they do not disturb the light: one reading each
+        // direction is a common pair); two observers at one point with the same
+        // `from_left` and `from_right` are duplicates of one reading and an error.
         let mut points: std::collections::BTreeMap<Exact, String> = Default::default();
         let coincident = |points: &std::collections::BTreeMap<Exact, String>,
                           field: &str,
@@ -667,6 +669,8 @@ impl World {
             points.insert(emitter.position.clone(), field);
         }
         let mut names: std::collections::HashMap<&str, usize> = Default::default();
+        let mut readings: std::collections::BTreeMap<(&Exact, &Exact, &Exact), usize> =
+            Default::default();
         for (o, observer) in spec.observers.iter().enumerate() {
             let field = format!("observers[{o}]");
             check_point(
@@ -680,6 +684,21 @@ impl World {
             check_nonnegative(&format!("{field}.from_left"), &observer.from_left)?;
             check_nonnegative(&format!("{field}.from_right"), &observer.from_right)?;
             coincident(&points, &format!("{field}.position"), &observer.position)?;
+            let reading = (
+                &observer.position,
+                &observer.from_left,
+                &observer.from_right,
+            );
+            if let Some(first) = readings.insert(reading, o) {
+                return Err(WorldError::Coincident {
+                    field: format!("{field}.position"),
+                    value: short(&observer.position),
+                    other: format!(
+                        "observers[{first}], which has the same from_left and from_right \
+                         (a duplicate reading)"
+                    ),
+                });
+            }
             if let Some(first) = names.insert(observer.name.as_str(), o) {
                 return Err(WorldError::DuplicateName {
                     field: format!("{field}.name"),

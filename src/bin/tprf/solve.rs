@@ -324,9 +324,41 @@ struct Input {
     /// Write the report here instead of standard output (`-` is standard output).
     #[arg(long, short)]
     output: Option<PathBuf>,
+    /// The work budget of the `layers` and `sss` fits: the largest number of bins they accept
+    /// (every model evaluation integrates every bin). Default: 4000 for `sss`, 40000 for
+    /// `layers`.
+    #[arg(long)]
+    max_bins: Option<usize>,
     /// A world given directly (by `tprf demo`) instead of a `--simulate` file.
     #[arg(skip)]
     preloaded: Option<World>,
+}
+
+/// The default `--max-bins` of `solve sss`: each of its ≈ 150 model evaluations integrates
+/// every bin by adaptive quadrature (400 bins took 5.6 s, 10⁴ bins over 120 s on the shared
+/// 2-core machine).
+const SSS_MAX_BINS: usize = 4000;
+/// The default `--max-bins` of `solve layers` (10⁵ bins took 17 s and 4·10⁵ 27 s).
+const LAYERS_MAX_BINS: usize = 40_000;
+
+impl Input {
+    /// Refuses `bins` bins beyond the solver's work budget, naming it.
+    fn check_bin_budget(&self, bins: usize, solver: &str, default: usize) -> Result<(), String> {
+        let max = self.max_bins.unwrap_or(default);
+        if bins > max {
+            return Err(format!(
+                "{bins} bins exceed the work budget of `solve {solver}` ({max} bins, --max-bins): \
+                 every model evaluation of the fit integrates every bin; rebin the measurement \
+                 (fewer, wider bins) or raise --max-bins"
+            ));
+        }
+        Ok(())
+    }
+
+    /// The bin count of a simulation (`--bins`), if it parses.
+    fn simulated_bins(&self) -> Option<usize> {
+        self.bins.parse::<Bins>().ok().map(|b| b.count())
+    }
 }
 
 /// A loaded or simulated measurement.
@@ -640,9 +672,15 @@ fn solve_layers(
             },
         ));
     }
+    if input.measurement.is_none() {
+        if let Some(bins) = input.simulated_bins() {
+            input.check_bin_budget(bins, "layers", LAYERS_MAX_BINS)?;
+        }
+    }
     let data = input.load()?;
     let m = &data.measurement;
     check_samples(m)?;
+    input.check_bin_budget(m.noisy.len(), "layers", LAYERS_MAX_BINS)?;
     let sigma_pulse = gaussian_sigma(m)?;
     let sigma = input.noise_sigma(m)?;
     let sensor = sensor_of(m)?;
@@ -663,6 +701,11 @@ fn solve_sss(
     energy: f64,
     delay: f64,
 ) -> Result<(SolveReport, Option<MatchReport>, Data), String> {
+    if input.measurement.is_none() {
+        if let Some(bins) = input.simulated_bins() {
+            input.check_bin_budget(bins, "sss", SSS_MAX_BINS)?;
+        }
+    }
     let (data, truth) = match rod {
         Some(text) => {
             if input.measurement.is_some() || input.simulate.is_some() {
@@ -701,6 +744,7 @@ fn solve_sss(
     };
     let m = &data.measurement;
     check_samples(m)?;
+    input.check_bin_budget(m.noisy.len(), "sss", SSS_MAX_BINS)?;
     let (a, b) = (pair("mu-a", mu_a)?, pair("mu-b", mu_b)?);
     let setup = SssSetup {
         sensor: sensor_of(m)?,
@@ -790,6 +834,7 @@ fn input(world: &World, pulse: &str, bins: &str, noise: &str) -> Input {
         seed: 7,
         sigma: None,
         output: None,
+        max_bins: None,
     }
 }
 
