@@ -540,7 +540,7 @@ impl FloatForm {
         let mut inner = 0.0;
         for (i, (knot, next)) in boxes.windows().enumerate() {
             let (lo, hi) = (knot.max(a), next.min(b));
-            if !(lo < hi) {
+            if lo.partial_cmp(&hi) != Some(std::cmp::Ordering::Less) {
                 continue;
             }
             inner += if hi - lo <= scale {

@@ -53,11 +53,9 @@ impl Pieces {
         let n = order;
         let binomial: Vec<Vec<Exact>> = (0..=n)
             .map(|m| {
-                let mut row = vec![Exact::one(); m + 1];
-                for k in 1..m {
-                    row[k] = Exact::from_integer(binom(m, k).into());
-                }
-                row
+                (0..=m)
+                    .map(|k| Exact::from_integer(binom(m, k).into()))
+                    .collect()
             })
             .collect();
         let mut c: Vec<Exact> = vec![Exact::zero(); n + 1];
@@ -221,7 +219,8 @@ pub(super) fn integrate(
     scale: f64,
     f: impl Fn(f64) -> f64,
 ) -> f64 {
-    if !(a < b) || !(scale > 0.0) {
+    // NaN bounds or scale integrate to nothing.
+    if a.partial_cmp(&b) != Some(std::cmp::Ordering::Less) || scale.is_nan() || scale <= 0.0 {
         return 0.0;
     }
     cuts.push(kink);

@@ -212,7 +212,7 @@ impl BudgetArgs {
         }
         b.max_terms = self.max_terms;
         b.max_memory = parse_size("max-memory", &self.max_memory)?;
-        Ok(b)
+        Ok(ui::with_progress(b))
     }
 }
 

@@ -29,3 +29,25 @@ pub fn install_signal_cleanup() {
         }
     });
 }
+
+/// `budget` with a progress bar of its propagation events on standard error, when that is a
+/// terminal (never in pipes, files or tests). The engine polls its interrupt every
+/// [`tprf::transport::Interrupt::EVERY`] events; the poll advances the bar and never asks
+/// for a stop. The bar is cleared when the budget is dropped at the end of the command.
+pub fn with_progress(budget: tprf::Budget) -> tprf::Budget {
+    use indicatif::{ProgressBar, ProgressFinish, ProgressStyle};
+    if budget.interrupt.is_some() || !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        return budget;
+    }
+    let bar = ProgressBar::new(budget.max_events).with_finish(ProgressFinish::AndClear);
+    if let Ok(style) = ProgressStyle::with_template(
+        "{spinner} rendering: {human_pos}/{human_len} events {elapsed}",
+    ) {
+        bar.set_style(style);
+    }
+    let every = tprf::transport::Interrupt::EVERY;
+    budget.with_interrupt(tprf::transport::Interrupt::new(move || {
+        bar.inc(every);
+        false
+    }))
+}
