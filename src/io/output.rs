@@ -335,11 +335,22 @@ fn live() -> MutexGuard<'static, Live> {
 /// created that are still empty. For signal handlers: call it, then exit. Any output set
 /// still in use afterwards can no longer commit.
 pub fn remove_temporaries() {
+    remove_temporaries_where(|_| true);
+}
+
+/// [`remove_temporaries`] restricted to the temporaries and folders that `selected` accepts
+/// (all of them for the signal handler; one test's folder in the tests, which run in
+/// parallel in one process and must not remove each other's temporaries).
+fn remove_temporaries_where(selected: impl Fn(&Path) -> bool) {
     let mut live = live();
-    for t in live.temporaries.drain(..) {
+    let (gone, kept): (Vec<_>, Vec<_>) = live.temporaries.drain(..).partition(|t| selected(t));
+    live.temporaries = kept;
+    for t in gone {
         let _ = std::fs::remove_file(t);
     }
-    for d in live.folders.drain(..).rev() {
+    let (gone, kept): (Vec<_>, Vec<_>) = live.folders.drain(..).partition(|d| selected(d));
+    live.folders = kept;
+    for d in gone.into_iter().rev() {
         let _ = std::fs::remove_dir(d);
     }
 }
@@ -776,7 +787,8 @@ mod tests {
         let d = dir("signal");
         let mut o = Outputs::new();
         let id = o.add(&d.join("sub/x.json")).unwrap();
-        remove_temporaries();
+        // Only this test's folder: the other tests' live temporaries are in the same process.
+        remove_temporaries_where(|p| p.starts_with(&d));
         assert!(
             entries(&d).is_empty(),
             "temporary and created folder removed"
