@@ -345,7 +345,106 @@ fn demo_writes_figures_and_measurements() {
     .unwrap();
     let total: f64 = m.expected.iter().sum();
     assert!((total - (255.0 / 128.0 + 0.16)).abs() < 1e-9, "{total}");
+    check_plane_demo(&dir);
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// The 2D part of `tprf demo`: for each built-in scene (stem, the demo's bins end T, its
+/// light-in-flight frame count), the report is a balanced `tprf-render/2` report, the diagram
+/// and every frame decode, the GIF has one frame per time, and each camera's `.npy` streak
+/// image has the camera's pixel count (read from the scene file, not from the binary) by the
+/// bin count, and holds exactly the camera terms of the report that fall in [0, T): the ideal
+/// sensor bins Dirac terms without loss.
+fn check_plane_demo(dir: &std::path::Path) {
+    // (stem, bins as the demo sets them: start 0, width, count; light-in-flight frames).
+    let scenes = [
+        ("mirror-corner", 1.0 / 32.0, 512, 24),
+        ("glass-slab-oblique", 1.0 / 32.0, 512, 24),
+        ("prism", 1.0 / 32.0, 640, 24),
+        ("mirror-box", 1.0 / 16.0, 640, 48),
+    ];
+    for (stem, width, bins, frames) in scenes {
+        let read =
+            |name: &str| std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let report: serde_json::Value =
+            serde_json::from_slice(&read(&format!("{stem}.render.json"))).unwrap();
+        assert_eq!(report["format"], "tprf-render/2", "{stem}");
+        assert_eq!(report["dimension"], 2, "{stem}");
+        let ledger = &report["ledger"];
+        let imbalance = ledger["imbalance"]["f64"].as_f64().unwrap();
+        let bound = ledger["error_bound"].as_f64().unwrap();
+        assert!(imbalance.abs() <= bound, "{stem}: {imbalance} > {bound}");
+        let png = read(&format!("{stem}.scene.png"));
+        image::load_from_memory(&png).unwrap_or_else(|e| panic!("{stem}.scene.png: {e}"));
+        assert!(read(&format!("{stem}.scene.svg")).starts_with(b"<svg"));
+        let gif = read(&format!("{stem}.flight.gif"));
+        let mut decoder = gif::DecodeOptions::new().read_info(gif.as_slice()).unwrap();
+        let mut n = 0;
+        while decoder.read_next_frame().unwrap().is_some() {
+            n += 1;
+        }
+        assert_eq!(n, frames, "{stem}.flight.gif frames");
+        for i in 0..frames {
+            let name = format!("{stem}.flight-{i:03}.png");
+            image::load_from_memory(&read(&name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+        // Cameras from the scene file itself.
+        let spec: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(format!("examples/scenes/{stem}.json")).unwrap(),
+        )
+        .unwrap();
+        for cam in spec["observers"].as_array().unwrap() {
+            if cam["type"] != "camera" {
+                continue;
+            }
+            let name = cam["name"].as_str().unwrap();
+            let pixels = cam["pixels"].as_u64().unwrap() as usize;
+            let npy = read(&format!("{stem}.streak-{name}.npy"));
+            let (shape, data) = npy_f64(&npy);
+            assert_eq!(shape, (pixels, bins), "{stem}.streak-{name}.npy");
+            let t_end = width * bins as f64;
+            let in_bins: f64 = report["observers"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter(|o| o["observer"] == name)
+                .flat_map(|o| o["terms"].as_array().unwrap().iter())
+                .filter(|t| t["time"]["f64"].as_f64().unwrap() < t_end)
+                .map(|t| t["weight"]["f64"].as_f64().unwrap())
+                .sum();
+            let streak: f64 = data.iter().sum();
+            assert!(in_bins > 0.0, "{stem}: the camera sees something");
+            assert!(
+                (streak - in_bins).abs() <= 1e-12 * in_bins,
+                "{stem}.streak-{name}.npy holds {streak}, the report's camera terms {in_bins}"
+            );
+        }
+    }
+}
+
+/// A version-1 `.npy` file of little-endian f64 in C order: its 2D shape and values.
+fn npy_f64(bytes: &[u8]) -> ((usize, usize), Vec<f64>) {
+    assert_eq!(&bytes[..6], b"\x93NUMPY", "npy magic");
+    let len = u16::from_le_bytes([bytes[8], bytes[9]]) as usize;
+    let header = std::str::from_utf8(&bytes[10..10 + len]).unwrap();
+    assert!(header.contains("'descr': '<f8'"), "{header}");
+    assert!(header.contains("'fortran_order': False"), "{header}");
+    let shape = header.split("'shape': (").nth(1).unwrap();
+    let dims: Vec<usize> = shape
+        .split(')')
+        .next()
+        .unwrap()
+        .split(',')
+        .filter(|d| !d.trim().is_empty())
+        .map(|d| d.trim().parse().unwrap())
+        .collect();
+    assert_eq!(dims.len(), 2, "{header}");
+    let data: Vec<f64> = bytes[10 + len..]
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    assert_eq!(data.len(), dims[0] * dims[1]);
+    ((dims[0], dims[1]), data)
 }
 
 #[test]
