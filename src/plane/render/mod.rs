@@ -304,8 +304,13 @@ impl PlaneRender {
 
 /// The estimated bytes of one live beam of a 2D render, for the memory budget
 /// ([`Budget::max_memory`](crate::Budget::max_memory)): the beam, its share of the chain and
-/// launch it points to, and its exact ray parameters (an over-count).
-pub const PLANE_BEAM_BYTES: u64 = 1024;
+/// launch it points to, its exact ray parameters and the per-level work it causes.
+///
+/// Calibrated on the mirror box (`examples/scenes/mirror-box.json`, `--horizon 200
+/// --bounces 40`): with 1 KiB per beam, budgets of 8, 16 and 32 MiB stopped at a peak
+/// resident size of 76, 124 and 255 MiB, about 8 KiB per counted beam above the 8 MiB of an
+/// empty render. 10 KiB leaves a margin over that.
+pub const PLANE_BEAM_BYTES: u64 = 10 * 1024;
 /// The estimated bytes of one arrival of a 2D render: the arrival, its term and its report
 /// text.
 pub const PLANE_ARRIVAL_BYTES: u64 = 1024;
