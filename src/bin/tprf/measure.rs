@@ -200,6 +200,33 @@ pub(crate) fn plot_measurement(
     plot_tprf(target, title, train, Some(&overlay)).map_err(|e| e.to_string())
 }
 
+/// The index of `--observer` among `names` (the first observer when it is not given), or an
+/// error naming the file and the observers it has; `what` is "world" or "scene".
+pub(crate) fn observer_index<N: AsRef<str>>(
+    args: &MeasureArgs,
+    what: &str,
+    names: &[N],
+) -> Result<usize, String> {
+    match &args.observer {
+        None if names.is_empty() => Err(format!(
+            "{}: the {what} has no observer to measure",
+            args.world.display()
+        )),
+        None => Ok(0),
+        Some(name) => names
+            .iter()
+            .position(|n| n.as_ref() == name)
+            .ok_or_else(|| {
+                let all: Vec<&str> = names.iter().map(|n| n.as_ref()).collect();
+                format!(
+                    "--observer {name}: no such observer in {}; it has {}",
+                    args.world.display(),
+                    all.join(", ")
+                )
+            }),
+    }
+}
+
 fn measure<S: Scalar>(
     args: &MeasureArgs,
     text: &str,
@@ -218,22 +245,7 @@ fn measure<S: Scalar>(
     };
     let world = parse_world_file(&args.world, text).map_err(|e| e.to_string())?;
     let names: Vec<&str> = world.observers().iter().map(|o| o.name.as_str()).collect();
-    let index = match &args.observer {
-        None if names.is_empty() => {
-            return Err(format!(
-                "{}: the world has no observer to measure",
-                args.world.display()
-            ))
-        }
-        None => 0,
-        Some(name) => names.iter().position(|n| n == name).ok_or_else(|| {
-            format!(
-                "--observer {name}: no such observer in {}; it has {}",
-                args.world.display(),
-                names.join(", ")
-            )
-        })?,
-    };
+    let index = observer_index(args, "world", &names)?;
     let sensor = sensor(args)?;
     // By default the train is rendered complete for the bins: to the sensor's horizon, with
     // no bounce limit, up to a relative energy tolerance; the options given override that.

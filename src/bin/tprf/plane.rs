@@ -9,7 +9,7 @@
 //! - `tree` writes the beam tree (the seed's wavefront tree in 2D) as JSON.
 
 use crate::demo::Stage;
-use crate::measure::{plot_measurement, sensor, MeasureArgs};
+use crate::measure::{observer_index, plot_measurement, sensor, MeasureArgs};
 use crate::{finish, json_text, output_path, BudgetArgs};
 use serde::Serialize;
 use std::path::Path;
@@ -163,22 +163,7 @@ pub fn measure(
     };
     let scene = load(&args.world, text)?;
     let names: Vec<&str> = scene.observers().iter().map(|o| o.name()).collect();
-    let k = match &args.observer {
-        None if names.is_empty() => {
-            return Err(format!(
-                "{}: the scene has no observer to measure",
-                args.world.display()
-            ))
-        }
-        None => 0,
-        Some(name) => names.iter().position(|n| n == name).ok_or_else(|| {
-            format!(
-                "--observer {name}: no such observer in {}; it has {}",
-                args.world.display(),
-                names.join(", ")
-            )
-        })?,
-    };
+    let k = observer_index(args, "scene", &names)?;
     let sensor = sensor(args)?;
     let mut budget = args.budget.budget()?;
     if budget.horizon.is_none() {

@@ -3,7 +3,7 @@
 //! (media with index models, values as tables over wavelength, optionally `velocities`).
 //! Both write the shared `tprf-render/2` report and measure through the one sensor path.
 
-use crate::measure::{MeasureArgs, MeasureReport};
+use crate::measure::{observer_index, MeasureArgs, MeasureReport};
 use crate::{json_text, output_path, ui};
 use num_traits::Zero;
 use std::path::Path;
@@ -217,22 +217,7 @@ fn measure_as<S: Scalar>(
         .add(output_path(&args.output))
         .map_err(|e| format!("-o {e}"))?;
     let (name, observers) = names(kind);
-    let index = match &args.observer {
-        None if observers.is_empty() => {
-            return Err(format!(
-                "{}: the world has no observer to measure",
-                args.world.display()
-            ))
-        }
-        None => 0,
-        Some(o) => observers.iter().position(|n| n == o).ok_or_else(|| {
-            format!(
-                "--observer {o}: no such observer in {}; it has {}",
-                args.world.display(),
-                observers.join(", ")
-            )
-        })?,
-    };
+    let index = observer_index(args, "world", &observers)?;
     let list = wavelengths(kind, args.wavelengths.as_deref())?;
     let sensor = crate::measure::sensor(args)?;
     let emitted = match kind {
