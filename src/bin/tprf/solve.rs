@@ -22,12 +22,11 @@ use tprf::inverse::sss::{microgeometry_world, RodTerm, SssSetup, MICRO_DELAY};
 use tprf::io::load_world;
 use tprf::io::output::Outputs;
 use tprf::io::solve::{
-    DepthOutcome, ExactLayersReport, LayersReport, MatchSummary, RangeEstimators, RangeReport,
-    RangeTruth, SolveReport, SpectralEstimate, SssReport, SssTruth, Stack, VelocityPrecision,
-    VelocityReport,
+    DepthOutcome, ExactLayersReport, LayersReport, RangeEstimators, RangeReport, RangeTruth,
+    SolveReport, SssReport, SssTruth, Stack,
 };
 use tprf::line::{render, World};
-use tprf::plot::{plot_lines, Image, ImageFormat, ImageTarget, Series};
+use tprf::plot::{plot_lines, ImageFormat, ImageTarget, Series};
 use tprf::response::WithContinuous;
 use tprf::scalar::exact_to_f64;
 use tprf::sensor::Measurement;
@@ -94,209 +93,7 @@ enum App {
     /// `tprf::inverse::velocity`), from a simulated measurement of its first returns: matching
     /// on the time train and on the returns' wavelengths, with CRBs against the number of
     /// returns used.
-    Velocity(VelocityArgs),
-}
-
-#[derive(Args)]
-struct VelocityArgs {
-    /// A measurement JSON (`tprf measure` output) of the observer's time train, to estimate
-    /// β from (the model world is --world, default the cavity); needs --measured-wavelengths.
-    measurement: Option<PathBuf>,
-    /// Simulate the measurement of this world with moving interfaces instead of the built-in
-    /// cavity (JSON: {"world": WORLD, "velocities": [...], "emitted_wavelength": NM}); the
-    /// truth is its moving interface's velocity. Needs --bins.
-    #[arg(long)]
-    simulate: Option<PathBuf>,
-    /// The model world of a measurement file (same JSON as --simulate).
-    #[arg(long)]
-    world: Option<PathBuf>,
-    /// The interface whose velocity is estimated (default: the one that moves).
-    #[arg(long)]
-    moving: Option<usize>,
-    /// The observer (index) read.
-    #[arg(long, default_value_t = 0)]
-    observer: usize,
-    /// The bins of a --simulate run, "start,width,count".
-    #[arg(long)]
-    bins: Option<String>,
-    /// The measured wavelengths (nm) of the first returns, comma-separated (measurement
-    /// files).
-    #[arg(long, value_delimiter = ',')]
-    measured_wavelengths: Vec<f64>,
-    /// The mirror's true velocity β (units of c, exact) of the simulation.
-    #[arg(long, default_value = "1/10", allow_hyphen_values = true)]
-    beta: String,
-    /// The front interface's reflectance (exact; transmittance 1 − R).
-    #[arg(long, default_value = "9/10", allow_hyphen_values = true)]
-    front_reflectance: String,
-    /// Returns used by the estimates (and the largest k of the precision table).
-    #[arg(long, default_value_t = 5, allow_hyphen_values = true)]
-    returns: usize,
-    /// The Gaussian pulse σ (optical path length, exact).
-    #[arg(long, default_value = "0.02", allow_hyphen_values = true)]
-    pulse_sigma: String,
-    /// The bin width (exact).
-    #[arg(long, default_value = "0.01", allow_hyphen_values = true)]
-    bin_width: String,
-    /// The read-noise σ per bin (the simulation's noise and the likelihood's).
-    #[arg(long, default_value_t = 2e-4, allow_hyphen_values = true)]
-    sigma: f64,
-    /// The emitted wavelength in nm.
-    #[arg(long, default_value_t = 500.0, allow_hyphen_values = true)]
-    wavelength: f64,
-    /// The error σ (nm) of each return's wavelength measurement.
-    #[arg(long, default_value_t = 0.05, allow_hyphen_values = true)]
-    wavelength_sigma: f64,
-    /// The β search range "lo,hi".
-    #[arg(long, default_value = "0,0.3", allow_hyphen_values = true)]
-    beta_range: String,
-    /// The noise seed.
-    #[arg(long, default_value_t = 7, allow_hyphen_values = true)]
-    seed: u64,
-    /// Write the report here instead of standard output.
-    #[arg(long, short)]
-    output: Option<PathBuf>,
-    /// Plot the CRBs against the returns used (.png or .svg).
-    #[arg(long)]
-    plot: Option<PathBuf>,
-}
-
-fn exact_arg(name: &str, text: &str) -> Result<Exact, String> {
-    tprf::parse_exact(text).map_err(|e| format!("--{name}: {text:?}: {e}"))
-}
-
-/// The checked options common to every `solve velocity` mode, as the estimator's setup.
-fn velocity_setup(
-    a: &VelocityArgs,
-    front: Exact,
-) -> Result<tprf::inverse::velocity::VelocitySetup, String> {
-    if !(1..=40).contains(&a.returns) {
-        return Err(format!("--returns: {} must be between 1 and 40", a.returns));
-    }
-    for (name, v) in [
-        ("sigma", a.sigma),
-        ("wavelength", a.wavelength),
-        ("wavelength-sigma", a.wavelength_sigma),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(format!("--{name}: {v} must be a positive number"));
-        }
-    }
-    let range = pair("beta-range", &a.beta_range)?;
-    Ok(tprf::inverse::velocity::VelocitySetup {
-        front,
-        pulse_sigma: exact_arg("pulse-sigma", &a.pulse_sigma)?,
-        bin_width: exact_arg("bin-width", &a.bin_width)?,
-        noise_sigma: a.sigma,
-        wavelength: a.wavelength,
-        wavelength_sigma: a.wavelength_sigma,
-        beta_range: (range.0, range.1, 31),
-    })
-}
-
-/// `tprf solve velocity`: the report, and the figure's file when `figure` (its format) is
-/// given.
-fn solve_velocity(
-    a: &VelocityArgs,
-    figure: Option<ImageFormat>,
-) -> Result<(SolveReport, Option<Vec<u8>>), String> {
-    if a.measurement.is_some() || a.simulate.is_some() {
-        return velocity::solve(a, figure);
-    }
-    velocity::check_cavity_args(a)?;
-    use tprf::inverse::velocity::{cavity_world, precision_table};
-    use tprf::line::motion::render_motion;
-    let beta = exact_arg("beta", &a.beta)?;
-    let front = exact_arg("front-reflectance", &a.front_reflectance)?;
-    if !(front > Exact::from_integer(0.into()) && front < Exact::from_integer(1.into())) {
-        return Err(format!(
-            "--front-reflectance: {} must lie strictly between 0 and 1",
-            a.front_reflectance
-        ));
-    }
-    let setup = velocity_setup(a, front.clone())?;
-    let world = cavity_world(&front, &beta).map_err(|e| e.to_string())?;
-    let beta_f = exact_to_f64(&beta);
-    let sensor = setup.sensor(beta_f, a.returns).map_err(|e| e.to_string())?;
-    let noisy = sensor
-        .clone()
-        .with_noise(Noise::Gaussian { sigma: a.sigma })
-        .map_err(|e| e.to_string())?;
-    let r = render_motion::<f64>(&world, &Budget::new().with_horizon(sensor.horizon()))
-        .map_err(|e| e.to_string())?;
-    let m = r.measure(0, &noisy, a.seed).map_err(|e| e.to_string())?;
-    let time = setup
-        .estimate_time(&sensor, &m.noisy)
-        .map_err(|e| e.to_string())?;
-    // The spectral measurement: each return's wavelength λ₀/D^j (from the engine's exact
-    // Doppler factors) plus seeded Gaussian error.
-    let exact_wavelengths: Vec<f64> = r.doppler[0]
-        .iter()
-        .filter(|t| t.bounces > 1)
-        .take(a.returns)
-        .map(|t| a.wavelength / exact_to_f64(&t.doppler))
-        .collect();
-    // The sensor's own seeded Gaussian noise (seed + 1, independent of the time train's).
-    let wavelengths = tprf::sensor::noise::apply(
-        &[Noise::Gaussian {
-            sigma: a.wavelength_sigma,
-        }],
-        &exact_wavelengths,
-        &vec![1.0; exact_wavelengths.len()],
-        a.seed.wrapping_add(1),
-    )
-    .map_err(|e| e.to_string())?;
-    let spectral = setup
-        .estimate_spectral(&wavelengths)
-        .map_err(|e| e.to_string())?;
-    let table = precision_table(&setup, beta_f, a.returns).map_err(|e| e.to_string())?;
-    let precision: Vec<VelocityPrecision> = table
-        .iter()
-        .map(|row| VelocityPrecision {
-            returns: row.returns,
-            crb_time: row.crb_time,
-            crb_spectral: row.crb_spectral,
-        })
-        .collect();
-    let image = figure
-        .map(|format| precision_figure(&precision, format))
-        .transpose()?;
-    let report = SolveReport::Velocity(VelocityReport::new(
-        Some(beta_f),
-        a.returns,
-        &time,
-        SpectralEstimate {
-            wavelengths,
-            matching: MatchSummary::from(&spectral),
-        },
-        precision,
-    ));
-    Ok((report, image))
-}
-
-/// The velocity precision figure (CRB of β against returns used), drawn in memory.
-fn precision_figure(
-    precision: &[VelocityPrecision],
-    format: ImageFormat,
-) -> Result<Vec<u8>, String> {
-    let line = |f: fn(&VelocityPrecision) -> f64| -> Vec<(f64, f64)> {
-        precision.iter().map(|p| (p.returns as f64, f(p))).collect()
-    };
-    let mut drawn = Image::new(format);
-    plot_lines(
-        &mut drawn,
-        "velocity: Cramér–Rao bound of β against returns used",
-        "returns used (1 = first return only)",
-        "CRB standard deviation of β",
-        &[
-            Series::markers("time train", line(|p| p.crb_time)),
-            Series::markers("wavelength shift", line(|p| p.crb_spectral)),
-        ],
-        false,
-        true,
-    )
-    .map_err(|e| format!("--plot: {e}"))?;
-    Ok(drawn.bytes)
+    Velocity(velocity::VelocityArgs),
 }
 
 #[derive(Args)]
@@ -812,7 +609,7 @@ pub fn run(args: &SolveArgs) -> Result<(), String> {
             delay,
         } => solve_sss(input, rod, mu_a, mu_b, *energy, *delay)?.0,
         App::Velocity(a) => {
-            let (v, image) = solve_velocity(a, velocity_figure.map(|(_, f)| f))?;
+            let (v, image) = velocity::solve_velocity(a, velocity_figure.map(|(_, f)| f))?;
             if let (Some((fid, _)), Some(bytes)) = (velocity_figure, image) {
                 outputs.set(fid, bytes);
             }
