@@ -62,7 +62,8 @@ pub fn world(stem: &str) -> Option<World> {
 
 /// (file stem, JSON text) of every built-in 2D scene: the example scenes under
 /// `examples/scenes/` (a mirror corner, a glass slab at oblique incidence, a right-angle
-/// prism, a mirror box with a camera).
+/// prism, a mirror box with a camera, the seed's 2D world of two Lambertian walls and the seed's two
+/// toy-application scenes: a two-albedo V above eye and light, and two boxes).
 pub const SCENE_FILES: &[(&str, &str)] = &[
     (
         "mirror-corner",
@@ -76,6 +77,15 @@ pub const SCENE_FILES: &[(&str, &str)] = &[
     (
         "mirror-box",
         include_str!("../examples/scenes/mirror-box.json"),
+    ),
+    (
+        "seed-2d-world",
+        include_str!("../examples/scenes/seed-2d-world.json"),
+    ),
+    ("v-shape", include_str!("../examples/scenes/v-shape.json")),
+    (
+        "two-boxes",
+        include_str!("../examples/scenes/two-boxes.json"),
     ),
 ];
 

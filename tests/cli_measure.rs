@@ -346,6 +346,7 @@ fn demo_writes_figures_and_measurements() {
     let total: f64 = m.expected.iter().sum();
     assert!((total - (255.0 / 128.0 + 0.16)).abs() < 1e-9, "{total}");
     check_plane_demo(&dir);
+    check_seed_2d_world(&dir);
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -362,6 +363,9 @@ fn check_plane_demo(dir: &std::path::Path) {
         ("glass-slab-oblique", 1.0 / 32.0, 512, 24),
         ("prism", 1.0 / 32.0, 640, 24),
         ("mirror-box", 1.0 / 16.0, 640, 48),
+        ("seed-2d-world", 1.0 / 16.0, 384, 20),
+        ("v-shape", 1.0 / 32.0, 512, 12),
+        ("two-boxes", 1.0 / 16.0, 384, 16),
     ];
     for (stem, width, bins, frames) in scenes {
         let read =
@@ -412,14 +416,94 @@ fn check_plane_demo(dir: &std::path::Path) {
                 .filter(|t| t["time"]["f64"].as_f64().unwrap() < t_end)
                 .map(|t| t["weight"]["f64"].as_f64().unwrap())
                 .sum();
+            // The diffuse single bounce: continuous terms, cut at the render's horizon,
+            // which the demo sets to the bins' end T; the sensor integrates them to the
+            // quadrature's relative tolerance (1e−11).
+            let continuous: f64 = report["observers"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter(|o| o["observer"] == name)
+                .filter_map(|o| o["continuous_total"].as_f64())
+                .sum();
+            let in_bins = in_bins + continuous;
             let streak: f64 = data.iter().sum();
             assert!(in_bins > 0.0, "{stem}: the camera sees something");
+            let tol = if continuous > 0.0 { 1e-9 } else { 1e-12 };
             assert!(
-                (streak - in_bins).abs() <= 1e-12 * in_bins,
+                (streak - in_bins).abs() <= tol * in_bins,
                 "{stem}.streak-{name}.npy holds {streak}, the report's camera terms {in_bins}"
             );
         }
     }
+}
+
+/// The seed's 2D world in the demo: the layers figure decodes; the Monte Carlo report has
+/// the eye, 200 000 paths and layers k = 0..=6 in the layer bins (0, 1/4, 96); its bounce-1
+/// layer agrees with the exact single bounce of `layers.csv` within 4 standard errors in
+/// every scored bin (≈ 60 bins: a correct tracer fails that with probability ≈ 4·10⁻³, and the
+/// demo's seed is fixed); `layers.csv` agrees with the JSON; the measurement has 400 bins from
+/// t = 2 and its expected values sum to the exact single bounce in [2, 22) plus the ambient
+/// 1/1000 × 20 (the Gaussian pulse σ = 0.1 puts the direct Dirac at t = 1, 10σ before the
+/// window, so it adds less than 1e−20).
+fn check_seed_2d_world(dir: &std::path::Path) {
+    let read = |name: &str| std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+    for name in ["seed-2d-world.layers.png", "seed-2d-world.measure-eye.png"] {
+        image::load_from_memory(&read(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+    let mc: serde_json::Value =
+        serde_json::from_slice(&read("seed-2d-world.montecarlo.json")).unwrap();
+    assert_eq!(mc["format"], "tprf-montecarlo/1");
+    assert_eq!(mc["paths"], 200000);
+    assert_eq!(mc["bins"]["temporal_bins"], 96);
+    let ch = &mc["channels"][0];
+    assert_eq!(ch["observer"], "eye");
+    assert_eq!(mc["channels"].as_array().unwrap().len(), 1, "the eye only");
+    let layers = ch["layers"].as_array().unwrap();
+    assert_eq!(layers.len(), 7);
+    let col = |v: &serde_json::Value| -> Vec<f64> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let (m1, s1) = (col(&layers[1]["mean"]), col(&layers[1]["std_error"]));
+    let csv = String::from_utf8(read("seed-2d-world.layers.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert!(lines
+        .next()
+        .unwrap()
+        .starts_with("start,end,exact_k1,mc_k0,mc_k0_std_error"));
+    let mut scored = 0;
+    let mut exact_in = 0.0;
+    for (b, line) in lines.enumerate() {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        assert_eq!(v.len(), 3 + 2 * 7);
+        assert_eq!((v[5], v[6]), (m1[b], s1[b]), "csv bin {b}");
+        let e = v[2];
+        if v[0] >= 2.0 - 1e-12 && v[1] <= 22.0 + 1e-12 {
+            exact_in += e;
+        }
+        if s1[b] > 0.0 {
+            assert!(
+                (m1[b] - e).abs() <= 4.0 * s1[b],
+                "bin {b}: {} ± {} vs {e}",
+                m1[b],
+                s1[b]
+            );
+            scored += 1;
+        }
+    }
+    assert!(scored >= 40, "{scored}");
+    let m: Measurement = serde_json::from_slice(&read("seed-2d-world.measure-eye.json")).unwrap();
+    assert_eq!(m.expected.len(), 400);
+    let total: f64 = m.expected.iter().sum();
+    // The single bounce lies in [3, √40 + √45 ≈ 13.03] (first echo: the right wall's image
+    // (4, 0) is 3 from the eye; last: the left wall's end): more than 9σ inside the window
+    // [2, 22) on both sides, so the pulse moves none of it out (Φ(−9) < 1e−18).
+    let want = exact_in + 0.02;
+    assert!((total - want).abs() <= 1e-9 * want, "{total} vs {want}");
 }
 
 /// A version-1 `.npy` file of little-endian f64 in C order: its 2D shape and values.

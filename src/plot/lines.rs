@@ -35,6 +35,9 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// How to draw it.
     pub kind: SeriesKind,
+    /// Error bars: the half-height at each point (empty: none), drawn as vertical bars
+    /// y ± e (cut at the bottom of a log axis).
+    pub errors: Vec<f64>,
 }
 
 impl Series {
@@ -44,6 +47,7 @@ impl Series {
             label: label.into(),
             points,
             kind: SeriesKind::Line,
+            errors: Vec::new(),
         }
     }
     /// Dots.
@@ -52,6 +56,7 @@ impl Series {
             label: label.into(),
             points,
             kind: SeriesKind::Points,
+            errors: Vec::new(),
         }
     }
     /// Stems.
@@ -60,6 +65,7 @@ impl Series {
             label: label.into(),
             points,
             kind: SeriesKind::Stems,
+            errors: Vec::new(),
         }
     }
     /// A line with markers.
@@ -68,6 +74,7 @@ impl Series {
             label: label.into(),
             points,
             kind: SeriesKind::LineMarkers,
+            errors: Vec::new(),
         }
     }
     /// Large hollow circles.
@@ -76,6 +83,7 @@ impl Series {
             label: label.into(),
             points,
             kind: SeriesKind::Marks,
+            errors: Vec::new(),
         }
     }
     /// A dashed vertical line at x.
@@ -84,7 +92,24 @@ impl Series {
             label: label.into(),
             points: vec![(x, 0.0)],
             kind: SeriesKind::Vertical,
+            errors: Vec::new(),
         }
+    }
+    /// The same series with error bars of half-height `errors` (one per point).
+    ///
+    /// # Example
+    /// ```
+    /// use tprf::plot::{plot_lines, Series};
+    /// let s = Series::points("estimate", vec![(1.0, 2.0), (2.0, 3.0)]).with_errors(vec![0.5, 0.25]);
+    /// assert_eq!(s.errors, vec![0.5, 0.25]);
+    /// let p = std::env::temp_dir().join(format!("tprf-doc-errors-{}.svg", std::process::id()));
+    /// plot_lines(&p, "bars", "x", "y", &[s], false, false).unwrap();
+    /// assert!(std::fs::read_to_string(&p).unwrap().contains("estimate"));
+    /// # std::fs::remove_file(&p).unwrap();
+    /// ```
+    pub fn with_errors(mut self, errors: Vec<f64>) -> Self {
+        self.errors = errors;
+        self
     }
 }
 
@@ -228,13 +253,17 @@ impl Figure for LinesFigure<'_> {
         macro_rules! body {
             ($chart:expr) => {{
                 let mut chart = $chart;
-                chart
-                    .configure_mesh()
-                    .x_desc(x_label)
+                // Log-axis ticks as short numbers (plotters' default prints 9.99999999e-5).
+                let short = |v: &f64| crate::plot::float_label(*v);
+                let mut mesh = chart.configure_mesh();
+                mesh.x_desc(x_label)
                     .y_desc(y_label)
                     .label_style((FONT, 15))
-                    .axis_desc_style((FONT, 17))
-                    .draw()?;
+                    .axis_desc_style((FONT, 17));
+                if log_y {
+                    mesh.y_label_formatter(&short);
+                }
+                mesh.draw()?;
                 let bottom = ys.0;
                 for (k, s) in series.iter().enumerate() {
                     let c = series_color(k);
@@ -246,6 +275,18 @@ impl Figure for LinesFigure<'_> {
                     };
                     let pts: Vec<(f64, f64)> = s.points.iter().filter(ok).cloned().collect();
                     let style = ShapeStyle::from(&c).stroke_width(2);
+                    let bars: Vec<PathElement<(f64, f64)>> = s
+                        .points
+                        .iter()
+                        .zip(&s.errors)
+                        .filter(|(p, e)| ok(p) && e.is_finite() && **e > 0.0)
+                        .map(|(p, e)| {
+                            let lo = p.1 - e;
+                            let lo = if log_y && lo <= bottom { bottom } else { lo };
+                            PathElement::new(vec![(p.0, lo), (p.0, p.1 + e)], c.stroke_width(1))
+                        })
+                        .collect();
+                    chart.draw_series(bars)?;
                     let anno = match s.kind {
                         SeriesKind::Line => chart.draw_series(LineSeries::new(pts, style))?,
                         SeriesKind::LineMarkers => {

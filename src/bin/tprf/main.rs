@@ -4,7 +4,9 @@ mod closed_form;
 mod demo;
 mod export;
 mod measure;
+mod montecarlo;
 mod plane;
+mod seed_world;
 mod solve;
 mod spectral;
 mod ui;
@@ -127,6 +129,9 @@ enum Command {
     /// Render a spectral 1D world at a list of wavelengths (one train per wavelength and
     /// observer) and optionally measure a spectral streak image with its CIE colour.
     Spectral(spectral::SpectralArgs),
+    /// Render a 2D scene with the independent Monte Carlo path tracer: per observer channel
+    /// and per bounce count, the energy per bin and its standard error (JSON, and .npy).
+    Montecarlo(montecarlo::MonteCarloArgs),
 }
 
 #[derive(Args)]
@@ -392,6 +397,7 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Solve(args) => solve::run(&args),
         Command::Export(args) => export::run(&args),
         Command::Spectral(args) => spectral::run(&args),
+        Command::Montecarlo(args) => montecarlo::run(&args),
     }
 }
 

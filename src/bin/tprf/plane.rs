@@ -308,6 +308,27 @@ const SCENES: &[SceneDemo] = &[
         bins: "0,1/16,640",
         flight: (0.5, 24.0, 48),
     },
+    SceneDemo {
+        stem: "seed-2d-world",
+        horizon: "24",
+        bounces: 8,
+        bins: "0,1/16,384",
+        flight: (0.5, 14.0, 20),
+    },
+    SceneDemo {
+        stem: "v-shape",
+        horizon: "16",
+        bounces: 8,
+        bins: "0,1/32,512",
+        flight: (0.5, 10.0, 12),
+    },
+    SceneDemo {
+        stem: "two-boxes",
+        horizon: "24",
+        bounces: 8,
+        bins: "0,1/16,384",
+        flight: (0.5, 16.0, 16),
+    },
 ];
 
 /// `tprf demo`, 2D part: every built-in scene rendered (the `tprf-render/2` report), its
@@ -368,5 +389,5 @@ pub(crate) fn demo(stage: &mut Stage) -> Result<(), String> {
             ));
         }
     }
-    Ok(())
+    crate::seed_world::demo(stage)
 }

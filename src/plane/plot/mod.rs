@@ -7,7 +7,7 @@
 mod scene;
 mod streak;
 
-use crate::plane::flight::{wavefronts, Front};
+use crate::plane::flight::{diffuse_wavefronts, wavefronts, Front};
 use crate::plane::render::PlaneRender;
 use crate::plane::scene::Scene;
 use crate::plane::streak::StreakImage;
@@ -92,8 +92,22 @@ fn top_density(all: &[Vec<Front>]) -> f64 {
     v[((v.len() - 1) as f64 * 0.99) as usize]
 }
 
+/// The sample points per Lambertian segment of the frames' diffuse fronts.
+const DIFFUSE_SAMPLES: usize = 400;
+
+/// The shell of the frames' diffuse-front densities: 1% of the diagonal of the scene's box
+/// (see [`crate::plane::flight`]: the energy per unit length arriving in the first `shell`
+/// of optical path behind a diffuse front).
+fn diffuse_shell(scene: &Scene) -> f64 {
+    let b = crate::plane::energy::WorldBox::of(scene);
+    0.01 * (b.max.0 - b.min.0).hypot(b.max.1 - b.min.1)
+}
+
 /// Light in flight: one frame per time, the scene with every wavefront where it is at that
-/// time, coloured by its energy density (log scale, shared by all frames). Writes
+/// time, coloured by its energy density (log scale, shared by all frames). Beam fronts are
+/// solid; the diffuse fronts of light scattered once by Lambertian segments
+/// ([`crate::plane::flight::diffuse_wavefronts`], 400 samples per segment) are dashed, their
+/// density the energy arriving in the first 1% of the scene box's diagonal behind the front. Writes
 /// `<stem>-000.png`, `<stem>-001.png`, … into `dir` and, when `gif` is set, the animated
 /// `<stem>.gif` (an encoded GIF, 10 frames per second). The render must have recorded its
 /// beam tree ([`crate::plane::RenderOptions::with_tree`]).
@@ -145,9 +159,14 @@ pub fn light_in_flight(
     if let Some(t) = times.iter().find(|t| !t.is_finite()) {
         return Err(crate::plot::invalid("times", &format!("{t} is not finite")));
     }
+    let shell = diffuse_shell(scene);
     let fronts: Vec<Vec<Front>> = times
         .iter()
-        .map(|&t| wavefronts(scene, tree, t, 48))
+        .map(|&t| {
+            let mut f = wavefronts(scene, tree, t, 48);
+            f.extend(diffuse_wavefronts(scene, t, DIFFUSE_SAMPLES, shell));
+            f
+        })
         .collect();
     let top = top_density(&fronts);
     let title = format!("{}: light in flight", scene.name());

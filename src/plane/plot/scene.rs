@@ -109,6 +109,10 @@ fn segment_style(m: &Material) -> (RGBColor, u32) {
     }
 }
 
+/// The dash pattern of diffuse fronts, in pixels: drawn, then skipped.
+const DASH_ON: f64 = 7.0;
+const DASH_OFF: f64 = 5.0;
+
 /// Decades of the logarithmic colour scales of chains and fronts.
 pub(crate) const DECADES: f64 = 4.0;
 
@@ -155,17 +159,43 @@ impl Figure for SceneFigure<'_> {
         if let Some((fronts, top)) = self.fronts {
             let top = top.max(1e-300);
             for f in fronts {
+                // Where along a diffuse front's dash pattern (in pixels) the next piece starts.
+                let mut dash = 0.0;
                 for (k, pair) in f.points.windows(2).enumerate() {
                     let d = f.density[k].min(f.density[k + 1]);
                     let level = ((d / top).log10() + DECADES) / DECADES;
+                    let (p, q) = (view.px(pair[0]), view.px(pair[1]));
                     if !level.is_finite() || level <= 0.0 {
                         continue;
                     }
                     let colour = heat_color(0.2 + 0.75 * level.clamp(0.0, 1.0));
-                    root.draw(&PathElement::new(
-                        vec![view.px(pair[0]), view.px(pair[1])],
-                        colour.stroke_width(3),
-                    ))?;
+                    if !f.diffuse {
+                        root.draw(&PathElement::new(vec![p, q], colour.stroke_width(3)))?;
+                        continue;
+                    }
+                    // Diffuse fronts are dashed: DASH_ON pixels drawn, DASH_OFF skipped.
+                    let (px, py) = (p.0 as f64, p.1 as f64);
+                    let (dx, dy) = (q.0 as f64 - px, q.1 as f64 - py);
+                    let len = dx.hypot(dy);
+                    let mut done = 0.0;
+                    while done < len {
+                        let phase = dash % (DASH_ON + DASH_OFF);
+                        let (on, left) = if phase < DASH_ON {
+                            (true, DASH_ON - phase)
+                        } else {
+                            (false, DASH_ON + DASH_OFF - phase)
+                        };
+                        let step = left.min(len - done);
+                        if on {
+                            let at = |u: f64| ((px + dx * u) as i32, (py + dy * u) as i32);
+                            root.draw(&PathElement::new(
+                                vec![at(done / len), at((done + step) / len)],
+                                colour.stroke_width(3),
+                            ))?;
+                        }
+                        done += step;
+                        dash += step;
+                    }
                 }
             }
         }
@@ -277,6 +307,15 @@ impl Figure for SceneFigure<'_> {
         }
         // Title, time and legend.
         root.draw(&Text::new(self.title.clone(), (20, 12), font(20.0)))?;
+        if let Some((fronts, _)) = self.fronts {
+            if fronts.iter().any(|f| f.diffuse) {
+                root.draw(&Text::new(
+                    "solid: beam fronts; dashed: diffuse (single-bounce) fronts".to_string(),
+                    (20, 34),
+                    font(13.0),
+                ))?;
+            }
+        }
         if let Some(t) = self.time {
             root.draw(&Text::new(
                 format!("t = {} (optical path length)", crate::plot::float_label(t)),

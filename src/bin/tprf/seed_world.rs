@@ -1,0 +1,302 @@
+//! `tprf demo`, the seed's 2D example world ("two half-reflectance, Lambertian, opaque
+//! interfaces", `examples/scenes/seed-2d-world.json`): the figures the 2D scene loop does
+//! not draw.
+//!
+//! - `seed-2d-world.layers.{png,svg}`: the eye's response by bounce count on a log scale:
+//!   the direct Dirac (a dashed line at its time), the exact single bounce (its density
+//!   h(t), a continuous term), and the bounce layers k = 1..=6 of the independent Monte
+//!   Carlo tracer with their standard errors (labelled "Monte Carlo"). The deterministic
+//!   solver has no layers k ≥ 2 yet; [`multi_bounce_layers`] is the seam where they go.
+//! - `seed-2d-world.layers.csv`: the same per bin (exact k = 1, then each Monte Carlo layer's
+//!   mean and standard error), and `seed-2d-world.montecarlo.{json,npy}` (`tprf-montecarlo/1`).
+//! - `seed-2d-world.measure-eye.{json,csv,png,svg}`: the eye measured through the shared
+//!   sensor path (Gaussian pulse, box bins, ambient light, shot and Gaussian noise, seeded),
+//!   in a window after the direct pulse. The sensor measures the deterministic response
+//!   (direct + exact single bounce); the Monte Carlo layers are not a response and are not
+//!   in it.
+//!
+//! The scene diagram, the camera's streak image and the light-in-flight frames (with the
+//! walls' diffuse fronts) come from the 2D scene loop of [`crate::plane::demo`].
+
+use crate::demo::Stage;
+use crate::montecarlo::{npy_bytes, McReport};
+use crate::{json_text, ui};
+use std::fmt::Write as _;
+use tprf::plane::montecarlo::{trace, McOptions, McResult};
+use tprf::plane::{render, RenderOptions, Scene};
+use tprf::plot::{plot_lines, Series};
+use tprf::response::WithContinuous;
+use tprf::sensor::{output, Bins, Envelope, OutputFormat, Sensor};
+use tprf::time::Time as _;
+
+/// The built-in scene's stem.
+pub(crate) const STEM: &str = "seed-2d-world";
+/// Monte Carlo paths: about 2 s of the demo on the 2-core machine.
+pub(crate) const MC_PATHS: u64 = 200_000;
+/// The Monte Carlo seed.
+pub(crate) const MC_SEED: u64 = 11;
+/// The Monte Carlo bounce limit (the layers drawn).
+pub(crate) const MC_BOUNCES: u32 = 6;
+/// The layers' bins (`start,width,count`).
+pub(crate) const LAYER_BINS: &str = "0,1/4,96";
+/// The measurement's bins: after the direct pulse (t = 1), to t = 22.
+pub(crate) const MEASURE_BINS: &str = "2,1/20,400";
+/// The seed of the measurement's noise.
+const NOISE_SEED: u64 = 7;
+
+/// The deterministic multi-bounce layers k ≥ 2 of the eye, per bin, when the solver has
+/// them (`None` for now: the figure then uses the Monte Carlo layers).
+fn multi_bounce_layers(_scene: &Scene, _bins: &Bins) -> Option<Vec<Vec<f64>>> {
+    None
+}
+
+/// The scene without its cameras (the Monte Carlo tracer scores every channel; the demo's
+/// layers need only the eye).
+fn eye_only(text: &str) -> Result<Scene, String> {
+    let mut v: serde_json::Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
+    if let Some(list) = v.get_mut("observers").and_then(|o| o.as_array_mut()) {
+        list.retain(|o| o["type"] != "camera");
+    }
+    tprf::plane::parse_scene(&v.to_string()).map_err(|e| e.to_string())
+}
+
+/// The figures of the seed's 2D world (module docs).
+pub(crate) fn demo(stage: &mut Stage) -> Result<(), String> {
+    ui::note(&format!(
+        "demo: {STEM} (bounce layers, Monte Carlo, measurement)"
+    ));
+    let err = |e: &dyn std::fmt::Display| format!("{STEM}: {e}");
+    let text = tprf::builtin::SCENE_FILES
+        .iter()
+        .find(|(s, _)| *s == STEM)
+        .map(|(_, t)| *t)
+        .ok_or_else(|| format!("{STEM}: no such built-in scene"))?;
+    let scene = eye_only(text).map_err(|e| err(&e))?;
+    let budget = tprf::Budget::new()
+        .with_horizon(tprf::parse_exact("24").map_err(|e| err(&e))?)
+        .with_max_bounces(8);
+    let r = render(&scene, &RenderOptions::new(budget)).map_err(|e| err(&e))?;
+    let (_, eye) = r
+        .of(0)
+        .next()
+        .ok_or_else(|| format!("{STEM}: the scene has no eye"))?;
+
+    // Exact single bounce in the layer bins.
+    let bins: Bins = LAYER_BINS.parse().map_err(|e| err(&e))?;
+    let ideal =
+        Sensor::new(Envelope::Dirac, Envelope::Dirac, bins.clone().into()).map_err(|e| err(&e))?;
+    let exact1 = ideal
+        .expected(&WithContinuous(
+            &tprf::ImpulseTrain::<f64>::empty(),
+            &eye.continuous,
+        ))
+        .map_err(|e| err(&e))?
+        .values;
+
+    // Monte Carlo layers.
+    let opts = McOptions {
+        paths: MC_PATHS,
+        seed: MC_SEED,
+        max_bounces: MC_BOUNCES,
+        detector: 0.0,
+        bins: bins.clone(),
+    };
+    let started = std::time::Instant::now();
+    let mc = trace(&scene, &opts).map_err(|e| err(&e))?;
+    let secs = started.elapsed().as_secs_f64();
+    stage.data(
+        &format!("{STEM}.montecarlo.json"),
+        json_text(&McReport::new(&scene, &opts, &mc))?,
+    )?;
+    stage.data(&format!("{STEM}.montecarlo.npy"), npy_bytes(&mc, &opts)?)?;
+    let deterministic = multi_bounce_layers(&scene, &bins);
+    layers_figures(
+        stage,
+        &scene,
+        eye,
+        &exact1,
+        &mc,
+        deterministic.as_deref(),
+        &bins,
+    )?;
+    let c = &mc.channels[0];
+    let (mut chi, mut scored) = (0.0, 0);
+    for ((&d, &m), &s) in exact1.iter().zip(&c.layers[1]).zip(&c.layer_std_error[1]) {
+        if s > 0.0 {
+            chi += ((m - d) / s).powi(2);
+            scored += 1;
+        }
+    }
+    let _ = writeln!(
+        stage.summary,
+        "{STEM}: eye, exact k = 1 total {:.6} in [0, {}); Monte Carlo ({MC_PATHS} paths, seed {MC_SEED}, {secs:.1} s) k = 1 χ²/bin {:.2} over {scored} bins; layer totals {}",
+        exact1.iter().sum::<f64>(),
+        tprf::scalar::exact_to_f64(&bins.end()),
+        chi / scored.max(1) as f64,
+        (1..=MC_BOUNCES as usize)
+            .map(|k| format!("k={k} {:.3e}", c.layers[k].iter().sum::<f64>()))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+
+    // The measurement.
+    let mbins: Bins = MEASURE_BINS.parse().map_err(|e| err(&e))?;
+    let sensor = Sensor::new(
+        "gaussian:0.1".parse().map_err(|e| err(&e))?,
+        Envelope::Dirac,
+        mbins.clone().into(),
+    )
+    .map_err(|e| err(&e))?
+    .with_ambient(tprf::parse_exact("1/1000").map_err(|e| err(&e))?)
+    .map_err(|e| err(&e))?
+    .with_noise("shot:scale=1e6".parse().map_err(|e| err(&e))?)
+    .map_err(|e| err(&e))?
+    .with_noise("gaussian:0.00002".parse().map_err(|e| err(&e))?)
+    .map_err(|e| err(&e))?;
+    let m = sensor.measure(eye, NOISE_SEED).map_err(|e| err(&e))?;
+    for format in [OutputFormat::Json, OutputFormat::Csv] {
+        let mut bytes = Vec::new();
+        output::write_to(&m, format, &mut bytes).map_err(|e| err(&e))?;
+        stage.data(&format!("{STEM}.measure-eye.{}", format.extension()), bytes)?;
+    }
+    let centres: Vec<f64> = m
+        .sampling
+        .windows_f64()
+        .iter()
+        .map(|(a, b)| 0.5 * (a + b))
+        .collect();
+    let series = [
+        Series::points(
+            "measured bin values (shot noise ×1e6, Gaussian σ = 2e-5, ambient 1/1000)",
+            centres
+                .iter()
+                .copied()
+                .zip(m.noisy.iter().copied())
+                .collect(),
+        ),
+        Series::line(
+            "expected bin values (direct + exact single bounce)",
+            centres
+                .iter()
+                .copied()
+                .zip(m.expected.iter().copied())
+                .collect(),
+        ),
+    ];
+    let title = format!(
+        "{}: eye measured, Gaussian pulse σ = 0.1, {} bins of 1/20 from t = 2 (seed {NOISE_SEED})",
+        scene.name(),
+        mbins.count()
+    );
+    for ext in ["png", "svg"] {
+        stage.figure(&format!("{STEM}.measure-eye.{ext}"), |t| {
+            plot_lines(
+                t,
+                &title,
+                "t (optical path length)",
+                "energy per bin",
+                &series,
+                false,
+                false,
+            )
+        })?;
+    }
+    Ok(())
+}
+
+/// The layers figure and CSV (module docs).
+fn layers_figures(
+    stage: &mut Stage,
+    scene: &Scene,
+    eye: &tprf::Tprf<tprf::plane::ChainTime, f64>,
+    exact1: &[f64],
+    mc: &McResult,
+    deterministic: Option<&[Vec<f64>]>,
+    bins: &Bins,
+) -> Result<(), String> {
+    let width = bins.width_f64();
+    let start = bins.start_f64();
+    let centre = |b: usize| start + (b as f64 + 0.5) * width;
+    let c = &mc.channels[0];
+    let per_time = |v: &[f64]| -> Vec<(f64, f64)> {
+        v.iter()
+            .enumerate()
+            .map(|(b, x)| (centre(b), x / width))
+            .collect()
+    };
+    let mut series = Vec::new();
+    for term in eye.terms.terms() {
+        series.push(Series::vertical(
+            &format!(
+                "k = 0: direct Dirac at t = {:.3} (weight {:.4})",
+                term.time.nearest_f64(),
+                term.weight
+            ),
+            term.time.nearest_f64(),
+        ));
+    }
+    // The exact density, sampled finely between the bins' ends (it is a continuous term).
+    let end = tprf::scalar::exact_to_f64(&bins.end());
+    let samples = 1200;
+    let density: Vec<(f64, f64)> = (0..=samples)
+        .map(|i| {
+            let t = start + (end - start) * (i as f64 + 0.5) / (samples as f64 + 1.0);
+            (t, eye.continuous.iter().map(|c| c.term.density(t)).sum())
+        })
+        .collect();
+    series.push(Series::line("k = 1 exact: density h(t)", density));
+    // Layers 1..=4 (the palette's six colours stay distinct); k = 5, 6 are in layers.csv.
+    for k in 1..c.layers.len().min(5) {
+        let pts = per_time(&c.layers[k]);
+        let errs: Vec<f64> = c.layer_std_error[k].iter().map(|e| e / width).collect();
+        series.push(
+            Series::points(&format!("k = {k} Monte Carlo (± 1 standard error)"), pts)
+                .with_errors(errs),
+        );
+    }
+    if let Some(layers) = deterministic {
+        for (i, l) in layers.iter().enumerate() {
+            series.push(Series::line(
+                &format!("k = {} deterministic", i + 2),
+                per_time(l),
+            ));
+        }
+    }
+    let title = format!(
+        "{}: eye's response by bounce count ({} Monte Carlo paths; k = 5, 6 in layers.csv)",
+        scene.name(),
+        mc.paths
+    );
+    for ext in ["png", "svg"] {
+        stage.figure(&format!("{STEM}.layers.{ext}"), |t| {
+            plot_lines(
+                t,
+                &title,
+                "t (optical path length)",
+                "energy per unit time",
+                &series,
+                false,
+                true,
+            )
+        })?;
+    }
+    let mut csv = String::from("start,end,exact_k1");
+    for k in 0..c.layers.len() {
+        let _ = write!(csv, ",mc_k{k},mc_k{k}_std_error");
+    }
+    csv.push('\n');
+    for (b, e1) in exact1.iter().enumerate() {
+        let _ = write!(
+            csv,
+            "{},{},{e1}",
+            start + b as f64 * width,
+            start + (b + 1) as f64 * width
+        );
+        for k in 0..c.layers.len() {
+            let _ = write!(csv, ",{},{}", c.layers[k][b], c.layer_std_error[k][b]);
+        }
+        csv.push('\n');
+    }
+    stage.data(&format!("{STEM}.layers.csv"), csv)?;
+    Ok(())
+}
