@@ -10,7 +10,7 @@ use tprf::response::ContinuousTerm;
 use tprf::scalar::ratio;
 
 /// A Lambertian floor (ρ = 1/2) from (x1, 0) to (−x1, 0), the source at (0, 1), a fluence
-/// observer out of the way, and an optional black blocker from (−1/2, 1/2) to (1/2, 1/2).
+/// observers out of the way, and an optional black blocker from (−1/2, 1/2) to (1/2, 1/2).
 fn floor(x1: i64, blocker: bool) -> Scene {
     let mut spec = SceneSpec::new("floor")
         .segment(SegmentSpec::new(
@@ -20,9 +20,15 @@ fn floor(x1: i64, blocker: bool) -> Scene {
             Material::lambertian(ratio(1, 2)),
         ))
         .emitter(Emitter::point("e", Point::new_i(0, 1)))
+        // Two observers far out, so that the scene's box (where fronts are drawn) holds
+        // every front of the tests.
         .observer(Observer::Point(PointObserver::fluence(
             "o",
-            Point::new_i(x1, 5),
+            Point::new_i(-12, 12),
+        )))
+        .observer(Observer::Point(PointObserver::fluence(
+            "p",
+            Point::new_i(12, -2),
         )));
     if blocker {
         spec = spec.segment(SegmentSpec::new(

@@ -3,7 +3,6 @@
 //! exact single bounce must show.
 
 use tprf::plane::{render, RenderOptions};
-use tprf::response::ContinuousTerm;
 
 /// The V above eye and light: two single-bounce terms for the eye, one per arm, both starting
 /// at the apex and the light arm's carrying 9 times the dark arm's.
@@ -48,14 +47,15 @@ fn v_shape_two_albedos() {
 ///
 /// Derivation. Light (0, 3), camera pinhole (0, 0) looking along +x with a 60° fan
 /// (|angle| ≤ 30°). The hidden box [2, 4] × [4, 6] lies at angles atan(4/4) = 45° to
-/// atan(6/2) ≈ 72° from the pinhole, outside the fan (and behind the ledge y = 2,
-/// x ∈ [1/2, 3]: its faces y = 4 and x = 4 are seen from (0, 0) through y = 2 at
-/// x ∈ [1, 2.25]), so no single-bounce path ends on it. The seen box's face x = 6 spans
-/// |y| ≤ 3 (angles ≤ atan(1/2) ≈ 26.6°); its other faces are behind that face. The shortest
-/// path light → (6, y) → pinhole is the straight line from the light to the pinhole's
-/// mirror image (12, 0): √(12² + 3²) = √153. So every pixel's terms start at √153 or later,
-/// about 56 of the 64 pixels (those within 26.6°) see the face, and there are no direct
-/// terms (the light, straight above the pinhole, is outside the fan).
+/// atan(6/2) ≈ 72° from the pinhole, outside the fan, so no single-bounce path ends on it.
+/// The seen box's face x = 6 spans |y| ≤ 3 (angles ≤ atan(1/2) ≈ 26.6°), all of it lit by
+/// the light (nothing lies between them; the hidden box is above the line of sight); its
+/// other faces are behind that face. The shortest path light → (6, y) → pinhole is the
+/// straight line from the light to the pinhole's mirror image (12, 0): √(12² + 3²) = √153.
+/// So every pixel's terms start at √153 or later, the pixels within 26.6° of the axis
+/// (about 56 of the 64; at least 48 allowing for pixels the face only partly fills) see
+/// it, and there are no direct terms (the light, straight above the pinhole, is outside
+/// the fan).
 #[test]
 fn two_boxes_hidden_box_only_by_reflection() {
     let scene = tprf::builtin::scene("two-boxes").expect("built-in two-boxes");
@@ -80,6 +80,9 @@ fn two_boxes_hidden_box_only_by_reflection() {
             seen += 1;
         }
     }
-    assert!(seen >= 32, "most pixels see the seen box ({seen} terms)");
+    assert!(
+        (48..=64).contains(&seen),
+        "most pixels see the seen box ({seen} terms)"
+    );
     assert!(r.balanced());
 }
