@@ -421,7 +421,7 @@ pub fn diffuse_wavefronts(scene: &Scene, t: f64, samples: usize, shell: f64) -> 
                         let along = u.0 * out_tau.0 + u.1 * out_tau.1;
                         let across = u.0 * out_side.0 + u.1 * out_side.1;
                         let psi0 = across.atan2(along);
-                        if !(psi0 > 0.0) {
+                        if psi0.is_nan() || psi0 <= 0.0 {
                             continue;
                         }
                         let steps = 32;

@@ -46,6 +46,12 @@ const NOISE_SEED: u64 = 7;
 
 /// The deterministic multi-bounce layers k ≥ 2 of the eye, per bin, when the solver has
 /// them (`None` for now: the figure then uses the Monte Carlo layers).
+///
+/// The seam for the multi-bounce solver (branch `diffuse`, not on main when this was
+/// written): `tprf::plane::diffuse::diffuse_layers(scene, &LayerOptions::new(bins.clone())
+/// .with_max_bounces(MC_BOUNCES))` and, for k ≥ 2, `layer(k).binned[0]` (the eye is the
+/// scene's only channel here); the figure then draws them as lines labelled
+/// "deterministic" over the Monte Carlo points.
 fn multi_bounce_layers(_scene: &Scene, _bins: &Bins) -> Option<Vec<Vec<f64>>> {
     None
 }

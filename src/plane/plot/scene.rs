@@ -201,7 +201,15 @@ impl Figure for SceneFigure<'_> {
         }
         // Segments.
         for s in scene.segments() {
-            let (colour, width) = segment_style(&s.material);
+            let (mut colour, width) = segment_style(&s.material);
+            // Lambertian segments: darker for a lower albedo (the front's, the brighter
+            // side's if they differ), from 30% of the colour at ρ = 0 to all of it at 1.
+            if let (Some(f), Some(b)) = (s.material.diffuse(true), s.material.diffuse(false)) {
+                let rho = exact_to_f64(&f.reflectance).max(exact_to_f64(&b.reflectance));
+                let k = 0.3 + 0.7 * rho.clamp(0.0, 1.0);
+                let c = |v: u8| (v as f64 * k).round() as u8;
+                colour = RGBColor(c(colour.0), c(colour.1), c(colour.2));
+            }
             root.draw(&PathElement::new(
                 vec![view.px(s.a.to_f64()), view.px(s.b.to_f64())],
                 colour.stroke_width(width),
