@@ -313,7 +313,7 @@ const SCENES: &[SceneDemo] = &[
         horizon: "24",
         bounces: 8,
         bins: "0,1/16,384",
-        flight: (0.5, 14.0, 20),
+        flight: (0.5, 9.0, 20),
     },
     SceneDemo {
         stem: "v-shape",
