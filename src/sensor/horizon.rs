@@ -131,7 +131,7 @@ impl Completeness {
     /// use tprf::transport::{Stop, StopReason};
     /// use tprf::parse_exact as q;
     /// let s = Sensor::new(Envelope::Dirac, Envelope::Dirac, "0,1/4,8".parse::<Bins>()?.into())?;
-    /// let stop = |reason, until| Stop { reason, events: 9, peak_live_wavefronts: 1, complete_until: until };
+    /// let stop = |reason, until| Stop { reason, events: 9, peak_live_wavefronts: 1, complete_until: until, omitted: Vec::new() };
     /// // Stopped at the sensor's horizon (2): nothing that reaches a window is missing.
     /// let c = Completeness::of(&s, &stop(StopReason::Horizon, Some(q("2")?)), &q("1/8")?);
     /// assert_eq!(c.missing_energy, q("0")?);

@@ -228,6 +228,10 @@ pub struct Stop {
     /// train is complete for all times (within the bounce limit, if any).
     #[serde(with = "crate::scalar::serde_exact::option", default)]
     pub complete_until: Option<Exact>,
+    /// Light the run did not compute, in words (e.g. the diffuse chains of a 2D scene beyond
+    /// the solver's reach); absent from reports when empty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub omitted: Vec<String>,
 }
 
 /// An element of a scene that can absorb energy or let it leave the world.

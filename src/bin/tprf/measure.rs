@@ -298,6 +298,7 @@ fn measure<S: Scalar>(
             events: r.steps,
             peak_live_wavefronts: 0,
             complete_until: r.complete_until,
+            omitted: Vec::new(),
         };
         // What this observer has still to receive after the train (exact mode); in f64
         // mode, or for a lossless loop, the whole emitted energy bounds it.

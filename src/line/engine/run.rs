@@ -435,6 +435,7 @@ fn run_with<S: Scalar, A: Arith, T: Tick>(
             events: run.events,
             peak_live_wavefronts: run.peak_live,
             complete_until,
+            omitted: Vec::new(),
         },
         time_quantum: Some(prep.quantum.clone()),
     })

@@ -559,6 +559,7 @@ pub fn render_motion<S: Scalar>(
                 events: engine.events,
                 peak_live_wavefronts: engine.peak,
                 complete_until,
+                omitted: Vec::new(),
             },
             time_quantum: None,
         },

@@ -59,7 +59,11 @@
 //! ([`EnergyLedger::diffused`](crate::transport::EnergyLedger::diffused)).
 
 mod build;
+mod images;
 mod single;
 
-pub use build::{single_bounce_terms, DiffuseError, SingleBounceSet};
+pub use build::{
+    single_bounce_chains, single_bounce_terms, ChainOptions, DiffuseError, SingleBounceSet,
+    DEFAULT_MAX_REFLECTIONS,
+};
 pub use single::{Meter, Piece, SingleBounce};

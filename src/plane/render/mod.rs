@@ -537,11 +537,12 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
             Exact::from_float(t.max(0.0).next_down().max(0.0))
         }
     };
-    let stop = Stop {
+    let mut stop = Stop {
         reason,
         events: stats.beams,
         peak_live_wavefronts: stats.peak_live_beams,
         complete_until,
+        omitted: Vec::new(),
     };
     let ledger_error = LedgerError {
         quadrature_error: ledger.quadrature_error,
@@ -585,16 +586,23 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
     let (mut tprfs, chains, observer_of) = collect(&scene, arrivals, &mut stats);
     // The diffuse single bounce (one scattering event) of every Lambertian segment, as
     // continuous terms of each channel.
+    // Chains of specular reflections before and after it are in, within the bounce budget;
+    // what the solver leaves out is listed in the stop information.
     if budget.max_bounces.is_none_or(|m| m >= 1) {
-        let set =
-            super::diffuse::single_bounce_terms(&scene, budget.horizon.as_ref().map(exact_to_f64))
-                .map_err(|e| TransportError::Unsupported {
-                    what: "diffuse transport".into(),
-                    why: e.to_string(),
-                })?;
+        let opts = super::diffuse::ChainOptions::new(
+            budget.horizon.as_ref().map(exact_to_f64),
+            budget.max_bounces,
+        );
+        let set = super::diffuse::single_bounce_chains(&scene, &opts).map_err(|e| {
+            TransportError::Unsupported {
+                what: "diffuse transport".into(),
+                why: e.to_string(),
+            }
+        })?;
         for (t, terms) in tprfs.iter_mut().zip(set.channels) {
             t.continuous.extend(terms);
         }
+        stop.omitted = set.omitted;
     }
     Ok(PlaneRender {
         render: Render {
