@@ -149,7 +149,10 @@ fn sheet_transmittance(scene: &Scene, i: usize, from: &Point) -> Option<f64> {
     if side == Ordering::Equal {
         return None;
     }
-    let t = s.material.coefficients(side == Ordering::Greater)?.transmittance;
+    let t = s
+        .material
+        .coefficients(side == Ordering::Greater)?
+        .transmittance;
     (!t.is_zero()).then(|| exact_to_f64(&t))
 }
 
@@ -345,9 +348,8 @@ fn source_terms(
                 }
                 return Err(DiffuseError::Unsupported {
                     what: format!("observers[{k}] and segments[{j}]"),
-                    why:
-                        "the observer and the segment's side are in media of different properties"
-                            .into(),
+                    why: "the observer and the segment's side are in media of different properties"
+                        .into(),
                 });
             }
             // The observer's windows, as directions leaving it.
