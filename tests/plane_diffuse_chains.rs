@@ -23,7 +23,7 @@ fn xy(v: &serde_json::Value) -> [f64; 2] {
 }
 
 /// The terms of a channel whose (virtual) source and observer are `a` and `b`.
-fn with_ends<'a>(terms: &'a [Continuous], a: [f64; 2], b: [f64; 2]) -> Vec<&'a Continuous> {
+fn with_ends(terms: &[Continuous], a: [f64; 2], b: [f64; 2]) -> Vec<&Continuous> {
     terms
         .iter()
         .filter(|t| {
@@ -317,11 +317,13 @@ fn two_mirrors_before_the_diffuse_bounce_are_an_image_of_an_image() {
 
 #[test]
 fn a_thin_sheet_on_a_leg_passes_its_transmittance() {
-    // The floor y = 0, x ∈ [−4, 4] (ρ = 1/2), a sheet (R = 1/4, T = 1/2) y = 1,
-    // x ∈ [−1/2, 1/2], the emitter (0, 2), a fluence observer (2, 2) (the blocker scene of
+    // The floor y = 0, x ∈ [−4, 4] (ρ = 1/2), a sheet y = 1, x ∈ [−1/2, 1/2] (its front,
+    // the left of (−1/2, 1) → (1/2, 1), faces up: R = 1/4, T = 1/2 from the front, T = 1/4
+    // from the back), the emitter (0, 2), a fluence observer (2, 2) (the blocker scene of
     // tests/plane_diffuse.rs with a sheet instead). From the emitter the sheet covers
-    // s ∈ (3/8, 5/8) and from the observer s ∈ (1/8, 3/8) (derived there). Those parts are
-    // seen through one crossing (factor 1/2, bounce count 2), the rest directly.
+    // s ∈ (3/8, 5/8), crossed downwards from the front (T = 1/2), and from the observer
+    // s ∈ (1/8, 3/8) (derived there), crossed upwards from the back (T = 1/4). Those parts
+    // are seen through one crossing (bounce count 2), the rest directly.
     let scene = SceneSpec::new("sheet")
         .segment(SegmentSpec::new(
             "floor",
@@ -333,7 +335,10 @@ fn a_thin_sheet_on_a_leg_passes_its_transmittance() {
             "sheet",
             Point::new(ratio(-1, 2), ratio(1, 1)),
             Point::new(ratio(1, 2), ratio(1, 1)),
-            Material::thin(ratio(1, 4), ratio(1, 2)),
+            Material::Thin {
+                from_front: Coefficients::new(ratio(1, 4), ratio(1, 2)),
+                from_back: Coefficients::new(ratio(1, 4), ratio(1, 4)),
+            },
         ))
         .emitter(Emitter::point("e", Point::new_i(0, 2)))
         .observer(Observer::Point(PointObserver::fluence(
@@ -348,7 +353,7 @@ fn a_thin_sheet_on_a_leg_passes_its_transmittance() {
     let one = direct.iter().find(|t| t.bounces == Some(1)).unwrap();
     let two = direct.iter().find(|t| t.bounces == Some(2)).unwrap();
     assert_eq!(pieces(one), vec![(0.0, 0.125, 1.0), (0.625, 1.0, 1.0)]);
-    assert_eq!(pieces(two), vec![(0.125, 0.625, 0.5)]);
+    assert_eq!(pieces(two), vec![(0.125, 0.375, 0.25), (0.375, 0.625, 0.5)]);
     // The sheet's reflections are chains too: the emitter's image (0, 0) lies on the
     // floor's line and lights nothing; the observer's image (2, 0) too.
     assert!(set.channels[0].iter().all(|t| {

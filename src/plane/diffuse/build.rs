@@ -178,12 +178,14 @@ fn transmission(scene: &Scene, skip: &[usize], from: &Point, to: &Point) -> Opti
 }
 
 /// The transmission along a whole unwound path `[x, on mirror, …, apex]` of `chain` from a
-/// point of the diffuse segment `j`.
+/// point of the diffuse segment `j`; the light runs from the apex to x (`to_x`, a source's
+/// chain) or from x to the apex (an observer's).
 fn path_transmission(
     scene: &Scene,
     chain: &ImageChain,
     j: usize,
     vertices: &[Point],
+    to_x: bool,
 ) -> Option<(f64, u32)> {
     let k = chain.depth();
     let (mut t, mut n) = (1.0, 0);
@@ -195,7 +197,8 @@ fn path_transmission(
         if v < k {
             skip.push(chain.mirrors[k - v - 1]);
         }
-        let (a, b) = transmission(scene, &skip, &w[1], &w[0])?;
+        let (from, to) = if to_x { (&w[1], &w[0]) } else { (&w[0], &w[1]) };
+        let (a, b) = transmission(scene, &skip, from, to)?;
         t *= a;
         n += b;
     }
@@ -261,6 +264,10 @@ struct Source<'a> {
     window: &'a Option<(Point, Point)>,
 }
 
+/// The cuts an observer's chain makes on a segment, by (viewer, chain, segment): they do not
+/// depend on the source, so each is computed once.
+type ViewCuts = std::collections::HashMap<(usize, usize, usize), Vec<Exact>>;
+
 /// One observer's chains of images.
 struct Viewer {
     index: usize,
@@ -275,8 +282,12 @@ fn source_terms(
     j: usize,
     viewers: &[Viewer],
     opts: &ChainOptions,
+    view_cuts: &mut ViewCuts,
     set: &mut SingleBounceSet,
 ) -> Result<(), DiffuseError> {
+    if !src.chain.may_reach(scene, j) {
+        return Ok(());
+    }
     let seg = &scene.segments()[j];
     let a_img = src.chain.image();
     let sa = seg.side(a_img);
@@ -314,12 +325,12 @@ fn source_terms(
     let window_dirs: Vec<&Point> = src.window.iter().flat_map(|(f, t)| [f, t]).collect();
     chain_cuts(scene, &src.chain, j, &window_dirs, &mut source_cuts);
     let limit = opts.effective_reflections();
-    for viewer in viewers {
+    for (vi, viewer) in viewers.iter().enumerate() {
         let k = viewer.index;
         let o = &scene.observers()[k];
         let b = o.position();
-        for view in &viewer.chains {
-            if src.chain.depth() + view.depth() > limit {
+        for (ci, view) in viewer.chains.iter().enumerate() {
+            if src.chain.depth() + view.depth() > limit || !view.may_reach(scene, j) {
                 continue;
             }
             let b_img = view.image();
@@ -374,7 +385,13 @@ fn source_terms(
                 }
             };
             let mut cuts = source_cuts.clone();
-            chain_cuts(scene, view, j, &dirs.iter().collect::<Vec<_>>(), &mut cuts);
+            cuts.extend_from_slice(view_cuts.entry((vi, ci, j)).or_insert_with(|| {
+                let mut c = Vec::new();
+                chain_cuts(scene, view, j, &dirs.iter().collect::<Vec<_>>(), &mut c);
+                c.sort();
+                c.dedup();
+                c
+            }));
             // The meter's normal in the unfolded frame of the observer's chain.
             let normal = meter_normal.map(|n| {
                 let (x, y) = view.direction_to_final(scene, &n).to_f64();
@@ -405,10 +422,10 @@ fn source_terms(
                 let Some(ov) = view.unwind(scene, &x) else {
                     continue;
                 };
-                let Some((ts, ns)) = path_transmission(scene, &src.chain, j, &sv) else {
+                let Some((ts, ns)) = path_transmission(scene, &src.chain, j, &sv, true) else {
                     continue;
                 };
-                let Some((to, no)) = path_transmission(scene, view, j, &ov) else {
+                let Some((to, no)) = path_transmission(scene, view, j, &ov, false) else {
                     continue;
                 };
                 let leaves = &sv[sv.len() - 2] - src.chain.apex();
@@ -525,7 +542,7 @@ pub fn single_bounce_chains(
     let mut viewers = Vec::new();
     let mut slot = 0usize;
     for (k, o) in scene.observers().iter().enumerate() {
-        let mut list = vec![ImageChain::direct(o.position())];
+        let mut list = vec![ImageChain::direct(o.position(), Wedge::full())];
         list.extend(chains(
             scene,
             o.position(),
@@ -540,6 +557,7 @@ pub fn single_bounce_chains(
         });
         slot += o.channels();
     }
+    let mut view_cuts = ViewCuts::new();
     let max_view = viewers
         .iter()
         .flat_map(|v| v.chains.iter().map(|c| c.depth()))
@@ -558,7 +576,7 @@ pub fn single_bounce_chains(
             None => Wedge::full(),
             Some((f, t)) => Wedge::between(f.to_f64(), t.to_f64()),
         };
-        let mut sources = vec![ImageChain::direct(&apex)];
+        let mut sources = vec![ImageChain::direct(&apex, wedge)];
         sources.extend(chains(scene, &apex, wedge, limit, &mut truncated));
         for chain in sources {
             // Pairs beyond the limit exist: some reflections are not computed.
@@ -572,7 +590,7 @@ pub fn single_bounce_chains(
                 window: &window,
             };
             for &j in &diffuse {
-                source_terms(scene, &src, j, &viewers, opts, &mut set)?;
+                source_terms(scene, &src, j, &viewers, opts, &mut view_cuts, &mut set)?;
             }
         }
     }

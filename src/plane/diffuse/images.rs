@@ -27,15 +27,38 @@ pub(super) struct ImageChain {
     pub images: Vec<Point>,
     /// The product of the reflectances (each on the side the light meets).
     pub reflectance: f64,
+    /// A superset of the directions from the last image in which real light leaves the
+    /// last mirror (conservative, for pruning only).
+    window: Wedge,
 }
 
 impl ImageChain {
     /// The chain of no reflection.
-    pub fn direct(apex: &Point) -> Self {
+    pub fn direct(apex: &Point, window: Wedge) -> Self {
         Self {
             mirrors: Vec::new(),
             images: vec![apex.clone()],
             reflectance: 1.0,
+            window,
+        }
+    }
+
+    /// Whether real light of the chain may reach some of the segment `j` (a conservative
+    /// test: `false` only when none can): the segment is partly inside the window and, after
+    /// a reflection, partly on the real side of the last mirror.
+    pub fn may_reach(&self, scene: &Scene, j: usize) -> bool {
+        let s = &scene.segments()[j];
+        if let Some(&last) = self.mirrors.last() {
+            let ms = &scene.segments()[last];
+            let real = ms.side(&self.images[self.images.len() - 2]);
+            if ms.side(&s.a) != real && ms.side(&s.b) != real {
+                return false;
+            }
+        }
+        match Wedge::through(self.image().to_f64(), s.a.to_f64(), s.b.to_f64()) {
+            Some(w) => self.window.meet(w).is_some(),
+            // The image is on the segment's line: the segment is seen edge-on.
+            None => true,
         }
     }
 
@@ -200,15 +223,14 @@ pub(super) fn chains(
     truncated: &mut bool,
 ) -> Vec<ImageChain> {
     let mut out = Vec::new();
-    let start = ImageChain::direct(apex);
-    grow(scene, &start, window, max_depth, truncated, &mut out);
+    let start = ImageChain::direct(apex, window);
+    grow(scene, &start, max_depth, truncated, &mut out);
     out
 }
 
 fn grow(
     scene: &Scene,
     chain: &ImageChain,
-    window: Wedge,
     max_depth: usize,
     truncated: &mut bool,
     out: &mut Vec<ImageChain>,
@@ -240,7 +262,7 @@ fn grow(
         let Some(through) = Wedge::through(o, ms.a.to_f64(), ms.b.to_f64()) else {
             continue;
         };
-        let Some(seen) = window.meet(through) else {
+        let Some(seen) = chain.window.meet(through) else {
             continue;
         };
         if chain.depth() == max_depth {
@@ -248,6 +270,7 @@ fn grow(
             return;
         }
         let (dx, dy) = ms.dir.to_f64();
+        let w = seen.reflected(dy.atan2(dx));
         let next = ImageChain {
             mirrors: chain.mirrors.iter().copied().chain([m]).collect(),
             images: chain
@@ -257,9 +280,9 @@ fn grow(
                 .chain([reflect_point(image, &ms.a, &ms.dir)])
                 .collect(),
             reflectance: chain.reflectance * exact_to_f64(&c.reflectance),
+            window: w,
         };
-        let w = seen.reflected(dy.atan2(dx));
-        grow(scene, &next, w, max_depth, truncated, out);
+        grow(scene, &next, max_depth, truncated, out);
         out.push(next);
     }
 }

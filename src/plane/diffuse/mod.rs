@@ -44,19 +44,40 @@
 //!
 //! # What is and is not computed
 //!
-//! [`single_bounce_terms`] builds the terms of a scene for point and cone emitters: each
-//! Lambertian segment lit directly (bounce count 1), and lit by way of one specular reflector
-//! (a mirror, or a thin sheet's reflection) through the emitter's mirror image, the virtual
-//! source of the image method (bounce count 2; coefficient ρ·R; the cuts then also include
-//! the mirror's ends and the shadows on the mirror, seen from the image, and each piece is
-//! checked along the real path apex → mirror → segment). Every non-virtual segment occludes
-//! the legs. Not computed yet (and listed in [`SingleBounceSet::omitted`] where a scene has
-//! them): collimated emitters on diffuse segments; chains with specular events after the
-//! diffuse bounce (virtual observers), with two or more before it, or through a sheet's
-//! transmission or a refraction;
-//! two or more diffuse bounces. The specular
-//! tracer books what reaches a Lambertian segment to the ledger's diffuse hand-off account
-//! ([`EnergyLedger::diffused`](crate::transport::EnergyLedger::diffused)).
+//! [`single_bounce_terms`] (and [`single_bounce_chains`] with explicit [`ChainOptions`])
+//! builds the terms of a scene for point and cone emitters: each Lambertian segment lit
+//! directly (bounce count 1) or through chains of specular reflections (mirrors, thin
+//! sheets' reflections), and seen directly or through such chains.
+//!
+//! - **Before the bounce**: the emitter's image in the chain's mirrors, in order, is the
+//!   virtual source (images of images for two reflections and more).
+//! - **After the bounce**: the observer's image in the chain's mirrors, taken from the
+//!   observer outwards, is the virtual observer; the meter's normal and its windows (sectors,
+//!   horizon, pixel edges) are mapped into the unfolded frame with it, and the reading's
+//!   direction is the real one at the observer.
+//! - The term is the single bounce between the two images, with coefficient k·ΠR, so L(s)
+//!   is the unfolded (optical) path length and g(s) the unfolded spreading.
+//! - **Windows composed, exactly**: the cuts on the segment are the lines from each image
+//!   through the unfolded images of every segment end, and of every point where a segment's
+//!   line meets a chain mirror's line, leg by leg, plus the emitter's cone edges and the
+//!   observer's window edges unfolded; each sub-interval is classified at its exact rational
+//!   midpoint by unwinding the real path (each mirror hit inside, in order, nothing
+//!   occluding: the corner-reflector pitfall of REFERENCE §12 is a chain that fails this).
+//! - **Thin sheets on a leg**: a leg that crosses a thin sheet (same medium on both sides)
+//!   carries its transmittance T as a piece factor, and the crossing counts as a bounce
+//!   (the terms are split by bounce count).
+//! - Limits: at most [`ChainOptions::max_reflections`] reflections around one bounce
+//!   (default [`DEFAULT_MAX_REFLECTIONS`]), and bounce counts within the render's bounce
+//!   budget; chains are pruned by a conservative `f64` window test that never decides a
+//!   result.
+//!
+//! Not computed (and listed in [`SingleBounceSet::omitted`], which renders report in their
+//! [`Stop::omitted`](crate::transport::Stop::omitted)): collimated emitters on diffuse
+//! segments; chains beyond the reflection limit; legs that refract at, or reflect off, a
+//! dielectric boundary (treated as blocked); legs through a thin sheet between media of
+//! different absorption. Two or more diffuse bounces are not single-bounce terms. The
+//! specular tracer books what reaches a Lambertian segment to the ledger's diffuse hand-off
+//! account ([`EnergyLedger::diffused`](crate::transport::EnergyLedger::diffused)).
 
 mod build;
 mod images;
