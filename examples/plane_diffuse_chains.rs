@@ -89,7 +89,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ))?
         .values;
     let t1 = std::time::Instant::now();
-    // A small detector: the mirror's end blurs to first order in its width (see
+    // A small detector (diameter 0.05): the mirror's end blurs to first order in its width (see
     // tests/plane_diffuse_chains.rs).
     let mc = trace(
         &scene,
@@ -97,7 +97,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             paths,
             seed: 11,
             max_bounces: 2,
-            detector: 0.02,
+            detector: 0.05,
             bins: bins.clone(),
         },
     )?;
