@@ -456,6 +456,30 @@ fn lenient_inputs_are_errors_that_name_the_thing() {
                 "duplicate reading",
             ],
         ),
+        (
+            // (1, 0) and (2, 0): from_left/(from_left + from_right) = 1 for both, so the
+            // second reads the point as the first does with twice the gain.
+            "proportional-observers.json",
+            r#"{"interfaces": [{"position": 0, "type": "virtual"}, {"position": 1, "type": "virtual"}],
+                "observers": [{"name": "a", "position": "1/2", "from_left": 1, "from_right": 0},
+                              {"name": "b", "position": "1/2", "from_left": 2, "from_right": 0}]}"#
+                .into(),
+            vec![
+                "observers[1].position",
+                "coincides with observers[0]",
+                "same proportion",
+                "duplicate reading",
+            ],
+        ),
+        (
+            // (1, 3) and (1/2, 3/2): shares 1/4 and (1/2)/2 = 1/4.
+            "proportional-both-ways.json",
+            r#"{"interfaces": [{"position": 0, "type": "virtual"}, {"position": 1, "type": "virtual"}],
+                "observers": [{"name": "a", "position": "1/2", "from_left": 1, "from_right": 3},
+                              {"name": "b", "position": "1/2", "from_left": "1/2", "from_right": 1.5}]}"#
+                .into(),
+            vec!["observers[1].position", "coincides with observers[0]", "same proportion"],
+        ),
     ];
     for (name, text, needles) in &cases {
         let w = write(&d, name, text);
@@ -474,6 +498,29 @@ fn lenient_inputs_are_errors_that_name_the_thing() {
     );
     let (code, _, err) = run(&["render", s(&pair), "--bounces", "2"]);
     assert_eq!(code, 0, "{err}");
+    // Three readings of one point in three proportions (left only, right only, both): none
+    // is a multiple of another, so all three are allowed. The emitter at 1/4 sends 1 to the
+    // right through virtual interfaces: the point 1/2 sees it once, from the left, so the
+    // totals are 1, 0 and 1.
+    let three = write(
+        &d,
+        "three.json",
+        r#"{"interfaces": [{"position": 0, "type": "virtual"}, {"position": 1, "type": "virtual"}],
+            "emitters": [{"position": "1/4", "to_right": 1}],
+            "observers": [{"name": "l", "position": "1/2", "from_left": 1, "from_right": 0},
+                          {"name": "r", "position": "1/2", "from_left": 0, "from_right": 1},
+                          {"name": "both", "position": "1/2", "from_left": 1, "from_right": 1}]}"#,
+    );
+    let (code, out, err) = run(&["render", s(&three), "--bounces", "2"]);
+    assert_eq!(code, 0, "{err}");
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let totals: Vec<String> = report["observers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["total"]["exact"].as_str().unwrap_or("?").to_string())
+        .collect();
+    assert_eq!(totals, ["1", "0", "1"], "{out}");
     fails(
         &[
             "measure",

@@ -332,3 +332,78 @@ fn f64_reports_hold_no_exact_weights() {
     assert!(v1["observers"][0]["steady_total"]["exact"].is_null());
     assert!(v1["budget"]["max_memory"].is_null());
 }
+
+/// A 2D beam limit reached exactly at the end of a batch of beams used to panic on the next
+/// (empty) batch: on the mirror box the first batch is the emitter's launches, and
+/// `--max-events` 4 and 16 hit such ends (found by a scan of 1..40, exit 101 before the
+/// fix). The run must stop at the limit: reason `event_limit`, exactly N beams traced.
+#[test]
+fn a_2d_beam_limit_met_exactly_at_a_batch_end_stops_cleanly() {
+    let scene = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/examples/scenes/mirror-box.json"
+    );
+    for n in ["4", "16", "17"] {
+        let r = render_json(&[
+            "render",
+            scene,
+            "--horizon",
+            "20",
+            "--bounces",
+            "6",
+            "--max-events",
+            n,
+        ]);
+        assert_eq!(r["stop"]["reason"], "event_limit", "--max-events {n}");
+        assert_eq!(r["stop"]["events"].to_string(), n, "--max-events {n}");
+    }
+}
+
+/// A collimated beam between two lossless mirrors, seen by one observer: its k-th arrival
+/// (and k-th tree leg) carries a chain of about k events, so B bounces hold about B²/2 of
+/// them. The memory budget counts them (`PLANE_EVENT_BYTES` each).
+const DEEP: &str = r#"{"dimension": 2, "name": "deep chains",
+    "segments": [
+        {"name": "left", "from": [0, -10], "to": [0, 10], "material": {"type": "mirror", "reflectance": 1}},
+        {"name": "right", "from": [1, -10], "to": [1, 10], "material": {"type": "mirror", "reflectance": 1}}],
+    "emitters": [{"type": "collimated", "from": ["1/2", -1], "to": ["1/2", 1], "direction": [1, 0]}],
+    "observers": [{"type": "point", "name": "o", "position": ["1/3", "1/7"], "definition": "fluence"}]}"#;
+
+#[test]
+fn deep_2d_chains_count_against_the_memory_budget() {
+    let d = dir("deep");
+    let scene = write(&d, "deep.json", DEEP);
+    // 64 MiB: arrival k costs PLANE_ARRIVAL_BYTES + k·PLANE_EVENT_BYTES = 1536 + 96k, so
+    // the budget is spent after K arrivals with 1536K + 48K² = 2²⁶, K ≈ 1167 (one live beam
+    // of 10 KiB beside them). Before the events were counted it ran to K ≈ 65,000, where
+    // its chains alone take ~130 GB (64 bytes per event, measured).
+    let r = render_json(&[
+        "render",
+        s(&scene),
+        "--bounces",
+        "100000",
+        "--max-memory",
+        "64MiB",
+    ]);
+    assert_eq!(r["stop"]["reason"], "memory_limit", "{}", r["stop"]);
+    let events = r["stop"]["events"].as_u64().unwrap();
+    assert!((1100..=1250).contains(&events), "{events} beams");
+    // A tree of 10⁵ legs of up to 10⁵ events: 10⁵·(1024 + 96·10⁵) bytes ≈ 960 GB, refused
+    // up front at the default 2 GiB (it used to pass and grow to 12 GiB).
+    fails(
+        &[
+            "tree",
+            s(&scene),
+            "--bounces",
+            "100000",
+            "--max-nodes",
+            "100000",
+        ],
+        &[
+            "--max-nodes 100000",
+            "up to 100000 bounces",
+            "memory budget",
+        ],
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}

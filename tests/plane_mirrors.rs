@@ -266,3 +266,41 @@ fn budgets_and_stop_reasons() {
     assert!((out.ledger().absorbed_by(Element::Segment(0)) - frac).abs() < 1e-14);
     assert!((out.ledger().escaped_by(Element::Outside) - (1.0 - frac)).abs() < 1e-14);
 }
+
+/// The 2D engine polls the budget's interrupt every `Interrupt::EVERY` traced beams (Ctrl-C,
+/// the CLI's progress bar) and stops at the first poll that asks, with a valid partial
+/// result. On the mirror box (horizon 40, 8 bounces) the full run traces more than
+/// `EVERY` beams, so a polling interrupt is asked ⌊beams / EVERY⌋ times (the count of the
+/// run without one), and one that always asks stops after exactly `EVERY` beams.
+#[test]
+fn the_2d_engine_polls_the_interrupt_and_stops_at_it() {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    use std::sync::Arc;
+    use tprf::transport::Interrupt;
+    let scene = tprf::builtin::scene("mirror-box").unwrap();
+    let budget = Budget::new()
+        .with_horizon(q("40").unwrap())
+        .with_max_bounces(8);
+    let full = run(&scene, budget.clone());
+    assert_eq!(full.render.stop.reason, StopReason::BounceLimit);
+    let beams = full.render.stop.events;
+    assert!(beams > Interrupt::EVERY, "{beams} beams: too few to poll");
+
+    let polls = Arc::new(AtomicU64::new(0));
+    let counter = polls.clone();
+    let counted = run(
+        &scene,
+        budget.clone().with_interrupt(Interrupt::new(move || {
+            counter.fetch_add(1, Ordering::Relaxed);
+            false
+        })),
+    );
+    assert_eq!(polls.load(Ordering::Relaxed), beams / Interrupt::EVERY);
+    assert_eq!(counted.render.stop, full.render.stop);
+
+    let stopped = run(&scene, budget.with_interrupt(Interrupt::new(|| true)));
+    assert_eq!(stopped.render.stop.reason, StopReason::Interrupted);
+    assert_eq!(stopped.render.stop.events, Interrupt::EVERY);
+    assert!(stopped.render.ledger.in_flight > 0.0);
+    assert!(stopped.balanced(), "the partial ledger balances");
+}

@@ -637,8 +637,9 @@ impl World {
         // Every emitter position, to find coincident points in O(n log n): two emitters, or
         // an observer and an emitter, may not share a point. Observers may share one when
         // they read it differently (they do not disturb the light: one reading each
-        // direction is a common pair); two observers at one point with the same
-        // `from_left` and `from_right` are duplicates of one reading and an error.
+        // direction is a common pair). Two observers at one point whose `from_left` and
+        // `from_right` are in the same proportion read it the same way up to a gain (their
+        // responses are multiples of each other): a duplicate, and an error.
         let mut points: std::collections::BTreeMap<Exact, String> = Default::default();
         let coincident = |points: &std::collections::BTreeMap<Exact, String>,
                           field: &str,
@@ -669,7 +670,9 @@ impl World {
             points.insert(emitter.position.clone(), field);
         }
         let mut names: std::collections::HashMap<&str, usize> = Default::default();
-        let mut readings: std::collections::BTreeMap<(&Exact, &Exact, &Exact), usize> =
+        // Keyed by (position, from_left / (from_left + from_right)); `None` for an observer
+        // that reads nothing.
+        let mut readings: std::collections::BTreeMap<(&Exact, Option<Exact>), usize> =
             Default::default();
         for (o, observer) in spec.observers.iter().enumerate() {
             let field = format!("observers[{o}]");
@@ -684,18 +687,17 @@ impl World {
             check_nonnegative(&format!("{field}.from_left"), &observer.from_left)?;
             check_nonnegative(&format!("{field}.from_right"), &observer.from_right)?;
             coincident(&points, &format!("{field}.position"), &observer.position)?;
-            let reading = (
-                &observer.position,
-                &observer.from_left,
-                &observer.from_right,
-            );
-            if let Some(first) = readings.insert(reading, o) {
+            let sum = &observer.from_left + &observer.from_right;
+            let share = (!sum.is_zero()).then(|| &observer.from_left / &sum);
+            if let Some(first) = readings.insert((&observer.position, share), o) {
                 return Err(WorldError::Coincident {
                     field: format!("{field}.position"),
                     value: short(&observer.position),
                     other: format!(
-                        "observers[{first}], which has the same from_left and from_right \
-                         (a duplicate reading)"
+                        "observers[{first}], which reads it with from_left and from_right in \
+                         the same proportion (a duplicate reading: its response would be a \
+                         multiple of that one; observers may share a point only to read it \
+                         differently, e.g. one per direction)"
                     ),
                 });
             }

@@ -56,7 +56,7 @@ pub use material::{Coefficients, Material};
 pub use observer::{Camera, Definition, Observer, PointObserver, Sector};
 pub use render::{
     render, BeamLeg, BeamTree, ChainInfo, LedgerError, PlaneRender, PlaneStats, RenderOptions,
-    TermView, PLANE_ARRIVAL_BYTES, PLANE_BEAM_BYTES, PLANE_LEG_BYTES,
+    TermView, PLANE_ARRIVAL_BYTES, PLANE_BEAM_BYTES, PLANE_EVENT_BYTES, PLANE_LEG_BYTES,
 };
 pub use scene::{
     is_scene_json, load_scene, parse_scene, parse_scene_file, Medium, MediumProperties, MediumSpec,

@@ -143,8 +143,11 @@ pub fn demo(out: &Path) -> Result<(), String> {
         "{:<30} {:>8} {:>8} {:>14} {:>12} {:>12}",
         "world", "terms", "events", "stop", "total", "of steady"
     );
-    for (stem, world) in tprf::builtin::worlds() {
-        ui::note(&format!("demo: {stem}"));
+    let worlds = tprf::builtin::worlds();
+    let total = worlds.len() + FIGURES.len() + crate::plane::SCENE_COUNT + 1;
+    let _bar = ui::stages(total as u64); // a bar of these stages on a terminal
+    for (stem, world) in worlds {
+        ui::stage(&format!("demo: {stem}"));
         let budget = Budget::new()
             .with_horizon(exact("40")?)
             .with_max_bounces(64);
@@ -180,13 +183,13 @@ pub fn demo(out: &Path) -> Result<(), String> {
         }
     }
     for f in FIGURES {
-        ui::note(&format!("demo: figures of {}", f.stem));
+        ui::stage(&format!("demo: figures of {}", f.stem));
         let world = tprf::builtin::world(f.stem)
             .ok_or_else(|| format!("{}: no such built-in world", f.stem))?;
         figures(&mut stage, f, &world)?;
     }
     crate::plane::demo(&mut stage)?;
-    ui::note("demo: solve");
+    ui::stage("demo: solve");
     crate::solve::demo(&mut stage)?;
     let _ = writeln!(
         stage.summary,

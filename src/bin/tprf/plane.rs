@@ -18,7 +18,8 @@ use tprf::plane::plot::plot_streak_image;
 use tprf::plane::report::render_report;
 use tprf::plane::streak::StreakImage;
 use tprf::plane::{
-    parse_scene_file, render, Observer, PlaneRender, RenderOptions, Scene, PLANE_LEG_BYTES,
+    parse_scene_file, render, Observer, PlaneRender, RenderOptions, Scene, PLANE_EVENT_BYTES,
+    PLANE_LEG_BYTES,
 };
 use tprf::plot::{Image, ImageFormat};
 use tprf::sensor::{output, Bins, Measurement, OutputFormat, Sampling};
@@ -62,7 +63,8 @@ pub fn render_cmd(
 /// `tprf tree SCENE.json`: the beam tree as JSON, up to `max_nodes` legs.
 ///
 /// The tree's legs are checked against the memory budget (`max_memory`) before the render:
-/// [`tprf::plane::PLANE_LEG_BYTES`] each, for the leg and its JSON text.
+/// [`tprf::plane::PLANE_LEG_BYTES`] each, for the leg and its JSON text, plus
+/// [`tprf::plane::PLANE_EVENT_BYTES`] for each of the up to `bounces` events of its chain.
 pub fn tree_cmd(
     path: &Path,
     text: &str,
@@ -73,10 +75,13 @@ pub fn tree_cmd(
     id: OutputId,
 ) -> Result<(), String> {
     if let Some(limit) = max_memory {
-        let need = (max_nodes as u64).saturating_mul(PLANE_LEG_BYTES);
+        // A leg carries its chain: at most `bounces` events.
+        let per_leg =
+            PLANE_LEG_BYTES.saturating_add(u64::from(bounces).saturating_mul(PLANE_EVENT_BYTES));
+        let need = (max_nodes as u64).saturating_mul(per_leg);
         if need > limit {
             return Err(format!(
-                "--max-nodes {max_nodes}: a beam tree of that many legs may need {need} bytes ({PLANE_LEG_BYTES} per leg), more than the memory budget of {limit} bytes (--max-memory); lower --max-nodes or raise --max-memory"
+                "--max-nodes {max_nodes}: a beam tree of that many legs may need {need} bytes ({per_leg} per leg of up to {bounces} bounces), more than the memory budget of {limit} bytes (--max-memory); lower --max-nodes or --bounces, or raise --max-memory"
             ));
         }
     }
@@ -279,6 +284,9 @@ struct SceneDemo {
     flight: (f64, f64, usize),
 }
 
+/// How many built-in scenes `tprf demo` renders (its stages).
+pub(crate) const SCENE_COUNT: usize = SCENES.len();
+
 const SCENES: &[SceneDemo] = &[
     SceneDemo {
         stem: "mirror-corner",
@@ -318,7 +326,7 @@ pub(crate) fn demo(stage: &mut Stage) -> Result<(), String> {
     use tprf::plane::streak::{ideal_sensor, streak_image};
     for d in SCENES {
         let stem = d.stem;
-        crate::ui::note(&format!("demo: {stem}"));
+        crate::ui::stage(&format!("demo: {stem}"));
         let err = |e: &dyn std::fmt::Display| format!("{stem}: {e}");
         let scene =
             tprf::builtin::scene(stem).ok_or_else(|| format!("{stem}: no such built-in scene"))?;

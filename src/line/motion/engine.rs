@@ -56,12 +56,18 @@ struct Engine<'a> {
 
 impl Engine<'_> {
     /// The estimated memory of the run, for [`Budget::max_memory`]: every live wavefront
-    /// (the peak so far) and every stored term at [`memory::TERM_BYTES`] plus three times the
-    /// digits of the current weight and its Doppler factor (those of the latest, deepest
+    /// (the peak so far) and every stored term at [`memory::TERM_BYTES`] plus ten times the
+    /// bytes of the current weight and its Doppler factor (those of the latest, deepest
     /// level: weights and factors only grow with the bounce count).
+    ///
+    /// Ten, because each term holds and prints (in decimal, about 2.4 characters per byte)
+    /// its weight, time, Doppler factor and wavelength, the last three of the factor's size.
+    /// Measured on the receding cavity (`examples/worlds/receding-cavity.json`, unbounded
+    /// bounces): with three, budgets of 8, 32 and 64 MiB stopped at a peak resident size of
+    /// 35, 103 and 193 MiB, 10 to 9 times the bytes counted per term.
     fn memory_estimate(&self, weight: &Exact, doppler: &Exact) -> u64 {
         let bytes = |x: &Exact| (x.numer().bits() + x.denom().bits()).div_ceil(8);
-        let per = memory::TERM_BYTES + 3 * (bytes(weight) + bytes(doppler));
+        let per = memory::TERM_BYTES + 10 * (bytes(weight) + bytes(doppler));
         ((self.peak + self.terms) as u64).saturating_mul(per)
     }
 

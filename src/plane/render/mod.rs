@@ -30,8 +30,8 @@ use crate::response::{LayeredImpulse, LayeredTrain};
 use crate::scalar::{exact_to_f64, Exact};
 use crate::time::Time;
 use crate::transport::{
-    check_budget, Account, Budget, Element, EnergyLedger, Render, Stop, StopReason, Tprf,
-    TransportError,
+    check_budget, Account, Budget, Element, EnergyLedger, Interrupt, Render, Stop, StopReason,
+    Tprf, TransportError,
 };
 use num_traits::{One, Zero};
 use rayon::prelude::*;
@@ -312,10 +312,23 @@ impl PlaneRender {
 /// empty render. 10 KiB leaves a margin over that.
 pub const PLANE_BEAM_BYTES: u64 = 10 * 1024;
 /// The estimated bytes of one arrival of a 2D render: the arrival, its term and its report
-/// text.
-pub const PLANE_ARRIVAL_BYTES: u64 = 1024;
-/// The estimated bytes of one recorded leg of a beam tree, with its JSON text.
+/// text, beyond its chain's events ([`PLANE_EVENT_BYTES`] each).
+///
+/// Calibrated on a mirror box with 322 point observers (`--horizon 80 --bounces 12`): with
+/// 1 KiB per arrival and nothing per event, budgets of 8, 32 and 64 MiB stopped at a peak
+/// resident size of 25, 63 and 120 MiB; unbudgeted runs grew by about 1.3 KiB per term.
+pub const PLANE_ARRIVAL_BYTES: u64 = 1536;
+/// The estimated bytes of one recorded leg of a beam tree, with its JSON text, beyond its
+/// chain's events ([`PLANE_EVENT_BYTES`] each).
 pub const PLANE_LEG_BYTES: u64 = 1024;
+/// The estimated bytes of one scattering event in the chain behind an arrival or a recorded
+/// leg (the event, the chain's segment list and their report text).
+///
+/// Measured on a collimated beam between two lossless mirrors, whose k-th arrival and k-th
+/// leg carry k events (so a run of B bounces holds about B²/2): peak resident size grew by
+/// 64 bytes per arrival event (render) and 75 per leg event (`tprf tree`) between B = 2000
+/// and 4000. Without this term a 10⁵-bounce tree passed a 2 GiB budget and reached 12 GiB.
+pub const PLANE_EVENT_BYTES: u64 = 96;
 
 /// Renders every observer's response of a 2D scene.
 ///
@@ -410,6 +423,9 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
     let mut stop_reason: Option<StopReason> = None;
     let mut unexpanded: Vec<Beam> = Vec::new();
     let mut next: Vec<Beam> = Vec::new();
+    let mut since_poll = 0u64; // beams traced since the interrupt was last polled
+                               // The estimated bytes of the arrivals and of the recorded legs (memory budget).
+    let (mut arrival_bytes, mut leg_bytes) = (0u64, 0u64);
     while !level.is_empty() {
         let mut work = std::mem::take(&mut level);
         while !work.is_empty() {
@@ -418,16 +434,45 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
                 unexpanded.extend(work.drain(allowed.min(work.len())..));
                 stop_reason = Some(StopReason::EventLimit);
             }
+            if work.is_empty() {
+                break; // the beam limit was reached exactly at the end of the last batch
+            }
             stats.peak_live_beams = stats.peak_live_beams.max(work.len() + next.len());
-            let outs: Vec<Out> = if opts.parallel && work.len() > 1 {
-                work.par_iter().map(|b| process(&ctx, b)).collect()
-            } else {
-                work.iter().map(|b| process(&ctx, b)).collect()
-            };
+            // Traced in chunks that end every `Interrupt::EVERY` beams, where the interrupt
+            // is polled (Ctrl-C, the CLI's progress bar); a stop leaves the rest unexpanded.
+            let mut outs: Vec<Out> = Vec::with_capacity(work.len());
+            while outs.len() < work.len() {
+                let end = work
+                    .len()
+                    .min(outs.len() + (Interrupt::EVERY - since_poll) as usize);
+                let chunk = &work[outs.len()..end];
+                since_poll += chunk.len() as u64;
+                if opts.parallel && chunk.len() > 1 {
+                    outs.par_extend(chunk.par_iter().map(|b| process(&ctx, b)));
+                } else {
+                    outs.extend(chunk.iter().map(|b| process(&ctx, b)));
+                }
+                if since_poll == Interrupt::EVERY {
+                    since_poll = 0;
+                    if budget.interrupt.as_ref().is_some_and(|i| i.requested()) {
+                        unexpanded.extend(work.drain(outs.len()..));
+                        stop_reason = Some(StopReason::Interrupted);
+                        break;
+                    }
+                }
+            }
             stats.beams += work.len() as u64;
             let level_bounces = work[0].bounces;
             let mut same = Vec::new();
-            for o in outs {
+            for (b, o) in work.iter().zip(outs) {
+                // Each arrival keeps its chain (events, segment list, report text).
+                let events = b.chain.as_ref().map_or(0, |c| c.len) as u64;
+                arrival_bytes = arrival_bytes.saturating_add(
+                    (o.arrivals.len() as u64).saturating_mul(
+                        PLANE_ARRIVAL_BYTES
+                            .saturating_add(events.saturating_mul(PLANE_EVENT_BYTES)),
+                    ),
+                );
                 stats.sub_beams += o.subs;
                 stats.undecided += o.undecided;
                 stats.arrivals += o.arrivals.len() as u64;
@@ -452,6 +497,9 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
                 if let (Some(t), Some(limit)) = (tree.as_mut(), opts.tree_limit) {
                     for leg in o.legs {
                         if t.legs.len() < limit {
+                            leg_bytes = leg_bytes.saturating_add(PLANE_LEG_BYTES.saturating_add(
+                                (leg.events.len() as u64).saturating_mul(PLANE_EVENT_BYTES),
+                            ));
                             t.legs.push(leg);
                         } else {
                             t.truncated = true;
@@ -469,14 +517,14 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
                 }
             }
             // The memory budget: the live beams (this level's children and the next
-            // level's), the beams the bounce limit holds, the arrivals and the tree's legs.
+            // level's), the beams the bounce limit holds, the arrivals and the tree's legs
+            // with their chains.
             if let Some(limit) = budget.max_memory {
                 let beams = (same.len() + next.len() + held.len()) as u64;
-                let legs = tree.as_ref().map_or(0, |t| t.legs.len()) as u64;
                 let used = beams
                     .saturating_mul(PLANE_BEAM_BYTES)
-                    .saturating_add((arrivals.len() as u64).saturating_mul(PLANE_ARRIVAL_BYTES))
-                    .saturating_add(legs.saturating_mul(PLANE_LEG_BYTES));
+                    .saturating_add(arrival_bytes)
+                    .saturating_add(leg_bytes);
                 if used > limit && stop_reason.is_none() {
                     stop_reason = Some(StopReason::MemoryLimit);
                 }
