@@ -64,7 +64,8 @@ impl Engine<'_> {
     /// its weight, time, Doppler factor and wavelength, the last three of the factor's size.
     /// Measured on the receding cavity (`examples/worlds/receding-cavity.json`, unbounded
     /// bounces): with three, budgets of 8, 32 and 64 MiB stopped at a peak resident size of
-    /// 35, 103 and 193 MiB, 10 to 9 times the bytes counted per term.
+    /// 34, 101 and 188 MiB (a term held about 9 to 10 times the bytes of the deepest weight
+    /// and factor in resident memory); with ten, at 17, 40 and 67 MiB.
     fn memory_estimate(&self, weight: &Exact, doppler: &Exact) -> u64 {
         let bytes = |x: &Exact| (x.numer().bits() + x.denom().bits()).div_ceil(8);
         let per = memory::TERM_BYTES + 10 * (bytes(weight) + bytes(doppler));

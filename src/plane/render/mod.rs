@@ -314,9 +314,11 @@ pub const PLANE_BEAM_BYTES: u64 = 10 * 1024;
 /// The estimated bytes of one arrival of a 2D render: the arrival, its term and its report
 /// text, beyond its chain's events ([`PLANE_EVENT_BYTES`] each).
 ///
-/// Calibrated on a mirror box with 322 point observers (`--horizon 80 --bounces 12`): with
-/// 1 KiB per arrival and nothing per event, budgets of 8, 32 and 64 MiB stopped at a peak
-/// resident size of 25, 63 and 120 MiB; unbudgeted runs grew by about 1.3 KiB per term.
+/// Calibrated on a mirror box with 322 point observers (`--horizon 80 --bounces 12`):
+/// unbudgeted runs grew by about 1.3 KiB per term; with 1 KiB per arrival and nothing per
+/// event, budgets of 8, 32 and 64 MiB stopped at a peak resident size of 22, 64 and 122 MiB,
+/// and with this figure and [`PLANE_EVENT_BYTES`] at 22, 38 and 65 MiB (an empty render is
+/// about 8 MiB).
 pub const PLANE_ARRIVAL_BYTES: u64 = 1536;
 /// The estimated bytes of one recorded leg of a beam tree, with its JSON text, beyond its
 /// chain's events ([`PLANE_EVENT_BYTES`] each).
@@ -326,8 +328,10 @@ pub const PLANE_LEG_BYTES: u64 = 1024;
 ///
 /// Measured on a collimated beam between two lossless mirrors, whose k-th arrival and k-th
 /// leg carry k events (so a run of B bounces holds about B²/2): peak resident size grew by
-/// 64 bytes per arrival event (render) and 75 per leg event (`tprf tree`) between B = 2000
-/// and 4000. Without this term a 10⁵-bounce tree passed a 2 GiB budget and reached 12 GiB.
+/// 64 bytes per arrival event (render) and 75 per leg event (`tprf tree`) between B = 1000,
+/// 2000 and 4000. Without this term that render at an 8 MiB budget reached 2 GiB (and a
+/// 10⁵-bounce tree passed the 2 GiB budget and grew past 12 GiB); with it, budgets of 8, 32
+/// and 64 MiB stop at 14, 30 and 51 MiB.
 pub const PLANE_EVENT_BYTES: u64 = 96;
 
 /// Renders every observer's response of a 2D scene.
