@@ -377,3 +377,42 @@ impl NonNegative for tprf::EnergyLedger<Exact> {
             .all(|a| a.energy >= Exact::zero())
     }
 }
+
+/// The motion engine polls the budget's interrupt every `Interrupt::EVERY` events (the CLI's
+/// progress bar, Ctrl-C), as the static engine does. A lossless cavity (mirrors R = 1 at 0
+/// and 1, both at rest) never ends by itself: with 10,000 events the polls fall at 0, 4096
+/// and 8192 events (the event limit is checked first, so 10,000 is not polled): 3 polls. An
+/// interrupt that always asks stops before the first event, with the pulse still in flight.
+#[test]
+fn the_motion_engine_polls_the_interrupt() {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    use std::sync::Arc;
+    use tprf::transport::Interrupt;
+    let spec = WorldSpec::new("lossless cavity")
+        .interface(Interface::partial(q(0, 1), q(1, 1), q(0, 1)))
+        .interface(Interface::partial(q(1, 1), q(1, 1), q(0, 1)))
+        .emitter(Emitter::new(q(1, 2), q(0, 1), q(1, 1)))
+        .observer(Observer::new("o", q(1, 4), q(0, 1), q(1, 1)));
+    let world = MotionWorld::new(spec, vec![q(0, 1), q(0, 1)]).unwrap();
+    let polls = Arc::new(AtomicU64::new(0));
+    let counter = polls.clone();
+    let budget = Budget::new()
+        .with_max_events(10_000)
+        .with_interrupt(Interrupt::new(move || {
+            counter.fetch_add(1, Ordering::Relaxed);
+            false
+        }));
+    let r = render_motion::<Exact>(&world, &budget).unwrap();
+    assert_eq!(r.render.stop.reason, StopReason::EventLimit);
+    assert_eq!(r.render.stop.events, 10_000);
+    assert_eq!(polls.load(Ordering::Relaxed), 3);
+    let stopped = render_motion::<Exact>(
+        &world,
+        &Budget::new().with_interrupt(Interrupt::new(|| true)),
+    )
+    .unwrap();
+    assert_eq!(stopped.render.stop.reason, StopReason::Interrupted);
+    assert_eq!(stopped.render.stop.events, 0);
+    assert_eq!(stopped.render.ledger.in_flight, q(1, 1));
+    assert!(stopped.render.ledger.imbalance().is_zero());
+}

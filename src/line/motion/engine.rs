@@ -431,6 +431,16 @@ impl Engine<'_> {
                     .is_some_and(|m| self.memory_estimate(&weight, &key.3) > m)
                 {
                     Some(StopReason::MemoryLimit)
+                } else if self
+                    .events
+                    .is_multiple_of(crate::transport::Interrupt::EVERY)
+                    && self
+                        .budget
+                        .interrupt
+                        .as_ref()
+                        .is_some_and(|i| i.requested())
+                {
+                    Some(StopReason::Interrupted) // polled every `EVERY` events (Ctrl-C, bars)
                 } else {
                     None
                 };
