@@ -3,9 +3,16 @@
 //! [`crate::numerics::interval`]; this is only the adapter that lets one evaluator run on
 //! either.
 
+use super::scene::Scene;
 use crate::numerics::interval::{BigInterval, F64Interval};
 use crate::scalar::Exact;
 use std::cmp::Ordering;
+
+/// The unit normal `(−s_y, s_x)/|s|` of a direction `s`, `None` when undecided.
+pub(crate) fn unit_normal<N: Num>(sx: &N, sy: &N) -> Option<(N, N)> {
+    let slen = sx.square().add(&sy.square()).sqrt()?;
+    Some((sy.neg().div(&slen)?, sx.div(&slen)?))
+}
 
 /// An enclosure type the chain evaluator can compute with.
 pub(crate) trait Num: Clone + Send + Sync + std::fmt::Debug {
@@ -56,6 +63,12 @@ pub(crate) trait Num: Clone + Send + Sync + std::fmt::Debug {
     }
     /// The enclosure clipped below at 0 (for quantities known to be ≥ 0).
     fn max_zero(&self) -> Self;
+    /// Segment `seg`'s unit front normal from its direction `(sx, sy)`: [`unit_normal`],
+    /// read from the scene's cache for the `f64` types (the same values).
+    fn seg_normal(scene: &Scene, seg: usize, sx: &Self, sy: &Self) -> Option<(Self, Self)> {
+        let _ = (scene, seg);
+        unit_normal(sx, sy)
+    }
     fn mid(&self) -> f64 {
         let (lo, hi) = self.bounds();
         if lo == hi {
@@ -120,6 +133,9 @@ impl Num for F64Interval {
     fn max_zero(&self) -> Self {
         F64Interval::new(self.lo().max(0.0), self.hi().max(0.0)).unwrap_or(*self)
     }
+    fn seg_normal(scene: &Scene, seg: usize, _: &Self, _: &Self) -> Option<(Self, Self)> {
+        scene.trace_cache().normals_iv[seg]
+    }
 }
 
 /// Plain `f64`: not certified, for energies and weights (where an estimate is what is asked
@@ -168,6 +184,9 @@ impl Num for f64 {
     }
     fn max_zero(&self) -> Self {
         self.max(0.0)
+    }
+    fn seg_normal(scene: &Scene, seg: usize, _: &Self, _: &Self) -> Option<(Self, Self)> {
+        scene.trace_cache().normals_f64[seg]
     }
 }
 

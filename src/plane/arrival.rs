@@ -19,15 +19,16 @@ use std::sync::Arc;
 /// The fraction of energy a chain event passes on, for |cos θi| = `cos_i`.
 pub(crate) fn coefficient(scene: &Scene, e: &super::chain::Event, cos_i: f64) -> f64 {
     let seg = &scene.segments()[e.seg];
+    let cache = scene.trace_cache();
     match &seg.material {
         Material::Dielectric => {
-            let n1 = exact_to_f64(&scene.media()[e.medium_before].properties.index);
+            let n1 = cache.index_f64[e.medium_before];
             let other = if e.from_front {
                 seg.back_medium
             } else {
                 seg.front_medium
             };
-            let n2 = exact_to_f64(&scene.media()[other].properties.index);
+            let n2 = cache.index_f64[other];
             if n1 == n2 {
                 return match e.kind {
                     EventKind::Reflect => 0.0,
@@ -40,10 +41,10 @@ pub(crate) fn coefficient(scene: &Scene, e: &super::chain::Event, cos_i: f64) ->
                 _ => 1.0 - r,
             }
         }
-        m => match m.coefficients(e.from_front) {
-            Some(c) => match e.kind {
-                EventKind::Reflect => exact_to_f64(&c.reflectance),
-                _ => exact_to_f64(&c.transmittance),
+        _ => match cache.coef_f64[e.seg][e.from_front as usize] {
+            Some((r, t)) => match e.kind {
+                EventKind::Reflect => r,
+                _ => t,
             },
             None => 0.0,
         },
@@ -97,7 +98,7 @@ pub(crate) fn chain_factor<N: super::arith::Num>(
         f *= coefficient(scene, e, ci.mid().clamp(0.0, 1.0));
     }
     for (m, len) in &r.legs {
-        let mu = exact_to_f64(&scene.media()[*m].properties.absorption);
+        let mu = scene.trace_cache().absorption_f64[*m];
         if mu > 0.0 {
             f *= (-mu * len.mid().max(0.0)).exp();
         }

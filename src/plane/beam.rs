@@ -11,9 +11,9 @@
 //! side of a point relative to ray u changes exactly once, and a bracket whose two ends have
 //! certified opposite sides contains the one ray through the point.
 
-use super::chain::{trace, ChainNode, Event, Launch, Traced};
+use super::chain::{trace_ray, ChainNode, Event, Launch, Traced};
 use super::fan::{first_hit, first_hit_iv, ExactFan, IvRay};
-use super::geometry::{dot_sign, side_of_line, Point};
+use super::geometry::{dot_sign, Point};
 use super::scene::Scene;
 use crate::numerics::interval::F64Interval;
 use crate::scalar::Exact;
@@ -123,7 +123,7 @@ pub(crate) struct Undecided {
 pub(crate) fn candidates(scene: &Scene, beam: &Beam) -> Vec<usize> {
     let segs = scene.segments();
     let mut out = Vec::with_capacity(segs.len());
-    let window = beam.window.map(|(s, side)| (&segs[s], side));
+    let window = beam.window;
     let edges = beam.fan.as_ref().and_then(|f| {
         let (a, _) = beam.lo.bounds();
         let (_, b) = beam.hi.bounds();
@@ -135,9 +135,9 @@ pub(crate) fn candidates(scene: &Scene, beam: &Beam) -> Vec<usize> {
         if Some(k) == beam.window.map(|w| w.0) {
             continue;
         }
-        if let Some((w, side)) = &window {
-            let fa = side_of_line(&w.a, &w.dir, &s.a) == *side;
-            let fb = side_of_line(&w.a, &w.dir, &s.b) == *side;
+        if let Some((w, side)) = window {
+            let fa = scene.endpoint_side(w, k, 0) == side;
+            let fb = scene.endpoint_side(w, k, 1) == side;
             if !fa && !fb {
                 continue;
             }
@@ -266,7 +266,7 @@ pub(crate) fn traced_side(
     u: f64,
     p: &Point,
 ) -> Option<Ordering> {
-    let r = trace(scene, launch, events, &F64Interval::point(u).ok()?)?;
+    let r = trace_ray(scene, launch, events, &F64Interval::point(u).ok()?)?;
     r.side(p)
 }
 
@@ -369,7 +369,7 @@ fn locate_cut(
         return None;
     }
     let value = |u: f64| -> Option<(f64, Ordering)> {
-        let r = trace(scene, launch, events, &F64Interval::point(u).ok()?)?;
+        let r = trace_ray(scene, launch, events, &F64Interval::point(u).ok()?)?;
         let v = r.side_value(p);
         Some((v.midpoint(), v.sign()?))
     };
@@ -466,7 +466,7 @@ pub(crate) fn first_hit_traced(
     exclude: Option<usize>,
     und: &mut Undecided,
 ) -> Option<(usize, bool)> {
-    let r = trace(scene, launch, events, &F64Interval::point(u).ok()?)?;
+    let r = trace_ray(scene, launch, events, &F64Interval::point(u).ok()?)?;
     let mut best: Option<(F64Interval, usize)> = None;
     for &k in cands {
         if Some(k) == exclude {
@@ -535,15 +535,14 @@ pub(crate) fn split_traced(
     }
     let launch = &*beam.launch;
     let window = beam.window;
-    let ray = |u: f64| trace(scene, launch, events, &F64Interval::point(u).ok()?);
+    let ray = |u: f64| trace_ray(scene, launch, events, &F64Interval::point(u).ok()?);
     let ends = (ray(a), ray(b));
     let mut cuts: Vec<(f64, f64)> = Vec::new();
     for &k in cands {
         let s = &scene.segments()[k];
-        for p in [&s.a, &s.b] {
+        for (end, p) in [&s.a, &s.b].into_iter().enumerate() {
             if let Some((w, side)) = window {
-                let ws = &scene.segments()[w];
-                if side_of_line(&ws.a, &ws.dir, p) != side {
+                if scene.endpoint_side(w, k, end) != side {
                     continue;
                 }
             }

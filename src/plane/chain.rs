@@ -188,6 +188,13 @@ fn index<N: Num>(ctx: N::Ctx, scene: &Scene, k: usize) -> N {
 
 /// Starts ray `u` of a launch.
 pub(crate) fn start<N: Num>(launch: &Launch, u: &N) -> Option<Traced<N>> {
+    start_ray::<N, true>(launch, u)
+}
+
+/// [`start`]; with `FULL = false` only the ray itself (origin and direction) is computed, not
+/// its tube (σ). That never changes whether it succeeds: σ's divisor `|d|²` contains zero
+/// exactly when `|d|` does, which the direction's normalisation divides by.
+fn start_ray<N: Num, const FULL: bool>(launch: &Launch, u: &N) -> Option<Traced<N>> {
     let ctx = u.ctx();
     let (ox, oy, dx, dy, w, sigma) = match &launch.kind {
         LaunchKind::Point {
@@ -204,8 +211,11 @@ pub(crate) fn start<N: Num>(launch: &Launch, u: &N) -> Option<Traced<N>> {
             let dy = y0.add(&u.mul(&y1.sub(&y0)));
             let len2 = dx.square().add(&dy.square());
             let len = len2.sqrt()?;
-            let cross = N::cached(ctx, *cross_iv, cross);
-            let sigma = cross.div(&len2)?;
+            let sigma = if FULL {
+                N::cached(ctx, *cross_iv, cross).div(&len2)?
+            } else {
+                N::int(ctx, 0)
+            };
             (ax, ay, dx.div(&len)?, dy.div(&len)?, N::int(ctx, 0), sigma)
         }
         LaunchKind::Parallel { o0, o1, dir } => {
@@ -244,6 +254,15 @@ pub(crate) fn start<N: Num>(launch: &Launch, u: &N) -> Option<Traced<N>> {
 /// Follows the ray through one more event. `None` when an enclosure is too wide to decide
 /// (the caller treats that as undecided) or the refraction is total.
 pub(crate) fn step<N: Num>(scene: &Scene, r: &mut Traced<N>, e: &Event) -> Option<()> {
+    step_ray::<N, true>(scene, r, e)
+}
+
+/// [`step`]; with `FULL = false` only the ray's origin and direction are followed (not its
+/// optical length, tube, legs and cosines: [`trace_ray`]). For `f64` intervals and `f64` that
+/// never changes whether it succeeds or the ray it gives (the skipped quantities only feed
+/// each other, and their failures there are replaced by the whole line, not `None`).
+#[inline]
+fn step_ray<N: Num, const FULL: bool>(scene: &Scene, r: &mut Traced<N>, e: &Event) -> Option<()> {
     let ctx = r.ox.ctx();
     let seg = &scene.segments()[e.seg];
     let (ax, ay) = pt::<N>(ctx, &seg.a);
@@ -258,22 +277,31 @@ pub(crate) fn step<N: Num>(scene: &Scene, r: &mut Traced<N>, e: &Event) -> Optio
     r.ox = r.ox.add(&t.mul(&r.dx));
     r.oy = r.oy.add(&t.mul(&r.dy));
     let n1n = index::<N>(ctx, scene, e.medium_before);
-    r.optical = r.optical.add(&t.mul(&n1n));
-    r.w = r.w.add(&t.mul(&r.sigma));
-    r.legs.push((e.medium_before, t));
-    let slen = sx.square().add(&sy.square()).sqrt()?;
-    let (nx, ny) = (sy.neg().div(&slen)?, sx.div(&slen)?);
+    if FULL {
+        r.optical = r.optical.add(&t.mul(&n1n));
+        r.w = r.w.add(&t.mul(&r.sigma));
+        r.legs.push((e.medium_before, t));
+    }
+    let (nx, ny) = N::seg_normal(scene, e.seg, &sx, &sy)?;
     let c = r.dx.mul(&nx).add(&r.dy.mul(&ny));
     let ci = c.abs();
-    r.cos_in.push(ci.clone());
+    if FULL {
+        r.cos_in.push(ci.clone());
+    }
     match e.kind {
         EventKind::Reflect => {
             let two_c = c.add(&c);
             r.dx = r.dx.sub(&two_c.mul(&nx));
             r.dy = r.dy.sub(&two_c.mul(&ny));
-            r.cos_out.push(ci);
+            if FULL {
+                r.cos_out.push(ci);
+            }
         }
-        EventKind::Pass => r.cos_out.push(ci),
+        EventKind::Pass => {
+            if FULL {
+                r.cos_out.push(ci)
+            }
+        }
         EventKind::Refract => {
             let n2n = index::<N>(ctx, scene, e.medium_after);
             let eta = n1n.div(&n2n)?;
@@ -293,6 +321,10 @@ pub(crate) fn step<N: Num>(scene: &Scene, r: &mut Traced<N>, e: &Event) -> Optio
             let k = eta.mul(&ci).sub(&ct);
             r.dx = eta.mul(&r.dx).add(&k.mul(&mx));
             r.dy = eta.mul(&r.dy).add(&k.mul(&my));
+            if !FULL {
+                r.medium = e.medium_after;
+                return Some(());
+            }
             // The tube at grazing emergence (θt → 90°) is unbounded; the ray itself is not.
             match (ct.div(&ci), n1n.mul(&ci).div(&n2n.mul(&ct))) {
                 (Some(a), Some(b)) => {
@@ -324,6 +356,22 @@ pub(crate) fn trace<N: Num>(
     r.cos_out.reserve_exact(events.len());
     for e in events {
         step(scene, &mut r, e)?;
+    }
+    Some(r)
+}
+
+/// [`trace`] of the ray alone: its origin and direction after every event (the rest of
+/// [`Traced`] is left empty or zero), for the side and hit tests of beam splitting. It
+/// succeeds exactly when [`trace`] does (for `f64` intervals and `f64`), with the same ray.
+pub(crate) fn trace_ray<N: Num>(
+    scene: &Scene,
+    launch: &Launch,
+    events: &[Event],
+    u: &N,
+) -> Option<Traced<N>> {
+    let mut r = start_ray::<N, false>(launch, u)?;
+    for e in events {
+        step_ray::<N, false>(scene, &mut r, e)?;
     }
     Some(r)
 }

@@ -127,9 +127,9 @@ impl Integrand<'_> {
         let r0 = trace(self.scene, &self.beam.launch, self.events, &u)?;
         let f = self.beam.launch.flux_per_u(u) * chain_factor(self.scene, self.events, &r0);
         let t_start = r0.optical;
-        let medium = &self.scene.media()[self.beam.medium].properties;
-        let n = exact_to_f64(&medium.index);
-        let mu = exact_to_f64(&medium.absorption);
+        let cache = self.scene.trace_cache();
+        let n = cache.index_f64[self.beam.medium];
+        let mu = cache.absorption_f64[self.beam.medium];
         let (len, r, t) = match self.hit {
             Some((seg, front)) => {
                 let mut r1 = r0.clone();
@@ -483,10 +483,14 @@ pub(crate) fn leg_energy(
         (clipped != [(a, b)]).then_some(clipped)
     });
     // Times at the ends, to see whether the horizon cuts the sub-beam.
-    let ends = [ig.info(a), ig.info(b)];
     let horizon_inside = match horizon {
         None => false,
-        Some(h) => started.is_some() || ends.iter().any(|i| i.as_ref().is_none_or(|i| i.t_hit > h)),
+        Some(h) => {
+            started.is_some()
+                || [a, b]
+                    .iter()
+                    .any(|&u| ig.info(u).is_none_or(|i| i.t_hit > h))
+        }
     };
     if !beam.varying && clear && constant_hit && !horizon_inside {
         let e = beam.factor * beam.launch.energy_between(a, b);

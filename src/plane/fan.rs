@@ -152,11 +152,24 @@ impl ExactFan {
         let s = &scene.segments()[seg];
         let rp = |p: &Point| super::geometry::reflect_point(p, &s.a, &s.dir);
         let rv = |v: &Point| super::geometry::reflect_vector(v, &s.dir);
+        let o0 = rp(&self.o0);
+        // A point fan's two origins are its apex: reflect it once.
+        let o1 = if self.o1 == self.o0 {
+            o0.clone()
+        } else {
+            rp(&self.o1)
+        };
+        let e0 = rv(&self.e0);
+        let e1 = if self.e1 == self.e0 {
+            e0.clone()
+        } else {
+            rv(&self.e1)
+        };
         ExactFan {
-            o0: rp(&self.o0),
-            o1: rp(&self.o1),
-            e0: rv(&self.e0),
-            e1: rv(&self.e1),
+            o0,
+            o1,
+            e0,
+            e1,
             parallel: self.parallel,
             window: Some(Window {
                 p: s.a.clone(),

@@ -283,7 +283,38 @@ impl F64Interval {
     }
 
     /// `[a] · [b] ⊆` the result: the minimum and maximum of the four bound products.
+    ///
+    /// When both factors have a strict sign, which two of the four products are the extremes
+    /// is known in advance (rounding to nearest is monotone, and so are `down`/`up`), so only
+    /// those two are formed: the same bounds, bit for bit, at half the work (the ray tracer's
+    /// hot path). Otherwise all four are compared.
+    #[inline]
     fn mul_interval(&self, other: &F64Interval) -> F64Interval {
+        let (a, b) = (self, other);
+        let pos = |x: &F64Interval| x.lo > 0.0;
+        let neg = |x: &F64Interval| x.hi < 0.0;
+        let corners = if pos(a) && pos(b) {
+            Some(((a.lo, b.lo), (a.hi, b.hi)))
+        } else if pos(a) && neg(b) {
+            Some(((a.hi, b.lo), (a.lo, b.hi)))
+        } else if neg(a) && pos(b) {
+            Some(((a.lo, b.hi), (a.hi, b.lo)))
+        } else if neg(a) && neg(b) {
+            Some(((a.hi, b.hi), (a.lo, b.lo)))
+        } else {
+            None
+        };
+        if let Some(((p, q), (r, s))) = corners {
+            // No bound is zero here (strict signs), so `mul_bound` is the rounded product.
+            return F64Interval {
+                lo: down(p * q),
+                hi: up(r * s),
+            };
+        }
+        self.mul_interval_general(other)
+    }
+
+    fn mul_interval_general(&self, other: &F64Interval) -> F64Interval {
         let c = [
             (self.lo, other.lo),
             (self.lo, other.hi),
@@ -337,6 +368,25 @@ impl F64Interval {
             return Err(IntervalError::DivisionByZero {
                 lo: other.lo,
                 hi: other.hi,
+            });
+        }
+        // Strict signs and finite bounds (so no ∞/∞): the extreme quotients are known in
+        // advance, as in `mul_interval`; the same bounds bit for bit.
+        let finite = self.lo.is_finite()
+            && self.hi.is_finite()
+            && other.lo.is_finite()
+            && other.hi.is_finite();
+        if finite && (self.lo > 0.0 || self.hi < 0.0) {
+            let (n, d) = (self, other);
+            let ((p, q), (r, s)) = match (n.lo > 0.0, d.lo > 0.0) {
+                (true, true) => ((n.lo, d.hi), (n.hi, d.lo)),
+                (true, false) => ((n.hi, d.hi), (n.lo, d.lo)),
+                (false, true) => ((n.lo, d.lo), (n.hi, d.hi)),
+                (false, false) => ((n.hi, d.lo), (n.lo, d.hi)),
+            };
+            return Ok(F64Interval {
+                lo: down(p / q),
+                hi: up(r / s),
             });
         }
         let c = [
@@ -396,6 +446,7 @@ impl F64Interval {
 
 impl std::ops::Add for F64Interval {
     type Output = F64Interval;
+    #[inline]
     fn add(self, other: F64Interval) -> F64Interval {
         F64Interval {
             lo: Self::add_bound(self.lo, other.lo, down),
@@ -423,6 +474,7 @@ impl std::ops::Sub for F64Interval {
 
 impl std::ops::Mul for F64Interval {
     type Output = F64Interval;
+    #[inline]
     fn mul(self, other: F64Interval) -> F64Interval {
         self.mul_interval(&other)
     }

@@ -343,9 +343,111 @@ pub struct Scene {
     /// Each medium's refractive index as a point `(n, 0)`, whose `f64` enclosure is cached
     /// (ray tracing converts it once, not at every step).
     index_points: Vec<Point>,
+    /// Per-segment data derived for ray tracing.
+    trace_cache: TraceCache,
+}
+
+/// Per-segment quantities the ray tracer needs at every step, computed once from the segments
+/// exactly as [`crate::plane::chain::step`] computes them (so cached and uncached tracing agree
+/// bit for bit). Derived data: it takes no part in comparing scenes.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct TraceCache {
+    /// Each segment's unit front normal `(−s_y, s_x)/|s|` in `f64` intervals (`None` when an
+    /// enclosure could not be divided).
+    pub(crate) normals_iv: Vec<
+        Option<(
+            crate::numerics::interval::F64Interval,
+            crate::numerics::interval::F64Interval,
+        )>,
+    >,
+    /// The same in plain `f64`.
+    pub(crate) normals_f64: Vec<Option<(f64, f64)>>,
+    /// Each medium's refractive index and absorption coefficient, nearest `f64`.
+    pub(crate) index_f64: Vec<f64>,
+    pub(crate) absorption_f64: Vec<f64>,
+    /// Each segment's (R, T) as nearest `f64`, arriving from the back (`[0]`) or the front
+    /// (`[1]`): [`Material::coefficients`], `None` where it has none.
+    pub(crate) coef_f64: Vec<[Option<(f64, f64)>; 2]>,
+    /// For every segment k, the sides of every segment's two endpoints relative to k's line,
+    /// built on first use (`sides[k · n + j]`).
+    sides: std::sync::OnceLock<Vec<[Ordering; 2]>>,
+}
+
+impl PartialEq for TraceCache {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl Eq for TraceCache {}
+
+impl TraceCache {
+    /// The cache of `segments`.
+    pub(crate) fn of(segments: &[Segment], media: &[Medium]) -> Self {
+        use crate::numerics::interval::F64Interval;
+        use crate::plane::arith::Num;
+        use crate::scalar::exact_to_f64;
+        fn normal<N: Num<Ctx = ()>>(s: &Segment) -> Option<(N, N)> {
+            let (ix, iy) = s.dir.intervals();
+            let sx = N::cached((), ix, s.dir.x());
+            let sy = N::cached((), iy, s.dir.y());
+            crate::plane::arith::unit_normal(&sx, &sy)
+        }
+        TraceCache {
+            normals_iv: segments.iter().map(normal::<F64Interval>).collect(),
+            normals_f64: segments.iter().map(normal::<f64>).collect(),
+            index_f64: media
+                .iter()
+                .map(|m| exact_to_f64(&m.properties.index))
+                .collect(),
+            absorption_f64: media
+                .iter()
+                .map(|m| exact_to_f64(&m.properties.absorption))
+                .collect(),
+            coef_f64: segments
+                .iter()
+                .map(|s| {
+                    [false, true].map(|front| {
+                        s.material
+                            .coefficients(front)
+                            .map(|c| (exact_to_f64(&c.reflectance), exact_to_f64(&c.transmittance)))
+                    })
+                })
+                .collect(),
+            sides: std::sync::OnceLock::new(),
+        }
+    }
 }
 
 impl Scene {
+    /// The derived per-segment data of the ray tracer.
+    pub(crate) fn trace_cache(&self) -> &TraceCache {
+        &self.trace_cache
+    }
+
+    /// The side of segment `j`'s endpoint `end` (0: `a`, 1: `b`) relative to segment `k`'s
+    /// line, as [`crate::plane::geometry::side_of_line`]`(k.a, k.dir, ·)` gives it (a table
+    /// built on first use for scenes of up to 4096 segments; computed otherwise).
+    pub(crate) fn endpoint_side(&self, k: usize, j: usize, end: usize) -> Ordering {
+        use crate::plane::geometry::side_of_line;
+        let segs = &self.segments;
+        let n = segs.len();
+        let point = |j: usize, end: usize| if end == 0 { &segs[j].a } else { &segs[j].b };
+        if n > 4096 {
+            return side_of_line(&segs[k].a, &segs[k].dir, point(j, end));
+        }
+        let table = self.trace_cache.sides.get_or_init(|| {
+            let mut t = Vec::with_capacity(n * n);
+            for s in segs {
+                for j in 0..n {
+                    t.push([0, 1].map(|e| side_of_line(&s.a, &s.dir, point(j, e))));
+                }
+            }
+            t
+        });
+        table[k * n + j][end]
+    }
+
     /// The spec this scene was built from.
     pub fn spec(&self) -> &SceneSpec {
         &self.spec

@@ -244,7 +244,9 @@ impl Scene {
             emitter_media: Vec::new(),
             observer_media: Vec::new(),
             index_points,
+            trace_cache: super::TraceCache::default(),
         };
+        scene.trace_cache = super::TraceCache::of(&scene.segments, &scene.media);
         scene.check_points()?;
         Ok(scene)
     }
