@@ -351,9 +351,10 @@ pub(crate) fn trace<N: Num>(
     u: &N,
 ) -> Option<Traced<N>> {
     let mut r = start(launch, u)?;
-    r.legs.reserve_exact(events.len());
-    r.cos_in.reserve_exact(events.len());
-    r.cos_out.reserve_exact(events.len());
+    // One more for the step to the segment a leg meets (the energy quadrature's).
+    r.legs.reserve_exact(events.len() + 1);
+    r.cos_in.reserve_exact(events.len() + 1);
+    r.cos_out.reserve_exact(events.len() + 1);
     for e in events {
         step(scene, &mut r, e)?;
     }

@@ -124,7 +124,7 @@ struct RayInfo {
 
 impl Integrand<'_> {
     fn info(&self, u: f64) -> Option<RayInfo> {
-        let r0 = trace(self.scene, &self.beam.launch, self.events, &u)?;
+        let mut r0 = trace(self.scene, &self.beam.launch, self.events, &u)?;
         let f = self.beam.launch.flux_per_u(u) * chain_factor(self.scene, self.events, &r0);
         let t_start = r0.optical;
         let cache = self.scene.trace_cache();
@@ -132,7 +132,8 @@ impl Integrand<'_> {
         let mu = cache.absorption_f64[self.beam.medium];
         let (len, r, t) = match self.hit {
             Some((seg, front)) => {
-                let mut r1 = r0.clone();
+                // r0 is not needed after this step (f and t_start are taken).
+                let r1 = &mut r0;
                 let e = Event {
                     seg,
                     kind: EventKind::Pass,
@@ -140,7 +141,7 @@ impl Integrand<'_> {
                     medium_before: self.beam.medium,
                     medium_after: self.beam.medium,
                 };
-                step(self.scene, &mut r1, &e)?;
+                step(self.scene, r1, &e)?;
                 let len = r1.legs.last()?.1.max(0.0);
                 let ci = r1.cos_in.last()?.clamp(0.0, 1.0);
                 let (rr, tt) = split(self.scene, &e, ci);
@@ -230,12 +231,9 @@ fn gk15(f: &dyn Fn(f64) -> Values, a: f64, b: f64) -> (Values, f64) {
     let mut k = [0.0; 5];
     let mut g = [0.0; 5];
     for i in 0..8 {
-        let pts: Vec<f64> = if i == 7 {
-            vec![c]
-        } else {
-            vec![c - h * GK_X[i], c + h * GK_X[i]]
-        };
-        for x in pts {
+        let both = [c - h * GK_X[i], c + h * GK_X[i]];
+        let pts: &[f64] = if i == 7 { &[c] } else { &both };
+        for &x in pts {
             let v = f(x);
             for j in 0..5 {
                 k[j] += GK_WK[i] * v[j];

@@ -150,8 +150,9 @@ impl ExactFan {
     /// going to `side`.
     pub fn reflected(&self, scene: &Scene, seg: usize, side: Ordering) -> ExactFan {
         let s = &scene.segments()[seg];
-        let rp = |p: &Point| super::geometry::reflect_point(p, &s.a, &s.dir);
-        let rv = |v: &Point| super::geometry::reflect_vector(v, &s.dir);
+        let m = &scene.trace_cache().reflections[seg];
+        let rp = |p: &Point| m.point(p);
+        let rv = |v: &Point| m.vector(v);
         let o0 = rp(&self.o0);
         // A point fan's two origins are its apex: reflect it once.
         let o1 = if self.o1 == self.o0 {

@@ -368,9 +368,51 @@ pub(crate) struct TraceCache {
     /// Each segment's (R, T) as nearest `f64`, arriving from the back (`[0]`) or the front
     /// (`[1]`): [`Material::coefficients`], `None` where it has none.
     pub(crate) coef_f64: Vec<[Option<(f64, f64)>; 2]>,
+    /// Each segment's reflection `p ↦ M·p + t` in its line, exactly: `M = [[c, s], [s, −c]]`
+    /// with `c = (d_x² − d_y²)/|d|²`, `s = 2 d_x d_y/|d|²` for its direction `d`, and
+    /// `t = a − M·a`. Rationals are kept reduced, so `M·v` is the very rational
+    /// [`crate::plane::geometry::reflect_vector`] gives, at a third of the work.
+    pub(crate) reflections: Vec<Reflection>,
     /// For every segment k, the sides of every segment's two endpoints relative to k's line,
     /// built on first use (`sides[k · n + j]`).
     sides: std::sync::OnceLock<Vec<[Ordering; 2]>>,
+}
+
+/// A segment's reflection, as [`TraceCache::reflections`] describes it.
+#[derive(Debug, Clone)]
+pub(crate) struct Reflection {
+    c: Exact,
+    s: Exact,
+    tx: Exact,
+    ty: Exact,
+}
+
+impl Reflection {
+    fn of(seg: &Segment) -> Self {
+        let (dx, dy) = (seg.dir.x(), seg.dir.y());
+        let n2 = dx * dx + dy * dy;
+        let c = (dx * dx - dy * dy) / &n2;
+        let s = (dx * dy) * Exact::from_integer(2.into()) / &n2;
+        let (ax, ay) = (seg.a.x(), seg.a.y());
+        let tx = ax - (&c * ax + &s * ay);
+        let ty = ay - (&s * ax - &c * ay);
+        Reflection { c, s, tx, ty }
+    }
+
+    /// The vector `v` reflected in the line: [`crate::plane::geometry::reflect_vector`].
+    pub(crate) fn vector(&self, v: &Point) -> Point {
+        let (x, y) = (v.x(), v.y());
+        Point::new(&self.c * x + &self.s * y, &self.s * x - &self.c * y)
+    }
+
+    /// The point `p` reflected in the line: [`crate::plane::geometry::reflect_point`].
+    pub(crate) fn point(&self, p: &Point) -> Point {
+        let (x, y) = (p.x(), p.y());
+        Point::new(
+            &self.c * x + &self.s * y + &self.tx,
+            &self.s * x - &self.c * y + &self.ty,
+        )
+    }
 }
 
 impl PartialEq for TraceCache {
@@ -396,6 +438,7 @@ impl TraceCache {
         TraceCache {
             normals_iv: segments.iter().map(normal::<F64Interval>).collect(),
             normals_f64: segments.iter().map(normal::<f64>).collect(),
+            reflections: segments.iter().map(Reflection::of).collect(),
             index_f64: media
                 .iter()
                 .map(|m| exact_to_f64(&m.properties.index))
