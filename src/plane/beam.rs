@@ -342,8 +342,8 @@ fn bisect_sides(
 
 /// [`locate_traced`] for the cuts of a traced beam, with the rays at the beam's ends traced
 /// once (`ends`) and the ray through `p` found by the Illinois variant of regula falsi on
-/// `dir × (p − origin)` instead of bisection: about ten traces instead of fifty to eighty.
-/// Every bracket end is kept only when its side is certified (in `f64` intervals). The
+/// `dir × (p − origin)` in plain `f64` instead of bisection, then a bracket around it
+/// certified in `f64` intervals ([`illinois_f64`]). The
 /// bisection of [`locate_traced`] is then replayed from `[a, b]`: its decisions at rays
 /// outside the certified bracket follow from the side changing once along the beam, and only
 /// rays inside it are traced, so the result is [`locate_traced`]'s bracket, bit for bit
@@ -368,91 +368,125 @@ fn locate_cut(
     if sa == sb {
         return None;
     }
-    let value = |u: f64| -> Option<(f64, Ordering)> {
-        let r = trace_ray(scene, launch, events, &F64Interval::point(u).ok()?)?;
-        let v = r.side_value(p);
-        Some((v.midpoint(), v.sign()?))
-    };
     let mid = |r: &Option<Traced<F64Interval>>| r.as_ref().map(|r| r.side_value(p).midpoint());
     let (Some(fx), Some(fy)) = (mid(&ends.0), mid(&ends.1)) else {
         return locate_traced(scene, launch, events, a, b, p);
     };
-    let (xc, yc) = illinois(&value, (a, b), (fx, fy), sa, &|u| {
-        traced_side(scene, launch, events, u, p)
+    let plain = |u: f64| -> Option<f64> {
+        let v = trace_ray(scene, launch, events, &u)?.side_value(p);
+        v.is_finite().then_some(v)
+    };
+    let (xc, yc) = illinois_f64(&plain, (a, b), (fx, fy), sa, &|u| {
+        let r = trace_ray(scene, launch, events, &F64Interval::point(u).ok()?)?;
+        Some(r.side_value(p))
     })?;
     if xc == yc {
         // The ray through xc meets p exactly: bisect as [`locate_traced`] does.
         return locate_traced(scene, launch, events, a, b, p);
     }
+    // Rays inside the bracket are traced once each: the bisection's widening around an
+    // undecided ray starts far below an ulp, so it asks for the same rays again and again
+    // (memoised; the answers are the same, so is the bracket).
+    let memo: std::cell::RefCell<Vec<(f64, Option<Ordering>)>> = Default::default();
     let side = |u: f64| {
         if u <= xc {
             Some(sa)
         } else if u >= yc {
             Some(sb)
         } else {
-            traced_side(scene, launch, events, u, p)
+            if let Some(&(_, s)) = memo.borrow().iter().find(|(v, _)| *v == u) {
+                return s;
+            }
+            let s = traced_side(scene, launch, events, u, p);
+            memo.borrow_mut().push((u, s));
+            s
         }
     };
     bisect_sides(&side, (a, b), sa)
 }
 
-/// A certified bracket `(x, y)` of the one sign change of `value` on `[a, b]` (the Illinois
-/// variant of regula falsi on the midpoints of its enclosures; `fx, fy` at the ends, whose
-/// sides are certified `sa` and its opposite). `(z, z)` when the ray through z meets the
-/// point exactly.
-fn illinois(
-    value: &dyn Fn(f64) -> Option<(f64, Ordering)>,
+/// A certified bracket `(x, y)` of the one sign change of the side of the point along the
+/// beam on `[a, b]` (whose ends' sides are certified `sa` and its opposite), or `(z, z)` when
+/// the ray through z meets the point exactly.
+///
+/// The root is found by the Illinois variant of regula falsi on `plain`, the side value
+/// traced in plain `f64` (a third of the cost of an interval trace), to adjacent floats or
+/// to the end of the iteration. Only then is a bracket certified around that estimate z, by
+/// interval traces (`certified`, the enclosure of the side value): the enclosure's width at
+/// z over the secant slope is how far from z the sign is rounding noise, so the bracket
+/// starts at twice that (at least 4 ulps) and widens fourfold until both of its ends have
+/// certified opposite sides (the beam's ends do). The plain iterates are never trusted:
+/// the bracket is certified as before (when the iteration ran on interval traces, 15 per
+/// cut on the benchmark), in two to four interval traces.
+fn illinois_f64(
+    plain: &dyn Fn(f64) -> Option<f64>,
     (a, b): (f64, f64),
     (mut fx, mut fy): (f64, f64),
     sa: Ordering,
-    side: &dyn Fn(f64) -> Option<Ordering>,
+    certified: &dyn Fn(f64) -> Option<F64Interval>,
 ) -> Option<(f64, f64)> {
     let (mut x, mut y) = (a, b);
-    // Which end moved last (Illinois: halve the other end's value when one end repeats).
+    // The last values actually computed at the bracket's ends (for the slope).
+    let (mut vx, mut vy) = (fx, fy);
+    let neg_x = sa == Ordering::Less;
     let mut last = 0i8;
+    let mut z = x / 2.0 + y / 2.0;
     for _ in 0..200 {
         let m = x / 2.0 + y / 2.0;
         if m <= x || m >= y {
             break;
         }
-        let mut z = x - fx * (y - x) / (fy - fx);
+        z = x - fx * (y - x) / (fy - fx);
         if !(z > x && z < y) {
             z = m;
         }
-        match value(z) {
-            Some((_, Ordering::Equal)) => return Some((z, z)),
-            Some((v, s)) if s == sa => {
-                (x, fx) = (z, v);
-                if last == 1 {
-                    fy /= 2.0;
-                }
-                last = 1;
+        let Some(v) = plain(z) else { break };
+        if v == 0.0 {
+            break;
+        }
+        if (v < 0.0) == neg_x {
+            (x, fx, vx) = (z, v, v);
+            if last == 1 {
+                fy /= 2.0;
             }
-            Some((v, _)) => {
-                (y, fy) = (z, v);
-                if last == -1 {
-                    fx /= 2.0;
-                }
-                last = -1;
+            last = 1;
+        } else {
+            (y, fy, vy) = (z, v, v);
+            if last == -1 {
+                fx /= 2.0;
             }
-            None => {
-                // The ray through z passes within rounding of p: enclose the cut by the
-                // nearest certified rays on either side of z inside the certified [x, y],
-                // from a few ulps out (a tight bracket leaves the replay little to trace).
-                let mut d = 4.0 * f64::EPSILON * z.abs().max(f64::MIN_POSITIVE);
-                while d < y - x {
-                    let (l, r) = ((z - d).max(x), (z + d).min(y));
-                    let (sl, sr) = (side(l), side(r));
-                    if sl == Some(sa) && sr.is_some_and(|s| s != sa && s != Ordering::Equal) {
-                        return Some((l, r));
-                    }
-                    d *= 4.0;
-                }
-                break;
-            }
+            last = -1;
         }
     }
-    Some((x, y))
+    let slope = ((vy - vx) / (y - x)).abs();
+    let sb = sa.reverse();
+    let side = |u: f64| certified(u).and_then(|v| v.sign());
+    let at_z = certified(z);
+    if at_z.is_some_and(|v| v.lo() == 0.0 && v.hi() == 0.0) {
+        return Some((z, z));
+    }
+    let width = at_z.map_or(0.0, |v| v.hi() - v.lo());
+    let ulps = 4.0 * f64::EPSILON * z.abs().max(f64::MIN_POSITIVE);
+    let mut d = if slope > 0.0 && slope.is_finite() {
+        (2.0 * width / slope).max(ulps)
+    } else {
+        ulps
+    };
+    if !d.is_finite() {
+        d = b - a;
+    }
+    loop {
+        let (l, r) = ((z - d).max(a), (z + d).min(b));
+        let sl = if l <= a { Some(sa) } else { side(l) };
+        let sr = if r >= b { Some(sb) } else { side(r) };
+        if sl == Some(sa) && sr == Some(sb) {
+            return Some((l, r));
+        }
+        if l <= a && r >= b {
+            return Some((a, b));
+        }
+        d *= 4.0;
+    }
 }
 
 /// The first hit of traced ray `u` among `cands` (t > 0, hit inside the segment), with a

@@ -304,6 +304,10 @@ impl F64Interval {
         } else {
             None
         };
+        if (a.lo == 0.0 && a.hi == 0.0) || (b.lo == 0.0 && b.hi == 0.0) {
+            // Every bound product has a zero factor: `mul_bound` gives 0 for each.
+            return F64Interval { lo: 0.0, hi: 0.0 };
+        }
         if let Some(((p, q), (r, s))) = corners {
             // No bound is zero here (strict signs), so `mul_bound` is the rounded product.
             return F64Interval {
