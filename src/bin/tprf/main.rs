@@ -106,6 +106,13 @@ enum Command {
         /// README for what happens at devices, FIFOs and links).
         #[arg(long, short)]
         output: Option<PathBuf>,
+        /// Also draw the tree as an abstract tree (.svg or .png by the extension): a box per
+        /// wavefront (1D) or beam (2D), children under their parent.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Generations shown in --plot (deeper subtrees are marked "…").
+        #[arg(long, default_value_t = 3)]
+        generations: usize,
     },
     /// Run the built-in worlds (the seed's two-wall world and others) and write the results
     /// under the output folder.
@@ -374,16 +381,38 @@ fn run(cli: Cli) -> Result<(), String> {
             max_nodes,
             max_memory,
             output,
+            plot,
+            generations,
         } => {
             let max_memory = parse_size("max-memory", &max_memory)?;
-            let (outputs, id) = single_output(&[&world], &output)?;
+            let (mut outputs, id) = single_output(&[&world], &output)?;
+            let figure = match &plot {
+                Some(path) => Some((
+                    outputs.add(path).map_err(|e| format!("--plot {e}"))?,
+                    tprf::plot::ImageFormat::from_path(path).map_err(|e| format!("--plot {e}"))?,
+                )),
+                None => None,
+            };
             let text = tprf::io::json::read_input(&world).map_err(|e| e.to_string())?;
             if tprf::plane::is_scene_json(&text) {
-                return plane::tree_cmd(&world, &text, bounces, max_nodes, max_memory, outputs, id);
+                let limits = (bounces, max_nodes, max_memory);
+                let plot = figure.map(|f| (f, generations));
+                return plane::tree_cmd(&world, &text, limits, plot, outputs, id);
             }
             let world = tprf::io::parse_world_file(&world, &text).map_err(|e| e.to_string())?;
             let tree = tprf::line::wavefront_tree_within(&world, bounces, max_nodes, max_memory)
                 .map_err(|e| e.to_string())?;
+            if let Some((fid, format)) = figure {
+                let mut image = tprf::plot::Image::new(format);
+                tprf::line::plot::plot_wavefront_tree_abstract(
+                    &mut image,
+                    &tree,
+                    &world,
+                    generations,
+                )
+                .map_err(|e| format!("--plot: {e}"))?;
+                outputs.set(fid, image.bytes);
+            }
             finish(outputs, id, json_text(&tree)?)
         }
         Command::Demo { out } => demo::demo(&out),

@@ -66,10 +66,9 @@ pub fn render_cmd(
 pub fn tree_cmd(
     path: &Path,
     text: &str,
-    bounces: u32,
-    max_nodes: usize,
-    max_memory: Option<u64>,
-    outputs: Outputs,
+    (bounces, max_nodes, max_memory): (u32, usize, Option<u64>),
+    plot: Option<((OutputId, ImageFormat), usize)>,
+    mut outputs: Outputs,
     id: OutputId,
 ) -> Result<(), String> {
     if let Some(limit) = max_memory {
@@ -89,6 +88,12 @@ pub fn tree_cmd(
         .tree
         .as_ref()
         .ok_or_else(|| "the render recorded no beam tree".to_string())?;
+    if let Some(((fid, format), generations)) = plot {
+        let mut image = Image::new(format);
+        tprf::plane::plot::plot_beam_tree(&mut image, &scene, &r, generations)
+            .map_err(|e| format!("--plot: {e}"))?;
+        outputs.set(fid, image.bytes);
+    }
     finish(outputs, id, json_text(tree)?)
 }
 

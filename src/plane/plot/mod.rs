@@ -6,6 +6,7 @@
 
 mod scene;
 mod streak;
+mod tree;
 
 use crate::plane::flight::{wavefronts, Front};
 use crate::plane::render::PlaneRender;
@@ -67,6 +68,48 @@ pub fn plot_scene(
             time: None,
             bounds: None,
         },
+    )
+}
+
+/// Draws the beam tree of a render (the seed's wavefront tree in 2D, [`PlaneRender::tree`]) as
+/// an abstract tree: one box per beam with the segment it leaves, its bounces and the energy
+/// leaving its window, and the segments its sub-beams meet; one row per generation, children
+/// under their parent, the first `max_generations` generations below the emitter's beams
+/// (deeper subtrees marked "…"). The image grows with the number of leaves: keep
+/// `max_generations` ≤ 3 for legibility.
+///
+/// # Example
+/// ```
+/// use tprf::plane::*;
+/// let m = Material::mirror(tprf::scalar::ratio(1, 2));
+/// let scene = SceneSpec::new("corner")
+///     .segment(SegmentSpec::new("wall", Point::new_i(0, 4), Point::new_i(0, 0), m.clone()))
+///     .segment(SegmentSpec::new("floor", Point::new_i(0, 0), Point::new_i(4, 0), m))
+///     .emitter(Emitter::point("e", Point::new_i(1, 1)))
+///     .build().unwrap();
+/// let opts = RenderOptions::new(tprf::Budget::new().with_max_bounces(2)).with_tree(1000);
+/// let r = render(&scene, &opts).unwrap();
+/// let path = std::env::temp_dir().join(format!("tprf-doc-beamtree-{}.svg", std::process::id()));
+/// plot::plot_beam_tree(&path, &scene, &r, 3).unwrap();
+/// let svg = std::fs::read_to_string(&path).unwrap();
+/// assert!(svg.contains("beam tree") && svg.contains("floor"));
+/// # std::fs::remove_file(&path).unwrap();
+/// ```
+pub fn plot_beam_tree(
+    target: impl ImageTarget,
+    scene: &Scene,
+    render: &PlaneRender,
+    max_generations: usize,
+) -> Result<(), PlotError> {
+    let tree = render.tree.as_ref().ok_or_else(|| {
+        crate::plot::invalid(
+            "render.tree",
+            "the render has no beam tree; render with RenderOptions::with_tree",
+        )
+    })?;
+    save(
+        target,
+        &tree::BeamTreeFigure::new(scene, tree, max_generations),
     )
 }
 
