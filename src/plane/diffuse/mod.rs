@@ -54,12 +54,19 @@
 //! them): collimated emitters on diffuse segments; chains with specular events after the
 //! diffuse bounce (virtual observers), with two or more before it, or through a sheet's
 //! transmission or a refraction;
-//! two or more diffuse bounces. The specular
+//! two or more diffuse bounces in this single-bounce path (they are the layers of
+//! [`diffuse_layers`], a transient panel radiosity). The specular
 //! tracer books what reaches a Lambertian segment to the ledger's diffuse hand-off account
 //! ([`EnergyLedger::diffused`](crate::transport::EnergyLedger::diffused)).
 
 mod build;
+mod layer;
+pub mod multi;
 mod single;
 
 pub use build::{single_bounce_terms, DiffuseError, SingleBounceSet};
+pub use layer::LayerTerm;
+pub use multi::{
+    diffuse_layers, DiffuseLayers, DiffuseLedger, Layer, LayerOptions, LayerStop, Level, Tail,
+};
 pub use single::{Meter, Piece, SingleBounce};

@@ -27,7 +27,7 @@ pub enum Meter {
 }
 
 impl Meter {
-    fn weight(&self, wx: f64, wy: f64) -> f64 {
+    pub(crate) fn weight(&self, wx: f64, wy: f64) -> f64 {
         let cos = |n: &[f64; 2]| (n[0] * wx + n[1] * wy) / (n[0].hypot(n[1]) * wx.hypot(wy));
         match self {
             Meter::Cosine { normal } => cos(normal).max(0.0),
