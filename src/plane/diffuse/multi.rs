@@ -102,6 +102,9 @@ pub struct LayerOptions {
     pub initial_panel: Option<f64>,
     /// The grid steps per bin at level 0 (default 2).
     pub substeps: usize,
+    /// Whether each level also halves the grid step (default `true`; `false` keeps the
+    /// step of level 0 and refines the panels only).
+    pub refine_time: bool,
 }
 
 impl LayerOptions {
@@ -115,6 +118,7 @@ impl LayerOptions {
             max_levels: 6,
             initial_panel: None,
             substeps: 2,
+            refine_time: true,
         }
     }
 
@@ -151,6 +155,12 @@ impl LayerOptions {
     /// Sets the grid steps per bin of level 0 (builder style).
     pub fn with_substeps(mut self, m: usize) -> Self {
         self.substeps = m;
+        self
+    }
+
+    /// Sets whether levels halve the grid step too (builder style).
+    pub fn with_refine_time(mut self, on: bool) -> Self {
+        self.refine_time = on;
         self
     }
 
@@ -223,6 +233,9 @@ pub struct Level {
     pub change: Vec<Option<f64>>,
     /// Wall time of the level, in seconds.
     pub seconds: f64,
+    /// The level's layers in the resolution bins, `[k − 1][channel][bin]` (for
+    /// convergence studies).
+    pub binned: Vec<Vec<Vec<f64>>>,
 }
 
 /// One layer k at every channel.
@@ -649,7 +662,7 @@ impl Model {
         extra: &[f64],
         offset: f64,
         grid: Grid,
-        mut f: impl FnMut(V, V, V, Option<usize>),
+        mut f: impl FnMut(V, V, V, Option<(usize, f64)>),
     ) {
         let seg = &self.segs[j];
         let mut cuts = vec![s0, s1];
@@ -708,9 +721,10 @@ impl Model {
                 continue;
             }
             let t = offset + n * norm(sub(ym, p));
-            let step = ((t - grid.start) / grid.dt).floor();
-            let step = (step >= 0.0 && step < grid.n as f64).then_some(step as usize);
-            f(seg.at(sa), seg.at(sb), ym, step);
+            let pos = ((t - grid.start) / grid.dt).max(0.0);
+            let n = pos.floor();
+            let at = (n < grid.n as f64).then_some((n as usize, pos - n));
+            f(seg.at(sa), seg.at(sb), ym, at);
         }
     }
 }
@@ -732,9 +746,16 @@ struct Kernel {
     c: Vec<f64>,
 }
 
-/// Adds `v` at step `n` of a sparse delay histogram.
-fn deposit(h: &mut Vec<(usize, f64)>, n: usize, v: f64) {
+/// Adds `v` to step n of a sparse delay histogram (`at` = (n, position inside the step)).
+fn deposit(h: &mut Vec<(usize, f64)>, (n, _): (usize, f64), v: f64) {
     h.push((n, v));
+}
+
+/// Adds `v` to step n of a dense histogram.
+fn deposit_dense(h: &mut [f64], (n, _): (usize, f64), v: f64) {
+    if let Some(x) = h.get_mut(n) {
+        *x += v;
+    }
 }
 
 /// A delay histogram (pairs of step and value) → the two-step kernel.
@@ -749,6 +770,8 @@ fn to_kernel(target: Target, mut h: Vec<(usize, f64)>) -> Option<Kernel> {
     for (n, v) in h {
         d[n - n0] += v;
     }
+    // The two-step rule: a mass spread evenly over step m, delayed by a delay spread evenly
+    // over step d, lands half in step m + d and half in m + d + 1.
     let mut c = vec![0.0; d.len() + 1];
     for (i, v) in d.iter().enumerate() {
         c[i] += 0.5 * v;
@@ -836,8 +859,8 @@ fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> LevelOut {
                 }
             }
             let mut inc = vec![0.0; m];
-            model.leg(src.apex, None, p.seg, (p.s0, p.s1), &extra, 0.0, grid, |ya, yb, ym, step| {
-                let Some(step) = step else { return };
+            model.leg(src.apex, None, p.seg, (p.s0, p.s1), &extra, 0.0, grid, |ya, yb, ym, at| {
+                let Some(at) = at else { return };
                 if let Some((from, to)) = &src.window {
                     let dm = sub(ym, src.apex);
                     let Some(dm) = Point::from_f64(dm[0], dm[1]) else {
@@ -850,7 +873,7 @@ fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> LevelOut {
                 }
                 let (da, db) = (sub(ya, src.apex), sub(yb, src.apex));
                 let angle = cross(da, db).atan2(dot(da, db)).abs();
-                inc[step] += src.intensity * angle;
+                deposit_dense(&mut inc, at, src.intensity * angle);
             });
             let (rho, tau) = coef(p.seg);
             let scattered: f64 = inc.iter().sum::<f64>() * (rho[side] + tau[side]);
@@ -887,7 +910,7 @@ fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> LevelOut {
                 let mut reached = 0.0;
                 for &(g, w) in &GL3 {
                     let x = seg.at(p.s0 + g * (p.s1 - p.s0));
-                    let mut add = |target: Target, n: Option<usize>, v: f64| {
+                    let mut add = |target: Target, n: Option<(usize, f64)>, v: f64| {
                         reached += v;
                         let Some(n) = n else {
                             late += v;
@@ -895,7 +918,11 @@ fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> LevelOut {
                         };
                         match hist.iter_mut().find(|h| h.0 == target) {
                             Some(h) => deposit(&mut h.1, n, v),
-                            None => hist.push((target, vec![(n, v)])),
+                            None => {
+                                let mut h = Vec::new();
+                                deposit(&mut h, n, v);
+                                hist.push((target, h))
+                            }
                         }
                     };
                     let sinphi = |y: V| {
@@ -909,11 +936,15 @@ fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> LevelOut {
                         let Some(tside) = tseg.side(x) else {
                             continue;
                         };
+                        let tb = [tseg.a[0] + tseg.v[0], tseg.a[1] + tseg.v[1]];
+                        if dot(sub(tseg.a, x), ns) <= 0.0 && dot(sub(tb, x), ns) <= 0.0 {
+                            continue;
+                        }
                         let mut extra = Vec::new();
                         if let Some(s) = model.hit_param(j, x, seg.v, false) {
                             extra.push(s);
                         }
-                        let mut piece = |y0: V, y1: V, ym: V, n: Option<usize>, target: Target| {
+                        let mut piece = |y0: V, y1: V, ym: V, n: Option<(usize, f64)>, target: Target| {
                             if dot(sub(ym, x), ns) <= 0.0 {
                                 return;
                             }
@@ -998,7 +1029,11 @@ fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> LevelOut {
                         let v = factor * 0.5 * v * len / plen;
                         match hist.iter_mut().find(|h| h.0 == ch) {
                             Some(h) => deposit(&mut h.1, n, v),
-                            None => hist.push((ch, vec![(n, v)])),
+                            None => {
+                                let mut h = Vec::new();
+                                deposit(&mut h, n, v);
+                                hist.push((ch, h))
+                            }
                         }
                     });
                     for (ch, h) in hist {
@@ -1053,32 +1088,32 @@ fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> LevelOut {
             ledger.escaped_outside += s * outside;
             let first = src.iter().position(|&x| x != 0.0).unwrap_or(0);
             for k in ks {
-                let mut sink = 0.0;
+                let ktotal: f64 = k.c.iter().sum();
                 let mut within = 0.0;
-                let out: &mut [f64] = match k.target {
-                    Target::Node(q) => &mut inc[q],
-                    _ => &mut [],
-                };
+                let mut sent = 0.0;
                 for (i, &x) in src.iter().enumerate().skip(first) {
                     if x == 0.0 {
                         continue;
                     }
+                    sent += x;
                     let base = i + k.n0;
-                    for (ci, &c) in k.c.iter().enumerate() {
-                        let t = base + ci;
-                        let e = c * x;
-                        if t < m {
-                            if out.is_empty() {
-                                within += e;
-                            } else {
-                                out[t] += e;
-                            }
-                        } else {
-                            sink += e;
+                    if base >= m {
+                        continue;
+                    }
+                    let n = k.c.len().min(m - base);
+                    within += if n == k.c.len() {
+                        x * ktotal
+                    } else {
+                        x * k.c[..n].iter().sum::<f64>()
+                    };
+                    if let Target::Node(q) = k.target {
+                        for (o, &c) in inc[q][base..base + n].iter_mut().zip(&k.c[..n]) {
+                            *o += c * x;
                         }
                     }
                 }
-                late += sink;
+                // What the kernel carries beyond the grid's end is in flight.
+                late += sent * ktotal - within;
                 match k.target {
                     Target::Absorb(j) => ledger.absorbed[j] += within,
                     Target::Escape(j) => ledger.escaped[j] += within,
@@ -1195,7 +1230,11 @@ pub fn diffuse_layers(scene: &Scene, opts: &LayerOptions) -> Result<DiffuseLayer
             stop = LayerStop::PanelLimit;
             break;
         }
-        let per = opts.substeps << level;
+        let per = if opts.refine_time {
+            opts.substeps << level
+        } else {
+            opts.substeps
+        };
         let dt = w / per as f64;
         let grid = Grid {
             start: g0,
@@ -1237,6 +1276,10 @@ pub fn diffuse_layers(scene: &Scene, opts: &LayerOptions) -> Result<DiffuseLayer
             time_step: dt,
             change,
             seconds,
+            binned: binned
+                .iter()
+                .map(|k| k.iter().map(|c| c[pre as usize..].to_vec()).collect())
+                .collect(),
         });
         prev = Some((out, binned));
         if converged {
