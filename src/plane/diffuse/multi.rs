@@ -1264,7 +1264,7 @@ pub fn diffuse_layers(scene: &Scene, opts: &LayerOptions) -> Result<DiffuseLayer
                     dk.push(diff);
                 }
                 change[k] = Some(d);
-                if k >= 1 && d > opts.tolerance * nrm {
+                if (k >= 1 || kmax == 1) && d > opts.tolerance * nrm {
                     converged = false;
                 }
                 last_diff.push(dk);

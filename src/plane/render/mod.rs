@@ -60,6 +60,12 @@ pub struct RenderOptions {
     pub tree_limit: Option<usize>,
     /// Trace each level's beams in parallel.
     pub parallel: bool,
+    /// Compute the multi-bounce diffuse layers k = 2..=K of the Lambertian segments
+    /// ([`crate::plane::diffuse::diffuse_layers`]) and add them to every channel as
+    /// continuous terms of bounce count k, their energy to the ledger's accounts (`None`:
+    /// the single bounce only). K is the smaller of the layers' and the budget's bounce
+    /// limits; the layers' bins must end at or before the budget's horizon.
+    pub diffuse: Option<crate::plane::diffuse::LayerOptions>,
 }
 
 impl RenderOptions {
@@ -69,7 +75,14 @@ impl RenderOptions {
             budget,
             tree_limit: None,
             parallel: true,
+            diffuse: None,
         }
+    }
+
+    /// Adds the multi-bounce diffuse layers (builder style; see [`RenderOptions::diffuse`]).
+    pub fn with_diffuse_layers(mut self, layers: crate::plane::diffuse::LayerOptions) -> Self {
+        self.diffuse = Some(layers);
+        self
     }
 
     /// Records the beam tree up to `limit` legs (builder style).
@@ -253,6 +266,9 @@ pub struct PlaneRender {
     pub tree: Option<BeamTree>,
     /// The scene observer behind each TPRF.
     pub observer_of: Vec<usize>,
+    /// The multi-bounce diffuse layers, when asked for ([`RenderOptions::diffuse`]): their
+    /// refinement levels, stop reason, per-bin errors and tail bound.
+    pub diffuse: Option<crate::plane::diffuse::DiffuseLayers>,
 }
 
 impl PlaneRender {
@@ -582,6 +598,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
             })
             .collect(),
     };
+    let mut energy_ledger = energy_ledger;
     let (mut tprfs, chains, observer_of) = collect(&scene, arrivals, &mut stats);
     // The diffuse single bounce (one scattering event) of every Lambertian segment, as
     // continuous terms of each channel.
@@ -596,6 +613,10 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
             t.continuous.extend(terms);
         }
     }
+    let diffuse = match &opts.diffuse {
+        Some(layer_opts) => multi_bounce(&scene, budget, layer_opts, &mut tprfs, &mut energy_ledger)?,
+        None => None,
+    };
     Ok(PlaneRender {
         render: Render {
             mode: "f64",
@@ -610,7 +631,48 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
         stats,
         tree,
         observer_of,
+        diffuse,
     })
+}
+
+/// The multi-bounce diffuse layers of a render: terms k = 2..=K into every channel, their
+/// energy into the ledger (`None` when the bounce limit leaves no layer of k ≥ 2).
+fn multi_bounce(
+    scene: &Scene,
+    budget: &Budget,
+    opts: &crate::plane::diffuse::LayerOptions,
+    tprfs: &mut [Tprf<ChainTime, f64>],
+    ledger: &mut EnergyLedger<f64>,
+) -> Result<Option<crate::plane::diffuse::DiffuseLayers>, TransportError> {
+    let k = budget
+        .max_bounces
+        .map_or(opts.max_bounces, |m| m.min(opts.max_bounces));
+    if k < 2 {
+        return Ok(None);
+    }
+    let unsupported = |why: String| TransportError::Unsupported {
+        what: "multi-bounce diffuse transport".into(),
+        why,
+    };
+    if let Some(h) = &budget.horizon {
+        if opts.bins.end() > *h {
+            return Err(unsupported(format!(
+                "the layers' bins end at {}, after the horizon {}; end them at or before it",
+                exact_to_f64(&opts.bins.end()),
+                exact_to_f64(h)
+            )));
+        }
+    }
+    let d = super::diffuse::diffuse_layers(scene, &opts.clone().with_max_bounces(k))
+        .map_err(|e| unsupported(e.to_string()))?;
+    for layer in d.layers.iter().skip(1) {
+        for (t, term) in tprfs.iter_mut().zip(&layer.terms) {
+            t.continuous
+                .push(crate::response::Continuous::new(Some(layer.bounces), term.clone()));
+        }
+    }
+    d.ledger.apply(ledger);
+    Ok(Some(d))
 }
 
 /// The ledger while tracing.
