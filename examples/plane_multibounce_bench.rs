@@ -83,7 +83,34 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             est.map_or("-".into(), |x| format!("{:.2} %", 100.0 * x / norm))
         );
         if e <= 0.01 && cost_1pct.is_none() {
-            cost_1pct = Some((i, lv.seconds));
+            cost_1pct = Some((lv.panel_length, lv.seconds));
+        }
+    }
+    // Single levels between the doubling levels: panel length h and step W/m.
+    println!();
+    println!("| panel length | step | panels | time (s) | L1 error vs reference |");
+    println!("|---|---|---|---|---|");
+    for (h, m) in [(0.75, 2), (0.5, 2), (0.375, 3), (0.3, 4)] {
+        let r = diffuse_layers(
+            &scene,
+            &base
+                .clone()
+                .with_initial_panel(h)
+                .with_substeps(m)
+                .with_tolerance(1e9)
+                .with_max_levels(2),
+        )?;
+        let lv = &r.levels[0];
+        let e = l1(&multi(&lv.binned), &reference) / norm;
+        println!(
+            "| {h} | {:.4} | {} | {:.3} | {:.2} % |",
+            lv.time_step,
+            lv.panels,
+            lv.seconds,
+            100.0 * e
+        );
+        if e <= 0.01 && cost_1pct.is_none_or(|(_, s)| lv.seconds < s) {
+            cost_1pct = Some((h, lv.seconds));
         }
     }
     println!();
@@ -139,7 +166,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("Monte Carlo time for 1 % L1: {mc_1pct:.2} s (scaled by (noise/1 %)²)");
     match cost_1pct {
         Some((i, s)) => println!(
-            "deterministic time for 1 % L1: {s:.3} s (level {i}); ratio Monte Carlo / deterministic = {:.1}",
+            "deterministic time for 1 % L1: {s:.3} s (one level, panel length {i}); ratio Monte Carlo / deterministic = {:.1}",
             mc_1pct / s
         ),
         None => println!("no level below the reference reached 1 % L1"),

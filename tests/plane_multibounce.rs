@@ -288,13 +288,17 @@ fn reciprocity_of_the_two_bounce_layer() {
     let f = diffuse_layers(&fwd, &opts).unwrap();
     let g = diffuse_layers(&bwd, &opts).unwrap();
     let (lf, lg) = (f.layer(2).unwrap(), g.layer(2).unwrap());
+    // Per bin within both stated errors, plus a floor of 10⁻⁶ of the layer's total: at the
+    // end of the support (the longest paths, masses ~10⁻⁸ of the total) the model's layer
+    // ends within a grid step of the true end, which the levels' difference does not see.
+    let floor = 1e-6 * lf.binned[0].iter().sum::<f64>();
     for (i, ((x, ex), (y, ey))) in lf.binned[0]
         .iter()
         .zip(&lf.bin_error[0])
         .zip(lg.binned[0].iter().zip(&lg.bin_error[0]))
         .enumerate()
     {
-        assert!((x - y).abs() <= ex + ey + 1e-15, "bin {i}: {x} ± {ex} vs {y} ± {ey}");
+        assert!((x - y).abs() <= ex + ey + floor, "bin {i}: {x} ± {ex} vs {y} ± {ey}");
     }
     let (tf, tg) = (lf.binned[0].iter().sum::<f64>(), lg.binned[0].iter().sum::<f64>());
     assert!(tf > 0.0 && (tf - tg).abs() <= 1e-3 * tf, "{tf} vs {tg}");

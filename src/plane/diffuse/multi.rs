@@ -746,9 +746,12 @@ struct Kernel {
     c: Vec<f64>,
 }
 
-/// Adds `v` to step n of a sparse delay histogram (`at` = (n, position inside the step)).
-fn deposit(h: &mut Vec<(usize, f64)>, (n, _): (usize, f64), v: f64) {
-    h.push((n, v));
+/// Adds a delay `v` at n + f steps to a sparse delay kernel: a mass spread evenly over a
+/// step m, delayed by exactly n + f steps, is spread evenly over [m + n + f, m + n + f + 1),
+/// so it lands (1 − f) in step m + n and f in step m + n + 1.
+fn deposit(h: &mut Vec<(usize, f64)>, (n, f): (usize, f64), v: f64) {
+    h.push((n, (1.0 - f) * v));
+    h.push((n + 1, f * v));
 }
 
 /// Adds `v` to step n of a dense histogram.
@@ -770,14 +773,7 @@ fn to_kernel(target: Target, mut h: Vec<(usize, f64)>) -> Option<Kernel> {
     for (n, v) in h {
         d[n - n0] += v;
     }
-    // The two-step rule: a mass spread evenly over step m, delayed by a delay spread evenly
-    // over step d, lands half in step m + d and half in m + d + 1.
-    let mut c = vec![0.0; d.len() + 1];
-    for (i, v) in d.iter().enumerate() {
-        c[i] += 0.5 * v;
-        c[i + 1] += 0.5 * v;
-    }
-    Some(Kernel { target, n0, c })
+    Some(Kernel { target, n0, c: d })
 }
 
 struct Panel {
