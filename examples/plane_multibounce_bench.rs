@@ -39,7 +39,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             Material::lambertian(half),
         ))
         .emitter(Emitter::point("light", Point::new_i(0, 0)))
-        .observer(Observer::Point(PointObserver::fluence("eye", Point::new_i(1, 0))))
+        .observer(Observer::Point(PointObserver::fluence(
+            "eye",
+            Point::new_i(1, 0),
+        )))
         .build()?;
     let bins = Bins::from_f64(0.0, 0.25, 160)?;
     let kmax = 5u32;
@@ -55,12 +58,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let l1 = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum() };
     // The levels, each timed on its own.
     let t = Instant::now();
-    let d = diffuse_layers(&scene, &base.clone().with_tolerance(1e-12).with_max_levels(4))?;
+    let d = diffuse_layers(
+        &scene,
+        &base.clone().with_tolerance(1e-12).with_max_levels(4),
+    )?;
     let all_secs = t.elapsed().as_secs_f64();
     let finest = d.levels.last().expect("levels");
     let reference = multi(&finest.binned);
     let norm: f64 = reference.iter().sum();
-    let ref_est: f64 = (2..=kmax as usize).filter_map(|k| finest.change[k - 1]).sum();
+    let ref_est: f64 = (2..=kmax as usize)
+        .filter_map(|k| finest.change[k - 1])
+        .sum();
     println!("seed 2D world, multi-bounce response (layers 2..={kmax}), L1 norm {norm:.5e}");
     println!(
         "reference: level {} ({} panels), its own estimated L1 error |Δ| {:.2} %; all levels {all_secs:.2} s",

@@ -50,7 +50,10 @@ fn l1(a: &[f64], b: &[f64]) -> f64 {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
-    let out = PathBuf::from(args.next().unwrap_or_else(|| "out/plane-multibounce".into()));
+    let out = PathBuf::from(
+        args.next()
+            .unwrap_or_else(|| "out/plane-multibounce".into()),
+    );
     let paths: u64 = match args.next() {
         Some(p) => p.parse()?,
         None => 4_000_000,
@@ -101,7 +104,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for k in 2..=kmax as usize {
         let reference = &finest.binned[k - 1][0];
         let norm: f64 = reference.iter().map(|x| x.abs()).sum();
-        let mc_noise: f64 = c.layer_std_error[k].iter().sum::<f64>() * (2.0 / std::f64::consts::PI).sqrt();
+        let mc_noise: f64 =
+            c.layer_std_error[k].iter().sum::<f64>() * (2.0 / std::f64::consts::PI).sqrt();
         writeln!(
             text,
             "layer {k}: reference L1 norm {norm:.4e}; MC total {:.4e}, MC expected L1 noise {mc_noise:.2e} ({:.2} %)",
@@ -144,7 +148,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let n = d.levels[0].panels as f64;
             err_series.push(Series::line(
                 &format!("k = {k}: MC noise level"),
-                vec![(n, mc_noise / norm), (finest.panels as f64, mc_noise / norm)],
+                vec![
+                    (n, mc_noise / norm),
+                    (finest.panels as f64, mc_noise / norm),
+                ],
             ));
         }
     }
@@ -172,7 +179,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             &format!("k = {k}, panels ({} panels)", finest.panels),
             centres(&finest.binned[k - 1][0]),
         ));
-        series.push(Series::points(&format!("k = {k}, Monte Carlo"), centres(&c.layers[k])));
+        series.push(Series::points(
+            &format!("k = {k}, Monte Carlo"),
+            centres(&c.layers[k]),
+        ));
     }
     plot_lines(
         out.join("layers.png"),

@@ -109,7 +109,10 @@ fn steady_box(rho: f64, e: (f64, f64), o: (f64, f64), n: usize) -> (f64, f64) {
         }
     }
     let intensity = 1.0 / (2.0 * PI);
-    let e0 = DVector::from_iterator(m, panels.iter().map(|p| rho * intensity * angle(e, p.1, p.2)));
+    let e0 = DVector::from_iterator(
+        m,
+        panels.iter().map(|p| rho * intensity * angle(e, p.1, p.2)),
+    );
     let p = a.lu().solve(&e0).unwrap();
     let read = |pw: &DVector<f64>| -> f64 {
         panels
@@ -143,7 +146,11 @@ fn closed_box_ledger_decay_and_steady_state() {
     let received: f64 = l.received.iter().sum();
     assert!((received - rho).abs() < 1e-12, "received {received}");
     assert!(l.imbalance().abs() < 1e-12, "imbalance {}", l.imbalance());
-    assert!(l.escaped_outside.abs() < 1e-12, "escaped {}", l.escaped_outside);
+    assert!(
+        l.escaped_outside.abs() < 1e-12,
+        "escaped {}",
+        l.escaped_outside
+    );
     assert!(l.in_flight.abs() < 1e-15, "in flight {}", l.in_flight);
     // Decay: in a closed box every diffused unit arrives at the walls again (the walls
     // subtend the whole half-plane in front of each point), so what the k-th bounce
@@ -267,9 +274,16 @@ fn seed_world_layer2_against_monte_carlo_and_convergence() {
     );
     // Totals: the layer's energy agrees with the MC's to its standard error (4σ).
     let mc_total: f64 = c.layers[2].iter().sum();
-    let mc_se: f64 = c.layer_std_error[2].iter().map(|s| s * s).sum::<f64>().sqrt();
+    let mc_se: f64 = c.layer_std_error[2]
+        .iter()
+        .map(|s| s * s)
+        .sum::<f64>()
+        .sqrt();
     let tot: f64 = l2.binned[0].iter().sum();
-    assert!((tot - mc_total).abs() <= 4.0 * mc_se + l2.error, "{tot} vs {mc_total} ± {mc_se}");
+    assert!(
+        (tot - mc_total).abs() <= 4.0 * mc_se + l2.error,
+        "{tot} vs {mc_total} ± {mc_se}"
+    );
 }
 
 #[test]
@@ -298,9 +312,15 @@ fn reciprocity_of_the_two_bounce_layer() {
         .zip(lg.binned[0].iter().zip(&lg.bin_error[0]))
         .enumerate()
     {
-        assert!((x - y).abs() <= ex + ey + floor, "bin {i}: {x} ± {ex} vs {y} ± {ey}");
+        assert!(
+            (x - y).abs() <= ex + ey + floor,
+            "bin {i}: {x} ± {ex} vs {y} ± {ey}"
+        );
     }
-    let (tf, tg) = (lf.binned[0].iter().sum::<f64>(), lg.binned[0].iter().sum::<f64>());
+    let (tf, tg) = (
+        lf.binned[0].iter().sum::<f64>(),
+        lg.binned[0].iter().sum::<f64>(),
+    );
     assert!(tf > 0.0 && (tf - tg).abs() <= 1e-3 * tf, "{tf} vs {tg}");
     assert!(lf.error < 0.05 * tf);
 }
@@ -334,8 +354,16 @@ fn model_single_bounce_matches_the_exact_term() {
         exact_total += exact;
         dist += (l1.binned[0][i] - exact).abs();
     }
-    assert!(dist <= l1.error, "L1 distance {dist} vs stated {}", l1.error);
-    assert!(l1.error < 0.02 * exact_total, "stated {} of {exact_total}", l1.error);
+    assert!(
+        dist <= l1.error,
+        "L1 distance {dist} vs stated {}",
+        l1.error
+    );
+    assert!(
+        l1.error < 0.02 * exact_total,
+        "stated {} of {exact_total}",
+        l1.error
+    );
     let model_total: f64 = l1.binned[0].iter().sum();
     assert!((model_total - exact_total).abs() <= 1e-4 * exact_total);
 }
@@ -344,9 +372,14 @@ fn model_single_bounce_matches_the_exact_term() {
 fn bad_options_and_scenes_are_errors() {
     let scene = seed_world(20, Point::new_i(0, 0), Point::new_i(1, 0));
     let bins = Bins::from_f64(0.0, 0.5, 80).unwrap();
-    let e = diffuse_layers(&scene, &LayerOptions::new(bins.clone()).with_tolerance(-1.0)).unwrap_err();
+    let e = diffuse_layers(
+        &scene,
+        &LayerOptions::new(bins.clone()).with_tolerance(-1.0),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("tolerance = -1"), "{e}");
-    let e = diffuse_layers(&scene, &LayerOptions::new(bins.clone()).with_max_panels(10)).unwrap_err();
+    let e =
+        diffuse_layers(&scene, &LayerOptions::new(bins.clone()).with_max_panels(10)).unwrap_err();
     assert!(e.to_string().contains("max_panels = 10"), "{e}");
     let mirror = SceneSpec::new("m")
         .segment(SegmentSpec::new(
@@ -356,7 +389,10 @@ fn bad_options_and_scenes_are_errors() {
             Material::mirror(ratio(1, 2)),
         ))
         .emitter(Emitter::point("e", Point::new_i(0, 0)))
-        .observer(Observer::Point(PointObserver::fluence("o", Point::new_i(0, -1))))
+        .observer(Observer::Point(PointObserver::fluence(
+            "o",
+            Point::new_i(0, -1),
+        )))
         .build()
         .unwrap();
     let e = diffuse_layers(&mirror, &LayerOptions::new(bins)).unwrap_err();
@@ -377,7 +413,11 @@ fn render_route_ledger_and_sensor() {
     let budget = tprf::Budget::new()
         .with_max_bounces(4)
         .with_horizon(tprf::scalar::ratio(40, 1));
-    let r = render(&scene, &RenderOptions::new(budget).with_diffuse_layers(layers.clone())).unwrap();
+    let r = render(
+        &scene,
+        &RenderOptions::new(budget).with_diffuse_layers(layers.clone()),
+    )
+    .unwrap();
     let d = r.diffuse.as_ref().unwrap();
     // The budget's bounce limit (4) caps the layers (6).
     assert_eq!(d.layers.len(), 4);
@@ -402,7 +442,11 @@ fn render_route_ledger_and_sensor() {
     .unwrap();
     let received: f64 = d.ledger.received.iter().sum();
     let want = r0.ledger().diffused() - received + d.tail.pending;
-    assert!((r.ledger().diffused() - want).abs() < 1e-12, "{} vs {want}", r.ledger().diffused());
+    assert!(
+        (r.ledger().diffused() - want).abs() < 1e-12,
+        "{} vs {want}",
+        r.ledger().diffused()
+    );
     assert!((received - r0.ledger().diffused()).abs() < 1e-12 * received);
     // The sensor: Dirac bins read each layer's binned masses.
     let sensor = tprf::sensor::Sensor::new(
@@ -418,11 +462,17 @@ fn render_route_ledger_and_sensor() {
         .cloned()
         .collect();
     let m = sensor
-        .expected(&tprf::response::WithContinuous(&tprf::ImpulseTrain::<f64>::empty(), &only))
+        .expected(&tprf::response::WithContinuous(
+            &tprf::ImpulseTrain::<f64>::empty(),
+            &only,
+        ))
         .unwrap();
     for (i, v) in m.values.iter().enumerate() {
         let want: f64 = (2..=4).map(|k| d.layer(k).unwrap().binned[0][i]).sum();
-        assert!((v - want).abs() <= 1e-12 * want.abs().max(1e-300), "bin {i}: {v} vs {want}");
+        assert!(
+            (v - want).abs() <= 1e-12 * want.abs().max(1e-300),
+            "bin {i}: {v} vs {want}"
+        );
     }
     // Bins past the horizon are an error, naming both.
     let late = LayerOptions::new(Bins::from_f64(0.0, 0.5, 100).unwrap());

@@ -40,7 +40,13 @@ pub struct LayerTerm {
 impl LayerTerm {
     /// A layer of bounce count `bounces` on the grid `start + m·step` with the masses and
     /// errors per step (`errors` is padded with zeros or cut to the length of `masses`).
-    pub fn new(bounces: u32, start: f64, step: f64, masses: Vec<f64>, mut errors: Vec<f64>) -> Self {
+    pub fn new(
+        bounces: u32,
+        start: f64,
+        step: f64,
+        masses: Vec<f64>,
+        mut errors: Vec<f64>,
+    ) -> Self {
         errors.resize(masses.len(), 0.0);
         LayerTerm {
             bounces,
@@ -133,7 +139,7 @@ impl ContinuousTerm for LayerTerm {
     /// the error adds the steps' errors in the same proportions and the quadrature estimates.
     fn mass_in(&self, kernel: &Kernel, window: (f64, f64)) -> Result<Estimate, ContinuousError> {
         let (a, b) = window;
-        if !(b > a) {
+        if b.partial_cmp(&a) != Some(std::cmp::Ordering::Greater) {
             return Ok(Estimate::exact(0.0));
         }
         let (mut v, mut e) = (0.0, 0.0);
@@ -155,7 +161,7 @@ impl ContinuousTerm for LayerTerm {
             }
             let (lo, hi) = (self.edge(m), self.edge(m + 1));
             let (lo, hi) = (lo.max(a - khi), hi.min(b - klo));
-            if !(hi > lo) {
+            if hi.partial_cmp(&lo) != Some(std::cmp::Ordering::Greater) {
                 continue;
             }
             let mut bps = Vec::new();

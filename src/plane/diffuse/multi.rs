@@ -172,10 +172,18 @@ impl LayerOptions {
             })
         };
         if self.max_bounces < 1 || self.max_bounces > 1000 {
-            return bad("max_bounces", self.max_bounces.to_string(), "must be in 1..=1000");
+            return bad(
+                "max_bounces",
+                self.max_bounces.to_string(),
+                "must be in 1..=1000",
+            );
         }
         if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
-            return bad("tolerance", self.tolerance.to_string(), "must be positive and finite");
+            return bad(
+                "tolerance",
+                self.tolerance.to_string(),
+                "must be positive and finite",
+            );
         }
         if self.max_levels < 2 || self.max_levels > 12 {
             return bad(
@@ -189,7 +197,11 @@ impl LayerOptions {
         }
         if let Some(h) = self.initial_panel {
             if !(h > 0.0 && h.is_finite()) {
-                return bad("initial_panel", h.to_string(), "must be positive and finite");
+                return bad(
+                    "initial_panel",
+                    h.to_string(),
+                    "must be positive and finite",
+                );
             }
         }
         Ok(())
@@ -391,7 +403,10 @@ fn f2(p: &Point) -> V {
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Kind {
     /// ρ and τ for light arriving on the front (0) and back (1).
-    Diffuse { rho: [f64; 2], tau: [f64; 2] },
+    Diffuse {
+        rho: [f64; 2],
+        tau: [f64; 2],
+    },
     Black,
     Boundary,
     Pass,
@@ -498,7 +513,9 @@ impl Model {
     fn new(scene: &Scene, omitted: &mut Vec<String>) -> Result<Model, DiffuseError> {
         let media = scene.media();
         let props = &media[0].properties;
-        if media.iter().any(|m| m.properties != *props) || !num_traits::Zero::is_zero(&props.absorption) {
+        if media.iter().any(|m| m.properties != *props)
+            || !num_traits::Zero::is_zero(&props.absorption)
+        {
             return Err(DiffuseError::Unsupported {
                 what: "scene media".into(),
                 why: "the multi-bounce diffuse solver needs one medium without absorption (every medium of the same index, absorption 0)".into(),
@@ -597,7 +614,9 @@ impl Model {
                         cut_dirs.push(f2(&c.edge_direction(edge)));
                     }
                     cut_dirs.push(f2(&c.look.perp()));
-                    Meter::Cosine { normal: f2(&c.look) }
+                    Meter::Cosine {
+                        normal: f2(&c.look),
+                    }
                 }
             };
             observers.push(Obs {
@@ -855,22 +874,31 @@ fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> LevelOut {
                 }
             }
             let mut inc = vec![0.0; m];
-            model.leg(src.apex, None, p.seg, (p.s0, p.s1), &extra, 0.0, grid, |ya, yb, ym, at| {
-                let Some(at) = at else { return };
-                if let Some((from, to)) = &src.window {
-                    let dm = sub(ym, src.apex);
-                    let Some(dm) = Point::from_f64(dm[0], dm[1]) else {
-                        return;
-                    };
-                    let _ = &src.apex_exact;
-                    if ccw_angle_cmp(from, &dm, to) != Ordering::Less {
-                        return;
+            model.leg(
+                src.apex,
+                None,
+                p.seg,
+                (p.s0, p.s1),
+                &extra,
+                0.0,
+                grid,
+                |ya, yb, ym, at| {
+                    let Some(at) = at else { return };
+                    if let Some((from, to)) = &src.window {
+                        let dm = sub(ym, src.apex);
+                        let Some(dm) = Point::from_f64(dm[0], dm[1]) else {
+                            return;
+                        };
+                        let _ = &src.apex_exact;
+                        if ccw_angle_cmp(from, &dm, to) != Ordering::Less {
+                            return;
+                        }
                     }
-                }
-                let (da, db) = (sub(ya, src.apex), sub(yb, src.apex));
-                let angle = cross(da, db).atan2(dot(da, db)).abs();
-                deposit_dense(&mut inc, at, src.intensity * angle);
-            });
+                    let (da, db) = (sub(ya, src.apex), sub(yb, src.apex));
+                    let angle = cross(da, db).atan2(dot(da, db)).abs();
+                    deposit_dense(&mut inc, at, src.intensity * angle);
+                },
+            );
             let (rho, tau) = coef(p.seg);
             let scattered: f64 = inc.iter().sum::<f64>() * (rho[side] + tau[side]);
             ledger.received[p.seg] += scattered;
@@ -900,7 +928,11 @@ fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> LevelOut {
                 let p = &panels[node / 2];
                 let seg = &model.segs[p.seg];
                 let side = node % 2;
-                let ns = if side == 0 { seg.n } else { [-seg.n[0], -seg.n[1]] };
+                let ns = if side == 0 {
+                    seg.n
+                } else {
+                    [-seg.n[0], -seg.n[1]]
+                };
                 let mut hist: Vec<(Target, Vec<(usize, f64)>)> = Vec::new();
                 let mut late = 0.0;
                 let mut reached = 0.0;
@@ -940,13 +972,14 @@ fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> LevelOut {
                         if let Some(s) = model.hit_param(j, x, seg.v, false) {
                             extra.push(s);
                         }
-                        let mut piece = |y0: V, y1: V, ym: V, n: Option<(usize, f64)>, target: Target| {
-                            if dot(sub(ym, x), ns) <= 0.0 {
-                                return;
-                            }
-                            let v = w * 0.5 * (sinphi(y1) - sinphi(y0)).abs();
-                            add(target, n, v);
-                        };
+                        let mut piece =
+                            |y0: V, y1: V, ym: V, n: Option<(usize, f64)>, target: Target| {
+                                if dot(sub(ym, x), ns) <= 0.0 {
+                                    return;
+                                }
+                                let v = w * 0.5 * (sinphi(y1) - sinphi(y0)).abs();
+                                add(target, n, v);
+                            };
                         match tseg.kind {
                             Kind::Diffuse { .. } => {
                                 // The target panels of segment j.
@@ -955,9 +988,16 @@ fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> LevelOut {
                                         continue;
                                     }
                                     let target = Target::Node(2 * qi + tside);
-                                    model.leg(x, Some(p.seg), j, (q.s0, q.s1), &extra, 0.0, delay_grid, |a, b, ym, n| {
-                                        piece(a, b, ym, n, target)
-                                    });
+                                    model.leg(
+                                        x,
+                                        Some(p.seg),
+                                        j,
+                                        (q.s0, q.s1),
+                                        &extra,
+                                        0.0,
+                                        delay_grid,
+                                        |a, b, ym, n| piece(a, b, ym, n, target),
+                                    );
                                 }
                             }
                             Kind::Black | Kind::Boundary => {
@@ -966,9 +1006,16 @@ fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> LevelOut {
                                 } else {
                                     Target::Escape(j)
                                 };
-                                model.leg(x, Some(p.seg), j, (0.0, 1.0), &extra, 0.0, delay_grid, |a, b, ym, n| {
-                                    piece(a, b, ym, n, target)
-                                });
+                                model.leg(
+                                    x,
+                                    Some(p.seg),
+                                    j,
+                                    (0.0, 1.0),
+                                    &extra,
+                                    0.0,
+                                    delay_grid,
+                                    |a, b, ym, n| piece(a, b, ym, n, target),
+                                );
                             }
                             Kind::Pass => {}
                         }
@@ -995,7 +1042,11 @@ fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> LevelOut {
                 let p = &panels[node / 2];
                 let seg = &model.segs[p.seg];
                 let side = node % 2;
-                let ns = if side == 0 { seg.n } else { [-seg.n[0], -seg.n[1]] };
+                let ns = if side == 0 {
+                    seg.n
+                } else {
+                    [-seg.n[0], -seg.n[1]]
+                };
                 let plen = (p.s1 - p.s0) * seg.len;
                 for o in &model.observers {
                     if seg.side(o.pos) != Some(side) {
@@ -1007,31 +1058,40 @@ fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> LevelOut {
                         .filter_map(|&d| model.hit_param(p.seg, o.pos, d, false))
                         .collect();
                     let mut hist: Vec<(usize, Vec<(usize, f64)>)> = Vec::new();
-                    model.leg(o.pos, None, p.seg, (p.s0, p.s1), &extra, 0.0, delay_grid, |ya, yb, ym, n| {
-                        let Some(n) = n else { return };
-                        let Some((ch, factor)) = o.classify(sub(ym, o.pos)) else {
-                            return;
-                        };
-                        let len = norm(sub(yb, ya));
-                        let mut v = 0.0;
-                        for &(g, w) in &GL4 {
-                            let y = [ya[0] + g * (yb[0] - ya[0]), ya[1] + g * (yb[1] - ya[1])];
-                            let d = sub(o.pos, y);
-                            let r = norm(d);
-                            let cos_x = dot(ns, d) / r;
-                            let om = sub(y, o.pos);
-                            v += w * cos_x * o.meter.weight(om[0], om[1]) / r;
-                        }
-                        let v = factor * 0.5 * v * len / plen;
-                        match hist.iter_mut().find(|h| h.0 == ch) {
-                            Some(h) => deposit(&mut h.1, n, v),
-                            None => {
-                                let mut h = Vec::new();
-                                deposit(&mut h, n, v);
-                                hist.push((ch, h))
+                    model.leg(
+                        o.pos,
+                        None,
+                        p.seg,
+                        (p.s0, p.s1),
+                        &extra,
+                        0.0,
+                        delay_grid,
+                        |ya, yb, ym, n| {
+                            let Some(n) = n else { return };
+                            let Some((ch, factor)) = o.classify(sub(ym, o.pos)) else {
+                                return;
+                            };
+                            let len = norm(sub(yb, ya));
+                            let mut v = 0.0;
+                            for &(g, w) in &GL4 {
+                                let y = [ya[0] + g * (yb[0] - ya[0]), ya[1] + g * (yb[1] - ya[1])];
+                                let d = sub(o.pos, y);
+                                let r = norm(d);
+                                let cos_x = dot(ns, d) / r;
+                                let om = sub(y, o.pos);
+                                v += w * cos_x * o.meter.weight(om[0], om[1]) / r;
                             }
-                        }
-                    });
+                            let v = factor * 0.5 * v * len / plen;
+                            match hist.iter_mut().find(|h| h.0 == ch) {
+                                Some(h) => deposit(&mut h.1, n, v),
+                                None => {
+                                    let mut h = Vec::new();
+                                    deposit(&mut h, n, v);
+                                    hist.push((ch, h))
+                                }
+                            }
+                        },
+                    );
                     for (ch, h) in hist {
                         if let Some(k) = to_kernel(Target::Node(0), h) {
                             out.push((ch, k));

@@ -614,7 +614,9 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
         }
     }
     let diffuse = match &opts.diffuse {
-        Some(layer_opts) => multi_bounce(&scene, budget, layer_opts, &mut tprfs, &mut energy_ledger)?,
+        Some(layer_opts) => {
+            multi_bounce(&scene, budget, layer_opts, &mut tprfs, &mut energy_ledger)?
+        }
         None => None,
     };
     Ok(PlaneRender {
@@ -667,8 +669,10 @@ fn multi_bounce(
         .map_err(|e| unsupported(e.to_string()))?;
     for layer in d.layers.iter().skip(1) {
         for (t, term) in tprfs.iter_mut().zip(&layer.terms) {
-            t.continuous
-                .push(crate::response::Continuous::new(Some(layer.bounces), term.clone()));
+            t.continuous.push(crate::response::Continuous::new(
+                Some(layer.bounces),
+                term.clone(),
+            ));
         }
     }
     d.ledger.apply(ledger);
