@@ -484,3 +484,62 @@ fn render_route_ledger_and_sensor() {
     .unwrap_err();
     assert!(e.to_string().contains("after the horizon 40"), "{e}");
 }
+
+#[test]
+fn cli_measure_with_diffuse_layers() {
+    // `tprf measure --diffuse-layers 3`: the measurement gains layers 2 and 3 (the library's
+    // binned masses, the same options), and the report says how refinement stopped.
+    let dir = std::env::temp_dir().join(format!("tprf-multibounce-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("seed.json");
+    std::fs::write(
+        &path,
+        r#"{"dimension": 2, "name": "seed 2D world",
+ "segments": [
+  {"name": "left", "from": [-2, 20], "to": [-2, -20], "material": {"type": "lambertian", "albedo": "1/2"}},
+  {"name": "right", "from": [2, -20], "to": [2, 20], "material": {"type": "lambertian", "albedo": "1/2"}}],
+ "emitters": [{"name": "light", "type": "point", "position": [0, 0]}],
+ "observers": [{"type": "point", "name": "eye", "position": [1, 0], "definition": "fluence"}]}"#,
+    )
+    .unwrap();
+    let run = |extra: &[&str]| -> serde_json::Value {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_tprf"))
+            .arg("measure")
+            .arg(&path)
+            .args(["--bins", "0,0.5,80"])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let base = run(&[]);
+    let with = run(&["--diffuse-layers", "3", "--diffuse-tolerance", "0.05"]);
+    assert_eq!(with["diffuse_layers"]["stop"], "converged");
+    assert!(base.get("diffuse_layers").is_none());
+    let scene = seed_world(20, Point::new_i(0, 0), Point::new_i(1, 0));
+    let d = diffuse_layers(
+        &scene,
+        &LayerOptions::new(Bins::from_f64(0.0, 0.5, 80).unwrap())
+            .with_max_bounces(3)
+            .with_tolerance(0.05),
+    )
+    .unwrap();
+    let (b, w) = (
+        base["expected"].as_array().unwrap(),
+        with["expected"].as_array().unwrap(),
+    );
+    for i in 0..80 {
+        let want = d.layer(2).unwrap().binned[0][i] + d.layer(3).unwrap().binned[0][i];
+        let got = w[i].as_f64().unwrap() - b[i].as_f64().unwrap();
+        assert!(
+            (got - want).abs() <= 1e-12 + 1e-9 * want,
+            "bin {i}: {got} vs {want}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

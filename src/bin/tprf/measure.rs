@@ -109,6 +109,16 @@ pub struct MeasureArgs {
     /// `wavelengths`, else `visible`; a moving world's `emitted_wavelength`).
     #[arg(long)]
     pub(crate) wavelengths: Option<String>,
+    /// 2D scenes: also compute the multi-bounce diffuse layers 2..=K of the Lambertian
+    /// segments (transient panel radiosity, resolved in --bins; capped by --bounces).
+    #[arg(long, value_name = "K")]
+    pub(crate) diffuse_layers: Option<u32>,
+    /// With --diffuse-layers: the relative L1 change per layer at which refinement stops.
+    #[arg(long, value_name = "TOL", default_value_t = 0.01)]
+    pub(crate) diffuse_tolerance: f64,
+    /// With --diffuse-layers: the most panels a refinement level may have.
+    #[arg(long, value_name = "N", default_value_t = 20_000)]
+    pub(crate) diffuse_panels: usize,
 }
 
 fn parse_flux(s: &str) -> Result<Exact, String> {
@@ -478,6 +488,12 @@ pub fn run(args: MeasureArgs) -> Result<(), String> {
             return Err("--wavelengths: a 2D scene is not spectral".into());
         }
         return crate::plane::measure(&args, &text, format, outputs);
+    }
+    if let Some(k) = args.diffuse_layers {
+        return Err(format!(
+            "--diffuse-layers {k}: {} is not a 2D scene; diffuse layers are 2D only",
+            args.world.display()
+        ));
     }
     if let Some(kind) = crate::worlds::detect(&args.world, &text)? {
         return crate::worlds::measure(&args, &kind, format, outputs);

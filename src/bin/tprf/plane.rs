@@ -102,8 +102,43 @@ struct Report<'a, M: Serialize> {
     mode: &'static str,
     stop: &'a Stop,
     train_terms: usize,
+    /// The multi-bounce diffuse layers' refinement, when asked for (--diffuse-layers).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    diffuse_layers: Option<LayersSummary>,
     #[serde(flatten)]
     measurement: M,
+}
+
+/// How the multi-bounce diffuse layers were computed: why refinement stopped, the levels,
+/// each layer's estimated L1 error (over every channel) and the tail.
+#[derive(Serialize)]
+struct LayersSummary {
+    stop: &'static str,
+    levels: Vec<(usize, f64, f64)>,
+    layer_error: Vec<(u32, f64)>,
+    tail: tprf::plane::diffuse::Tail,
+    omitted: Vec<String>,
+}
+
+impl LayersSummary {
+    fn of(d: &tprf::plane::diffuse::DiffuseLayers) -> Self {
+        LayersSummary {
+            stop: d.stop.name(),
+            levels: d
+                .levels
+                .iter()
+                .map(|l| (l.panels, l.panel_length, l.time_step))
+                .collect(),
+            layer_error: d
+                .layers
+                .iter()
+                .skip(1)
+                .map(|l| (l.bounces, l.error))
+                .collect(),
+            tail: d.tail,
+            omitted: d.omitted.clone(),
+        }
+    }
 }
 
 /// A camera's measured streak image in JSON: the bins (`start_opl`, `bin_width_opl`,
@@ -136,6 +171,7 @@ fn header<'a, M: Serialize>(
         mode: r.render.mode,
         stop: r.stop(),
         train_terms,
+        diffuse_layers: r.diffuse.as_ref().map(LayersSummary::of),
         measurement,
     }
 }
@@ -169,7 +205,20 @@ pub fn measure(
     if budget.horizon.is_none() {
         budget.horizon = Some(sensor.horizon());
     }
-    let r = run(&scene, &budget, None)?;
+    let r = match args.diffuse_layers {
+        None => run(&scene, &budget, None)?,
+        Some(k) => {
+            let layers = tprf::plane::diffuse::LayerOptions::new(args.bins.clone())
+                .with_max_bounces(k)
+                .with_tolerance(args.diffuse_tolerance)
+                .with_max_panels(args.diffuse_panels);
+            render(
+                &scene,
+                &RenderOptions::new(budget.clone()).with_diffuse_layers(layers),
+            )
+            .map_err(|e| format!("--diffuse-layers {k}: {e}"))?
+        }
+    };
     let observer = &scene.observers()[k];
     let tprfs: Vec<_> = r.of(k).map(|(_, t)| t).collect();
     let train_terms = tprfs.iter().map(|t| t.terms.terms().len()).sum();
