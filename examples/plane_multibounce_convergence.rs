@@ -75,7 +75,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .with_tolerance(1e-12)
             .with_max_levels(nlevels)
             .with_initial_panel(1.0)
-            .with_substeps(std::env::var("SUB").map_or(1, |v| v.parse().unwrap()))
+            // `SUB=m` sets the steps per bin of level 0, `FIXDT=1` keeps the step fixed
+            // while the panels are refined (to separate the two error sources).
+            .with_substeps(
+                std::env::var("SUB")
+                    .ok()
+                    .and_then(|v| v.parse().ok())
+                    .unwrap_or(1),
+            )
             .with_refine_time(std::env::var("FIXDT").is_err()),
     )?;
     let det_secs = t0.elapsed().as_secs_f64();
