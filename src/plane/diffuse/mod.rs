@@ -75,16 +75,23 @@
 //! [`Stop::omitted`](crate::transport::Stop::omitted)): collimated emitters on diffuse
 //! segments; chains beyond the reflection limit; legs that refract at, or reflect off, a
 //! dielectric boundary (treated as blocked); legs through a thin sheet between media of
-//! different absorption. Two or more diffuse bounces are not single-bounce terms. The
+//! different absorption. Two or more diffuse bounces are not single-bounce terms: they are the layers of
+//! [`diffuse_layers`], a transient panel radiosity. The
 //! specular tracer books what reaches a Lambertian segment to the ledger's diffuse hand-off
 //! account ([`EnergyLedger::diffused`](crate::transport::EnergyLedger::diffused)).
 
 mod build;
 mod images;
+mod layer;
+pub mod multi;
 mod single;
 
 pub use build::{
     single_bounce_chains, single_bounce_terms, ChainOptions, DiffuseError, SingleBounceSet,
     DEFAULT_MAX_REFLECTIONS,
+};
+pub use layer::LayerTerm;
+pub use multi::{
+    diffuse_layers, DiffuseLayers, DiffuseLedger, Layer, LayerOptions, LayerStop, Level, Tail,
 };
 pub use single::{Meter, Piece, SingleBounce};
