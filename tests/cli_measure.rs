@@ -442,7 +442,9 @@ fn check_plane_demo(dir: &std::path::Path) {
 /// the eye, 200 000 paths and layers k = 0..=6 in the layer bins (0, 1/4, 96); its bounce-1
 /// layer agrees with the exact single bounce of `layers.csv` within 4 standard errors in
 /// every scored bin (≈ 60 bins: a correct tracer fails that with probability ≈ 4·10⁻³, and the
-/// demo's seed is fixed); `layers.csv` agrees with the JSON; the measurement has 400 bins from
+/// demo's seed is fixed); the deterministic layer k = 2 agrees with the Monte Carlo's in every
+/// scored bin and layers k = 2..=4 in total, within 4 standard errors plus the stated error;
+/// `layers.csv` agrees with the JSON; the measurement has 400 bins from
 /// t = 2 and its expected values sum to the exact single bounce in [2, 22) plus the ambient
 /// 1/1000 × 20 (the Gaussian pulse σ = 0.1 puts the direct Dirac at t = 1, 10σ before the
 /// window, so it adds less than 1e−20).
@@ -477,9 +479,28 @@ fn check_seed_2d_world(dir: &std::path::Path) {
         .starts_with("start,end,exact_k1,mc_k0,mc_k0_std_error"));
     let mut scored = 0;
     let mut exact_in = 0.0;
+    // Per deterministic layer k = 2..=6: (its total, its stated error, the Monte Carlo total,
+    // the Monte Carlo variance of that total).
+    let mut det = [(0.0f64, 0.0f64, 0.0f64, 0.0f64); 5];
+    let mut det_scored = 0;
     for (b, line) in lines.enumerate() {
         let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
-        assert_eq!(v.len(), 3 + 2 * 7);
+        assert_eq!(v.len(), 3 + 2 * 7 + 2 * 5);
+        for (i, d) in det.iter_mut().enumerate() {
+            let k = i + 2;
+            let (mk, sk) = (v[3 + 2 * k], v[4 + 2 * k]);
+            let (dk, ek) = (v[17 + 2 * i], v[18 + 2 * i]);
+            *d = (d.0 + dk, d.1 + ek, d.2 + mk, d.3 + sk * sk);
+            // Layer 2 per bin: within 4 Monte Carlo standard errors plus the stated error
+            // (≈ 60 scored bins; a correct pair fails with probability ≈ 4·10⁻³; seeds fixed).
+            if k == 2 && sk > 0.0 {
+                assert!(
+                    (mk - dk).abs() <= 4.0 * sk + ek,
+                    "layer 2 bin {b}: Monte Carlo {mk} ± {sk} vs deterministic {dk} ± {ek}"
+                );
+                det_scored += 1;
+            }
+        }
         assert_eq!((v[5], v[6]), (m1[b], s1[b]), "csv bin {b}");
         let e = v[2];
         if v[0] >= 2.0 - 1e-12 && v[1] <= 22.0 + 1e-12 {
@@ -496,6 +517,19 @@ fn check_seed_2d_world(dir: &std::path::Path) {
         }
     }
     assert!(scored >= 40, "{scored}");
+    assert!(det_scored >= 40, "{det_scored}");
+    // Layer totals k = 2..=4 (the Monte Carlo's later layers are too noisy to test): within 4
+    // standard errors of the Monte Carlo total plus the stated error. A path scores at most
+    // one bin of a layer, so the bins' covariances are ≤ 0 and Σ s² bounds the variance of
+    // the total.
+    for (i, &(d, e, m, var)) in det.iter().take(3).enumerate() {
+        assert!(
+            (m - d).abs() <= 4.0 * var.sqrt() + e,
+            "layer {} total: Monte Carlo {m} ± {} vs deterministic {d} ± {e}",
+            i + 2,
+            var.sqrt()
+        );
+    }
     let m: Measurement = serde_json::from_slice(&read("seed-2d-world.measure-eye.json")).unwrap();
     assert_eq!(m.expected.len(), 400);
     let total: f64 = m.expected.iter().sum();

@@ -5,15 +5,18 @@
 //! - `seed-2d-world.layers.{png,svg}`: the eye's response by bounce count on a log scale:
 //!   the direct Dirac (a dashed line at its time), the exact single bounce (its density
 //!   h(t), a continuous term), and the bounce layers k = 1..=6 of the independent Monte
-//!   Carlo tracer with their standard errors (labelled "Monte Carlo"). The deterministic
-//!   solver has no layers k ≥ 2 yet; [`multi_bounce_layers`] is the seam where they go.
+//!   Carlo tracer with their standard errors (labelled "Monte Carlo"), and the deterministic
+//!   layers k = 2..=6 of the transient panel radiosity ([`multi_bounce_layers`], lines
+//!   labelled "deterministic"; the figure draws k ≤ 4).
 //! - `seed-2d-world.layers.csv`: the same per bin (exact k = 1, then each Monte Carlo layer's
-//!   mean and standard error), and `seed-2d-world.montecarlo.{json,npy}` (`tprf-montecarlo/1`).
+//!   mean and standard error, then each deterministic layer k ≥ 2 and its estimated error),
+//!   and `seed-2d-world.montecarlo.{json,npy}` (`tprf-montecarlo/1`).
 //! - `seed-2d-world.measure-eye.{json,csv,png,svg}`: the eye measured through the shared
 //!   sensor path (Gaussian pulse, box bins, ambient light, shot and Gaussian noise, seeded),
 //!   in a window after the direct pulse. The sensor measures the deterministic response
-//!   (direct + exact single bounce); the Monte Carlo layers are not a response and are not
-//!   in it.
+//!   (direct + exact single bounce); the layers k ≥ 2 are not in it (the Monte Carlo ones are
+//!   not a response; the deterministic ones could be, through
+//!   `RenderOptions::with_diffuse_layers`, but are not wired into this measurement yet).
 //!
 //! The scene diagram, the camera's streak image and the light-in-flight frames (with the
 //! walls' diffuse fronts) come from the 2D scene loop of [`crate::plane::demo`].
@@ -44,16 +47,48 @@ pub(crate) const MEASURE_BINS: &str = "2,1/20,400";
 /// The seed of the measurement's noise.
 const NOISE_SEED: u64 = 7;
 
-/// The deterministic multi-bounce layers k ≥ 2 of the eye, per bin, when the solver has
-/// them (`None` for now: the figure then uses the Monte Carlo layers).
-///
-/// The seam for the multi-bounce solver (branch `diffuse`, not on main when this was
-/// written): `tprf::plane::diffuse::diffuse_layers(scene, &LayerOptions::new(bins.clone())
-/// .with_max_bounces(MC_BOUNCES))` and, for k ≥ 2, `layer(k).binned[0]` (the eye is the
-/// scene's only channel here); the figure then draws them as lines labelled
-/// "deterministic" over the Monte Carlo points.
-fn multi_bounce_layers(_scene: &Scene, _bins: &Bins) -> Option<Vec<Vec<f64>>> {
-    None
+/// The tolerance of the deterministic layers: the relative L1 change per layer between the
+/// last two refinement levels at which refinement stops.
+pub(crate) const LAYER_TOLERANCE: f64 = 0.005;
+/// The most refinement levels of the deterministic layers (each costs about 8× the last).
+pub(crate) const LAYER_LEVELS: usize = 4;
+
+/// Layers as (energy per bin, estimated error per bin), k = 2 first.
+type Layers = Vec<(Vec<f64>, Vec<f64>)>;
+
+/// The deterministic multi-bounce layers k = 2..=[`MC_BOUNCES`] of the eye, per bin, from the
+/// transient panel radiosity [`tprf::plane::diffuse::diffuse_layers`] (the eye is the scene's
+/// only channel here), with the solver's summary line (stop, levels, layer errors, tail).
+fn multi_bounce_layers(scene: &Scene, bins: &Bins) -> Result<(Layers, String), String> {
+    use tprf::plane::diffuse::{diffuse_layers, LayerOptions};
+    let opts = LayerOptions::new(bins.clone())
+        .with_max_bounces(MC_BOUNCES)
+        .with_tolerance(LAYER_TOLERANCE)
+        .with_max_levels(LAYER_LEVELS);
+    let t0 = std::time::Instant::now();
+    let d = diffuse_layers(scene, &opts).map_err(|e| format!("{STEM}: {e}"))?;
+    let secs = t0.elapsed().as_secs_f64();
+    let layers: Layers = (2..=MC_BOUNCES)
+        .filter_map(|k| {
+            let l = d.layer(k)?;
+            Some((l.binned.first()?.clone(), l.bin_error.first()?.clone()))
+        })
+        .collect();
+    let line = format!(
+        "{STEM}: deterministic layers k = 2..={MC_BOUNCES} (panel radiosity, tolerance {LAYER_TOLERANCE}, {} levels, stop {}, {secs:.1} s): {}; tail bound {:.3e}",
+        d.levels.len(),
+        d.stop.name(),
+        (2..=MC_BOUNCES)
+            .filter_map(|k| d.layer(k).map(|l| format!(
+                "k={k} {:.3e} ± {:.1e}",
+                l.binned.first().map_or(0.0, |b| b.iter().sum::<f64>()),
+                l.error
+            )))
+            .collect::<Vec<_>>()
+            .join(", "),
+        d.tail.bound,
+    );
+    Ok((layers, line))
 }
 
 /// The scene without its cameras (the Monte Carlo tracer scores every channel; the demo's
@@ -115,16 +150,8 @@ pub(crate) fn demo(stage: &mut Stage) -> Result<(), String> {
         json_text(&McReport::new(&scene, &opts, &mc))?,
     )?;
     stage.data(&format!("{STEM}.montecarlo.npy"), npy_bytes(&mc, &opts)?)?;
-    let deterministic = multi_bounce_layers(&scene, &bins);
-    layers_figures(
-        stage,
-        &scene,
-        eye,
-        &exact1,
-        &mc,
-        deterministic.as_deref(),
-        &bins,
-    )?;
+    let (deterministic, layer_line) = multi_bounce_layers(&scene, &bins)?;
+    layers_figures(stage, &scene, eye, &exact1, &mc, &deterministic, &bins)?;
     let c = &mc.channels[0];
     let (mut chi, mut scored) = (0.0, 0);
     for ((&d, &m), &s) in exact1.iter().zip(&c.layers[1]).zip(&c.layer_std_error[1]) {
@@ -144,6 +171,8 @@ pub(crate) fn demo(stage: &mut Stage) -> Result<(), String> {
             .collect::<Vec<_>>()
             .join(", ")
     );
+
+    let _ = writeln!(stage.summary, "{layer_line}");
 
     // The measurement.
     let mbins: Bins = MEASURE_BINS.parse().map_err(|e| err(&e))?;
@@ -217,7 +246,7 @@ fn layers_figures(
     eye: &tprf::Tprf<tprf::plane::ChainTime, f64>,
     exact1: &[f64],
     mc: &McResult,
-    deterministic: Option<&[Vec<f64>]>,
+    deterministic: &[(Vec<f64>, Vec<f64>)],
     bins: &Bins,
 ) -> Result<(), String> {
     let width = bins.width_f64();
@@ -260,13 +289,11 @@ fn layers_figures(
                 .with_errors(errs),
         );
     }
-    if let Some(layers) = deterministic {
-        for (i, l) in layers.iter().enumerate() {
-            series.push(Series::line(
-                &format!("k = {} deterministic", i + 2),
-                per_time(l),
-            ));
-        }
+    for (i, (l, _)) in deterministic.iter().take(3).enumerate() {
+        series.push(Series::line(
+            &format!("k = {} deterministic", i + 2),
+            per_time(l),
+        ));
     }
     let title = format!(
         "{}: eye's response by bounce count ({} Monte Carlo paths; k = 5, 6 in layers.csv)",
@@ -290,6 +317,9 @@ fn layers_figures(
     for k in 0..c.layers.len() {
         let _ = write!(csv, ",mc_k{k},mc_k{k}_std_error");
     }
+    for k in 2..2 + deterministic.len() {
+        let _ = write!(csv, ",det_k{k},det_k{k}_error");
+    }
     csv.push('\n');
     for (b, e1) in exact1.iter().enumerate() {
         let _ = write!(
@@ -300,6 +330,9 @@ fn layers_figures(
         );
         for k in 0..c.layers.len() {
             let _ = write!(csv, ",{},{}", c.layers[k][b], c.layer_std_error[k][b]);
+        }
+        for (l, e) in deterministic {
+            let _ = write!(csv, ",{},{}", l[b], e[b]);
         }
         csv.push('\n');
     }
