@@ -59,11 +59,15 @@ def test_render_matches_cli_term_by_term(cli_json, path):
         if name in cameras:
             assert list(resp.pixels) == [p for p, _ in terms]
             assert len(entries) == cameras[name]
-            # One pixel's terms are that pixel's report entry.
-            p = next(o["pixel"] for o in entries if o["terms"])
-            one = resp.of_pixel(p)
-            want = next(o for o in entries if o["pixel"] == p)["terms"]
-            assert one.pixel == p and list(one.weights) == [_f64(t["weight"]) for t in want]
+            # One pixel's terms are that pixel's report entry (a camera that sees only
+            # diffuse light, as in the toy scenes, has no Dirac terms in any pixel).
+            p = next((o["pixel"] for o in entries if o["terms"]), None)
+            if p is None:
+                assert len(resp) == 0
+            else:
+                one = resp.of_pixel(p)
+                want = next(o for o in entries if o["pixel"] == p)["terms"]
+                assert one.pixel == p and list(one.weights) == [_f64(t["weight"]) for t in want]
         else:
             assert resp.pixels is None and len(entries) == 1
             assert float(resp.total()) == pytest.approx(_f64(entries[0]["total"]), rel=1e-12)
