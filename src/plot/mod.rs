@@ -790,6 +790,59 @@ mod tprf;
 pub use lines::{plot_lines, Series, SeriesKind};
 pub use tprf::{plot_bounce_layers, plot_tprf};
 
+/// A tidy tree layout shared by the 1D wavefront-tree and 2D beam-tree figures: leaves take
+/// consecutive slots, parents are centred over their children, and nodes at depth `max` with
+/// children are elided (their subtrees not drawn).
+pub(crate) struct TreeLayout {
+    children: Vec<Vec<usize>>,
+    max: usize,
+    /// (node, depth, slot centre) of every placed node.
+    pub(crate) layout: Vec<(usize, usize, f64)>,
+    /// Placed nodes whose children were not drawn.
+    pub(crate) elided: Vec<usize>,
+    /// The number of leaf slots used.
+    pub(crate) slots: usize,
+    /// The deepest depth placed.
+    pub(crate) depth: usize,
+}
+
+impl TreeLayout {
+    /// Lays out the trees under `roots`, where `children[i]` are node i's children, down to
+    /// depth `max` (which also bounds the recursion).
+    pub(crate) fn of(children: Vec<Vec<usize>>, roots: &[usize], max: usize) -> Self {
+        let mut t = TreeLayout {
+            children,
+            max,
+            layout: Vec::new(),
+            elided: Vec::new(),
+            slots: 0,
+            depth: 0,
+        };
+        for &r in roots {
+            t.place(r, 0);
+        }
+        t
+    }
+
+    /// Places the subtree of `id` (at `depth`), returning its slot centre.
+    fn place(&mut self, id: usize, depth: usize) -> f64 {
+        self.depth = self.depth.max(depth);
+        let kids = self.children[id].clone();
+        let centre = if kids.is_empty() || depth >= self.max {
+            if !kids.is_empty() {
+                self.elided.push(id);
+            }
+            self.slots += 1;
+            (self.slots - 1) as f64
+        } else {
+            let xs: Vec<f64> = kids.iter().map(|&c| self.place(c, depth + 1)).collect();
+            (xs[0] + xs[xs.len() - 1]) / 2.0
+        };
+        self.layout.push((id, depth, centre));
+        centre
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::align_zeros;

@@ -379,36 +379,6 @@ pub(crate) const BOX_H: i32 = 44;
 pub(crate) const SLOT_W: i32 = 162;
 pub(crate) const ROW_H: i32 = 92;
 
-/// A tidy tree layout: leaves take consecutive slots, parents are centred over their children.
-pub(crate) struct TreeLayout {
-    children: Vec<Vec<usize>>,
-    max: usize,
-    next_slot: usize,
-    layout: Vec<(usize, usize, f64)>,
-    elided: Vec<usize>,
-    depth: usize,
-}
-
-impl TreeLayout {
-    /// Places the subtree of `id` (at `depth`), returning its slot centre.
-    fn place(&mut self, id: usize, depth: usize) -> f64 {
-        self.depth = self.depth.max(depth);
-        let kids = self.children[id].clone();
-        let centre = if kids.is_empty() || depth >= self.max {
-            if !kids.is_empty() {
-                self.elided.push(id);
-            }
-            self.next_slot += 1;
-            (self.next_slot - 1) as f64
-        } else {
-            let xs: Vec<f64> = kids.iter().map(|&c| self.place(c, depth + 1)).collect();
-            (xs[0] + xs[xs.len() - 1]) / 2.0
-        };
-        self.layout.push((id, depth, centre));
-        centre
-    }
-}
-
 impl AbstractTreeFigure<'_> {
     fn new<'a>(
         tree: &'a WavefrontTree,
@@ -424,24 +394,14 @@ impl AbstractTreeFigure<'_> {
                 _ => roots.push(node.id.min(n - 1)),
             }
         }
-        let mut placer = TreeLayout {
-            children,
-            max: max_generations,
-            next_slot: 0,
-            layout: Vec::new(),
-            elided: Vec::new(),
-            depth: 0,
-        };
-        for r in roots {
-            placer.place(r, 0);
-        }
+        let placed = TreeLayout::of(children, &roots, max_generations);
         AbstractTreeFigure {
             tree,
             world,
-            layout: placer.layout,
-            elided: placer.elided,
-            slots: placer.next_slot,
-            depth: placer.depth,
+            layout: placed.layout,
+            elided: placed.elided,
+            slots: placed.slots,
+            depth: placed.depth,
         }
     }
 

@@ -3,7 +3,7 @@
 
 use crate::plane::render::BeamTree;
 use crate::plane::scene::Scene;
-use crate::plot::{anchored, bounce_color, float_label, DrawErr, Figure};
+use crate::plot::{anchored, bounce_color, float_label, DrawErr, Figure, TreeLayout};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
@@ -61,37 +61,6 @@ pub(super) struct BeamTreeFigure<'a> {
     truncated: bool,
 }
 
-struct Placer<'a> {
-    children: &'a [Vec<usize>],
-    max: usize,
-    next_slot: usize,
-    layout: Vec<(usize, usize, f64)>,
-    elided: Vec<usize>,
-    depth: usize,
-}
-
-impl Placer<'_> {
-    /// A tidy layout: leaves take consecutive slots, parents are centred over their children.
-    /// The depth is bounded by `max`, so the recursion is too.
-    fn place(&mut self, id: usize, depth: usize) -> f64 {
-        self.depth = self.depth.max(depth);
-        let kids = &self.children[id];
-        let centre = if kids.is_empty() || depth >= self.max {
-            if !kids.is_empty() {
-                self.elided.push(id);
-            }
-            self.next_slot += 1;
-            (self.next_slot - 1) as f64
-        } else {
-            let kids = kids.clone();
-            let xs: Vec<f64> = kids.iter().map(|&c| self.place(c, depth + 1)).collect();
-            (xs[0] + xs[xs.len() - 1]) / 2.0
-        };
-        self.layout.push((id, depth, centre));
-        centre
-    }
-}
-
 impl<'a> BeamTreeFigure<'a> {
     pub(super) fn new(scene: &'a Scene, tree: &BeamTree, max_generations: usize) -> Self {
         let nodes = beam_nodes(tree);
@@ -105,23 +74,13 @@ impl<'a> BeamTreeFigure<'a> {
                 None => roots.push(i),
             }
         }
-        let mut placer = Placer {
-            children: &children,
-            max: max_generations,
-            next_slot: 0,
-            layout: Vec::new(),
-            elided: Vec::new(),
-            depth: 0,
-        };
-        for r in roots {
-            placer.place(r, 0);
-        }
+        let placed = TreeLayout::of(children, &roots, max_generations);
         BeamTreeFigure {
             scene,
-            layout: placer.layout,
-            elided: placer.elided,
-            slots: placer.next_slot,
-            depth: placer.depth,
+            layout: placed.layout,
+            elided: placed.elided,
+            slots: placed.slots,
+            depth: placed.depth,
             nodes,
             truncated: tree.truncated,
         }
