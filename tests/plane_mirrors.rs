@@ -304,3 +304,71 @@ fn the_2d_engine_polls_the_interrupt_and_stops_at_it() {
     assert!(stopped.render.ledger.in_flight > 0.0);
     assert!(stopped.balanced(), "the partial ledger balances");
 }
+
+/// After a beam budget stops a render, `complete_until` is a time before which the train is
+/// final: every term of a run with more budget that comes earlier is in it, and nothing in it
+/// that comes earlier is missing from the larger run. Each unexpanded beam carries a lower
+/// bound of when its light can still reach the observer: the time it left its window (the
+/// sum of the least distances between the segments of its chain) plus the distance from the
+/// window to the observer. Two mirrors y = ±1 and a source at the origin: every unexpanded
+/// beam has left a mirror, at least 1 from the source, and the observer (3, 1/2) is at least
+/// 1/2 from either mirror line, so the bound is at least 3/2; a beam of generation g has
+/// crossed the gap of 2 another g − 1 times.
+#[test]
+fn a_beam_budget_stop_states_up_to_when_the_train_is_final() {
+    let r = q("1/2").unwrap();
+    let scene = SceneSpec::new("two mirrors")
+        .segment(SegmentSpec::new(
+            "top",
+            p("-1000", "1"),
+            p("1000", "1"),
+            Material::mirror(r.clone()),
+        ))
+        .segment(SegmentSpec::new(
+            "bottom",
+            p("1000", "-1"),
+            p("-1000", "-1"),
+            Material::mirror(r),
+        ))
+        .emitter(Emitter::point("e", p("0", "0")))
+        .observer(Observer::Point(PointObserver::fluence("o", p("3", "1/2"))))
+        .build()
+        .unwrap();
+    let full = run(&scene, Budget::new().with_max_bounces(12));
+    let mut last = 0.0;
+    for events in [4u64, 10, 30] {
+        let cut = run(
+            &scene,
+            Budget::new().with_max_bounces(12).with_max_events(events),
+        );
+        assert_eq!(cut.render.stop.reason, StopReason::EventLimit);
+        let c = cut.render.stop.complete_until.clone().expect("a bound");
+        let cf = tprf::scalar::exact_to_f64(&c);
+        // Each distance is lowered by 1e-9 of the coordinates' scale (1000 here) against
+        // rounding (and by 1e-9 of itself): two distances, about 2e-6 in all.
+        assert!(cf >= 1.5 - 3e-6, "events {events}: complete until {cf}");
+        assert!(cf >= last, "more budget, no earlier bound");
+        last = cf;
+        let before =
+            |t: &&TermView<'_>| t.time.compare_rational(&c) == Some(std::cmp::Ordering::Less);
+        let (cut_terms, full_terms) = (cut.terms(0), full.terms(0));
+        let mine: Vec<_> = cut_terms.iter().filter(before).collect();
+        let theirs: Vec<_> = full_terms.iter().filter(before).collect();
+        if cf > 37f64.sqrt() / 2.0 {
+            // The direct term arrives at |(3, 1/2)| = √37/2.
+            assert!(
+                !theirs.is_empty(),
+                "events {events}: the direct term is before {cf}"
+            );
+        }
+        assert_eq!(mine.len(), theirs.len(), "events {events}, until {cf}");
+        for (a, b) in mine.iter().zip(&theirs) {
+            assert_eq!(a.time, b.time);
+            assert!((a.weight - b.weight).abs() <= 1e-15 * b.weight.abs().max(1e-300));
+        }
+        eprintln!(
+            "events {events}: complete until {cf}, {} terms final",
+            mine.len()
+        );
+    }
+}

@@ -596,7 +596,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<PlaneRender, Transp
         _ => {
             let t = unexpanded
                 .iter()
-                .map(|b| b.min_time)
+                .map(|b| process::arrival_floor(&scene, b))
                 .fold(f64::INFINITY, f64::min);
             let t = budget
                 .horizon

@@ -55,6 +55,101 @@ pub(super) struct Ctx<'a> {
     pub(super) record: bool,
 }
 
+/// A lower bound of the time at which the rays of `beam` that reach segment `seg` leave it: the
+/// beam's own [`Beam::min_time`] plus the medium's index times the least distance from where
+/// its rays start (its window segment, or its emitter's apex or launch line) to `seg`. The
+/// distance is [`lowered_distance`], so the bound errs low, never high. It lets a render stopped by a budget say up to
+/// when its response is complete ([`Stop::complete_until`](crate::transport::Stop)).
+fn leg_floor(scene: &Scene, beam: &Beam, seg: usize) -> f64 {
+    let s = &scene.segments()[seg];
+    let index = exact_to_f64(&scene.media()[beam.medium].properties.index);
+    beam.min_time + index * lowered_distance(beam_start(scene, beam), (s.a.to_f64(), s.b.to_f64()))
+}
+
+/// A lower bound of the time at which light still carried by `beam` (unexpanded when a
+/// budget stopped the render) can reach any observer: its [`Beam::min_time`] plus the least
+/// refractive index of the scene times the least distance from its window to an observer (any
+/// path from the window to an observer is at least that long). `beam.min_time` without
+/// observers.
+pub(super) fn arrival_floor(scene: &Scene, beam: &Beam) -> f64 {
+    let from = beam_start(scene, beam);
+    let d = scene
+        .observers()
+        .iter()
+        .map(|o| {
+            let p = o.position().to_f64();
+            lowered_distance(from, (p, p))
+        })
+        .fold(f64::INFINITY, f64::min);
+    let n = scene
+        .media()
+        .iter()
+        .map(|m| exact_to_f64(&m.properties.index))
+        .fold(f64::INFINITY, f64::min);
+    if d.is_finite() && n.is_finite() {
+        beam.min_time + n * d
+    } else {
+        beam.min_time
+    }
+}
+
+/// Where the rays of `beam` start, as a segment (a point twice for a point emitter's apex):
+/// its window segment, or its emitter's apex or launch line.
+fn beam_start(scene: &Scene, beam: &Beam) -> ((f64, f64), (f64, f64)) {
+    use crate::plane::chain::LaunchKind;
+    match (&beam.window, &beam.launch.kind) {
+        (Some((w, _)), _) => {
+            let w = &scene.segments()[*w];
+            (w.a.to_f64(), w.b.to_f64())
+        }
+        (None, LaunchKind::Point { apex, .. }) => (apex.to_f64(), apex.to_f64()),
+        (None, LaunchKind::Parallel { o0, o1, .. }) => (o0.to_f64(), o1.to_f64()),
+    }
+}
+
+/// [`segment_distance`] lowered by a relative margin of 1e-9 and an absolute one of 1e-9 of
+/// the points' scale, and at least 0: the f64 rounding of the ends and of the distance cannot
+/// make it exceed the exact distance.
+fn lowered_distance(p: ((f64, f64), (f64, f64)), q: ((f64, f64), (f64, f64))) -> f64 {
+    let scale = [p.0, p.1, q.0, q.1]
+        .iter()
+        .map(|x| x.0.abs().max(x.1.abs()))
+        .fold(1.0, f64::max);
+    let d = segment_distance(p, q) * (1.0 - 1e-9) - 1e-9 * scale;
+    if d.is_finite() {
+        d.max(0.0)
+    } else {
+        0.0
+    }
+}
+
+/// The least distance between two closed segments (a segment may be a point), in f64: zero
+/// when they cross, otherwise the least of the four endpoint-to-segment distances.
+fn segment_distance(p: ((f64, f64), (f64, f64)), q: ((f64, f64), (f64, f64))) -> f64 {
+    fn orient(a: (f64, f64), b: (f64, f64), c: (f64, f64)) -> f64 {
+        (b.0 - a.0) * (c.1 - a.1) - (b.1 - a.1) * (c.0 - a.0)
+    }
+    fn point_segment(x: (f64, f64), a: (f64, f64), b: (f64, f64)) -> f64 {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let l2 = dx * dx + dy * dy;
+        let t = if l2 > 0.0 {
+            (((x.0 - a.0) * dx + (x.1 - a.1) * dy) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        (x.0 - a.0 - t * dx).hypot(x.1 - a.1 - t * dy)
+    }
+    let (o1, o2) = (orient(p.0, p.1, q.0), orient(p.0, p.1, q.1));
+    let (o3, o4) = (orient(q.0, q.1, p.0), orient(q.0, q.1, p.1));
+    if o1 * o2 < 0.0 && o3 * o4 < 0.0 {
+        return 0.0;
+    }
+    point_segment(p.0, q.0, q.1)
+        .min(point_segment(p.1, q.0, q.1))
+        .min(point_segment(q.0, p.0, p.1))
+        .min(point_segment(q.1, p.0, p.1))
+}
+
 /// The part of sub-beam `sub` whose rays meet segment `seg` below the critical angle (not
 /// totally reflected), with the critical rays found by [`critical_rays`]. The sine of
 /// incidence is monotone along a sub-beam, so that part is one interval (or empty).
@@ -360,7 +455,7 @@ pub(super) fn process(ctx: &Ctx, beam: &Beam) -> Out {
                         _ => None,
                     },
                     varying: beam.varying || !clear || !constant,
-                    min_time: beam.min_time,
+                    min_time: leg_floor(scene, beam, seg),
                     kinks: kinks.clone(),
                     started: le
                         .reached_by
