@@ -431,14 +431,7 @@ pub fn diffuse_layers(scene: &Scene, opts: &LayerOptions) -> Result<DiffuseLayer
     let g0 = start - pre * w;
     let blocks_total = pre as usize + opts.bins.count();
     let h0 = opts.initial_panel.unwrap_or(w);
-    let panels_at = |h: f64| -> usize {
-        model
-            .segs
-            .iter()
-            .filter(|s| matches!(s.kind, Kind::Diffuse { .. }))
-            .map(|s| ((s.len / h).ceil() as usize).max(1))
-            .sum()
-    };
+    let panels_at = |h: f64| -> usize { make_panels(&model, h).0.len() };
     if panels_at(h0 / 2.0) > opts.max_panels {
         return Err(DiffuseError::Unsupported {
             what: format!("layer options: max_panels = {}", opts.max_panels),

@@ -374,6 +374,80 @@ impl Model {
     }
 }
 
+/// One emitting point of a panel-to-panel transfer source: its position, the normal it
+/// emits along (a Lambertian side: the cosine lobe on that side), its share of the
+/// source's emission (the shares of a source sum to one), and the segment it lies on
+/// (neither a target nor an occluder of its own light).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Emit {
+    pub(super) x: V,
+    pub(super) ns: V,
+    pub(super) w: f64,
+    pub(super) on: usize,
+}
+
+/// What a source's transfer reached in all (its shares that met a target) and what of
+/// that arrives after the grid's end.
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Sums {
+    pub(super) reached: f64,
+    pub(super) late: f64,
+}
+
+impl Model {
+    /// The transfer from the emitting point `e` onto segment j's parameters [s0, s1]: for
+    /// every visible piece between the cuts (delay steps, shadows, the emitter's own line),
+    /// the fraction of e's emission that reaches it, w·½|Δ sin φ| (flatland: cos θy dy / r
+    /// = dθ), deposited at its exact delay in the two-step rule into `acc[side]` (the side
+    /// of segment j it arrives on). Further transfer sources (image panels behind a mirror,
+    /// say) are one more `Emit` with their own window: filter the pieces the same way.
+    pub(super) fn transfer(
+        &self,
+        e: &Emit,
+        j: usize,
+        range: (f64, f64),
+        grid: Grid,
+        acc: &mut [Vec<(usize, f64)>; 2],
+        sum: &mut Sums,
+    ) {
+        let tseg = &self.segs[j];
+        let (x, ns) = (e.x, e.ns);
+        let Some(tside) = tseg.side(x) else {
+            return;
+        };
+        let (ya, yb) = (tseg.at(range.0), tseg.at(range.1));
+        if dot(sub(ya, x), ns) <= 0.0 && dot(sub(yb, x), ns) <= 0.0 {
+            return;
+        }
+        let src = &self.segs[e.on];
+        let extra: Vec<f64> = self.hit_param(j, x, src.v, false).into_iter().collect();
+        let sinphi = |y: V| {
+            let d = sub(y, x);
+            cross(ns, d) / norm(d)
+        };
+        self.leg(
+            x,
+            Some(e.on),
+            j,
+            range,
+            &extra,
+            0.0,
+            grid,
+            |y0, y1, ym, n| {
+                if dot(sub(ym, x), ns) <= 0.0 {
+                    return;
+                }
+                let v = e.w * 0.5 * (sinphi(y1) - sinphi(y0)).abs();
+                sum.reached += v;
+                match n {
+                    Some(n) => deposit(&mut acc[tside], n, v),
+                    None => sum.late += v,
+                }
+            },
+        );
+    }
+}
+
 /// A histogram's target: a node (panel side), or a sink.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Target {
@@ -411,17 +485,35 @@ fn to_kernel(target: Target, mut h: Vec<(usize, f64)>) -> Option<Kernel> {
     if h.is_empty() {
         return None;
     }
-    h.sort_by_key(|x| x.0);
-    let n0 = h[0].0;
-    let n1 = h[h.len() - 1].0;
+    let n0 = h.iter().map(|x| x.0).min()?;
+    let n1 = h.iter().map(|x| x.0).max()?;
     let mut d = vec![0.0; n1 - n0 + 1];
-    for (n, v) in h {
+    for (n, v) in h.drain(..) {
         d[n - n0] += v;
     }
     Some(Kernel { target, n0, c: d })
 }
 
-struct Panel {
+/// Adds the convolution of `src` with the kernel `k` to `out` (a mass in step i lands in
+/// step i + n0 + j with weight c[j]; what lands past the end is dropped): one
+/// vectorisable axpy per kernel step.
+fn convolve_add(out: &mut [f64], src: &[f64], k: &Kernel) {
+    let m = out.len();
+    let Some(first) = src.iter().position(|&x| x != 0.0) else {
+        return;
+    };
+    for (j, &c) in k.c.iter().enumerate() {
+        let off = first + k.n0 + j;
+        if off >= m {
+            break;
+        }
+        for (o, &x) in out[off..].iter_mut().zip(&src[first..]) {
+            *o += c * x;
+        }
+    }
+}
+
+pub(super) struct Panel {
     seg: usize,
     s0: f64,
     s1: f64,
@@ -438,10 +530,13 @@ pub(super) struct LevelOut {
     pub(super) grid: Grid,
 }
 
-pub(super) fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> LevelOut {
-    let nseg = model.segs.len();
+/// The panels of every Lambertian segment, in segment order: ⌈length/h⌉ equal panels per
+/// segment (and each segment's range of them).
+pub(super) fn make_panels(model: &Model, h: f64) -> (Vec<Panel>, Vec<std::ops::Range<usize>>) {
     let mut panels = Vec::new();
+    let mut ranges = Vec::new();
     for (j, s) in model.segs.iter().enumerate() {
+        let first = panels.len();
         if let Kind::Diffuse { .. } = s.kind {
             let np = ((s.len / h).ceil() as usize).max(1);
             for p in 0..np {
@@ -452,7 +547,14 @@ pub(super) fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> Level
                 });
             }
         }
+        ranges.push(first..panels.len());
     }
+    (panels, ranges)
+}
+
+pub(super) fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> LevelOut {
+    let nseg = model.segs.len();
+    let (panels, seg_panels) = make_panels(model, h);
     let nodes = 2 * panels.len();
     let m = grid.n;
     let mut ledger = DiffuseLedger {
@@ -559,99 +661,61 @@ pub(super) fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> Level
                 } else {
                     [-seg.n[0], -seg.n[1]]
                 };
-                let mut hist: Vec<(Target, Vec<(usize, f64)>)> = Vec::new();
-                let mut late = 0.0;
-                let mut reached = 0.0;
-                for &(g, w) in &GL3 {
-                    let x = seg.at(p.s0 + g * (p.s1 - p.s0));
-                    let mut add = |target: Target, n: Option<(usize, f64)>, v: f64| {
-                        reached += v;
-                        let Some(n) = n else {
-                            late += v;
-                            return;
-                        };
-                        match hist.iter_mut().find(|h| h.0 == target) {
-                            Some(h) => deposit(&mut h.1, n, v),
-                            None => {
-                                let mut h = Vec::new();
-                                deposit(&mut h, n, v);
-                                hist.push((target, h))
-                            }
-                        }
-                    };
-                    let sinphi = |y: V| {
-                        let d = sub(y, x);
-                        cross(ns, d) / norm(d)
-                    };
-                    for (j, tseg) in model.segs.iter().enumerate() {
-                        if j == p.seg || tseg.kind == Kind::Pass {
-                            continue;
-                        }
-                        let Some(tside) = tseg.side(x) else {
-                            continue;
-                        };
-                        let tb = [tseg.a[0] + tseg.v[0], tseg.a[1] + tseg.v[1]];
-                        if dot(sub(tseg.a, x), ns) <= 0.0 && dot(sub(tb, x), ns) <= 0.0 {
-                            continue;
-                        }
-                        let mut extra = Vec::new();
-                        if let Some(s) = model.hit_param(j, x, seg.v, false) {
-                            extra.push(s);
-                        }
-                        let mut piece =
-                            |y0: V, y1: V, ym: V, n: Option<(usize, f64)>, target: Target| {
-                                if dot(sub(ym, x), ns) <= 0.0 {
-                                    return;
-                                }
-                                let v = w * 0.5 * (sinphi(y1) - sinphi(y0)).abs();
-                                add(target, n, v);
-                            };
-                        match tseg.kind {
-                            Kind::Diffuse { .. } => {
-                                // The target panels of segment j.
-                                for (qi, q) in panels.iter().enumerate() {
-                                    if q.seg != j {
-                                        continue;
-                                    }
-                                    let target = Target::Node(2 * qi + tside);
-                                    model.leg(
-                                        x,
-                                        Some(p.seg),
+                // The emitting points: Gauss points over the panel, weights summing to one.
+                let emit: Vec<Emit> = GL3
+                    .iter()
+                    .map(|&(g, w)| Emit {
+                        x: seg.at(p.s0 + g * (p.s1 - p.s0)),
+                        ns,
+                        w,
+                        on: p.seg,
+                    })
+                    .collect();
+                let mut sum = Sums::default();
+                let mut ks = Vec::new();
+                let mut acc: [Vec<(usize, f64)>; 2] = [Vec::new(), Vec::new()];
+                for (j, tseg) in model.segs.iter().enumerate() {
+                    if j == p.seg || tseg.kind == Kind::Pass {
+                        continue;
+                    }
+                    match tseg.kind {
+                        Kind::Diffuse { .. } => {
+                            for qi in seg_panels[j].clone() {
+                                let q = &panels[qi];
+                                for e in &emit {
+                                    model.transfer(
+                                        e,
                                         j,
                                         (q.s0, q.s1),
-                                        &extra,
-                                        0.0,
                                         delay_grid,
-                                        |a, b, ym, n| piece(a, b, ym, n, target),
+                                        &mut acc,
+                                        &mut sum,
                                     );
                                 }
+                                for (tside, a) in acc.iter_mut().enumerate() {
+                                    ks.extend(to_kernel(
+                                        Target::Node(2 * qi + tside),
+                                        std::mem::take(a),
+                                    ));
+                                }
                             }
-                            Kind::Black | Kind::Boundary => {
-                                let target = if tseg.kind == Kind::Black {
-                                    Target::Absorb(j)
-                                } else {
-                                    Target::Escape(j)
-                                };
-                                model.leg(
-                                    x,
-                                    Some(p.seg),
-                                    j,
-                                    (0.0, 1.0),
-                                    &extra,
-                                    0.0,
-                                    delay_grid,
-                                    |a, b, ym, n| piece(a, b, ym, n, target),
-                                );
-                            }
-                            Kind::Pass => {}
                         }
+                        Kind::Black | Kind::Boundary => {
+                            let target = if tseg.kind == Kind::Black {
+                                Target::Absorb(j)
+                            } else {
+                                Target::Escape(j)
+                            };
+                            for e in &emit {
+                                model.transfer(e, j, (0.0, 1.0), delay_grid, &mut acc, &mut sum);
+                            }
+                            let [a0, a1] = std::mem::take(&mut acc);
+                            ks.extend(to_kernel(target, a0.into_iter().chain(a1).collect()));
+                        }
+                        Kind::Pass => {}
                     }
                 }
-                let ks = hist
-                    .into_iter()
-                    .filter_map(|(t, h)| to_kernel(t, h))
-                    .collect();
-                (ks, late, (1.0 - reached).max(0.0))
+                (ks, sum.late, (1.0 - sum.reached).max(0.0))
             })
             .collect()
     };
@@ -728,74 +792,64 @@ pub(super) fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> Level
             })
             .collect()
     };
-    let read = |b: &[Vec<f64>]| -> Vec<Vec<f64>> {
-        let mut r = vec![vec![0.0; m]; model.channels];
-        for (node, ks) in obs_kernels.iter().enumerate() {
-            let src = &b[node];
-            let Some(first) = src.iter().position(|&x| x != 0.0) else {
-                continue;
-            };
-            for (ch, k) in ks {
-                let out = &mut r[*ch];
-                for (i, &x) in src.iter().enumerate().skip(first) {
-                    if x == 0.0 {
-                        continue;
-                    }
-                    let base = i + k.n0;
-                    if base >= m {
-                        break;
-                    }
-                    for (c, o) in k.c.iter().zip(&mut out[base..]) {
-                        *o += c * x;
-                    }
-                }
+    // Gather: per target node, the (source node, kernel) pairs that reach it; per channel,
+    // the (node, kernel) pairs that reach it.
+    let mut incoming: Vec<Vec<(usize, usize)>> = vec![Vec::new(); nodes];
+    for (node, (ks, _, _)) in kernels.iter().enumerate() {
+        for (ki, k) in ks.iter().enumerate() {
+            if let Target::Node(q) = k.target {
+                incoming[q].push((node, ki));
             }
         }
-        r
+    }
+    let mut seen: Vec<Vec<(usize, usize)>> = vec![Vec::new(); model.channels];
+    for (node, ks) in obs_kernels.iter().enumerate() {
+        for (ki, (ch, _)) in ks.iter().enumerate() {
+            seen[*ch].push((node, ki));
+        }
+    }
+    let read = |b: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        use rayon::prelude::*;
+        seen.par_iter()
+            .map(|list| {
+                let mut out = vec![0.0; m];
+                for &(node, ki) in list {
+                    convolve_add(&mut out, &b[node], &obs_kernels[node][ki].1);
+                }
+                out
+            })
+            .collect()
     };
     let total = |b: &[Vec<f64>]| -> f64 { b.iter().flatten().sum() };
     let mut readings = vec![read(&b)];
     let mut diffused = vec![total(&b)];
     for _k in 1..kmax {
-        // Propagate b to the incident histograms, then scatter.
-        let mut inc = vec![vec![0.0; m]; nodes];
+        // The bookkeeping, per source node: what each kernel carries within the grid and
+        // beyond its end (from the prefix sums of the source histogram).
         let mut late = 0.0;
+        let mut prefix = vec![0.0; m + 1];
         for (node, (ks, late_frac, outside)) in kernels.iter().enumerate() {
             let src = &b[node];
-            let s: f64 = src.iter().sum();
+            let mut s = 0.0;
+            for (i, &x) in src.iter().enumerate() {
+                s += x;
+                prefix[i + 1] = s;
+            }
             if s == 0.0 {
                 continue;
             }
             late += s * late_frac;
             ledger.escaped_outside += s * outside;
-            let first = src.iter().position(|&x| x != 0.0).unwrap_or(0);
             for k in ks {
                 let ktotal: f64 = k.c.iter().sum();
-                let mut within = 0.0;
-                let mut sent = 0.0;
-                for (i, &x) in src.iter().enumerate().skip(first) {
-                    if x == 0.0 {
-                        continue;
-                    }
-                    sent += x;
-                    let base = i + k.n0;
-                    if base >= m {
-                        continue;
-                    }
-                    let n = k.c.len().min(m - base);
-                    within += if n == k.c.len() {
-                        x * ktotal
-                    } else {
-                        x * k.c[..n].iter().sum::<f64>()
-                    };
-                    if let Target::Node(q) = k.target {
-                        for (o, &c) in inc[q][base..base + n].iter_mut().zip(&k.c[..n]) {
-                            *o += c * x;
-                        }
-                    }
-                }
-                // What the kernel carries beyond the grid's end is in flight.
-                late += sent * ktotal - within;
+                // A mass in step i lands in step i + n0 + j with weight c[j]: within the
+                // grid when i < m − n0 − j.
+                let within: f64 =
+                    k.c.iter()
+                        .enumerate()
+                        .map(|(j, &c)| c * prefix[m.saturating_sub(k.n0 + j)])
+                        .sum();
+                late += s * ktotal - within;
                 match k.target {
                     Target::Absorb(j) => ledger.absorbed[j] += within,
                     Target::Escape(j) => ledger.escaped[j] += within,
@@ -804,6 +858,20 @@ pub(super) fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> Level
             }
         }
         ledger.in_flight += late;
+        // Propagate b to the incident histograms (a gather per target node), then scatter.
+        let inc: Vec<Vec<f64>> = {
+            use rayon::prelude::*;
+            incoming
+                .par_iter()
+                .map(|list| {
+                    let mut out = vec![0.0; m];
+                    for &(node, ki) in list {
+                        convolve_add(&mut out, &b[node], &kernels[node].0[ki]);
+                    }
+                    out
+                })
+                .collect()
+        };
         let mut next = vec![vec![0.0; m]; nodes];
         for (node, x) in inc.iter().enumerate() {
             let p = node / 2;
