@@ -94,10 +94,10 @@ impl ChainOptions {
 }
 
 /// A point emitter's apex, intensity per radian and window (`None`: every direction).
-type PointSource = (Point, f64, Option<(Point, Point)>);
+pub(super) type PointSource = (Point, f64, Option<(Point, Point)>);
 
 /// The emitter's apex, intensity per radian and window (`None`: every direction).
-fn point_source(shape: &EmitterShape, energy: f64) -> Option<PointSource> {
+pub(super) fn point_source(shape: &EmitterShape, energy: f64) -> Option<PointSource> {
     match shape {
         EmitterShape::Point { position } => Some((
             position.clone(),
@@ -121,9 +121,21 @@ fn point_source(shape: &EmitterShape, energy: f64) -> Option<PointSource> {
     }
 }
 
+/// Whether a virtual segment separates media of different properties (then a straight leg
+/// can join points in unlike media, which the single bounce does not support). Otherwise
+/// every straight path between unlike media crosses a segment that occludes it (a
+/// dielectric boundary: its refraction is [`super::refracted`]'s).
+fn unlike_virtual(scene: &Scene) -> bool {
+    let media = scene.media();
+    scene.segments().iter().any(|s| {
+        matches!(s.material, Material::Virtual)
+            && media[s.front_medium].properties != media[s.back_medium].properties
+    })
+}
+
 /// The parameters s ∈ (0, 1) of the segment p + s·u where the line through `c` with
 /// direction `v` meets it.
-fn cut(p: &Point, u: &Point, c: &Point, v: &Point, out: &mut Vec<Exact>) {
+pub(super) fn cut(p: &Point, u: &Point, c: &Point, v: &Point, out: &mut Vec<Exact>) {
     if v.is_zero() {
         return;
     }
@@ -159,7 +171,12 @@ fn sheet_transmittance(scene: &Scene, i: usize, from: &Point) -> Option<f64> {
 /// The light that crosses the open path from `from` to `to`: `None` when an occluder (every
 /// non-virtual segment but those in `skip`) blocks it, else the product of the thin sheets'
 /// transmittances it passes and how many it passes (exact decisions).
-fn transmission(scene: &Scene, skip: &[usize], from: &Point, to: &Point) -> Option<(f64, u32)> {
+pub(super) fn transmission(
+    scene: &Scene,
+    skip: &[usize],
+    from: &Point,
+    to: &Point,
+) -> Option<(f64, u32)> {
     let (mut t, mut n) = (1.0, 0u32);
     for (i, s) in scene.segments().iter().enumerate() {
         if skip.contains(&i) || matches!(s.material, Material::Virtual) {
@@ -209,7 +226,7 @@ fn path_transmission(
 /// through the unfolded images of every segment end, and of every point where a segment's
 /// line meets a leg's end line (a mirror of the chain, or segment `j`), leg by leg; and the
 /// unfolded `directions` leaving the apex.
-fn chain_cuts(
+pub(super) fn chain_cuts(
     scene: &Scene,
     chain: &ImageChain,
     j: usize,
@@ -303,7 +320,7 @@ fn source_terms(
     let ei = src.emitter;
     let emitter_medium = scene.emitter_media()[ei];
     if scene.media()[a_medium].properties != scene.media()[emitter_medium].properties {
-        if src.chain.depth() > 0 {
+        if src.chain.depth() > 0 || !unlike_virtual(scene) {
             // Light by way of a mirror into another medium is blocked by the boundary
             // between (every non-virtual segment but a thin sheet in one medium occludes),
             // unless a virtual segment separates unlike media, which the check on the
@@ -354,7 +371,7 @@ fn source_terms(
             if scene.media()[b_medium].properties
                 != scene.media()[scene.observer_media()[k]].properties
             {
-                if view.depth() > 0 {
+                if view.depth() > 0 || !unlike_virtual(scene) {
                     continue;
                 }
                 return Err(DiffuseError::Unsupported {
@@ -496,6 +513,13 @@ fn source_terms(
                     [exact_to_f64(&pa.absorption), exact_to_f64(&pb.absorption)],
                     opts.horizon,
                 );
+                let mut fresnel = src.chain.fresnel(scene, 0);
+                fresnel.extend(view.fresnel(scene, 1));
+                let term = if fresnel.is_empty() {
+                    term
+                } else {
+                    term.with_fresnel(fresnel)
+                };
                 set.channels[viewer.first_channel + ch].push(Continuous::new(Some(bounces), term));
             }
         }
@@ -600,12 +624,23 @@ pub fn single_bounce_chains(
             opts.max_reflections
         ));
     }
-    if scene
+    super::refracted::refracted_terms(scene, opts, &mut set);
+    // Refraction is computed once per leg, with the other leg straight; a Fresnel
+    // reflection is an image chain's step. What remains needs two dielectric or specular
+    // events on one leg, or a refraction and a reflection around one bounce: possible
+    // only with two dielectric segments, or one and another reflector.
+    let dielectrics = scene
         .segments()
         .iter()
-        .any(|s| matches!(s.material, Material::Dielectric))
-    {
-        set.omitted.push("diffuse bounces whose legs refract at, or reflect off, a dielectric boundary are not computed (such legs are treated as blocked)".into());
+        .filter(|s| matches!(s.material, Material::Dielectric))
+        .count();
+    let reflectors = scene
+        .segments()
+        .iter()
+        .filter(|s| matches!(s.material, Material::Mirror { .. } | Material::Thin { .. }))
+        .count();
+    if dielectrics > 1 || (dielectrics == 1 && reflectors > 0) {
+        set.omitted.push("diffuse bounces with two or more dielectric refractions on one leg (through a slab), or with a refraction and a specular reflection around the same bounce, are not computed (such legs are treated as blocked)".into());
     }
     if scene.segments().iter().any(|s| {
         matches!(s.material, Material::Thin { .. })

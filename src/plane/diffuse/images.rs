@@ -10,7 +10,8 @@
 //! exactly (or that it has none), and [`ImageChain::to_final`] maps a point of any leg's real
 //! frame into the unfolded one, which is how the chain's exact cuts are found.
 
-use crate::plane::geometry::{line_intersection, reflect_point, Point};
+use super::single::FresnelReflection;
+use crate::plane::geometry::{line_intersection, reflect_point, reflect_vector, Point};
 use crate::plane::material::Material;
 use crate::plane::scene::Scene;
 use crate::scalar::{exact_to_f64, Exact};
@@ -87,6 +88,38 @@ impl ImageChain {
             q = reflect_point(&q, &s.a, &s.dir);
         }
         q
+    }
+
+    /// The dielectric reflections of the chain, as factors of the leg `leg` of a term
+    /// (0: the source's, 1: the observer's): each boundary's normal mapped into the unfolded
+    /// frame (reflections in the later mirrors) and the indices on the light's side and the
+    /// other. The light meets `mirrors[i]` from the side of `images[i]`.
+    pub fn fresnel(&self, scene: &Scene, leg: usize) -> Vec<FresnelReflection> {
+        let mut out = Vec::new();
+        for (i, &m) in self.mirrors.iter().enumerate() {
+            let ms = &scene.segments()[m];
+            if !matches!(ms.material, Material::Dielectric) {
+                continue;
+            }
+            let mut n = ms.dir.perp();
+            for &later in &self.mirrors[i + 1..] {
+                n = reflect_vector(&n, &scene.segments()[later].dir);
+            }
+            let media = scene.media();
+            let (near, far) = if ms.side(&self.images[i]) == Ordering::Greater {
+                (ms.front_medium, ms.back_medium)
+            } else {
+                (ms.back_medium, ms.front_medium)
+            };
+            let (nx, ny) = n.to_f64();
+            out.push(FresnelReflection {
+                leg,
+                normal: [nx, ny],
+                n1: exact_to_f64(&media[near].properties.index),
+                n2: exact_to_f64(&media[far].properties.index),
+            });
+        }
+        out
     }
 
     /// Maps a direction leaving the apex into the unfolded frame.
@@ -205,9 +238,28 @@ impl Wedge {
     }
 }
 
-/// Whether a segment reflects specularly (a mirror, or a thin sheet's reflection).
+/// Whether a segment reflects specularly (a mirror, a thin sheet's reflection, or a
+/// dielectric boundary's Fresnel reflection).
 pub(super) fn is_reflector(m: &Material) -> bool {
-    matches!(m, Material::Mirror { .. } | Material::Thin { .. })
+    matches!(
+        m,
+        Material::Mirror { .. } | Material::Thin { .. } | Material::Dielectric
+    )
+}
+
+/// The constant reflectance of reflector `m` for light from its front (`front`), or, for a
+/// dielectric boundary, 1 (its Fresnel reflectance varies along the leg: a factor of g, see
+/// [`ImageChain::fresnel`]) unless both sides have the same index (nothing is reflected).
+fn reflector_reflectance(scene: &Scene, m: usize, front: bool) -> Option<f64> {
+    let ms = &scene.segments()[m];
+    if matches!(ms.material, Material::Dielectric) {
+        let media = scene.media();
+        let same =
+            media[ms.front_medium].properties.index == media[ms.back_medium].properties.index;
+        return (!same).then_some(1.0);
+    }
+    let c = ms.material.coefficients(front)?;
+    (!c.reflectance.is_zero()).then(|| exact_to_f64(&c.reflectance))
 }
 
 /// Every chain of 1 to `max_depth` reflections from `apex` whose light can be real by the
@@ -245,12 +297,9 @@ fn grow(
         if side == Ordering::Equal {
             continue;
         }
-        let Some(c) = ms.material.coefficients(side == Ordering::Greater) else {
+        let Some(refl) = reflector_reflectance(scene, m, side == Ordering::Greater) else {
             continue;
         };
-        if c.reflectance.is_zero() {
-            continue;
-        }
         // Beyond the previous mirror: some of m on the real side of its line.
         if let Some(&prev) = chain.mirrors.last() {
             let ps = &scene.segments()[prev];
@@ -279,7 +328,7 @@ fn grow(
                 .cloned()
                 .chain([reflect_point(image, &ms.a, &ms.dir)])
                 .collect(),
-            reflectance: chain.reflectance * exact_to_f64(&c.reflectance),
+            reflectance: chain.reflectance * refl,
             window: w,
         };
         grow(scene, &next, max_depth, truncated, out);

@@ -66,6 +66,14 @@
 //! - **Thin sheets on a leg**: a leg that crosses a thin sheet (same medium on both sides)
 //!   carries its transmittance T as a piece factor, and the crossing counts as a bounce
 //!   (the terms are split by bounce count).
+//! - **Dielectric boundaries**: a Fresnel reflection is a chain step like a mirror's, with
+//!   the unpolarised reflectance R(θ) of the unfolded ray's angle as a factor of g(s)
+//!   ([`FresnelReflection`]; total past the critical angle, a kink of h, where the pieces
+//!   split). One refraction on either leg or on both (the other leg straight) bends the leg
+//!   at the vertex that solves Snell's law for each s ([`Refraction`]): L(s) stays convex,
+//!   and g(s) carries the Fresnel transmittance, the ray-tube spreading and, on the
+//!   observer's leg, the factor n_b/n_x (basic radiance L/n is conserved in flatland). Its
+//!   windows are `f64` cuts (module `refracted`).
 //! - Limits: at most [`ChainOptions::max_reflections`] reflections around one bounce
 //!   (default [`DEFAULT_MAX_REFLECTIONS`]), and bounce counts within the render's bounce
 //!   budget; chains are pruned by a conservative `f64` window test that never decides a
@@ -73,8 +81,9 @@
 //!
 //! Not computed (and listed in [`SingleBounceSet::omitted`], which renders report in their
 //! [`Stop::omitted`](crate::transport::Stop::omitted)): collimated emitters on diffuse
-//! segments; chains beyond the reflection limit; legs that refract at, or reflect off, a
-//! dielectric boundary (treated as blocked); legs through a thin sheet between media of
+//! segments; chains beyond the reflection limit; two or more refractions on one leg (a slab),
+//! or a refraction and a specular reflection around the same bounce (treated as blocked);
+//! legs through a thin sheet between media of
 //! different absorption. Two or more diffuse bounces are not single-bounce terms: they are the layers of
 //! [`diffuse_layers`], a transient panel radiosity. The
 //! specular tracer books what reaches a Lambertian segment to the ledger's diffuse hand-off
@@ -84,6 +93,7 @@ mod build;
 mod images;
 mod layer;
 pub mod multi;
+mod refracted;
 mod single;
 
 pub use build::{
@@ -94,4 +104,4 @@ pub use layer::LayerTerm;
 pub use multi::{
     diffuse_layers, DiffuseLayers, DiffuseLedger, Layer, LayerOptions, LayerStop, Level, Tail,
 };
-pub use single::{Meter, Piece, SingleBounce};
+pub use single::{FresnelReflection, Meter, Piece, Refraction, SingleBounce};
