@@ -502,3 +502,68 @@ fn refraction_then_diffuse_agrees_with_monte_carlo() {
     assert!((m - d).abs() <= 4.0 * s, "{m} ± {s} vs {d}");
     assert!(s < 0.02 * d, "{s} vs {d}");
 }
+
+/// The observer's leg refracted, against the Monte Carlo tracer's detector (its light
+/// arrives after a refraction, a specular event, so no next-event estimate reaches the
+/// point): a fluence disc of diameter 0.1, whose bias is O((0.05/r)²) < 10⁻³ relative with
+/// r > 1.5 the distance to the ceiling. The bins stop before the ceiling's first end is
+/// seen (a disc point sees that edge at a shifted time, which blurs it to first order in
+/// the width). k = 4 as above; the seed (3) is not tuned.
+#[test]
+fn diffuse_then_refraction_agrees_with_monte_carlo() {
+    let scene = ceiling_scene((2, 1), (0, -2));
+    let r = render(
+        &scene,
+        &RenderOptions::new(tprf::Budget::new().with_max_bounces(2)),
+    )
+    .unwrap();
+    let two: Vec<&Continuous> = r.render.tprfs[0]
+        .continuous
+        .iter()
+        .filter(|c| c.bounces == Some(2))
+        .collect();
+    assert_eq!(two.len(), 1);
+    assert!(refracted_on(two[0], 1));
+    let b = two[0].term.breakpoints();
+    let first_end = b
+        .iter()
+        .filter(|p| p.kind != BreakpointKind::Singularity)
+        .map(|p| p.time)
+        .fold(f64::INFINITY, f64::min);
+    let start = (b[0].time * 10.0).floor() / 10.0;
+    let n = ((first_end - 0.1 - start) / 0.1).floor() as usize;
+    assert!(n >= 8, "{n}");
+    let bins = Bins::from_f64(start, 0.1, n).unwrap();
+    let det = layer(&r, 2, &bins);
+    let mc = trace(
+        &scene,
+        &McOptions {
+            paths: 2_000_000,
+            seed: 3,
+            max_bounces: 2,
+            detector: 0.1,
+            bins: bins.clone(),
+        },
+    )
+    .unwrap();
+    let c = &mc.channels[0];
+    for (k, ((m, s), d)) in c.layers[2]
+        .iter()
+        .zip(&c.layer_std_error[2])
+        .zip(&det)
+        .enumerate()
+    {
+        assert!(
+            (m - d).abs() <= 4.0 * s + 1e-3 * d,
+            "bin {k}: Monte Carlo {m} ± {s} vs deterministic {d}"
+        );
+        assert!(*s > 0.0 && *s < 0.2 * d, "bin {k}: {s} vs {d}");
+    }
+    let (m, d): (f64, f64) = (c.layers[2].iter().sum(), det.iter().sum());
+    let s = c.layer_std_error[2]
+        .iter()
+        .map(|s| s * s)
+        .sum::<f64>()
+        .sqrt();
+    assert!((m - d).abs() <= 4.0 * s + 1e-3 * d, "{m} ± {s} vs {d}");
+}
