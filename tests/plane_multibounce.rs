@@ -386,7 +386,7 @@ fn bad_options_and_scenes_are_errors() {
             "m",
             Point::new_i(-1, 1),
             Point::new_i(1, 1),
-            Material::mirror(ratio(1, 2)),
+            Material::thin(ratio(1, 2), ratio(1, 4)),
         ))
         .emitter(Emitter::point("e", Point::new_i(0, 0)))
         .observer(Observer::Point(PointObserver::fluence(
@@ -396,7 +396,7 @@ fn bad_options_and_scenes_are_errors() {
         .build()
         .unwrap();
     let e = diffuse_layers(&mirror, &LayerOptions::new(bins)).unwrap_err();
-    assert!(e.to_string().contains("material mirror"), "{e}");
+    assert!(e.to_string().contains("material thin"), "{e}");
 }
 
 #[test]

@@ -52,12 +52,29 @@
 //! so the energy diffused by all later bounces is at most S_K·ρ_max/(1 − ρ_max)
 //! ([`Tail::bound`], infinite when ρ_max + τ_max = 1).
 //!
+//! # Mirrors, beams and an absorbing medium
+//!
+//! A mirror is not a node: the transfer from a panel through mirrors m₁…m_d onto a target is
+//! the transfer from the panel's image (reflected in m₁, then m₂, …) restricted to the rays
+//! through the mirrors (windows), times ΠR; the first leg goes through the emitters' images
+//! and the last leg to the observers' images, up to [`LayerOptions::specular_depth`]
+//! reflections per leg (default 2). **Layer k counts the diffuse bounces only**: a path
+//! panel → mirror → panel is in layer 2 like panel → panel (the Monte Carlo and the
+//! single-bounce chains count every scattering event, so that path is their 3). What meets
+//! a mirror after D reflections in a transfer is booked in [`DiffuseLedger::truncated`]
+//! (its R; the 1 − R is absorbed by the mirror); first and last legs beyond D are named in
+//! [`DiffuseLayers::omitted`]. Collimated beams (first leg) carry Φ/W per unit width across
+//! the beam, directly and through mirrors; a single medium of absorption μ attenuates every
+//! leg by e^{−μd} (d at each piece's midpoint), the loss in transfers booked in
+//! [`DiffuseLedger::absorbed_medium`]. Details: the `images` module's source.
+//!
 //! # Scope
 //!
-//! Point and cone emitters (collimated ones are listed in [`DiffuseLayers::omitted`]);
-//! Lambertian, black, boundary and virtual segments, in one medium without absorption
-//! (index n scales every delay). Specular segments (mirrors, sheets, dielectrics) are an
-//! error: chains mixing specular and several diffuse events are not computed.
+//! Point, cone and collimated emitters; Lambertian, mirror, black, boundary and virtual
+//! segments and thin sheets that transmit nothing, in one medium (index n scales every
+//! delay; absorption only when it is the scene's one medium). Dielectric segments and
+//! transmitting thin sheets are an error naming the segment and material: refraction and
+//! specular transmission between diffuse bounces are not computed.
 
 use super::layer::LayerTerm;
 use super::single::Meter;
@@ -72,6 +89,7 @@ use crate::sensor::Bins;
 use crate::transport::{Account, Element, EnergyLedger};
 use std::cmp::Ordering;
 
+mod images;
 mod model;
 use model::*;
 
@@ -108,6 +126,10 @@ pub struct LayerOptions {
     /// Whether each level also halves the grid step (default `true`; `false` keeps the
     /// step of level 0 and refines the panels only).
     pub refine_time: bool,
+    /// The most specular reflections followed on one leg (between two diffuse events, or
+    /// between the emitter or the observer and a diffuse event; default 2; at most 8). See
+    /// the module docs, "Mirrors, beams and an absorbing medium".
+    pub specular_depth: usize,
 }
 
 impl LayerOptions {
@@ -122,6 +144,7 @@ impl LayerOptions {
             initial_panel: None,
             substeps: 2,
             refine_time: true,
+            specular_depth: 2,
         }
     }
 
@@ -167,6 +190,12 @@ impl LayerOptions {
         self
     }
 
+    /// Sets the specular depth (builder style).
+    pub fn with_specular_depth(mut self, d: usize) -> Self {
+        self.specular_depth = d;
+        self
+    }
+
     fn check(&self) -> Result<(), DiffuseError> {
         let bad = |what: &str, value: String, why: &str| {
             Err(DiffuseError::Unsupported {
@@ -193,6 +222,13 @@ impl LayerOptions {
                 "max_levels",
                 self.max_levels.to_string(),
                 "must be in 2..=12 (two levels at least give the error estimate)",
+            );
+        }
+        if self.specular_depth > 8 {
+            return bad(
+                "specular_depth",
+                self.specular_depth.to_string(),
+                "must be in 0..=8 (the chains grow as mirrors^depth)",
             );
         }
         if self.substeps < 1 || self.substeps > 64 {
@@ -308,6 +344,12 @@ pub struct DiffuseLedger {
     pub in_flight: f64,
     /// S_K per segment: diffused at the last bounce, not yet propagated.
     pub pending: Vec<f64>,
+    /// Absorbed by the (uniform) medium on the legs after the first bounce.
+    pub absorbed_medium: f64,
+    /// Reflected by a mirror after [`LayerOptions::specular_depth`] reflections on a leg:
+    /// not followed (still travelling; a render books it in flight). Every later layer
+    /// misses at most this much energy.
+    pub truncated: f64,
 }
 
 impl DiffuseLedger {
@@ -320,6 +362,8 @@ impl DiffuseLedger {
             - self.escaped_outside
             - self.in_flight
             - s(&self.pending)
+            - self.absorbed_medium
+            - self.truncated
     }
 
     /// Books the layers into a render's ledger through its accounts: what the model
@@ -350,7 +394,12 @@ impl DiffuseLedger {
             add(&mut ledger.escaped, Element::Segment(i), x);
         }
         add(&mut ledger.escaped, Element::Outside, self.escaped_outside);
-        ledger.in_flight += self.in_flight;
+        add(
+            &mut ledger.absorbed,
+            Element::Medium(0),
+            self.absorbed_medium,
+        );
+        ledger.in_flight += self.in_flight + self.truncated;
     }
 }
 
@@ -392,8 +441,9 @@ fn blocks(v: &[f64], per: usize) -> Vec<f64> {
 /// layer's relative L1 change is within the tolerance, with an error estimate per layer and
 /// per bin, the energy bookkeeping and the tail bound.
 ///
-/// Errors: bad options (the field, its value and why); specular segments, media that differ
-/// or absorb; a panel limit that does not allow two levels.
+/// Errors: bad options (the field, its value and why); dielectric segments and transmitting
+/// thin sheets, media that differ (or several media with absorption); a panel limit that
+/// does not allow two levels.
 ///
 /// # Example
 /// A closed square box of albedo 1/2 with a source inside: every diffused unit comes back
@@ -422,7 +472,9 @@ fn blocks(v: &[f64], per: usize) -> Vec<f64> {
 pub fn diffuse_layers(scene: &Scene, opts: &LayerOptions) -> Result<DiffuseLayers, DiffuseError> {
     opts.check()?;
     let mut omitted = Vec::new();
-    let model = Model::new(scene, &mut omitted)?;
+    let mut model = Model::new(scene, &mut omitted)?;
+    model.extra.depth = opts.specular_depth;
+    omitted.extend(images::cut_messages(&model));
     let w = opts.bins.width_f64();
     let start = opts.bins.start_f64();
     let end = start + w * opts.bins.count() as f64;
@@ -588,6 +640,12 @@ pub fn diffuse_layers(scene: &Scene, opts: &LayerOptions) -> Result<DiffuseLayer
             (0..o.channels()).map(move |p| (name.clone(), camera.then_some(p)))
         })
         .collect();
+    if out.ledger.truncated > 0.0 {
+        omitted.push(format!(
+            "light reflected more than {} times between two diffuse bounces is not followed: {:.3e} of energy, booked in ledger.truncated",
+            opts.specular_depth, out.ledger.truncated
+        ));
+    }
     Ok(DiffuseLayers {
         layers,
         channels,

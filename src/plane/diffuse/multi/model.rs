@@ -36,6 +36,10 @@ pub(super) enum Kind {
     Black,
     Boundary,
     Pass,
+    /// A specular reflector (images.rs), R for light arriving on the front (0) and back (1).
+    Mirror {
+        r: [f64; 2],
+    },
 }
 
 #[derive(Debug, Clone)]
@@ -67,25 +71,25 @@ impl Seg {
 
 /// The emitters the model handles: apex, intensity per radian, exact window.
 pub(super) struct Source {
-    apex: V,
+    pub(super) apex: V,
     apex_exact: Point,
-    intensity: f64,
-    window: Option<(Point, Point)>,
+    pub(super) intensity: f64,
+    pub(super) window: Option<(Point, Point)>,
 }
 
 /// One observer as the last leg sees it.
 pub(super) struct Obs {
-    pos: V,
+    pub(super) pos: V,
     first_channel: usize,
-    meter: Meter,
+    pub(super) meter: Meter,
     /// Directions through the observer at which its weighting jumps or kinks.
-    cut_dirs: Vec<V>,
+    pub(super) cut_dirs: Vec<V>,
     observer: Observer,
 }
 
 impl Obs {
     /// The channel and the sensitivity factor for light coming from `omega`.
-    fn classify(&self, omega: V) -> Option<(usize, f64)> {
+    pub(super) fn classify(&self, omega: V) -> Option<(usize, f64)> {
         let w = Point::from_f64(omega[0], omega[1])?;
         match &self.observer {
             Observer::Point(po) => {
@@ -112,6 +116,8 @@ pub(super) struct Model {
     pub(super) sources: Vec<Source>,
     pub(super) observers: Vec<Obs>,
     pub(super) channels: usize,
+    /// Mirrors' depth, beams, the medium's absorption (images.rs).
+    pub(super) extra: super::images::Extras,
 }
 
 /// Gauss–Legendre nodes and weights on [0, 1] (3 and 4 points).
@@ -140,13 +146,18 @@ impl Model {
         let media = scene.media();
         let props = &media[0].properties;
         if media.iter().any(|m| m.properties != *props)
-            || !num_traits::Zero::is_zero(&props.absorption)
+            || (media.len() > 1 && !num_traits::Zero::is_zero(&props.absorption))
         {
             return Err(DiffuseError::Unsupported {
                 what: "scene media".into(),
-                why: "the multi-bounce diffuse solver needs one medium without absorption (every medium of the same index, absorption 0)".into(),
+                why: "the multi-bounce diffuse solver needs one uniform medium (every medium of the same index and no absorption, or a single absorbing medium)".into(),
             });
         }
+        // --- images.rs: the uniform medium's absorption, mirrors and beams.
+        let mut extra = super::images::Extras {
+            sigma: exact_to_f64(&props.absorption),
+            ..Default::default()
+        };
         let index = exact_to_f64(&props.index);
         let mut segs = Vec::new();
         for (j, s) in scene.segments().iter().enumerate() {
@@ -167,10 +178,30 @@ impl Model {
                 Material::Black => Kind::Black,
                 Material::Boundary => Kind::Boundary,
                 Material::Virtual => Kind::Pass,
+                // --- images.rs: mirrors, and thin sheets that transmit nothing.
+                Material::Mirror {
+                    from_front,
+                    from_back,
+                } => Kind::Mirror {
+                    r: [exact_to_f64(from_front), exact_to_f64(from_back)],
+                },
+                Material::Thin {
+                    from_front,
+                    from_back,
+                } if num_traits::Zero::is_zero(&from_front.transmittance)
+                    && num_traits::Zero::is_zero(&from_back.transmittance) =>
+                {
+                    Kind::Mirror {
+                        r: [
+                            exact_to_f64(&from_front.reflectance),
+                            exact_to_f64(&from_back.reflectance),
+                        ],
+                    }
+                }
                 m => {
                     return Err(DiffuseError::Unsupported {
                         what: format!("segments[{j}] ({}): material {}", s.name, m.tag()),
-                        why: "the multi-bounce diffuse solver handles Lambertian, black, boundary and virtual segments only (no specular events between diffuse bounces)".into(),
+                        why: "the multi-bounce diffuse solver handles Lambertian, mirror, black, boundary and virtual segments and thin sheets that transmit nothing (no refraction or specular transmission between diffuse bounces)".into(),
                     })
                 }
             };
@@ -209,10 +240,18 @@ impl Model {
                         window: Some((from.clone(), to.clone())),
                     })
                 }
-                EmitterShape::Collimated { .. } => omitted.push(format!(
-                    "emitters[{ei}] ({}): a collimated emitter's diffuse bounces are not computed",
-                    e.name
-                )),
+                // --- images.rs: collimated beams.
+                EmitterShape::Collimated {
+                    from,
+                    to,
+                    direction,
+                } => match super::images::Beam::new(f2(from), f2(to), f2(direction), energy) {
+                    Some(b) => extra.beams.push(b),
+                    None => omitted.push(format!(
+                        "emitters[{ei}] ({}): a collimated beam of no width is left out",
+                        e.name
+                    )),
+                },
             }
         }
         let mut observers = Vec::new();
@@ -260,11 +299,12 @@ impl Model {
             sources,
             observers,
             channels,
+            extra,
         })
     }
 
     /// Whether the open segment p–q crosses no occluder other than `skip`.
-    fn visible(&self, p: V, q: V, skip: [Option<usize>; 2]) -> bool {
+    pub(super) fn visible(&self, p: V, q: V, skip: [Option<usize>; 2]) -> bool {
         let d = sub(q, p);
         self.segs.iter().enumerate().all(|(k, s)| {
             if s.kind == Kind::Pass || skip.contains(&Some(k)) {
@@ -376,10 +416,14 @@ impl Model {
 
 /// A histogram's target: a node (panel side), or a sink.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Target {
+pub(super) enum Target {
     Node(usize),
     Absorb(usize),
     Escape(usize),
+    /// Absorbed by the medium on the way (images.rs).
+    Medium,
+    /// Carried past the specular depth, not followed (images.rs).
+    Truncated,
 }
 
 /// The delay distribution from a node to a target, on steps n0.., already in the two-step
@@ -421,10 +465,10 @@ fn to_kernel(target: Target, mut h: Vec<(usize, f64)>) -> Option<Kernel> {
     Some(Kernel { target, n0, c: d })
 }
 
-struct Panel {
-    seg: usize,
-    s0: f64,
-    s1: f64,
+pub(super) struct Panel {
+    pub(super) seg: usize,
+    pub(super) s0: f64,
+    pub(super) s1: f64,
 }
 
 /// One level's result.
@@ -522,7 +566,8 @@ pub(super) fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> Level
                     }
                     let (da, db) = (sub(ya, src.apex), sub(yb, src.apex));
                     let angle = cross(da, db).atan2(dot(da, db)).abs();
-                    deposit_dense(&mut inc, at, src.intensity * angle);
+                    let a = model.atten(norm(sub(ym, src.apex))); // images.rs: medium
+                    deposit_dense(&mut inc, at, src.intensity * angle * a);
                 },
             );
             let (rho, tau) = coef(p.seg);
@@ -531,6 +576,14 @@ pub(super) fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> Level
             scatter(&mut b, pi, side, &inc);
         }
     }
+    // --- images.rs: the first leg through mirror chains, and collimated beams.
+    for (pi, side, inc) in super::images::first_leg_extra(model, &panels, grid) {
+        let (rho, tau) = coef(panels[pi].seg);
+        ledger.received[panels[pi].seg] += inc.iter().sum::<f64>() * (rho[side] + tau[side]);
+        scatter(&mut b, pi, side, &inc);
+    }
+    let seg_panels = super::images::seg_panels(&panels, nseg);
+    // --- end images.rs
     // Which nodes can emit: reflection on their side or transmission from the other.
     let can_emit = |node: usize| {
         let (rho, tau) = coef(panels[node / 2].seg);
@@ -604,7 +657,12 @@ pub(super) fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> Level
                                     return;
                                 }
                                 let v = w * 0.5 * (sinphi(y1) - sinphi(y0)).abs();
-                                add(target, n, v);
+                                // images.rs: what the medium absorbs on the leg.
+                                let a = model.atten(norm(sub(ym, x)));
+                                if a < 1.0 {
+                                    add(Target::Medium, n, v * (1.0 - a));
+                                }
+                                add(target, n, v * a);
                             };
                         match tseg.kind {
                             Kind::Diffuse { .. } => {
@@ -643,9 +701,20 @@ pub(super) fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> Level
                                     |a, b, ym, n| piece(a, b, ym, n, target),
                                 );
                             }
-                            Kind::Pass => {}
+                            Kind::Pass | Kind::Mirror { .. } => {}
                         }
                     }
+                    // --- images.rs: what meets mirrors, and the chains through them.
+                    super::images::transfer_via_mirrors(
+                        model,
+                        x,
+                        p.seg,
+                        ns,
+                        w,
+                        delay_grid,
+                        &seg_panels,
+                        &mut add,
+                    );
                 }
                 let ks = hist
                     .into_iter()
@@ -705,7 +774,8 @@ pub(super) fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> Level
                                 let r = norm(d);
                                 let cos_x = dot(ns, d) / r;
                                 let om = sub(y, o.pos);
-                                v += w * cos_x * o.meter.weight(om[0], om[1]) / r;
+                                v += w * cos_x * o.meter.weight(om[0], om[1]) / r * model.atten(r);
+                                // images.rs: medium
                             }
                             let v = factor * 0.5 * v * len / plen;
                             match hist.iter_mut().find(|h| h.0 == ch) {
@@ -722,6 +792,14 @@ pub(super) fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> Level
                         if let Some(k) = to_kernel(Target::Node(0), h) {
                             out.push((ch, k));
                         }
+                    }
+                }
+                // --- images.rs: the last leg through mirror chains (image observers).
+                for (ch, h) in
+                    super::images::observer_via_mirrors(model, p, side, ns, delay_grid, &GL4)
+                {
+                    if let Some(k) = to_kernel(Target::Node(0), h) {
+                        out.push((ch, k));
                     }
                 }
                 out
@@ -799,6 +877,8 @@ pub(super) fn run_level(model: &Model, h: f64, grid: Grid, kmax: usize) -> Level
                 match k.target {
                     Target::Absorb(j) => ledger.absorbed[j] += within,
                     Target::Escape(j) => ledger.escaped[j] += within,
+                    Target::Medium => ledger.absorbed_medium += within, // images.rs
+                    Target::Truncated => ledger.truncated += within,    // images.rs
                     Target::Node(_) => {}
                 }
             }
