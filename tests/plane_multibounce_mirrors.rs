@@ -466,3 +466,30 @@ fn refused_materials() {
     let e = diffuse_layers(&scene, &LayerOptions::new(bins).with_specular_depth(9)).unwrap_err();
     assert!(e.to_string().contains("specular_depth = 9"), "{e}");
 }
+
+#[test]
+fn render_route_with_a_mirror() {
+    // The layers of the mirror box through the shared render path: the tracer hands the
+    // first diffuse arrivals (directly and through the mirror) to the layers, whose model
+    // receives the same energy through the emitter's image, and the ledger still balances
+    // with the layers' accounts booked.
+    let scene = mirror_box((1, 2));
+    let budget = tprf::Budget::new()
+        .with_max_bounces(4)
+        .with_horizon(ratio(20, 1));
+    let r = render(
+        &scene,
+        &RenderOptions::new(budget.clone()).with_diffuse_layers(box_opts(80)),
+    )
+    .unwrap();
+    let d = r.diffuse.as_ref().unwrap();
+    assert_eq!(d.layers.len(), 4);
+    assert!(r.balanced(), "imbalance {}", r.ledger().imbalance());
+    let r0 = render(&scene, &RenderOptions::new(budget)).unwrap();
+    let received: f64 = d.ledger.received.iter().sum();
+    assert!(
+        (received - r0.ledger().diffused()).abs() < 1e-12 * received,
+        "{received} vs {}",
+        r0.ledger().diffused()
+    );
+}

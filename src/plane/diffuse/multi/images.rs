@@ -101,7 +101,7 @@ impl Beam {
     /// `d` is parallel to the segment (the scene refuses that already).
     pub(super) fn new(a: V, b: V, d: V, energy: f64) -> Option<Beam> {
         let n = norm(d);
-        if !(n > 0.0) {
+        if n.is_nan() || n <= 0.0 {
             return None;
         }
         let d = scale(d, 1.0 / n);
@@ -451,7 +451,7 @@ impl Model {
             }
             let ym = seg_at(seg, 0.5 * (sa + sb));
             let len = length(ym);
-            if !(len > 0.0) {
+            if len.is_nan() || len <= 0.0 {
                 continue;
             }
             let Some(path) = self.unwind(c, ym, Some(j), from) else {
