@@ -55,7 +55,7 @@ use std::collections::BinaryHeap;
 pub const DEFAULT_MAX_PANELS: usize = 4000;
 
 /// Kronrod abscissae on [−1, 1] (the positive half; the last is the centre).
-const XGK: [f64; 8] = [
+pub(crate) const XGK: [f64; 8] = [
     0.991_455_371_120_812_6,
     0.949_107_912_342_758_5,
     0.864_864_423_359_769_1,
@@ -66,7 +66,7 @@ const XGK: [f64; 8] = [
     0.0,
 ];
 /// Kronrod weights for [`XGK`].
-const WGK: [f64; 8] = [
+pub(crate) const WGK: [f64; 8] = [
     0.022_935_322_010_529_22,
     0.063_092_092_629_978_55,
     0.104_790_010_322_250_2,
@@ -77,7 +77,7 @@ const WGK: [f64; 8] = [
     0.209_482_141_084_727_8,
 ];
 /// Gauss weights of the embedded 7-point rule (at the odd Kronrod abscissae and the centre).
-const WG: [f64; 4] = [
+pub(crate) const WG: [f64; 4] = [
     0.129_484_966_168_869_7,
     0.279_705_391_489_276_7,
     0.381_830_050_505_118_9,

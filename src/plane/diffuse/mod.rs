@@ -84,6 +84,7 @@ mod build;
 mod images;
 mod layer;
 pub mod multi;
+pub mod nested;
 mod single;
 
 pub use build::{
@@ -94,4 +95,5 @@ pub use layer::LayerTerm;
 pub use multi::{
     diffuse_layers, DiffuseLayers, DiffuseLedger, Layer, LayerOptions, LayerStop, Level, Tail,
 };
+pub use nested::{two_bounce_layer, NestedLayer, NestedOptions, NestedStop};
 pub use single::{Meter, Piece, SingleBounce};

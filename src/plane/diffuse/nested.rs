@@ -1,0 +1,1251 @@
+//! The two-bounce diffuse layer by **nested adaptive integration** over the two segments'
+//! parameters: a second deterministic method for layer 2, independent of the panel
+//! radiosity of [`super::multi`] (no panels, no time grid).
+//!
+//! # The integral (REFERENCE §5)
+//!
+//! A point or cone emitter e of intensity I (per radian), Lambertian segments A (point a(u),
+//! u ∈ [0, 1]) and B (point b(s)), A ≠ B, and an observer o with weighting W(ω) (its
+//! [`Meter`], sectors or camera pixel). Light leaves e at t = 0 and reaches o by way of a
+//! and b after the optical path length L = n(|e − a| + |a − b| + |b − o|). In flatland the
+//! irradiance at a is E(a) = I cos θe / |e − a|, the radiance leaving A is (k_A/2)·E(a) (BRDF
+//! ρ/2, or τ/2 through a diffuse transmitter), the irradiance it brings to b is
+//! (k_A/2)E(a)·cos θa cos θb/|a − b| per unit length of A, and b seen from o reads like the
+//! single bounce. The two-bounce reading is
+//!
+//! R₂ = ∫_A ∫_B (k_A/2) E(a) · cos θa cos θb / |a − b| · (k_B/2) · cos θb′ · W(b − o) · O / |b − o| db da
+//!
+//! with visibility on every leg, and its mass in the time bin [t₀, t₁) is the same integral
+//! over the (a, b) with L ∈ [t₀, t₁).
+//!
+//! # The inner integral: an exact single bounce from a
+//!
+//! For fixed a, the integral over b is a single-bounce response from a "source" at a whose
+//! intensity is the Lambertian profile (k_A/2)E(a)·cos θa, delayed by n|e − a|. It is binned
+//! exactly as in [`super::SingleBounce`]: B is cut at the visibility cuts (lines from a and
+//! from o through every occluder's ends, lines of segments crossing B, A's line, the
+//! observer's sector, pixel and horizon directions), each sub-interval classified at its
+//! midpoint (visible from a and from o, on A's exit side, inside the observer's window); each
+//! visible piece is split at its Fermat point (|a − b| + |b − o| is convex along B) into
+//! monotone parts; on each part the bin edges' roots (safeguarded Newton) bound the
+//! sub-intervals of each bin; each sub-interval is integrated by adaptive Gauss–Kronrod
+//! ([`crate::numerics::quadrature`], relative tolerance [`NestedOptions::inner_tolerance`]),
+//! where the integrand is smooth. So the 1/√ onset in t is never sampled.
+//!
+//! # The outer integral: adaptive Gauss–Kronrod over a, all bins at once
+//!
+//! The outer integrand is the vector of the inner bin masses (every channel and bin). A is
+//! cut into pieces:
+//!
+//! - **exact cuts** where the light from e is cut: shadow lines from e through every occluder's
+//!   ends, lines of segments crossing A, the cone's edges; each piece is classified once at
+//!   its midpoint (visible from e, inside the cone);
+//! - **breakpoints** where the inner bin masses stop being smooth in u: lines through pairs of
+//!   points among B's ends and the occluders' ends (a piece of B appears or vanishes), B's line,
+//!   and the **time breakpoints**: for every bin edge T, the u where the earliest path through
+//!   a(u), M(u) = n(|e − a| + min_b(|a − b| + |b − o|)), equals T (there a bin's mass has a
+//!   √ onset in u) and where the path through a fixed point q of B (its ends, the cuts from o)
+//!   equals T (a kink). M and the paths through q are convex in u (sums of norms of affine
+//!   maps, minimised over a convex set), so each T has at most two roots, found by bisection
+//!   around the minimum.
+//!
+//! Each piece [u₀, u₁] is mapped to v ∈ [0, 1] by u = u₀ + (u₁ − u₀)(3v² − 2v³), whose
+//! Jacobian 6v(1 − v) vanishes at both ends: a √ onset at a piece's end becomes smooth in v.
+//! The pieces are integrated by the 15-point Kronrod rule with its embedded 7-point Gauss
+//! rule; a piece's error vector is |K15 − G7| per bin plus the inner quadratures' estimates.
+//! The global loop bisects the pieces of largest L1 error (over every bin and channel), a
+//! batch at a time, until the total L1 error is at most [`NestedOptions::tolerance`] times
+//! the layer's L1 norm ([`NestedStop::Converged`]), or [`NestedOptions::max_subdivisions`]
+//! bisections are spent ([`NestedStop::SubdivisionLimit`]).
+//!
+//! **The error is an estimate, not a bound**: |K15 − G7| is the error of the 7-point rule,
+//! so on smooth pieces it exceeds the K15 value's error by far, but a feature a piece's 15
+//! points all miss is not seen. The root finding adds a few ulps of s per cut (negligible).
+//! Visibility is decided in `f64` at the midpoints of the exact cut intervals (no sampling).
+//!
+//! # Scope
+//!
+//! Point and cone emitters (collimated ones are listed in [`NestedLayer::omitted`]);
+//! Lambertian (reflecting and diffusely transmitting), black, boundary and virtual segments in
+//! one medium without absorption (as in [`super::diffuse_layers`]). Specular segments are an
+//! error. Only the two-bounce layer; higher layers are the panel model's.
+
+use super::single::Meter;
+use super::DiffuseError;
+use crate::numerics::quadrature::{Quadrature, WG, WGK, XGK};
+use crate::plane::emitter::EmitterShape;
+use crate::plane::geometry::Point;
+use crate::plane::material::Material;
+use crate::plane::observer::{ccw_angle_cmp, Definition, Observer};
+use crate::plane::scene::Scene;
+use crate::scalar::exact_to_f64;
+use crate::sensor::Bins;
+use rayon::prelude::*;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+type V = [f64; 2];
+
+fn sub(a: V, b: V) -> V {
+    [a[0] - b[0], a[1] - b[1]]
+}
+fn dot(a: V, b: V) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+fn cross(a: V, b: V) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+fn norm(a: V) -> f64 {
+    a[0].hypot(a[1])
+}
+fn f2(p: &Point) -> V {
+    let (x, y) = p.to_f64();
+    [x, y]
+}
+
+/// How to compute the nested two-bounce layer.
+///
+/// # Example
+/// ```
+/// use tprf::plane::diffuse::NestedOptions;
+/// let o = NestedOptions::new(tprf::sensor::Bins::from_f64(0.0, 0.5, 80).unwrap())
+///     .with_tolerance(1e-4)
+///     .with_max_subdivisions(5000);
+/// assert_eq!((o.tolerance, o.max_subdivisions), (1e-4, 5000));
+/// ```
+#[derive(Debug, Clone)]
+pub struct NestedOptions {
+    /// The time bins (optical path length): the layer's mass in each.
+    pub bins: Bins,
+    /// The target: total estimated L1 error ≤ tolerance × the layer's L1 norm.
+    pub tolerance: f64,
+    /// The most bisections of outer pieces.
+    pub max_subdivisions: usize,
+    /// The relative tolerance of each inner (over B) quadrature.
+    pub inner_tolerance: f64,
+}
+
+impl NestedOptions {
+    /// Options for `bins`: tolerance 10⁻⁴, 20 000 subdivisions, inner tolerance 10⁻¹⁰.
+    pub fn new(bins: Bins) -> Self {
+        NestedOptions {
+            bins,
+            tolerance: 1e-4,
+            max_subdivisions: 20_000,
+            inner_tolerance: 1e-10,
+        }
+    }
+
+    /// Sets the tolerance (builder style).
+    pub fn with_tolerance(mut self, tol: f64) -> Self {
+        self.tolerance = tol;
+        self
+    }
+
+    /// Sets the subdivision budget (builder style).
+    pub fn with_max_subdivisions(mut self, n: usize) -> Self {
+        self.max_subdivisions = n;
+        self
+    }
+
+    /// Sets the inner tolerance (builder style).
+    pub fn with_inner_tolerance(mut self, tol: f64) -> Self {
+        self.inner_tolerance = tol;
+        self
+    }
+
+    fn check(&self) -> Result<(), DiffuseError> {
+        let bad = |what: &str, value: String, why: &str| {
+            Err(DiffuseError::Unsupported {
+                what: format!("nested options: {what} = {value}"),
+                why: why.into(),
+            })
+        };
+        if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
+            return bad(
+                "tolerance",
+                self.tolerance.to_string(),
+                "must be positive and finite",
+            );
+        }
+        if !(self.inner_tolerance >= 1e-14 && self.inner_tolerance < 1.0) {
+            return bad(
+                "inner_tolerance",
+                self.inner_tolerance.to_string(),
+                "must be in [1e-14, 1)",
+            );
+        }
+        if self.max_subdivisions > 10_000_000 {
+            return bad(
+                "max_subdivisions",
+                self.max_subdivisions.to_string(),
+                "must be at most 10 000 000",
+            );
+        }
+        if self.bins.count().saturating_mul(4096) > 1 << 31 {
+            return bad(
+                "bins",
+                self.bins.count().to_string(),
+                "too many bins for the nested integrator",
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Why the outer refinement stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NestedStop {
+    /// The total estimated L1 error met the tolerance.
+    Converged,
+    /// [`NestedOptions::max_subdivisions`] bisections were spent first.
+    SubdivisionLimit,
+    /// Every remaining piece is too narrow to bisect in `f64`.
+    Unsplittable,
+}
+
+impl NestedStop {
+    /// The name in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            NestedStop::Converged => "converged",
+            NestedStop::SubdivisionLimit => "subdivision_limit",
+            NestedStop::Unsplittable => "unsplittable",
+        }
+    }
+}
+
+/// The two-bounce layer by nested integration ([`two_bounce_layer`]).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct NestedLayer {
+    /// The channels' names and pixels, in order (as in [`super::DiffuseLayers::channels`]).
+    pub channels: Vec<(String, Option<usize>)>,
+    /// Per channel, the layer's mass in each bin.
+    pub binned: Vec<Vec<f64>>,
+    /// Per channel, the estimated error of each bin (outer |K15 − G7| and the inner
+    /// quadratures' estimates, summed over the pieces).
+    pub bin_error: Vec<Vec<f64>>,
+    /// Σ of `bin_error`: the estimated L1 error.
+    pub error: f64,
+    /// Why the refinement stopped.
+    pub stop: NestedStop,
+    /// Outer pieces before refinement (between the cuts and breakpoints).
+    pub pieces: usize,
+    /// Bisections done.
+    pub subdivisions: usize,
+    /// Inner integrals computed (outer quadrature points).
+    pub evaluations: usize,
+    /// What was left out, in words.
+    pub omitted: Vec<String>,
+}
+
+impl NestedLayer {
+    /// Σ over channels and bins of |binned|: the layer's L1 norm.
+    pub fn norm(&self) -> f64 {
+        self.binned.iter().flatten().map(|v| v.abs()).sum()
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Kind {
+    /// ρ and τ for light arriving on the front (0) and back (1).
+    Diffuse {
+        rho: [f64; 2],
+        tau: [f64; 2],
+    },
+    Opaque,
+    Pass,
+}
+
+#[derive(Debug, Clone)]
+struct Seg {
+    a: V,
+    v: V,
+    len: f64,
+    /// Unit front normal.
+    n: V,
+    kind: Kind,
+}
+
+impl Seg {
+    fn at(&self, s: f64) -> V {
+        [self.a[0] + s * self.v[0], self.a[1] + s * self.v[1]]
+    }
+    fn end(&self) -> V {
+        self.at(1.0)
+    }
+    /// 0 when `p` is on the front, 1 on the back, `None` on the line.
+    fn side(&self, p: V) -> Option<usize> {
+        let c = cross(self.v, sub(p, self.a));
+        if c > 0.0 {
+            Some(0)
+        } else if c < 0.0 {
+            Some(1)
+        } else {
+            None
+        }
+    }
+    /// The coefficient for light arriving on side `from` and leaving on side `to`.
+    fn coefficient(&self, from: usize, to: usize) -> f64 {
+        match self.kind {
+            Kind::Diffuse { rho, tau } => {
+                if from == to {
+                    rho[from]
+                } else {
+                    tau[from]
+                }
+            }
+            _ => 0.0,
+        }
+    }
+}
+
+struct Source {
+    apex: V,
+    intensity: f64,
+    window: Option<(Point, Point)>,
+}
+
+impl Source {
+    fn inside(&self, d: V) -> bool {
+        match &self.window {
+            None => true,
+            Some((from, to)) => match Point::from_f64(d[0], d[1]) {
+                Some(d) => ccw_angle_cmp(from, &d, to) == Ordering::Less,
+                None => false,
+            },
+        }
+    }
+}
+
+struct Obs {
+    pos: V,
+    first_channel: usize,
+    meter: Meter,
+    /// Directions through the observer at which its weighting jumps or kinks.
+    cut_dirs: Vec<V>,
+    observer: Observer,
+}
+
+impl Obs {
+    /// The channel and the sensitivity factor for light coming from `omega`.
+    fn classify(&self, omega: V) -> Option<(usize, f64)> {
+        let w = Point::from_f64(omega[0], omega[1])?;
+        match &self.observer {
+            Observer::Point(po) => {
+                if po.definition == Definition::Cosine {
+                    if let Some(n) = &po.normal {
+                        if dot(f2(n), omega) <= 0.0 {
+                            return None;
+                        }
+                    }
+                }
+                let f = exact_to_f64(&po.sensitivity(&w));
+                (f != 0.0).then_some((self.first_channel, f))
+            }
+            Observer::Camera(c) => c.pixel_of(&w).map(|p| (self.first_channel + p, 1.0)),
+        }
+    }
+}
+
+/// One light path family e → A → B → o.
+struct Chain {
+    src: usize,
+    a: usize,
+    b: usize,
+    obs: usize,
+    /// The side of A the emitter is on (where the light arrives).
+    side_in: usize,
+    /// Cuts on B that do not depend on a (ends included).
+    fixed_cuts: Vec<f64>,
+    /// Fixed points of B whose path length gives time breakpoints on A.
+    fixed_points: Vec<V>,
+}
+
+/// An outer piece: u ∈ [u0, u1] of a chain's A.
+struct OuterPiece {
+    chain: usize,
+    u0: f64,
+    u1: f64,
+}
+
+/// An evaluated outer interval: v ∈ [v0, v1] of a piece; entries (index, value, error).
+struct Interval {
+    piece: usize,
+    v0: f64,
+    v1: f64,
+    entries: Vec<(u32, f64, f64)>,
+    err: f64,
+    norm: f64,
+}
+
+/// The bins in f64.
+#[derive(Clone, Copy)]
+struct Grid {
+    start: f64,
+    width: f64,
+    count: usize,
+}
+
+impl Grid {
+    fn edge(&self, k: usize) -> f64 {
+        self.start + k as f64 * self.width
+    }
+    fn end(&self) -> f64 {
+        self.edge(self.count)
+    }
+}
+
+struct Model {
+    segs: Vec<Seg>,
+    index: f64,
+    sources: Vec<Source>,
+    observers: Vec<Obs>,
+    channels: usize,
+    grid: Grid,
+    inner_tol: f64,
+    chains: Vec<Chain>,
+}
+
+fn unsupported(what: String, why: &str) -> DiffuseError {
+    DiffuseError::Unsupported {
+        what,
+        why: why.into(),
+    }
+}
+
+impl Model {
+    fn new(
+        scene: &Scene,
+        opts: &NestedOptions,
+        omitted: &mut Vec<String>,
+    ) -> Result<Model, DiffuseError> {
+        let media = scene.media();
+        let props = &media[0].properties;
+        if media.iter().any(|m| m.properties != *props)
+            || !num_traits::Zero::is_zero(&props.absorption)
+        {
+            return Err(unsupported(
+                "scene media".into(),
+                "the nested two-bounce integrator needs one medium without absorption (every medium of the same index, absorption 0)",
+            ));
+        }
+        let index = exact_to_f64(&props.index);
+        let mut segs = Vec::new();
+        for (j, s) in scene.segments().iter().enumerate() {
+            let kind = match &s.material {
+                Material::Lambertian {
+                    from_front,
+                    from_back,
+                } => Kind::Diffuse {
+                    rho: [
+                        exact_to_f64(&from_front.reflectance),
+                        exact_to_f64(&from_back.reflectance),
+                    ],
+                    tau: [
+                        exact_to_f64(&from_front.transmittance),
+                        exact_to_f64(&from_back.transmittance),
+                    ],
+                },
+                Material::Black | Material::Boundary => Kind::Opaque,
+                Material::Virtual => Kind::Pass,
+                m => {
+                    return Err(unsupported(
+                        format!("segments[{j}] ({}): material {}", s.name, m.tag()),
+                        "the nested two-bounce integrator handles Lambertian, black, boundary and virtual segments only",
+                    ))
+                }
+            };
+            let (a, b) = (f2(&s.a), f2(&s.b));
+            let v = sub(b, a);
+            let len = norm(v);
+            segs.push(Seg {
+                a,
+                v,
+                len,
+                n: [-v[1] / len, v[0] / len],
+                kind,
+            });
+        }
+        let mut sources = Vec::new();
+        for (ei, e) in scene.emitters().iter().enumerate() {
+            let energy = exact_to_f64(&e.energy);
+            match &e.shape {
+                EmitterShape::Point { position } => sources.push(Source {
+                    apex: f2(position),
+                    intensity: energy / (2.0 * std::f64::consts::PI),
+                    window: None,
+                }),
+                EmitterShape::Cone { position, from, to } => {
+                    let (ax, ay) = from.to_f64();
+                    let (bx, by) = to.to_f64();
+                    let mut angle = (ax * by - ay * bx).atan2(ax * bx + ay * by);
+                    if angle <= 0.0 {
+                        angle += 2.0 * std::f64::consts::PI;
+                    }
+                    sources.push(Source {
+                        apex: f2(position),
+                        intensity: energy / angle,
+                        window: Some((from.clone(), to.clone())),
+                    })
+                }
+                EmitterShape::Collimated { .. } => omitted.push(format!(
+                    "emitters[{ei}] ({}): a collimated emitter's two-bounce layer is not computed",
+                    e.name
+                )),
+            }
+        }
+        let mut observers = Vec::new();
+        let mut channels = 0;
+        for o in scene.observers() {
+            let pos = f2(o.position());
+            let mut cut_dirs = Vec::new();
+            let meter = match o {
+                Observer::Point(po) => {
+                    for sec in &po.sectors {
+                        cut_dirs.push(f2(&sec.from));
+                        cut_dirs.push(f2(&sec.to));
+                    }
+                    if let Some(n) = &po.normal {
+                        cut_dirs.push(f2(&n.perp()));
+                    }
+                    match (po.definition, &po.normal) {
+                        (Definition::Cosine, Some(n)) => Meter::Cosine { normal: f2(n) },
+                        (Definition::TwoSided, Some(n)) => Meter::TwoSided { normal: f2(n) },
+                        _ => Meter::Fluence,
+                    }
+                }
+                Observer::Camera(c) => {
+                    for edge in 0..=c.pixels {
+                        cut_dirs.push(f2(&c.edge_direction(edge)));
+                    }
+                    cut_dirs.push(f2(&c.look.perp()));
+                    Meter::Cosine {
+                        normal: f2(&c.look),
+                    }
+                }
+            };
+            observers.push(Obs {
+                pos,
+                first_channel: channels,
+                meter,
+                cut_dirs,
+                observer: o.clone(),
+            });
+            channels += o.channels();
+        }
+        let grid = Grid {
+            start: opts.bins.start_f64(),
+            width: opts.bins.width_f64(),
+            count: opts.bins.count(),
+        };
+        let mut m = Model {
+            segs,
+            index,
+            sources,
+            observers,
+            channels,
+            grid,
+            inner_tol: opts.inner_tolerance,
+            chains: Vec::new(),
+        };
+        m.chains = m.make_chains();
+        Ok(m)
+    }
+
+    fn is_diffuse(&self, j: usize) -> bool {
+        matches!(self.segs[j].kind, Kind::Diffuse { .. })
+    }
+
+    /// The ends of every occluder (not virtual) other than those in `skip`.
+    fn occluder_ends(&self, skip: &[usize]) -> Vec<V> {
+        let mut out = Vec::new();
+        for (k, s) in self.segs.iter().enumerate() {
+            if s.kind == Kind::Pass || skip.contains(&k) {
+                continue;
+            }
+            out.push(s.a);
+            out.push(s.end());
+        }
+        out
+    }
+
+    /// Whether the open segment p–q crosses no occluder other than those in `skip`.
+    fn visible(&self, p: V, q: V, skip: &[usize]) -> bool {
+        let d = sub(q, p);
+        self.segs.iter().enumerate().all(|(k, s)| {
+            if s.kind == Kind::Pass || skip.contains(&k) {
+                return true;
+            }
+            let b = s.end();
+            let o1 = cross(d, sub(s.a, p));
+            let o2 = cross(d, sub(b, p));
+            let o3 = cross(s.v, sub(p, s.a));
+            let o4 = cross(s.v, sub(q, s.a));
+            !(o1 * o2 < 0.0 && o3 * o4 < 0.0)
+        })
+    }
+
+    /// The parameter on segment j where the line p + t·d (t > 0 when `ray`) meets it.
+    fn hit_param(&self, j: usize, p: V, d: V, ray: bool) -> Option<f64> {
+        let s = &self.segs[j];
+        let den = cross(s.v, d);
+        if den == 0.0 {
+            return None;
+        }
+        // p + t·d = s.a + u·v: t = (s.a − p) × v / (d × v), u = (p − s.a) × d / (v × d).
+        let t = cross(sub(s.a, p), s.v) / cross(d, s.v);
+        if ray && t <= 0.0 {
+            return None;
+        }
+        let u = cross(sub(p, s.a), d) / den;
+        u.is_finite().then_some(u)
+    }
+
+    fn make_chains(&self) -> Vec<Chain> {
+        let mut chains = Vec::new();
+        for (si, src) in self.sources.iter().enumerate() {
+            for a in 0..self.segs.len() {
+                if !self.is_diffuse(a) {
+                    continue;
+                }
+                let Some(side_in) = self.segs[a].side(src.apex) else {
+                    continue;
+                };
+                for b in 0..self.segs.len() {
+                    if b == a || !self.is_diffuse(b) {
+                        continue;
+                    }
+                    for (oi, o) in self.observers.iter().enumerate() {
+                        if self.segs[b].side(o.pos).is_none() {
+                            continue;
+                        }
+                        let mut cuts = vec![0.0, 1.0];
+                        let mut points = vec![self.segs[b].a, self.segs[b].end()];
+                        let push = |s: f64, cuts: &mut Vec<f64>| {
+                            if s > 0.0 && s < 1.0 {
+                                cuts.push(s);
+                            }
+                        };
+                        for q in self.occluder_ends(&[b]) {
+                            if let Some(s) = self.hit_param(b, o.pos, sub(q, o.pos), true) {
+                                if s > 0.0 && s < 1.0 {
+                                    points.push(self.segs[b].at(s));
+                                }
+                                push(s, &mut cuts);
+                            }
+                        }
+                        for (k, sk) in self.segs.iter().enumerate() {
+                            if k != b && sk.kind != Kind::Pass {
+                                if let Some(s) = self.hit_param(b, sk.a, sk.v, false) {
+                                    push(s, &mut cuts);
+                                }
+                            }
+                        }
+                        // A's line (the exit side of A changes there).
+                        if let Some(s) = self.hit_param(b, self.segs[a].a, self.segs[a].v, false)
+                        {
+                            push(s, &mut cuts);
+                        }
+                        for &d in &o.cut_dirs {
+                            if let Some(s) = self.hit_param(b, o.pos, d, false) {
+                                push(s, &mut cuts);
+                            }
+                        }
+                        cuts.sort_by(f64::total_cmp);
+                        cuts.dedup();
+                        chains.push(Chain {
+                            src: si,
+                            a,
+                            b,
+                            obs: oi,
+                            side_in,
+                            fixed_cuts: cuts,
+                            fixed_points: points,
+                        });
+                    }
+                }
+            }
+        }
+        chains
+    }
+
+    /// The outer pieces of chain `ci`: A cut where the light from e is cut, each lit piece
+    /// split further at the breakpoints of the inner masses (module docs).
+    fn pieces(&self, ci: usize) -> Vec<OuterPiece> {
+        let ch = &self.chains[ci];
+        let src = &self.sources[ch.src];
+        let e = src.apex;
+        let mut cuts = vec![0.0, 1.0];
+        let push = |s: f64, cuts: &mut Vec<f64>| {
+            if s > 0.0 && s < 1.0 {
+                cuts.push(s);
+            }
+        };
+        for q in self.occluder_ends(&[ch.a]) {
+            if let Some(s) = self.hit_param(ch.a, e, sub(q, e), true) {
+                push(s, &mut cuts);
+            }
+        }
+        for (k, sk) in self.segs.iter().enumerate() {
+            if k != ch.a && sk.kind != Kind::Pass {
+                if let Some(s) = self.hit_param(ch.a, sk.a, sk.v, false) {
+                    push(s, &mut cuts);
+                }
+            }
+        }
+        if let Some((from, to)) = &src.window {
+            for d in [from, to] {
+                if let Some(s) = self.hit_param(ch.a, e, f2(d), true) {
+                    push(s, &mut cuts);
+                }
+            }
+        }
+        cuts.sort_by(f64::total_cmp);
+        cuts.dedup();
+        let a_seg = &self.segs[ch.a];
+        // Breakpoints independent of time.
+        let mut hints = Vec::new();
+        let occ = self.occluder_ends(&[ch.a, ch.b]);
+        let mut ps = vec![self.segs[ch.b].a, self.segs[ch.b].end()];
+        ps.extend(occ.iter().copied());
+        for p in &ps {
+            for q in &occ {
+                let d = sub(*q, *p);
+                if norm(d) > 0.0 {
+                    if let Some(s) = self.hit_param(ch.a, *p, d, false) {
+                        hints.push(s);
+                    }
+                }
+            }
+        }
+        if let Some(s) = self.hit_param(ch.a, self.segs[ch.b].a, self.segs[ch.b].v, false) {
+            hints.push(s);
+        }
+        let mut out = Vec::new();
+        for w in cuts.windows(2) {
+            let (u0, u1) = (w[0], w[1]);
+            if u1 <= u0 {
+                continue;
+            }
+            let am = a_seg.at(0.5 * (u0 + u1));
+            if !self.visible(e, am, &[ch.a]) || !src.inside(sub(am, e)) {
+                continue;
+            }
+            let mut bps = vec![u0, u1];
+            bps.extend(hints.iter().copied().filter(|&s| s > u0 && s < u1));
+            self.time_breakpoints(ch, u0, u1, &mut bps);
+            bps.sort_by(f64::total_cmp);
+            bps.dedup();
+            for p in bps.windows(2) {
+                if p[1] > p[0] + 4.0 * f64::EPSILON * p[1].abs().max(1e-300) {
+                    out.push(OuterPiece {
+                        chain: ci,
+                        u0: p[0],
+                        u1: p[1],
+                    });
+                }
+            }
+        }
+        out
+    }
+
+    /// The u in (u0, u1) where the earliest path through a(u), or the path through one of
+    /// B's fixed points, crosses a bin edge (convex functions of u: at most two roots each).
+    fn time_breakpoints(&self, ch: &Chain, u0: f64, u1: f64, out: &mut Vec<f64>) {
+        let (a_seg, b_seg) = (&self.segs[ch.a], &self.segs[ch.b]);
+        let e = self.sources[ch.src].apex;
+        let o = self.observers[ch.obs].pos;
+        let n = self.index;
+        let earliest = |u: f64| {
+            let a = a_seg.at(u);
+            let s = fermat(|s| inner_slope(b_seg, a, o, s), 0.0, 1.0);
+            n * (norm(sub(a, e)) + inner_path(b_seg, a, o, s))
+        };
+        convex_roots(&earliest, u0, u1, self.grid, out);
+        for &q in &ch.fixed_points {
+            let through = |u: f64| {
+                let a = a_seg.at(u);
+                n * (norm(sub(a, e)) + norm(sub(q, a)) + norm(sub(o, q)))
+            };
+            convex_roots(&through, u0, u1, self.grid, out);
+        }
+    }
+
+    /// The inner integral at a(u) of chain `ci`: entries (channel·bins + bin, value, error)
+    /// per unit u, appended to `out`.
+    fn inner(
+        &self,
+        ci: usize,
+        u: f64,
+        out: &mut Vec<(u32, f64, f64)>,
+    ) -> Result<(), DiffuseError> {
+        let ch = &self.chains[ci];
+        let (a_seg, b_seg) = (&self.segs[ch.a], &self.segs[ch.b]);
+        let src = &self.sources[ch.src];
+        let obs = &self.observers[ch.obs];
+        let a = a_seg.at(u);
+        let ea = sub(a, src.apex);
+        let re = norm(ea);
+        let irradiance = src.intensity * dot(a_seg.n, ea).abs() / (re * re);
+        if irradiance == 0.0 || !irradiance.is_finite() {
+            return Ok(());
+        }
+        let (Some(sb), Some(so)) = (b_seg.side(a), b_seg.side(obs.pos)) else {
+            return Ok(());
+        };
+        let kb = b_seg.coefficient(sb, so);
+        if kb == 0.0 {
+            return Ok(());
+        }
+        let mut cuts = ch.fixed_cuts.clone();
+        for q in self.occluder_ends(&[ch.a, ch.b]) {
+            if let Some(s) = self.hit_param(ch.b, a, sub(q, a), true) {
+                if s > 0.0 && s < 1.0 {
+                    cuts.push(s);
+                }
+            }
+        }
+        cuts.sort_by(f64::total_cmp);
+        cuts.dedup();
+        let n = self.index;
+        let te = n * re;
+        let pre = irradiance * a_seg.len * 0.25 * kb * b_seg.len;
+        let g = |s: f64| -> f64 {
+            let b = b_seg.at(s);
+            let dab = sub(b, a);
+            let r = norm(dab);
+            let dob = sub(b, obs.pos);
+            let ro = norm(dob);
+            let ca = dot(a_seg.n, dab).abs() / r;
+            let cb = dot(b_seg.n, dab).abs() / r;
+            let co = dot(b_seg.n, dob).abs() / ro;
+            ca * cb / r * co * obs.meter.weight(dob[0], dob[1]) / ro
+        };
+        let path = |s: f64| te + n * inner_path(b_seg, a, obs.pos, s);
+        let slope = |s: f64| inner_slope(b_seg, a, obs.pos, s);
+        let grid = self.grid;
+        for w in cuts.windows(2) {
+            let (s0, s1) = (w[0], w[1]);
+            if s1 <= s0 {
+                continue;
+            }
+            let bm = b_seg.at(0.5 * (s0 + s1));
+            let Some(out_side) = a_seg.side(bm) else {
+                continue;
+            };
+            let ka = a_seg.coefficient(ch.side_in, out_side);
+            if ka == 0.0 {
+                continue;
+            }
+            if !self.visible(a, bm, &[ch.a, ch.b]) || !self.visible(obs.pos, bm, &[ch.b]) {
+                continue;
+            }
+            let Some((channel, factor)) = obs.classify(sub(bm, obs.pos)) else {
+                continue;
+            };
+            let coef = pre * ka * factor;
+            let m = fermat(slope, s0, s1);
+            for (p0, p1) in [(s0, m), (m, s1)] {
+                if p1 <= p0 {
+                    continue;
+                }
+                let (l0, l1) = (path(p0), path(p1));
+                let (lo, hi) = (l0.min(l1), l0.max(l1));
+                if hi <= grid.start || lo >= grid.end() {
+                    continue;
+                }
+                // The bin edges strictly inside (lo, hi), as parameters in increasing s.
+                let k0 = ((lo - grid.start) / grid.width).floor().max(-1.0) as i64 + 1;
+                let k1 = (((hi - grid.start) / grid.width).ceil() as i64 - 1).min(grid.count as i64);
+                let mut ss = vec![p0];
+                let mut edges: Vec<f64> = (k0.max(0)..=k1)
+                    .map(|k| grid.edge(k as usize))
+                    .filter(|&t| t > lo && t < hi)
+                    .collect();
+                if l1 < l0 {
+                    edges.reverse();
+                }
+                for t in edges {
+                    ss.push(root(&path, &slope, p0, p1, l0, l1, t));
+                }
+                ss.push(p1);
+                for q in ss.windows(2) {
+                    let (sa, sb) = (q[0], q[1]);
+                    if sb <= sa {
+                        continue;
+                    }
+                    let tm = path(0.5 * (sa + sb));
+                    let bin = ((tm - grid.start) / grid.width).floor();
+                    if !(bin >= 0.0 && bin < grid.count as f64) {
+                        continue;
+                    }
+                    let i = Quadrature::new(f64::MIN_POSITIVE, self.inner_tol)
+                        .map_err(|e| unsupported("nested inner quadrature".into(), &e.to_string()))?
+                        .with_max_panels(200)
+                        .integrate(g, sa, sb)
+                        .map_err(|e| {
+                            unsupported("nested inner quadrature".into(), &e.to_string())
+                        })?;
+                    let idx = (channel * grid.count + bin as usize) as u32;
+                    out.push((idx, coef * i.value, coef.abs() * i.abs_error));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The 15-point Kronrod / 7-point Gauss pair on v ∈ [v0, v1] of a piece.
+    fn evaluate(&self, pieces: &[OuterPiece], piece: usize, v0: f64, v1: f64) -> Result<Interval, DiffuseError> {
+        let p = &pieces[piece];
+        let du = p.u1 - p.u0;
+        let c = 0.5 * (v0 + v1);
+        let h = 0.5 * (v1 - v0);
+        // (index, K value, G value, inner error)
+        let mut acc: Vec<(u32, f64, f64, f64)> = Vec::new();
+        let mut buf = Vec::new();
+        for j in 0..15 {
+            let (x, wk, wg) = if j < 7 {
+                (-XGK[j], WGK[j], if j % 2 == 1 { WG[j / 2] } else { 0.0 })
+            } else if j == 7 {
+                (0.0, WGK[7], WG[3])
+            } else {
+                let k = 14 - j;
+                (XGK[k], WGK[k], if k % 2 == 1 { WG[k / 2] } else { 0.0 })
+            };
+            let v = c + h * x;
+            let u = p.u0 + du * v * v * (3.0 - 2.0 * v);
+            let jac = h * du * 6.0 * v * (1.0 - v);
+            buf.clear();
+            self.inner(p.chain, u, &mut buf)?;
+            for &(idx, val, err) in &buf {
+                acc.push((idx, wk * jac * val, wg * jac * val, wk * jac.abs() * err));
+            }
+        }
+        acc.sort_by_key(|x| x.0);
+        let mut entries: Vec<(u32, f64, f64)> = Vec::new();
+        let mut cur: Option<(u32, f64, f64, f64)> = None;
+        let flush = |c: (u32, f64, f64, f64), entries: &mut Vec<(u32, f64, f64)>| {
+            entries.push((c.0, c.1, (c.1 - c.2).abs() + c.3));
+        };
+        for x in acc {
+            cur = match cur {
+                Some(c) if c.0 == x.0 => Some((c.0, c.1 + x.1, c.2 + x.2, c.3 + x.3)),
+                Some(c) => {
+                    flush(c, &mut entries);
+                    Some(x)
+                }
+                None => Some(x),
+            };
+        }
+        if let Some(c) = cur {
+            flush(c, &mut entries);
+        }
+        let err = entries.iter().map(|e| e.2).sum();
+        let norm = entries.iter().map(|e| e.1.abs()).sum();
+        Ok(Interval {
+            piece,
+            v0,
+            v1,
+            entries,
+            err,
+            norm,
+        })
+    }
+}
+
+/// |a − b(s)| + |b(s) − o| along segment `b`.
+fn inner_path(b: &Seg, a: V, o: V, s: f64) -> f64 {
+    let x = b.at(s);
+    norm(sub(x, a)) + norm(sub(x, o))
+}
+
+/// d/ds of [`inner_path`].
+fn inner_slope(b: &Seg, a: V, o: V, s: f64) -> f64 {
+    let x = b.at(s);
+    let (da, dob) = (sub(x, a), sub(x, o));
+    dot(da, b.v) / norm(da) + dot(dob, b.v) / norm(dob)
+}
+
+/// The minimiser on [lo, hi] of a convex function with derivative `slope`, by bisection on
+/// the sign of the derivative.
+fn fermat(slope: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
+    if !(slope(lo) < 0.0) {
+        return lo;
+    }
+    if !(slope(hi) > 0.0) {
+        return hi;
+    }
+    let (mut a, mut b) = (lo, hi);
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        if m <= a || m >= b {
+            break;
+        }
+        if slope(m) < 0.0 {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// The s in [s0, s1] with path(s) = t on a monotone part (path from l0 to l1), by
+/// safeguarded Newton (the bracket always holds the root).
+fn root(
+    path: &impl Fn(f64) -> f64,
+    slope: &impl Fn(f64) -> f64,
+    s0: f64,
+    s1: f64,
+    l0: f64,
+    l1: f64,
+    t: f64,
+) -> f64 {
+    let up = l1 >= l0;
+    let sign = if up { 1.0 } else { -1.0 };
+    let (mut a, mut b) = (s0, s1);
+    let mut s = a + (b - a) * (t - l0) / (l1 - l0);
+    if !(s > a && s < b) {
+        s = 0.5 * (a + b);
+    }
+    for _ in 0..100 {
+        let f = sign * (path(s) - t);
+        if f == 0.0 {
+            return s;
+        }
+        if f < 0.0 {
+            a = s;
+        } else {
+            b = s;
+        }
+        let d = sign * slope(s);
+        let mut next = if d > 0.0 { s - f / d } else { f64::NAN };
+        if !(next > a && next < b) {
+            next = 0.5 * (a + b);
+        }
+        if next <= a || next >= b || (b - a) <= 2.0 * f64::EPSILON * s.abs().max(1.0) {
+            return 0.5 * (a + b);
+        }
+        s = next;
+    }
+    0.5 * (a + b)
+}
+
+/// The roots in (u0, u1) of f(u) = (every bin edge) for a convex f, pushed to `out`.
+fn convex_roots(f: &impl Fn(f64) -> f64, u0: f64, u1: f64, grid: Grid, out: &mut Vec<f64>) {
+    // The minimum by golden-section search (f convex).
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (u0, u1);
+    let mut x1 = b - g * (b - a);
+    let mut x2 = a + g * (b - a);
+    let (mut f1, mut f2v) = (f(x1), f(x2));
+    for _ in 0..80 {
+        if f1 <= f2v {
+            b = x2;
+            x2 = x1;
+            f2v = f1;
+            x1 = b - g * (b - a);
+            f1 = f(x1);
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2v;
+            x2 = a + g * (b - a);
+            f2v = f(x2);
+        }
+        if b - a <= 4.0 * f64::EPSILON * b.abs().max(1e-300) {
+            break;
+        }
+    }
+    let um = 0.5 * (a + b);
+    let fm = f(um);
+    for (lo, hi) in [(u0, um), (um, u1)] {
+        if hi <= lo {
+            continue;
+        }
+        let (fl, fh) = (f(lo), f(hi));
+        let (tmin, tmax) = (fl.min(fh), fl.max(fh));
+        let tmin = tmin.max(fm);
+        let k0 = (((tmin - grid.start) / grid.width).floor() as i64 + 1).max(0);
+        let k1 = (((tmax - grid.start) / grid.width).ceil() as i64 - 1).min(grid.count as i64);
+        for k in k0..=k1 {
+            let t = grid.edge(k as usize);
+            if !(t > tmin && t < tmax) {
+                continue;
+            }
+            // Bisection on the monotone side.
+            let inc = fh > fl;
+            let (mut x, mut y) = (lo, hi);
+            for _ in 0..100 {
+                let m = 0.5 * (x + y);
+                if m <= x || m >= y {
+                    break;
+                }
+                if (f(m) < t) == inc {
+                    x = m;
+                } else {
+                    y = m;
+                }
+            }
+            out.push(0.5 * (x + y));
+        }
+    }
+}
+
+/// Orders intervals by their L1 error (then by creation, for determinism).
+struct Queued(f64, usize);
+impl PartialEq for Queued {
+    fn eq(&self, o: &Self) -> bool {
+        self.cmp(o) == Ordering::Equal
+    }
+}
+impl Eq for Queued {}
+impl PartialOrd for Queued {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Queued {
+    fn cmp(&self, o: &Self) -> Ordering {
+        self.0.total_cmp(&o.0).then(o.1.cmp(&self.1))
+    }
+}
+
+/// Intervals bisected per round (evaluated in parallel; the result does not depend on the
+/// thread count).
+const BATCH: usize = 32;
+
+/// The two-bounce diffuse layer of `scene` at every observer channel, binned in
+/// [`NestedOptions::bins`], by nested adaptive integration (the [module docs](self)): every
+/// source, every ordered pair of distinct Lambertian segments and every observer.
+///
+/// Errors: bad options (the field, its value and why); specular segments, media that differ
+/// or absorb.
+///
+/// # Example
+/// Two facing walls x = ±1 of albedo 1/2, the source and a fluence eye at the origin: no
+/// two-bounce path is shorter than 4 (out to one wall, across, back), and layer 2 begins
+/// there.
+/// ```
+/// use tprf::plane::*;
+/// use tprf::plane::diffuse::{two_bounce_layer, NestedOptions, NestedStop};
+/// let half = tprf::scalar::ratio(1, 2);
+/// let scene = SceneSpec::new("walls")
+///     .segment(SegmentSpec::new("l", Point::new_i(-1, 4), Point::new_i(-1, -4), Material::lambertian(half.clone())))
+///     .segment(SegmentSpec::new("r", Point::new_i(1, -4), Point::new_i(1, 4), Material::lambertian(half)))
+///     .emitter(Emitter::point("e", Point::new_i(0, 0)))
+///     .observer(Observer::Point(PointObserver::fluence("o", Point::new_i(0, 0))))
+///     .build().unwrap();
+/// let bins = tprf::sensor::Bins::from_f64(0.0, 0.5, 40).unwrap();
+/// let l = two_bounce_layer(&scene, &NestedOptions::new(bins).with_tolerance(1e-3)).unwrap();
+/// assert_eq!(l.stop, NestedStop::Converged);
+/// assert!(l.binned[0][..8].iter().all(|&m| m == 0.0)); // [0, 4): nothing
+/// assert!(l.binned[0][8] > 0.0 && l.error <= 1e-3 * l.norm());
+/// ```
+pub fn two_bounce_layer(scene: &Scene, opts: &NestedOptions) -> Result<NestedLayer, DiffuseError> {
+    opts.check()?;
+    let mut omitted = Vec::new();
+    let model = Model::new(scene, opts, &mut omitted)?;
+    let pieces: Vec<OuterPiece> = (0..model.chains.len())
+        .into_par_iter()
+        .flat_map_iter(|ci| model.pieces(ci))
+        .collect();
+    let mut intervals: Vec<Interval> = pieces
+        .par_iter()
+        .enumerate()
+        .map(|(i, _)| model.evaluate(&pieces, i, 0.0, 1.0))
+        .collect::<Result<_, _>>()?;
+    let mut evaluations = 15 * intervals.len();
+    let mut heap = BinaryHeap::new();
+    let mut done: Vec<Interval> = Vec::new();
+    let (mut total_err, mut total_norm) = (0.0, 0.0);
+    for (i, iv) in intervals.iter().enumerate() {
+        total_err += iv.err;
+        total_norm += iv.norm;
+        heap.push(Queued(iv.err, i));
+    }
+    let mut slots: Vec<Option<Interval>> = intervals.drain(..).map(Some).collect();
+    let mut subdivisions = 0;
+    let stop = loop {
+        if total_err <= opts.tolerance * total_norm {
+            break NestedStop::Converged;
+        }
+        if subdivisions >= opts.max_subdivisions {
+            break NestedStop::SubdivisionLimit;
+        }
+        let mut batch = Vec::new();
+        while batch.len() < BATCH && subdivisions + batch.len() < opts.max_subdivisions {
+            let Some(Queued(_, i)) = heap.pop() else {
+                break;
+            };
+            let iv = slots[i].take().expect("queued intervals are in their slot");
+            let mid = 0.5 * (iv.v0 + iv.v1);
+            if !(mid > iv.v0 && mid < iv.v1) {
+                done.push(iv);
+                continue;
+            }
+            batch.push(iv);
+        }
+        if batch.is_empty() {
+            break NestedStop::Unsplittable;
+        }
+        let children: Vec<(Interval, Interval)> = batch
+            .par_iter()
+            .map(|iv| {
+                let mid = 0.5 * (iv.v0 + iv.v1);
+                Ok((
+                    model.evaluate(&pieces, iv.piece, iv.v0, mid)?,
+                    model.evaluate(&pieces, iv.piece, mid, iv.v1)?,
+                ))
+            })
+            .collect::<Result<_, DiffuseError>>()?;
+        for (iv, (l, r)) in batch.into_iter().zip(children) {
+            subdivisions += 1;
+            evaluations += 30;
+            total_err += l.err + r.err - iv.err;
+            total_norm += l.norm + r.norm - iv.norm;
+            for c in [l, r] {
+                heap.push(Queued(c.err, slots.len()));
+                slots.push(Some(c));
+            }
+        }
+    };
+    let nb = model.grid.count;
+    let mut binned = vec![vec![0.0; nb]; model.channels];
+    let mut bin_error = vec![vec![0.0; nb]; model.channels];
+    for iv in slots.iter().flatten().chain(&done) {
+        for &(idx, v, e) in &iv.entries {
+            let (c, b) = (idx as usize / nb, idx as usize % nb);
+            binned[c][b] += v;
+            bin_error[c][b] += e;
+        }
+    }
+    let error = bin_error.iter().flatten().sum();
+    let channels = scene
+        .observers()
+        .iter()
+        .enumerate()
+        .flat_map(|(k, o)| {
+            let name = if o.name().is_empty() {
+                format!("o{k}")
+            } else {
+                o.name().to_string()
+            };
+            let camera = matches!(o, Observer::Camera(_));
+            (0..o.channels()).map(move |p| (name.clone(), camera.then_some(p)))
+        })
+        .collect();
+    Ok(NestedLayer {
+        channels,
+        binned,
+        bin_error,
+        error,
+        stop,
+        pieces: pieces.len(),
+        subdivisions,
+        evaluations,
+        omitted,
+    })
+}
