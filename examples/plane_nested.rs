@@ -6,13 +6,15 @@
 //! centre, a fluence eye at (1, 0), 160 bins of 1/4 up to t = 40.
 //!
 //! It prints, and writes to `OUT/nested.txt`:
-//! - the nested layer at a sequence of tolerances: wall time, the stated (estimated) relative
-//!   L1 error, and the actual L1 error against the tightest run (the reference);
+//! - the nested layer with its time breakpoints (tolerance 10⁻³, and 10⁻⁶: the reference),
+//!   and without them (adaptive bisection alone) at a sequence of tolerances: wall time, the
+//!   stated (estimated) relative L1 error, and the actual L1 error against the reference;
 //! - the panel model's levels: wall time, its stated error, and its L1 error against the
 //!   nested reference;
 //! - the Monte Carlo: wall time, its L1 distance to the reference and its expected L1 noise
 //!   Σσ·√(2/π), and the time it would need for a given noise (noise ∝ 1/√paths);
-//! - a benchmark table: the time each method needs to reach 1 % and 0.1 % relative L1 error.
+//! - a benchmark table: the time each method needs to reach 1 %, 0.1 % and 0.01 % relative L1
+//!   error.
 //!
 //! Plots: `OUT/layer2.png` (the three layers), `OUT/cost.png` (error against wall time,
 //! log–log).
@@ -93,52 +95,63 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let bins = Bins::from_f64(0.0, width, 160)?;
     let mut text = String::new();
 
-    // The nested layer at a sequence of tolerances; the tightest is the reference.
-    let tols = [3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 1e-5, 1e-6];
+    // The nested layer: with its time breakpoints (the default) at tolerance 10⁻³ and at
+    // 10⁻⁶ (the reference), and without them (adaptive bisection alone) at a sequence of
+    // tolerances, for the cost curve.
     let mut runs = Vec::new();
-    for &tol in &tols {
+    let mut configs = vec![(true, 1e-3), (true, 1e-6)];
+    for tol in [1e-1, 3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4] {
+        configs.push((false, tol));
+    }
+    for &(bp, tol) in &configs {
         let t = Instant::now();
         let l = two_bounce_layer(
             &scene,
             &NestedOptions::new(bins.clone())
                 .with_tolerance(tol)
+                .with_time_breakpoints(bp)
                 .with_max_subdivisions(400_000),
         )?;
-        runs.push((tol, t.elapsed().as_secs_f64(), l));
+        runs.push((bp, tol, t.elapsed().as_secs_f64(), l));
     }
-    let reference = runs.last().expect("runs").2.clone();
+    let reference = runs[1].3.clone();
     let r = &reference.binned[0];
     let norm: f64 = r.iter().map(|x| x.abs()).sum();
     writeln!(
         text,
-        "seed 2D world, layer 2: reference = nested at tolerance {:.0e} (L1 norm {norm:.6e}, stated relative error {:.2e}, stop {})",
-        tols[tols.len() - 1],
+        "seed 2D world, layer 2: reference = nested with time breakpoints at tolerance 1e-6 (L1 norm {norm:.6e}, stated relative error {:.2e}, stop {})",
         reference.error / norm,
         reference.stop.name()
     )?;
     writeln!(text, "\nnested adaptive integration")?;
     writeln!(
         text,
-        "  tolerance  pieces  subdiv  inner evals  secs     stated rel L1  actual rel L1 (vs reference)"
+        "  time bps  tolerance  pieces  subdiv  inner evals  secs     stated rel L1  actual rel L1 (vs reference)  stop"
     )?;
-    let mut nested_pts = Vec::new();
-    for (tol, secs, l) in &runs {
+    let (mut nested_pts, mut adaptive_pts) = (Vec::new(), Vec::new());
+    for (i, (bp, tol, secs, l)) in runs.iter().enumerate() {
         let actual = l1(&l.binned[0], r) / norm;
         writeln!(
             text,
-            "  {tol:9.0e}  {:6}  {:6}  {:11}  {secs:7.3}  {:13.3e}  {}",
+            "  {:8}  {tol:9.0e}  {:6}  {:6}  {:11}  {secs:7.3}  {:13.3e}  {:>28}  {}",
+            if *bp { "yes" } else { "no" },
             l.pieces,
             l.subdivisions,
             l.evaluations,
             l.error / l.norm(),
-            if std::ptr::eq(l, &runs.last().expect("runs").2) {
+            if i == 1 {
                 "(reference)".to_string()
             } else {
                 format!("{actual:.3e}")
-            }
+            },
+            l.stop.name()
         )?;
-        if actual > 0.0 {
-            nested_pts.push((*secs, actual));
+        if i == 0 {
+            // Its actual error against a reference of the same pieces says little: use the
+            // stated estimate.
+            nested_pts.push((*secs, l.error / l.norm()));
+        } else if !bp && actual > 0.0 {
+            adaptive_pts.push((*secs, actual));
         }
     }
 
@@ -219,17 +232,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     writeln!(
         text,
-        "  target   nested (s)  panels (s)  Monte Carlo (s)  MC / nested  panels / nested"
+        "  target   nested (s, stated)  nested, no time bps (s)  panels (s)  Monte Carlo (s)  MC / nested  panels / nested"
     )?;
-    for target in [1e-2, 1e-3] {
-        let tn = time_for(&nested_pts, target);
+    let f = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.3}"));
+    for target in [1e-2, 1e-3, 1e-4] {
+        // With its breakpoints the first pass is already below every target here (by its
+        // stated error).
+        let tn = nested_pts
+            .first()
+            .and_then(|&(t, e)| (e <= target).then_some(t));
+        let ta = time_for(&adaptive_pts, target);
         let tp = time_for(&panel_pts, target);
         let tm = mc_time(target);
-        let f = |x: Option<f64>| x.map_or("n/a".to_string(), |v| format!("{v:.3}"));
         writeln!(
             text,
-            "  {target:6.0e}  {:>10}  {:>10}  {tm:15.1}  {:>11}  {:>15}",
+            "  {target:6.0e}  {:>18}  {:>23}  {:>10}  {tm:15.1}  {:>11}  {:>15}",
             f(tn),
+            f(ta),
             f(tp),
             tn.map_or("n/a".to_string(), |v| format!("{:.0}", tm / v)),
             match (tn, tp) {
@@ -254,15 +273,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "t (optical path length)",
         "energy per unit time",
         &[
-            Series::line("nested integration", centres(r)),
             Series::line(
-                &format!("panels ({} panels)", d.levels.last().map_or(0, |l| l.panels)),
+                &format!(
+                    "panels ({} panels)",
+                    d.levels.last().map_or(0, |l| l.panels)
+                ),
                 centres(panel),
             ),
             Series::points(
                 &format!("Monte Carlo ({paths} paths)"),
                 centres(&c.layers[2]),
             ),
+            Series::line("nested integration", centres(r)),
         ],
         false,
         true,
@@ -273,7 +295,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "wall time (s)",
         "relative L1 error",
         &[
-            Series::line("nested integration", nested_pts),
+            Series::points("nested, time breakpoints (stated error)", nested_pts),
+            Series::line("nested, adaptive bisection only", adaptive_pts),
             Series::line("panel radiosity (cumulative levels)", panel_pts),
             Series::line("Monte Carlo (expected noise)", mc_pts),
         ],

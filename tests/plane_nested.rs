@@ -56,8 +56,11 @@ fn seed_world_agrees_with_the_panel_layer_2() {
     // within the sum of the two stated errors.
     let scene = walls(2, 20, Point::new_i(0, 0), Point::new_i(1, 0), vec![]);
     let bins = Bins::from_f64(0.0, 0.5, 80).unwrap();
-    let n = two_bounce_layer(&scene, &NestedOptions::new(bins.clone()).with_tolerance(1e-5))
-        .unwrap();
+    let n = two_bounce_layer(
+        &scene,
+        &NestedOptions::new(bins.clone()).with_tolerance(1e-5),
+    )
+    .unwrap();
     assert_eq!(n.stop, NestedStop::Converged);
     assert!(n.error <= 1e-5 * n.norm());
     let d = diffuse_layers(
@@ -129,8 +132,11 @@ fn partially_occluded_scene_agrees_with_monte_carlo() {
     ];
     let scene = walls(2, 10, Point::new_i(0, 0), Point::new_i(1, 0), occ);
     let bins = Bins::from_f64(0.0, 0.5, 60).unwrap();
-    let n = two_bounce_layer(&scene, &NestedOptions::new(bins.clone()).with_tolerance(1e-4))
-        .unwrap();
+    let n = two_bounce_layer(
+        &scene,
+        &NestedOptions::new(bins.clone()).with_tolerance(1e-4),
+    )
+    .unwrap();
     assert_eq!(n.stop, NestedStop::Converged);
     let mc = trace(
         &scene,
@@ -165,7 +171,11 @@ fn partially_occluded_scene_agrees_with_monte_carlo() {
     let open = walls(2, 10, Point::new_i(0, 0), Point::new_i(1, 0), vec![]);
     let o = two_bounce_layer(&open, &NestedOptions::new(bins).with_tolerance(1e-3)).unwrap();
     let mc_total: f64 = c.layers[2].iter().sum();
-    let mc_se = c.layer_std_error[2].iter().map(|s| s * s).sum::<f64>().sqrt();
+    let mc_se = c.layer_std_error[2]
+        .iter()
+        .map(|s| s * s)
+        .sum::<f64>()
+        .sqrt();
     assert!((o.norm() - mc_total).abs() > 20.0 * mc_se);
     assert!((n.norm() - mc_total).abs() <= 4.0 * mc_se + n.error);
 }
@@ -246,8 +256,11 @@ fn reciprocity_swapping_emitter_and_meter() {
 fn bad_options_and_scenes_are_errors() {
     let scene = walls(2, 20, Point::new_i(0, 0), Point::new_i(1, 0), vec![]);
     let bins = Bins::from_f64(0.0, 0.5, 80).unwrap();
-    let e = two_bounce_layer(&scene, &NestedOptions::new(bins.clone()).with_tolerance(0.0))
-        .unwrap_err();
+    let e = two_bounce_layer(
+        &scene,
+        &NestedOptions::new(bins.clone()).with_tolerance(0.0),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("tolerance = 0"), "{e}");
     let e = two_bounce_layer(
         &scene,

@@ -1,88 +1,19 @@
-//! The two-bounce diffuse layer by **nested adaptive integration** over the two segments'
-//! parameters: a second deterministic method for layer 2, independent of the panel
-//! radiosity of [`super::multi`] (no panels, no time grid).
-//!
-//! # The integral (REFERENCE §5)
-//!
-//! A point or cone emitter e of intensity I (per radian), Lambertian segments A (point a(u),
-//! u ∈ [0, 1]) and B (point b(s)), A ≠ B, and an observer o with weighting W(ω) (its
-//! [`Meter`], sectors or camera pixel). Light leaves e at t = 0 and reaches o by way of a
-//! and b after the optical path length L = n(|e − a| + |a − b| + |b − o|). In flatland the
-//! irradiance at a is E(a) = I cos θe / |e − a|, the radiance leaving A is (k_A/2)·E(a) (BRDF
-//! ρ/2, or τ/2 through a diffuse transmitter), the irradiance it brings to b is
-//! (k_A/2)E(a)·cos θa cos θb/|a − b| per unit length of A, and b seen from o reads like the
-//! single bounce. The two-bounce reading is
-//!
-//! R₂ = ∫_A ∫_B (k_A/2) E(a) · cos θa cos θb / |a − b| · (k_B/2) · cos θb′ · W(b − o) · O / |b − o| db da
-//!
-//! with visibility on every leg, and its mass in the time bin [t₀, t₁) is the same integral
-//! over the (a, b) with L ∈ [t₀, t₁).
-//!
-//! # The inner integral: an exact single bounce from a
-//!
-//! For fixed a, the integral over b is a single-bounce response from a "source" at a whose
-//! intensity is the Lambertian profile (k_A/2)E(a)·cos θa, delayed by n|e − a|. It is binned
-//! exactly as in [`super::SingleBounce`]: B is cut at the visibility cuts (lines from a and
-//! from o through every occluder's ends, lines of segments crossing B, A's line, the
-//! observer's sector, pixel and horizon directions), each sub-interval classified at its
-//! midpoint (visible from a and from o, on A's exit side, inside the observer's window); each
-//! visible piece is split at its Fermat point (|a − b| + |b − o| is convex along B) into
-//! monotone parts; on each part the bin edges' roots (safeguarded Newton) bound the
-//! sub-intervals of each bin; each sub-interval is integrated by adaptive Gauss–Kronrod
-//! ([`crate::numerics::quadrature`], relative tolerance [`NestedOptions::inner_tolerance`]),
-//! where the integrand is smooth. So the 1/√ onset in t is never sampled.
-//!
-//! # The outer integral: adaptive Gauss–Kronrod over a, all bins at once
-//!
-//! The outer integrand is the vector of the inner bin masses (every channel and bin). A is
-//! cut into pieces:
-//!
-//! - **exact cuts** where the light from e is cut: shadow lines from e through every occluder's
-//!   ends, lines of segments crossing A, the cone's edges; each piece is classified once at
-//!   its midpoint (visible from e, inside the cone);
-//! - **breakpoints** where the inner bin masses stop being smooth in u: lines through pairs of
-//!   points among B's ends and the occluders' ends (a piece of B appears or vanishes), B's line,
-//!   and the **time breakpoints**: for every bin edge T, the u where the earliest path through
-//!   a(u), M(u) = n(|e − a| + min_b(|a − b| + |b − o|)), equals T (there a bin's mass has a
-//!   √ onset in u) and where the path through a fixed point q of B (its ends, the cuts from o)
-//!   equals T (a kink). M and the paths through q are convex in u (sums of norms of affine
-//!   maps, minimised over a convex set), so each T has at most two roots, found by bisection
-//!   around the minimum.
-//!
-//! Each piece [u₀, u₁] is mapped to v ∈ [0, 1] by u = u₀ + (u₁ − u₀)(3v² − 2v³), whose
-//! Jacobian 6v(1 − v) vanishes at both ends: a √ onset at a piece's end becomes smooth in v.
-//! The pieces are integrated by the 15-point Kronrod rule with its embedded 7-point Gauss
-//! rule; a piece's error vector is |K15 − G7| per bin plus the inner quadratures' estimates.
-//! The global loop bisects the pieces of largest L1 error (over every bin and channel), a
-//! batch at a time, until the total L1 error is at most [`NestedOptions::tolerance`] times
-//! the layer's L1 norm ([`NestedStop::Converged`]), or [`NestedOptions::max_subdivisions`]
-//! bisections are spent ([`NestedStop::SubdivisionLimit`]).
-//!
-//! **The error is an estimate, not a bound**: |K15 − G7| is the error of the 7-point rule,
-//! so on smooth pieces it exceeds the K15 value's error by far, but a feature a piece's 15
-//! points all miss is not seen. The root finding adds a few ulps of s per cut (negligible).
-//! Visibility is decided in `f64` at the midpoints of the exact cut intervals (no sampling).
-//!
-//! # Scope
-//!
-//! Point and cone emitters (collimated ones are listed in [`NestedLayer::omitted`]);
-//! Lambertian (reflecting and diffusely transmitting), black, boundary and virtual segments in
-//! one medium without absorption (as in [`super::diffuse_layers`]). Specular segments are an
-//! error. Only the two-bounce layer; higher layers are the panel model's.
+//! The nested integrator's model: the scene in `f64` (segments, sources, observers), the
+//! light-path chains e → A → B → o, the outer pieces and their breakpoints, the inner
+//! single-bounce binning over B and the outer Gauss–Kronrod pairs (module docs of
+//! [`super`]).
 
-use super::single::Meter;
-use super::DiffuseError;
+use super::NestedOptions;
 use crate::numerics::quadrature::{Quadrature, WG, WGK, XGK};
+use crate::plane::diffuse::single::Meter;
+use crate::plane::diffuse::DiffuseError;
 use crate::plane::emitter::EmitterShape;
 use crate::plane::geometry::Point;
 use crate::plane::material::Material;
 use crate::plane::observer::{ccw_angle_cmp, Definition, Observer};
 use crate::plane::scene::Scene;
 use crate::scalar::exact_to_f64;
-use crate::sensor::Bins;
-use rayon::prelude::*;
 use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 
 type V = [f64; 2];
 
@@ -101,150 +32,6 @@ fn norm(a: V) -> f64 {
 fn f2(p: &Point) -> V {
     let (x, y) = p.to_f64();
     [x, y]
-}
-
-/// How to compute the nested two-bounce layer.
-///
-/// # Example
-/// ```
-/// use tprf::plane::diffuse::NestedOptions;
-/// let o = NestedOptions::new(tprf::sensor::Bins::from_f64(0.0, 0.5, 80).unwrap())
-///     .with_tolerance(1e-4)
-///     .with_max_subdivisions(5000);
-/// assert_eq!((o.tolerance, o.max_subdivisions), (1e-4, 5000));
-/// ```
-#[derive(Debug, Clone)]
-pub struct NestedOptions {
-    /// The time bins (optical path length): the layer's mass in each.
-    pub bins: Bins,
-    /// The target: total estimated L1 error ≤ tolerance × the layer's L1 norm.
-    pub tolerance: f64,
-    /// The most bisections of outer pieces.
-    pub max_subdivisions: usize,
-    /// The relative tolerance of each inner (over B) quadrature.
-    pub inner_tolerance: f64,
-}
-
-impl NestedOptions {
-    /// Options for `bins`: tolerance 10⁻⁴, 20 000 subdivisions, inner tolerance 10⁻¹⁰.
-    pub fn new(bins: Bins) -> Self {
-        NestedOptions {
-            bins,
-            tolerance: 1e-4,
-            max_subdivisions: 20_000,
-            inner_tolerance: 1e-10,
-        }
-    }
-
-    /// Sets the tolerance (builder style).
-    pub fn with_tolerance(mut self, tol: f64) -> Self {
-        self.tolerance = tol;
-        self
-    }
-
-    /// Sets the subdivision budget (builder style).
-    pub fn with_max_subdivisions(mut self, n: usize) -> Self {
-        self.max_subdivisions = n;
-        self
-    }
-
-    /// Sets the inner tolerance (builder style).
-    pub fn with_inner_tolerance(mut self, tol: f64) -> Self {
-        self.inner_tolerance = tol;
-        self
-    }
-
-    fn check(&self) -> Result<(), DiffuseError> {
-        let bad = |what: &str, value: String, why: &str| {
-            Err(DiffuseError::Unsupported {
-                what: format!("nested options: {what} = {value}"),
-                why: why.into(),
-            })
-        };
-        if !(self.tolerance > 0.0 && self.tolerance.is_finite()) {
-            return bad(
-                "tolerance",
-                self.tolerance.to_string(),
-                "must be positive and finite",
-            );
-        }
-        if !(self.inner_tolerance >= 1e-14 && self.inner_tolerance < 1.0) {
-            return bad(
-                "inner_tolerance",
-                self.inner_tolerance.to_string(),
-                "must be in [1e-14, 1)",
-            );
-        }
-        if self.max_subdivisions > 10_000_000 {
-            return bad(
-                "max_subdivisions",
-                self.max_subdivisions.to_string(),
-                "must be at most 10 000 000",
-            );
-        }
-        if self.bins.count().saturating_mul(4096) > 1 << 31 {
-            return bad(
-                "bins",
-                self.bins.count().to_string(),
-                "too many bins for the nested integrator",
-            );
-        }
-        Ok(())
-    }
-}
-
-/// Why the outer refinement stopped.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum NestedStop {
-    /// The total estimated L1 error met the tolerance.
-    Converged,
-    /// [`NestedOptions::max_subdivisions`] bisections were spent first.
-    SubdivisionLimit,
-    /// Every remaining piece is too narrow to bisect in `f64`.
-    Unsplittable,
-}
-
-impl NestedStop {
-    /// The name in reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            NestedStop::Converged => "converged",
-            NestedStop::SubdivisionLimit => "subdivision_limit",
-            NestedStop::Unsplittable => "unsplittable",
-        }
-    }
-}
-
-/// The two-bounce layer by nested integration ([`two_bounce_layer`]).
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct NestedLayer {
-    /// The channels' names and pixels, in order (as in [`super::DiffuseLayers::channels`]).
-    pub channels: Vec<(String, Option<usize>)>,
-    /// Per channel, the layer's mass in each bin.
-    pub binned: Vec<Vec<f64>>,
-    /// Per channel, the estimated error of each bin (outer |K15 − G7| and the inner
-    /// quadratures' estimates, summed over the pieces).
-    pub bin_error: Vec<Vec<f64>>,
-    /// Σ of `bin_error`: the estimated L1 error.
-    pub error: f64,
-    /// Why the refinement stopped.
-    pub stop: NestedStop,
-    /// Outer pieces before refinement (between the cuts and breakpoints).
-    pub pieces: usize,
-    /// Bisections done.
-    pub subdivisions: usize,
-    /// Inner integrals computed (outer quadrature points).
-    pub evaluations: usize,
-    /// What was left out, in words.
-    pub omitted: Vec<String>,
-}
-
-impl NestedLayer {
-    /// Σ over channels and bins of |binned|: the layer's L1 norm.
-    pub fn norm(&self) -> f64 {
-        self.binned.iter().flatten().map(|v| v.abs()).sum()
-    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -350,7 +137,7 @@ impl Obs {
 }
 
 /// One light path family e → A → B → o.
-struct Chain {
+pub(super) struct Chain {
     src: usize,
     a: usize,
     b: usize,
@@ -364,28 +151,28 @@ struct Chain {
 }
 
 /// An outer piece: u ∈ [u0, u1] of a chain's A.
-struct OuterPiece {
+pub(super) struct OuterPiece {
     chain: usize,
     u0: f64,
     u1: f64,
 }
 
 /// An evaluated outer interval: v ∈ [v0, v1] of a piece; entries (index, value, error).
-struct Interval {
-    piece: usize,
-    v0: f64,
-    v1: f64,
-    entries: Vec<(u32, f64, f64)>,
-    err: f64,
-    norm: f64,
+pub(super) struct Interval {
+    pub(super) piece: usize,
+    pub(super) v0: f64,
+    pub(super) v1: f64,
+    pub(super) entries: Vec<(u32, f64, f64)>,
+    pub(super) err: f64,
+    pub(super) norm: f64,
 }
 
 /// The bins in f64.
 #[derive(Clone, Copy)]
-struct Grid {
+pub(super) struct Grid {
     start: f64,
     width: f64,
-    count: usize,
+    pub(super) count: usize,
 }
 
 impl Grid {
@@ -397,15 +184,16 @@ impl Grid {
     }
 }
 
-struct Model {
+pub(super) struct Model {
     segs: Vec<Seg>,
     index: f64,
     sources: Vec<Source>,
     observers: Vec<Obs>,
-    channels: usize,
-    grid: Grid,
+    pub(super) channels: usize,
+    pub(super) grid: Grid,
     inner_tol: f64,
-    chains: Vec<Chain>,
+    time_breakpoints: bool,
+    pub(super) chains: Vec<Chain>,
 }
 
 fn unsupported(what: String, why: &str) -> DiffuseError {
@@ -416,7 +204,7 @@ fn unsupported(what: String, why: &str) -> DiffuseError {
 }
 
 impl Model {
-    fn new(
+    pub(super) fn new(
         scene: &Scene,
         opts: &NestedOptions,
         omitted: &mut Vec<String>,
@@ -548,6 +336,7 @@ impl Model {
             channels,
             grid,
             inner_tol: opts.inner_tolerance,
+            time_breakpoints: opts.time_breakpoints,
             chains: Vec::new(),
         };
         m.chains = m.make_chains();
@@ -644,8 +433,7 @@ impl Model {
                             }
                         }
                         // A's line (the exit side of A changes there).
-                        if let Some(s) = self.hit_param(b, self.segs[a].a, self.segs[a].v, false)
-                        {
+                        if let Some(s) = self.hit_param(b, self.segs[a].a, self.segs[a].v, false) {
                             push(s, &mut cuts);
                         }
                         for &d in &o.cut_dirs {
@@ -673,7 +461,7 @@ impl Model {
 
     /// The outer pieces of chain `ci`: A cut where the light from e is cut, each lit piece
     /// split further at the breakpoints of the inner masses (module docs).
-    fn pieces(&self, ci: usize) -> Vec<OuterPiece> {
+    pub(super) fn pieces(&self, ci: usize) -> Vec<OuterPiece> {
         let ch = &self.chains[ci];
         let src = &self.sources[ch.src];
         let e = src.apex;
@@ -735,7 +523,9 @@ impl Model {
             }
             let mut bps = vec![u0, u1];
             bps.extend(hints.iter().copied().filter(|&s| s > u0 && s < u1));
-            self.time_breakpoints(ch, u0, u1, &mut bps);
+            if self.time_breakpoints {
+                self.time_breakpoints(ch, u0, u1, &mut bps);
+            }
             bps.sort_by(f64::total_cmp);
             bps.dedup();
             for p in bps.windows(2) {
@@ -775,12 +565,7 @@ impl Model {
 
     /// The inner integral at a(u) of chain `ci`: entries (channel·bins + bin, value, error)
     /// per unit u, appended to `out`.
-    fn inner(
-        &self,
-        ci: usize,
-        u: f64,
-        out: &mut Vec<(u32, f64, f64)>,
-    ) -> Result<(), DiffuseError> {
+    fn inner(&self, ci: usize, u: f64, out: &mut Vec<(u32, f64, f64)>) -> Result<(), DiffuseError> {
         let ch = &self.chains[ci];
         let (a_seg, b_seg) = (&self.segs[ch.a], &self.segs[ch.b]);
         let src = &self.sources[ch.src];
@@ -858,7 +643,8 @@ impl Model {
                 }
                 // The bin edges strictly inside (lo, hi), as parameters in increasing s.
                 let k0 = ((lo - grid.start) / grid.width).floor().max(-1.0) as i64 + 1;
-                let k1 = (((hi - grid.start) / grid.width).ceil() as i64 - 1).min(grid.count as i64);
+                let k1 =
+                    (((hi - grid.start) / grid.width).ceil() as i64 - 1).min(grid.count as i64);
                 let mut ss = vec![p0];
                 let mut edges: Vec<f64> = (k0.max(0)..=k1)
                     .map(|k| grid.edge(k as usize))
@@ -881,23 +667,43 @@ impl Model {
                     if !(bin >= 0.0 && bin < grid.count as f64) {
                         continue;
                     }
-                    let i = Quadrature::new(f64::MIN_POSITIVE, self.inner_tol)
-                        .map_err(|e| unsupported("nested inner quadrature".into(), &e.to_string()))?
-                        .with_max_panels(200)
-                        .integrate(g, sa, sb)
-                        .map_err(|e| {
-                            unsupported("nested inner quadrature".into(), &e.to_string())
-                        })?;
+                    let (value, error) = self.inner_quadrature(&g, sa, sb)?;
                     let idx = (channel * grid.count + bin as usize) as u32;
-                    out.push((idx, coef * i.value, coef.abs() * i.abs_error));
+                    out.push((idx, coef * value, coef.abs() * error));
                 }
             }
         }
         Ok(())
     }
 
+    /// ∫ g over [a, b] and its error estimate: one K15/G7 pair when it meets the inner
+    /// tolerance, else the adaptive [`Quadrature`].
+    fn inner_quadrature(
+        &self,
+        g: &impl Fn(f64) -> f64,
+        a: f64,
+        b: f64,
+    ) -> Result<(f64, f64), DiffuseError> {
+        let (k, e) = gk15(g, a, b);
+        if e <= self.inner_tol * k.abs() {
+            return Ok((k, e));
+        }
+        let i = Quadrature::new(f64::MIN_POSITIVE, self.inner_tol)
+            .map_err(|e| unsupported("nested inner quadrature".into(), &e.to_string()))?
+            .with_max_panels(200)
+            .integrate(g, a, b)
+            .map_err(|e| unsupported("nested inner quadrature".into(), &e.to_string()))?;
+        Ok((i.value, i.abs_error))
+    }
+
     /// The 15-point Kronrod / 7-point Gauss pair on v ∈ [v0, v1] of a piece.
-    fn evaluate(&self, pieces: &[OuterPiece], piece: usize, v0: f64, v1: f64) -> Result<Interval, DiffuseError> {
+    pub(super) fn evaluate(
+        &self,
+        pieces: &[OuterPiece],
+        piece: usize,
+        v0: f64,
+        v1: f64,
+    ) -> Result<Interval, DiffuseError> {
         let p = &pieces[piece];
         let du = p.u1 - p.u0;
         let c = 0.5 * (v0 + v1);
@@ -955,6 +761,26 @@ impl Model {
     }
 }
 
+/// The K15 value of ∫ g over [a, b] and |K15 − G7| (plus a rounding allowance).
+fn gk15(g: &impl Fn(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
+    let c = 0.5 * (a + b);
+    let h = 0.5 * (b - a);
+    let fc = g(c);
+    let (mut k, mut gs, mut abs) = (WGK[7] * fc, WG[3] * fc, WGK[7] * fc.abs());
+    for j in 0..7 {
+        let (f1, f2) = (g(c - h * XGK[j]), g(c + h * XGK[j]));
+        k += WGK[j] * (f1 + f2);
+        abs += WGK[j] * (f1.abs() + f2.abs());
+        if j % 2 == 1 {
+            gs += WG[j / 2] * (f1 + f2);
+        }
+    }
+    (
+        k * h,
+        ((k - gs) * h).abs() + 50.0 * f64::EPSILON * abs * h.abs(),
+    )
+}
+
 /// |a − b(s)| + |b(s) − o| along segment `b`.
 fn inner_path(b: &Seg, a: V, o: V, s: f64) -> f64 {
     let x = b.at(s);
@@ -971,10 +797,11 @@ fn inner_slope(b: &Seg, a: V, o: V, s: f64) -> f64 {
 /// The minimiser on [lo, hi] of a convex function with derivative `slope`, by bisection on
 /// the sign of the derivative.
 fn fermat(slope: impl Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
-    if !(slope(lo) < 0.0) {
+    let (dl, dh) = (slope(lo), slope(hi));
+    if dl.is_nan() || dl >= 0.0 {
         return lo;
     }
-    if !(slope(hi) > 0.0) {
+    if dh.is_nan() || dh <= 0.0 {
         return hi;
     }
     let (mut a, mut b) = (lo, hi);
@@ -1092,160 +919,4 @@ fn convex_roots(f: &impl Fn(f64) -> f64, u0: f64, u1: f64, grid: Grid, out: &mut
             out.push(0.5 * (x + y));
         }
     }
-}
-
-/// Orders intervals by their L1 error (then by creation, for determinism).
-struct Queued(f64, usize);
-impl PartialEq for Queued {
-    fn eq(&self, o: &Self) -> bool {
-        self.cmp(o) == Ordering::Equal
-    }
-}
-impl Eq for Queued {}
-impl PartialOrd for Queued {
-    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
-        Some(self.cmp(o))
-    }
-}
-impl Ord for Queued {
-    fn cmp(&self, o: &Self) -> Ordering {
-        self.0.total_cmp(&o.0).then(o.1.cmp(&self.1))
-    }
-}
-
-/// Intervals bisected per round (evaluated in parallel; the result does not depend on the
-/// thread count).
-const BATCH: usize = 32;
-
-/// The two-bounce diffuse layer of `scene` at every observer channel, binned in
-/// [`NestedOptions::bins`], by nested adaptive integration (the [module docs](self)): every
-/// source, every ordered pair of distinct Lambertian segments and every observer.
-///
-/// Errors: bad options (the field, its value and why); specular segments, media that differ
-/// or absorb.
-///
-/// # Example
-/// Two facing walls x = ±1 of albedo 1/2, the source and a fluence eye at the origin: no
-/// two-bounce path is shorter than 4 (out to one wall, across, back), and layer 2 begins
-/// there.
-/// ```
-/// use tprf::plane::*;
-/// use tprf::plane::diffuse::{two_bounce_layer, NestedOptions, NestedStop};
-/// let half = tprf::scalar::ratio(1, 2);
-/// let scene = SceneSpec::new("walls")
-///     .segment(SegmentSpec::new("l", Point::new_i(-1, 4), Point::new_i(-1, -4), Material::lambertian(half.clone())))
-///     .segment(SegmentSpec::new("r", Point::new_i(1, -4), Point::new_i(1, 4), Material::lambertian(half)))
-///     .emitter(Emitter::point("e", Point::new_i(0, 0)))
-///     .observer(Observer::Point(PointObserver::fluence("o", Point::new_i(0, 0))))
-///     .build().unwrap();
-/// let bins = tprf::sensor::Bins::from_f64(0.0, 0.5, 40).unwrap();
-/// let l = two_bounce_layer(&scene, &NestedOptions::new(bins).with_tolerance(1e-3)).unwrap();
-/// assert_eq!(l.stop, NestedStop::Converged);
-/// assert!(l.binned[0][..8].iter().all(|&m| m == 0.0)); // [0, 4): nothing
-/// assert!(l.binned[0][8] > 0.0 && l.error <= 1e-3 * l.norm());
-/// ```
-pub fn two_bounce_layer(scene: &Scene, opts: &NestedOptions) -> Result<NestedLayer, DiffuseError> {
-    opts.check()?;
-    let mut omitted = Vec::new();
-    let model = Model::new(scene, opts, &mut omitted)?;
-    let pieces: Vec<OuterPiece> = (0..model.chains.len())
-        .into_par_iter()
-        .flat_map_iter(|ci| model.pieces(ci))
-        .collect();
-    let mut intervals: Vec<Interval> = pieces
-        .par_iter()
-        .enumerate()
-        .map(|(i, _)| model.evaluate(&pieces, i, 0.0, 1.0))
-        .collect::<Result<_, _>>()?;
-    let mut evaluations = 15 * intervals.len();
-    let mut heap = BinaryHeap::new();
-    let mut done: Vec<Interval> = Vec::new();
-    let (mut total_err, mut total_norm) = (0.0, 0.0);
-    for (i, iv) in intervals.iter().enumerate() {
-        total_err += iv.err;
-        total_norm += iv.norm;
-        heap.push(Queued(iv.err, i));
-    }
-    let mut slots: Vec<Option<Interval>> = intervals.drain(..).map(Some).collect();
-    let mut subdivisions = 0;
-    let stop = loop {
-        if total_err <= opts.tolerance * total_norm {
-            break NestedStop::Converged;
-        }
-        if subdivisions >= opts.max_subdivisions {
-            break NestedStop::SubdivisionLimit;
-        }
-        let mut batch = Vec::new();
-        while batch.len() < BATCH && subdivisions + batch.len() < opts.max_subdivisions {
-            let Some(Queued(_, i)) = heap.pop() else {
-                break;
-            };
-            let iv = slots[i].take().expect("queued intervals are in their slot");
-            let mid = 0.5 * (iv.v0 + iv.v1);
-            if !(mid > iv.v0 && mid < iv.v1) {
-                done.push(iv);
-                continue;
-            }
-            batch.push(iv);
-        }
-        if batch.is_empty() {
-            break NestedStop::Unsplittable;
-        }
-        let children: Vec<(Interval, Interval)> = batch
-            .par_iter()
-            .map(|iv| {
-                let mid = 0.5 * (iv.v0 + iv.v1);
-                Ok((
-                    model.evaluate(&pieces, iv.piece, iv.v0, mid)?,
-                    model.evaluate(&pieces, iv.piece, mid, iv.v1)?,
-                ))
-            })
-            .collect::<Result<_, DiffuseError>>()?;
-        for (iv, (l, r)) in batch.into_iter().zip(children) {
-            subdivisions += 1;
-            evaluations += 30;
-            total_err += l.err + r.err - iv.err;
-            total_norm += l.norm + r.norm - iv.norm;
-            for c in [l, r] {
-                heap.push(Queued(c.err, slots.len()));
-                slots.push(Some(c));
-            }
-        }
-    };
-    let nb = model.grid.count;
-    let mut binned = vec![vec![0.0; nb]; model.channels];
-    let mut bin_error = vec![vec![0.0; nb]; model.channels];
-    for iv in slots.iter().flatten().chain(&done) {
-        for &(idx, v, e) in &iv.entries {
-            let (c, b) = (idx as usize / nb, idx as usize % nb);
-            binned[c][b] += v;
-            bin_error[c][b] += e;
-        }
-    }
-    let error = bin_error.iter().flatten().sum();
-    let channels = scene
-        .observers()
-        .iter()
-        .enumerate()
-        .flat_map(|(k, o)| {
-            let name = if o.name().is_empty() {
-                format!("o{k}")
-            } else {
-                o.name().to_string()
-            };
-            let camera = matches!(o, Observer::Camera(_));
-            (0..o.channels()).map(move |p| (name.clone(), camera.then_some(p)))
-        })
-        .collect();
-    Ok(NestedLayer {
-        channels,
-        binned,
-        bin_error,
-        error,
-        stop,
-        pieces: pieces.len(),
-        subdivisions,
-        evaluations,
-        omitted,
-    })
 }
