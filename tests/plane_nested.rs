@@ -51,9 +51,10 @@ fn walls(d: i64, half: i64, e: Point, o: Point, extra: Vec<SegmentSpec>) -> Scen
 #[test]
 fn seed_world_agrees_with_the_panel_layer_2() {
     // The seed's 2D world as in tests/plane_multibounce.rs: walls x = ±2, y ∈ [−20, 20],
-    // light at the centre, eye at (1, 0). The panel model run fine (4 levels, finest 320
-    // panels of 1/8 and step 1/16) against the nested layer at tolerance 10⁻⁵: per bin
-    // within the sum of the two stated errors.
+    // light at the centre, eye at (1, 0). The panel model run fine (4 levels, finest 640
+    // panels of 1/8 and step 1/32) against the nested layer at tolerance 10⁻⁵: per bin
+    // within the two stated errors plus the panels' relative L1 error of the bin (below),
+    // in L1 and in total within the stated L1 errors.
     let scene = walls(2, 20, Point::new_i(0, 0), Point::new_i(1, 0), vec![]);
     let bins = Bins::from_f64(0.0, 0.5, 80).unwrap();
     let n = two_bounce_layer(
