@@ -267,9 +267,10 @@ const BATCH: usize = 32;
 /// or absorb.
 ///
 /// # Example
-/// Two facing walls x = ±1 of albedo 1/2, the source and a fluence eye at the origin: no
-/// two-bounce path is shorter than 4 (out to one wall, across, back), and layer 2 begins
-/// there.
+/// Two facing walls x = ±1 of albedo 1/2, the source at the origin and a fluence eye at
+/// (0, 1): every two-bounce path is at least 1 + 2 + 1 = 4 long (to one wall, across, back to
+/// the axis), and the shortest is √17 ≈ 4.12 (unfolded: the eye mirrored in both walls is at
+/// (∓4, 1)), so layer 2 begins in the bin [4, 4.5).
 /// ```
 /// use tprf::plane::*;
 /// use tprf::plane::diffuse::{two_bounce_layer, NestedOptions, NestedStop};
@@ -278,7 +279,7 @@ const BATCH: usize = 32;
 ///     .segment(SegmentSpec::new("l", Point::new_i(-1, 4), Point::new_i(-1, -4), Material::lambertian(half.clone())))
 ///     .segment(SegmentSpec::new("r", Point::new_i(1, -4), Point::new_i(1, 4), Material::lambertian(half)))
 ///     .emitter(Emitter::point("e", Point::new_i(0, 0)))
-///     .observer(Observer::Point(PointObserver::fluence("o", Point::new_i(0, 0))))
+///     .observer(Observer::Point(PointObserver::fluence("o", Point::new_i(0, 1))))
 ///     .build().unwrap();
 /// let bins = tprf::sensor::Bins::from_f64(0.0, 0.5, 40).unwrap();
 /// let l = two_bounce_layer(&scene, &NestedOptions::new(bins).with_tolerance(1e-3)).unwrap();
