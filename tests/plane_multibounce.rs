@@ -543,3 +543,76 @@ fn cli_measure_with_diffuse_layers() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The first leg is cut exactly at cone edges and at shadow lines, so what the model receives
+/// is exact for any panel size (here panels of length 1, two levels). A floor y = 0 from
+/// x = −4 to 4 (front up) of albedo 1/2:
+/// - a cone of energy 1 at (0, 1) from direction (−1, −3) to (1, −3) lands wholly on the
+///   floor, on x ∈ [−1/3, 1/3], so the floor receives ρ·1 = 1/2;
+/// - a point source of energy 1 at (0, 1) (I = 1/2π) with a black occluder from (1, 5/8) to
+///   (2, 5/8): the rays through its ends meet the floor at x = 8/3 and x = 16/3 (beyond the
+///   end), so the floor is lit on [−4, 8/3], which subtends atan 4 + atan(8/3) from the
+///   source: it receives ρ·(atan 4 + atan 8/3)/2π.
+///
+/// The edges ±1/3 and 8/3 are never panel edges (those are dyadic) nor delay-step roots (the
+/// delays there, √10/3 and √73/3, are irrational; the steps are dyadic).
+///
+/// A missing cut leaves a piece that straddles the edge, classified whole by its midpoint:
+/// an error of the order of a piece's angle (about 0.1 rad here), far above 1e-12.
+#[test]
+fn first_leg_is_cut_at_cone_edges_and_shadows() {
+    let floor = || {
+        SegmentSpec::new(
+            "floor",
+            Point::new_i(-4, 0),
+            Point::new_i(4, 0),
+            Material::lambertian(ratio(1, 2)),
+        )
+    };
+    let opts = || {
+        LayerOptions::new(Bins::from_f64(0.0, 0.25, 40).unwrap())
+            .with_max_bounces(2)
+            .with_initial_panel(1.0)
+            .with_max_levels(2)
+    };
+    let cone = SceneSpec::new("cone over a floor")
+        .segment(floor())
+        .emitter(Emitter::cone(
+            "cone",
+            Point::new_i(0, 1),
+            Point::new_i(-1, -3),
+            Point::new_i(1, -3),
+        ))
+        .observer(Observer::Point(PointObserver::fluence(
+            "eye",
+            Point::new_i(3, 1),
+        )))
+        .build()
+        .unwrap();
+    let d = diffuse_layers(&cone, &opts()).unwrap();
+    let received: f64 = d.ledger.received.iter().sum();
+    assert!((received - 0.5).abs() < 1e-12, "cone: received {received}");
+
+    let shadow = SceneSpec::new("shadow on a floor")
+        .segment(floor())
+        .segment(SegmentSpec::new(
+            "occluder",
+            pt((1, 1), (5, 8)),
+            pt((2, 1), (5, 8)),
+            Material::Black,
+        ))
+        .emitter(Emitter::point("light", Point::new_i(0, 1)))
+        .observer(Observer::Point(PointObserver::fluence(
+            "eye",
+            Point::new_i(-3, 1),
+        )))
+        .build()
+        .unwrap();
+    let d = diffuse_layers(&shadow, &opts()).unwrap();
+    let received: f64 = d.ledger.received.iter().sum();
+    let expected = 0.5 * (4f64.atan() + (8.0f64 / 3.0).atan()) / (2.0 * PI);
+    assert!(
+        (received - expected).abs() < 1e-12,
+        "shadow: received {received}, expected {expected}"
+    );
+}

@@ -93,6 +93,7 @@ mod build;
 mod images;
 mod layer;
 pub mod multi;
+pub mod nested;
 mod refracted;
 mod single;
 
@@ -104,4 +105,5 @@ pub use layer::LayerTerm;
 pub use multi::{
     diffuse_layers, DiffuseLayers, DiffuseLedger, Layer, LayerOptions, LayerStop, Level, Tail,
 };
+pub use nested::{two_bounce_layer, NestedLayer, NestedOptions, NestedStop};
 pub use single::{FresnelReflection, Meter, Piece, Refraction, SingleBounce};

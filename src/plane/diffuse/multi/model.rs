@@ -326,7 +326,9 @@ impl Model {
         if den == 0.0 {
             return None;
         }
-        let t = cross(sub(s.a, p), s.v) / den;
+        // p + t·d = a + s·v: crossing with v gives t = (a − p)×v / (d×v), and with d
+        // gives s = (p − a)×d / (v×d).
+        let t = cross(sub(s.a, p), s.v) / cross(d, s.v);
         if ray && t <= 0.0 {
             return None;
         }
