@@ -363,7 +363,7 @@ fn check_plane_demo(dir: &std::path::Path) {
         ("glass-slab-oblique", 1.0 / 32.0, 512, 24),
         ("prism", 1.0 / 32.0, 640, 24),
         ("mirror-box", 1.0 / 16.0, 640, 48),
-        ("seed-2d-world", 1.0 / 16.0, 384, 20),
+        ("seed-2d-world", 1.0 / 16.0, 384, 30),
         ("v-shape", 1.0 / 32.0, 512, 12),
         ("two-boxes", 1.0 / 16.0, 384, 16),
     ];
@@ -444,10 +444,11 @@ fn check_plane_demo(dir: &std::path::Path) {
 /// every scored bin (≈ 60 bins: a correct tracer fails that with probability ≈ 4·10⁻³, and the
 /// demo's seed is fixed); the deterministic layer k = 2 agrees with the Monte Carlo's in every
 /// scored bin and layers k = 2..=4 in total, within 4 standard errors plus the stated error;
-/// `layers.csv` agrees with the JSON; the measurement has 400 bins from
-/// t = 2 and its expected values sum to the exact single bounce in [2, 22) plus the ambient
-/// 1/1000 × 20 (the Gaussian pulse σ = 0.1 puts the direct Dirac at t = 1, 10σ before the
-/// window, so it adds less than 1e−20).
+/// `layers.csv` agrees with the JSON; the measurement has 450 bins from t = 2 and its
+/// expected values sum to the exact single bounce plus the deterministic layers k = 2..=6 of
+/// `layers.csv` plus the ambient 1/1000 × 22.5 (derivation at the check), its JSON header
+/// records the layers' refinement and tail; the render report holds the layers as
+/// continuous terms of the eye and of every camera pixel.
 fn check_seed_2d_world(dir: &std::path::Path) {
     let read = |name: &str| std::fs::read(dir.join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
     for name in ["seed-2d-world.layers.png", "seed-2d-world.measure-eye.png"] {
@@ -503,7 +504,7 @@ fn check_seed_2d_world(dir: &std::path::Path) {
         }
         assert_eq!((v[5], v[6]), (m1[b], s1[b]), "csv bin {b}");
         let e = v[2];
-        if v[0] >= 2.0 - 1e-12 && v[1] <= 22.0 + 1e-12 {
+        if v[0] >= 2.0 - 1e-12 {
             exact_in += e;
         }
         if s1[b] > 0.0 {
@@ -530,14 +531,60 @@ fn check_seed_2d_world(dir: &std::path::Path) {
             var.sqrt()
         );
     }
+    // The measurement comes from the render with the deterministic layers: its JSON header
+    // records their refinement (stop, levels, each layer's stated L1 error, the tail).
+    let head: serde_json::Value =
+        serde_json::from_slice(&read("seed-2d-world.measure-eye.json")).unwrap();
+    let dl = &head["diffuse_layers"];
+    assert!(
+        ["converged", "level_limit", "panel_limit"].contains(&dl["stop"].as_str().unwrap()),
+        "{dl}"
+    );
+    assert!(dl["levels"].as_array().unwrap().len() >= 2, "{dl}");
+    let ks: Vec<u64> = dl["layer_error"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e[0].as_u64().unwrap())
+        .collect();
+    assert_eq!(ks, [2, 3, 4, 5, 6]);
+    let tail = dl["tail"]["bound"].as_f64().unwrap();
+    // The tail bound is S_6·ρ/(1 − ρ) = S_6 with ρ = 1/2, and S_6 ≤ ρ⁶ (each bounce keeps at
+    // most half of what arrives, and the first receives at most the emitted 1).
+    assert!(tail > 0.0 && tail <= 0.5f64.powi(6), "tail {tail}");
     let m: Measurement = serde_json::from_slice(&read("seed-2d-world.measure-eye.json")).unwrap();
-    assert_eq!(m.expected.len(), 400);
+    assert_eq!(m.expected.len(), 450);
     let total: f64 = m.expected.iter().sum();
-    // The single bounce lies in [3, √40 + √45 ≈ 13.03] (first echo: the right wall's image
-    // (4, 0) is 3 from the eye; last: the left wall's end): more than 9σ inside the window
-    // [2, 22) on both sides, so the pulse moves none of it out (Φ(−9) < 1e−18).
-    let want = exact_in + 0.02;
-    assert!((total - want).abs() <= 1e-9 * want, "{total} vs {want}");
+    // The window is [2, 24.5); the render's horizon is 24. The single bounce lies in
+    // [3, √40 + √45 ≈ 13.03] (first echo: the right wall's image (4, 0) is 3 from the eye;
+    // last: the left wall's end) and the layers k ≥ 2 in [7, 24] (two legs between the
+    // walls, 4 apart, plus ≥ 2 to the first wall and ≥ 1 back to the eye; the layers' grid
+    // ends at the horizon), so the expected values hold all of them, less what the pulse
+    // (σ = 0.1) moves past 24.5: at most Φ(−5) < 2.9·10⁻⁷ of the layers' mass; nothing
+    // crosses t = 2 (> 9σ away), the direct Dirac at t = 1 adds < 10⁻²⁰. Ambient: 22.5/1000.
+    let det_total: f64 = det.iter().map(|d| d.0).sum();
+    let want = exact_in + det_total + 0.0225;
+    assert!(det_total > 0.02, "the layers are in: {det_total}");
+    assert!(
+        (total - want).abs() <= 2.9e-7 * det_total + 1e-9 * want,
+        "{total} vs {want} (exact k = 1 {exact_in}, layers {det_total})"
+    );
+    // The render report holds the layers as continuous terms of every channel: the eye and
+    // each of the camera's 64 pixels have one `diffuse_layer` term per k = 2..=6.
+    let report: serde_json::Value =
+        serde_json::from_slice(&read("seed-2d-world.render.json")).unwrap();
+    let obs = report["observers"].as_array().unwrap();
+    assert_eq!(obs.len(), 65);
+    for o in obs {
+        let ks: Vec<u64> = o["continuous"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|c| c["kind"] == "diffuse_layer")
+            .map(|c| c["bounces"].as_u64().unwrap())
+            .collect();
+        assert_eq!(ks, [2, 3, 4, 5, 6], "{}", o["observer"]);
+    }
 }
 
 /// A version-1 `.npy` file of little-endian f64 in C order: its 2D shape and values.

@@ -71,6 +71,8 @@ enum Command {
         /// world's own `wavelengths`, else `visible`; a moving world's `emitted_wavelength`.
         #[arg(long)]
         wavelengths: Option<String>,
+        #[command(flatten)]
+        layers: plane::LayerArgs,
         /// Write to this file instead of standard output (`-` is standard output; see the
         /// README for what happens at devices, FIFOs and links).
         #[arg(long, short)]
@@ -327,6 +329,7 @@ fn run(cli: Cli) -> Result<(), String> {
             max_degree,
             report_format,
             wavelengths,
+            layers,
             output,
         } => {
             let (outputs, id) = single_output(&[&world], &output)?;
@@ -335,7 +338,20 @@ fn run(cli: Cli) -> Result<(), String> {
                 if wavelengths.is_some() {
                     return Err("--wavelengths: a 2D scene is not spectral".into());
                 }
-                return plane::render_cmd(&world, &text, &budget, report_format, outputs, id);
+                return plane::render_cmd(
+                    &world,
+                    &text,
+                    (&budget, &layers),
+                    report_format,
+                    outputs,
+                    id,
+                );
+            }
+            if let Some(k) = layers.diffuse_layers {
+                return Err(format!(
+                    "--diffuse-layers {k}: {} is not a 2D scene; diffuse layers are 2D only",
+                    world.display()
+                ));
             }
             if let Some(kind) = worlds::detect(&world, &text)? {
                 if closed_form || report_format != 2 {

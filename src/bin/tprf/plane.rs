@@ -38,11 +38,85 @@ fn run(scene: &Scene, budget: &Budget, tree: Option<usize>) -> Result<PlaneRende
     render(scene, &opts).map_err(|e| e.to_string())
 }
 
-/// `tprf render SCENE.json`: the `tprf-render/2` report of a 2D scene.
+/// `tprf render SCENE.json --diffuse-layers K`: the multi-bounce diffuse layers in the
+/// render report.
+#[derive(clap::Args)]
+pub struct LayerArgs {
+    /// 2D scenes: also compute the multi-bounce diffuse layers 2..=K of the Lambertian
+    /// segments (transient panel radiosity; capped by --bounces; needs --horizon) and write
+    /// them as `diffuse_layer` continuous terms of every observer and pixel, each with its
+    /// masses and estimated errors per step of its grid.
+    #[arg(long, value_name = "K")]
+    pub diffuse_layers: Option<u32>,
+    /// With --diffuse-layers: the width of the resolution bins from 0 to the horizon (the
+    /// horizon must be a whole number of them; the finest grid subdivides them), e.g. 1/4.
+    #[arg(long, value_name = "W")]
+    pub diffuse_step: Option<String>,
+    /// With --diffuse-layers: the relative L1 change per layer at which refinement stops.
+    #[arg(long, value_name = "TOL", default_value_t = 0.01)]
+    pub diffuse_tolerance: f64,
+    /// With --diffuse-layers: the most panels a refinement level may have.
+    #[arg(long, value_name = "N", default_value_t = 20_000)]
+    pub diffuse_panels: usize,
+}
+
+impl LayerArgs {
+    /// The layer options, or `None` without --diffuse-layers; errors name the option.
+    fn options(&self, budget: &Budget) -> Result<Option<tprf::plane::diffuse::LayerOptions>, String> {
+        let Some(k) = self.diffuse_layers else {
+            if let Some(w) = &self.diffuse_step {
+                return Err(format!("--diffuse-step {w}: only with --diffuse-layers K"));
+            }
+            return Ok(None);
+        };
+        let Some(step) = &self.diffuse_step else {
+            return Err(format!(
+                "--diffuse-layers {k}: give the layers' resolution with --diffuse-step W"
+            ));
+        };
+        let Some(h) = &budget.horizon else {
+            return Err(format!(
+                "--diffuse-layers {k}: needs --horizon (the layers' grid ends there)"
+            ));
+        };
+        let w = tprf::parse_exact(step).map_err(|e| format!("--diffuse-step {step}: {e}"))?;
+        if w <= tprf::scalar::ratio(0, 1) {
+            return Err(format!("--diffuse-step {step}: must be positive"));
+        }
+        let n = h.clone() / w.clone();
+        if !n.is_integer() || n <= tprf::scalar::ratio(0, 1) {
+            return Err(format!(
+                "--diffuse-step {step}: the horizon {} is not a whole positive number of steps",
+                tprf::scalar::exact_to_f64(h)
+            ));
+        }
+        let count = n
+            .to_integer()
+            .to_string()
+            .parse::<usize>()
+            .ok()
+            .filter(|&c| c <= 1 << 20)
+            .ok_or_else(|| {
+                format!("--diffuse-step {step}: more than 2^20 resolution bins to the horizon")
+            })?;
+        let bins = Bins::new(tprf::scalar::ratio(0, 1), w, count)
+            .map_err(|e| format!("--diffuse-step {step}: {e}"))?;
+        Ok(Some(
+            tprf::plane::diffuse::LayerOptions::new(bins)
+                .with_max_bounces(k)
+                .with_tolerance(self.diffuse_tolerance)
+                .with_max_panels(self.diffuse_panels),
+        ))
+    }
+}
+
+/// `tprf render SCENE.json`: the `tprf-render/2` report of a 2D scene; with
+/// --diffuse-layers, the layers k ≥ 2 are continuous terms of each observer and pixel, their
+/// parameters also holding `masses` and `errors` per step of their grid.
 pub fn render_cmd(
     path: &Path,
     text: &str,
-    budget: &BudgetArgs,
+    (budget, layers): (&BudgetArgs, &LayerArgs),
     report_format: u8,
     outputs: Outputs,
     id: OutputId,
@@ -55,8 +129,35 @@ pub fn render_cmd(
     }
     let scene = load(path, text)?;
     let budget = budget.budget()?;
-    let r = run(&scene, &budget, None)?;
-    let report = render_report(&scene, &budget, &r).map_err(|e| e.to_string())?;
+    let r = match layers.options(&budget)? {
+        None => run(&scene, &budget, None)?,
+        Some(opts) => render(
+            &scene,
+            &RenderOptions::new(budget.clone()).with_diffuse_layers(opts),
+        )
+        .map_err(|e| format!("--diffuse-layers: {e}"))?,
+    };
+    let mut report = render_report(&scene, &budget, &r).map_err(|e| e.to_string())?;
+    if let Some(d) = &r.diffuse {
+        // The report's observers are the render's channels, in order.
+        for (entry, ch) in report.observers.iter_mut().zip(0..) {
+            for c in entry.continuous.iter_mut() {
+                let Some(layer) = c
+                    .bounces
+                    .filter(|_| c.kind == "diffuse_layer")
+                    .and_then(|k| d.layer(k))
+                else {
+                    continue;
+                };
+                if let (Some(term), Some(map)) =
+                    (layer.terms.get(ch), c.parameters.as_object_mut())
+                {
+                    map.insert("masses".into(), serde_json::json!(term.masses));
+                    map.insert("errors".into(), serde_json::json!(term.errors));
+                }
+            }
+        }
+    }
     finish(outputs, id, report.to_json() + "\n")
 }
 
@@ -105,7 +206,7 @@ pub fn tree_cmd(
 /// The JSON of a 2D measurement: where it came from, then the measurement (a point observer)
 /// or the streak image (a camera).
 #[derive(Serialize)]
-struct Report<'a, M: Serialize> {
+pub(crate) struct Report<'a, M: Serialize> {
     scene: &'a str,
     observer: &'a str,
     definition: &'a str,
@@ -167,7 +268,7 @@ struct StreakReport<'a> {
 }
 
 /// The report header of a measurement of `observer`.
-fn header<'a, M: Serialize>(
+pub(crate) fn header<'a, M: Serialize>(
     scene: &'a Scene,
     observer: &'a Observer,
     r: &'a PlaneRender,
@@ -336,6 +437,9 @@ struct SceneDemo {
     bins: &'static str,
     /// The light-in-flight frames: first time, last time, count.
     flight: (f64, f64, usize),
+    /// Whether the render adds the multi-bounce diffuse layers
+    /// ([`crate::seed_world::layer_options`]), so the streak images hold them too.
+    layers: bool,
 }
 
 /// How many built-in scenes `tprf demo` renders (its stages).
@@ -348,6 +452,7 @@ const SCENES: &[SceneDemo] = &[
         bounces: 8,
         bins: "0,1/32,512",
         flight: (0.5, 12.0, 24),
+        layers: false,
     },
     SceneDemo {
         stem: "glass-slab-oblique",
@@ -355,6 +460,7 @@ const SCENES: &[SceneDemo] = &[
         bounces: 8,
         bins: "0,1/32,512",
         flight: (0.5, 9.0, 24),
+        layers: false,
     },
     SceneDemo {
         stem: "prism",
@@ -362,6 +468,7 @@ const SCENES: &[SceneDemo] = &[
         bounces: 8,
         bins: "0,1/32,640",
         flight: (0.5, 12.0, 24),
+        layers: false,
     },
     SceneDemo {
         stem: "mirror-box",
@@ -369,13 +476,15 @@ const SCENES: &[SceneDemo] = &[
         bounces: 8,
         bins: "0,1/16,640",
         flight: (0.5, 24.0, 48),
+        layers: false,
     },
     SceneDemo {
         stem: "seed-2d-world",
         horizon: "24",
         bounces: 8,
         bins: "0,1/16,384",
-        flight: (0.5, 9.0, 20),
+        flight: (0.5, 15.0, 30),
+        layers: true,
     },
     SceneDemo {
         stem: "v-shape",
@@ -383,6 +492,7 @@ const SCENES: &[SceneDemo] = &[
         bounces: 8,
         bins: "0,1/32,512",
         flight: (0.5, 10.0, 12),
+        layers: false,
     },
     SceneDemo {
         stem: "two-boxes",
@@ -390,6 +500,7 @@ const SCENES: &[SceneDemo] = &[
         bounces: 8,
         bins: "0,1/16,384",
         flight: (0.5, 16.0, 16),
+        layers: false,
     },
 ];
 
@@ -399,6 +510,8 @@ const SCENES: &[SceneDemo] = &[
 pub(crate) fn demo(stage: &mut Stage) -> Result<(), String> {
     use tprf::plane::plot::{light_in_flight, plot_scene};
     use tprf::plane::streak::{ideal_sensor, streak_image};
+    // The seed's 2D world's render (with its multi-bounce layers), for its own figures.
+    let mut seed_world = None;
     for d in SCENES {
         let stem = d.stem;
         crate::ui::stage(&format!("demo: {stem}"));
@@ -408,7 +521,11 @@ pub(crate) fn demo(stage: &mut Stage) -> Result<(), String> {
         let budget = Budget::new()
             .with_horizon(tprf::parse_exact(d.horizon).map_err(|e| err(&e))?)
             .with_max_bounces(d.bounces);
-        let r = run(&scene, &budget, Some(200_000))?;
+        let mut opts = RenderOptions::new(budget.clone()).with_tree(200_000);
+        if d.layers {
+            opts = opts.with_diffuse_layers(crate::seed_world::layer_options()?);
+        }
+        let r = render(&scene, &opts).map_err(|e| err(&e))?;
         let report = render_report(&scene, &budget, &r).map_err(|e| err(&e))?;
         stage.data(&format!("{stem}.render.json"), report.to_json() + "\n")?;
         let bins: Bins = d.bins.parse().map_err(|e| err(&e))?;
@@ -450,6 +567,11 @@ pub(crate) fn demo(stage: &mut Stage) -> Result<(), String> {
                 r.error_bound()
             ));
         }
+        if stem == crate::seed_world::STEM {
+            seed_world = Some((scene, r));
+        }
     }
-    crate::seed_world::demo(stage)
+    let (scene, r) = seed_world
+        .ok_or_else(|| format!("{}: not among the demo's scenes", crate::seed_world::STEM))?;
+    crate::seed_world::demo(stage, &scene, &r)
 }

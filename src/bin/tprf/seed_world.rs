@@ -13,20 +13,24 @@
 //!   and `seed-2d-world.montecarlo.{json,npy}` (`tprf-montecarlo/1`).
 //! - `seed-2d-world.measure-eye.{json,csv,png,svg}`: the eye measured through the shared
 //!   sensor path (Gaussian pulse, box bins, ambient light, shot and Gaussian noise, seeded),
-//!   in a window after the direct pulse. The sensor measures the deterministic response
-//!   (direct + exact single bounce); the layers k ≥ 2 are not in it (the Monte Carlo ones are
-//!   not a response; the deterministic ones could be, through
-//!   `RenderOptions::with_diffuse_layers`, but are not wired into this measurement yet).
+//!   in a window after the direct pulse, from the scene loop's render with the deterministic
+//!   layers ([`layer_options`], `RenderOptions::with_diffuse_layers`): the direct light, the
+//!   exact single bounce and the layers k = 2..=6 are all in the eye's response, so all in
+//!   the measurement. The JSON carries the layers' refinement (`diffuse_layers`: stop,
+//!   levels, each layer's estimated L1 error, the tail bound), as `tprf measure` writes it;
+//!   the figure also draws the expected values without the layers.
 //!
-//! The scene diagram, the camera's streak image and the light-in-flight frames (with the
-//! walls' diffuse fronts) come from the 2D scene loop of [`crate::plane::demo`].
+//! The scene diagram, the camera's streak image (with the layers k ≥ 2 too: the camera's
+//! pixels are channels of the same render) and the light-in-flight frames (with the walls'
+//! diffuse fronts) come from the 2D scene loop of [`crate::plane::demo`].
 
 use crate::demo::Stage;
 use crate::montecarlo::{npy_bytes, McReport};
 use crate::{json_text, ui};
 use std::fmt::Write as _;
 use tprf::plane::montecarlo::{trace, McOptions, McResult};
-use tprf::plane::{render, RenderOptions, Scene};
+use tprf::plane::diffuse::{DiffuseLayers, LayerOptions};
+use tprf::plane::{PlaneRender, Scene};
 use tprf::plot::{plot_lines, Series};
 use tprf::response::WithContinuous;
 use tprf::sensor::{output, Bins, Envelope, OutputFormat, Sensor};
@@ -42,8 +46,9 @@ pub(crate) const MC_SEED: u64 = 11;
 pub(crate) const MC_BOUNCES: u32 = 6;
 /// The layers' bins (`start,width,count`).
 pub(crate) const LAYER_BINS: &str = "0,1/4,96";
-/// The measurement's bins: after the direct pulse (t = 1), to t = 22.
-pub(crate) const MEASURE_BINS: &str = "2,1/20,400";
+/// The measurement's bins: after the direct pulse (t = 1), to t = 24.5, past the render's
+/// horizon (24), where the layers stop.
+pub(crate) const MEASURE_BINS: &str = "2,1/20,450";
 /// The seed of the measurement's noise.
 const NOISE_SEED: u64 = 7;
 
@@ -56,39 +61,47 @@ pub(crate) const LAYER_LEVELS: usize = 4;
 /// Layers as (energy per bin, estimated error per bin), k = 2 first.
 type Layers = Vec<(Vec<f64>, Vec<f64>)>;
 
-/// The deterministic multi-bounce layers k = 2..=[`MC_BOUNCES`] of the eye, per bin, from the
-/// transient panel radiosity [`tprf::plane::diffuse::diffuse_layers`] (the eye is the scene's
-/// only channel here), with the solver's summary line (stop, levels, layer errors, tail).
-fn multi_bounce_layers(scene: &Scene, bins: &Bins) -> Result<(Layers, String), String> {
-    use tprf::plane::diffuse::{diffuse_layers, LayerOptions};
-    let opts = LayerOptions::new(bins.clone())
+/// The options of the deterministic multi-bounce layers of the seed's 2D world, in the
+/// layer bins [`LAYER_BINS`] (they end at the render's horizon, 24): layers up to
+/// [`MC_BOUNCES`], refined to [`LAYER_TOLERANCE`] or [`LAYER_LEVELS`] levels.
+pub(crate) fn layer_options() -> Result<LayerOptions, String> {
+    let bins: Bins = LAYER_BINS.parse().map_err(|e| format!("{STEM}: {e}"))?;
+    Ok(LayerOptions::new(bins)
         .with_max_bounces(MC_BOUNCES)
         .with_tolerance(LAYER_TOLERANCE)
-        .with_max_levels(LAYER_LEVELS);
-    let t0 = std::time::Instant::now();
-    let d = diffuse_layers(scene, &opts).map_err(|e| format!("{STEM}: {e}"))?;
-    let secs = t0.elapsed().as_secs_f64();
+        .with_max_levels(LAYER_LEVELS))
+}
+
+/// The deterministic multi-bounce layers k = 2..=[`MC_BOUNCES`] of channel `channel`, per
+/// bin, from the render's transient panel radiosity, with the solver's summary line (stop,
+/// levels, each layer's total and estimated L1 error over every channel, tail).
+fn multi_bounce_layers(d: &DiffuseLayers, channel: usize) -> (Layers, String) {
     let layers: Layers = (2..=MC_BOUNCES)
         .filter_map(|k| {
             let l = d.layer(k)?;
-            Some((l.binned.first()?.clone(), l.bin_error.first()?.clone()))
+            Some((l.binned.get(channel)?.clone(), l.bin_error.get(channel)?.clone()))
         })
         .collect();
+    let secs: f64 = d.levels.iter().map(|l| l.seconds).sum();
     let line = format!(
-        "{STEM}: deterministic layers k = 2..={MC_BOUNCES} (panel radiosity, tolerance {LAYER_TOLERANCE}, {} levels, stop {}, {secs:.1} s): {}; tail bound {:.3e}",
+        "{STEM}: deterministic layers k = 2..={MC_BOUNCES} (panel radiosity, {} channels, tolerance {LAYER_TOLERANCE}, {} levels, finest {} panels, stop {}, {secs:.1} s): eye {}; tail bound {:.3e} (energy diffused after bounce {MC_BOUNCES})",
+        d.channels.len(),
         d.levels.len(),
+        d.levels.last().map_or(0, |l| l.panels),
         d.stop.name(),
-        (2..=MC_BOUNCES)
-            .filter_map(|k| d.layer(k).map(|l| format!(
+        layers
+            .iter()
+            .zip(2..)
+            .map(|((b, e), k)| format!(
                 "k={k} {:.3e} ± {:.1e}",
-                l.binned.first().map_or(0.0, |b| b.iter().sum::<f64>()),
-                l.error
-            )))
+                b.iter().sum::<f64>(),
+                e.iter().sum::<f64>()
+            ))
             .collect::<Vec<_>>()
             .join(", "),
         d.tail.bound,
     );
-    Ok((layers, line))
+    (layers, line)
 }
 
 /// The scene without its cameras (the Monte Carlo tracer scores every channel; the demo's
@@ -101,8 +114,9 @@ fn eye_only(text: &str) -> Result<Scene, String> {
     tprf::plane::parse_scene(&v.to_string()).map_err(|e| e.to_string())
 }
 
-/// The figures of the seed's 2D world (module docs).
-pub(crate) fn demo(stage: &mut Stage) -> Result<(), String> {
+/// The figures of the seed's 2D world (module docs), from the scene loop's render `r` of
+/// `full` (the scene with its camera, rendered with [`layer_options`]).
+pub(crate) fn demo(stage: &mut Stage, full: &Scene, r: &PlaneRender) -> Result<(), String> {
     ui::note(&format!(
         "demo: {STEM} (bounce layers, Monte Carlo, measurement)"
     ));
@@ -113,14 +127,30 @@ pub(crate) fn demo(stage: &mut Stage) -> Result<(), String> {
         .map(|(_, t)| *t)
         .ok_or_else(|| format!("{STEM}: no such built-in scene"))?;
     let scene = eye_only(text).map_err(|e| err(&e))?;
-    let budget = tprf::Budget::new()
-        .with_horizon(tprf::parse_exact("24").map_err(|e| err(&e))?)
-        .with_max_bounces(8);
-    let r = render(&scene, &RenderOptions::new(budget)).map_err(|e| err(&e))?;
-    let (_, eye) = r
-        .of(0)
-        .next()
+    let eye_index = full
+        .observers()
+        .iter()
+        .position(|o| o.name() == "eye")
         .ok_or_else(|| format!("{STEM}: the scene has no eye"))?;
+    let (channel, eye) = r
+        .of(eye_index)
+        .next()
+        .ok_or_else(|| format!("{STEM}: the render has no eye"))?;
+    let d = r
+        .diffuse
+        .as_ref()
+        .ok_or_else(|| format!("{STEM}: the render has no multi-bounce layers"))?;
+    // The eye's single bounce only (its continuous terms of one bounce), for the layers
+    // figure and the comparison line of the measurement.
+    let single = tprf::Tprf {
+        continuous: eye
+            .continuous
+            .iter()
+            .filter(|c| c.bounces.is_none_or(|k| k < 2))
+            .cloned()
+            .collect(),
+        ..eye.clone()
+    };
 
     // Exact single bounce in the layer bins.
     let bins: Bins = LAYER_BINS.parse().map_err(|e| err(&e))?;
@@ -129,7 +159,7 @@ pub(crate) fn demo(stage: &mut Stage) -> Result<(), String> {
     let exact1 = ideal
         .expected(&WithContinuous(
             &tprf::ImpulseTrain::<f64>::empty(),
-            &eye.continuous,
+            &single.continuous,
         ))
         .map_err(|e| err(&e))?
         .values;
@@ -150,8 +180,8 @@ pub(crate) fn demo(stage: &mut Stage) -> Result<(), String> {
         json_text(&McReport::new(&scene, &opts, &mc))?,
     )?;
     stage.data(&format!("{STEM}.montecarlo.npy"), npy_bytes(&mc, &opts)?)?;
-    let (deterministic, layer_line) = multi_bounce_layers(&scene, &bins)?;
-    layers_figures(stage, &scene, eye, &exact1, &mc, &deterministic, &bins)?;
+    let (deterministic, layer_line) = multi_bounce_layers(d, channel);
+    layers_figures(stage, &scene, &single, &exact1, &mc, &deterministic, &bins)?;
     let c = &mc.channels[0];
     let (mut chi, mut scored) = (0.0, 0);
     for ((&d, &m), &s) in exact1.iter().zip(&c.layers[1]).zip(&c.layer_std_error[1]) {
@@ -189,11 +219,19 @@ pub(crate) fn demo(stage: &mut Stage) -> Result<(), String> {
     .with_noise("gaussian:0.00002".parse().map_err(|e| err(&e))?)
     .map_err(|e| err(&e))?;
     let m = sensor.measure(eye, NOISE_SEED).map_err(|e| err(&e))?;
-    for format in [OutputFormat::Json, OutputFormat::Csv] {
-        let mut bytes = Vec::new();
-        output::write_to(&m, format, &mut bytes).map_err(|e| err(&e))?;
-        stage.data(&format!("{STEM}.measure-eye.{}", format.extension()), bytes)?;
-    }
+    let without = sensor.expected(&single).map_err(|e| err(&e))?.values;
+    // The JSON as `tprf measure` writes it: the header (with the layers' refinement), then
+    // the measurement.
+    let observer = &full.observers()[eye_index];
+    let terms = eye.terms.terms().len();
+    stage.data(
+        &format!("{STEM}.measure-eye.json"),
+        json_text(&crate::plane::header(full, observer, r, terms, &m))?,
+    )?;
+    let mut bytes = Vec::new();
+    output::write_to(&m, OutputFormat::Csv, &mut bytes).map_err(|e| err(&e))?;
+    stage.data(&format!("{STEM}.measure-eye.csv"), bytes)?;
+    let layer_error: f64 = d.layers.iter().skip(1).map(|l| l.error).sum();
     let centres: Vec<f64> = m
         .sampling
         .windows_f64()
@@ -210,16 +248,23 @@ pub(crate) fn demo(stage: &mut Stage) -> Result<(), String> {
                 .collect(),
         ),
         Series::line(
-            "expected bin values (direct + exact single bounce)",
+            &format!(
+                "expected: direct + exact single bounce + layers k = 2..={MC_BOUNCES} (stated L1 error of the layers {layer_error:.1e}, tail ≤ {:.1e})",
+                d.tail.bound
+            ),
             centres
                 .iter()
                 .copied()
                 .zip(m.expected.iter().copied())
                 .collect(),
         ),
+        Series::line(
+            "expected without the layers k ≥ 2 (direct + exact single bounce)",
+            centres.iter().copied().zip(without.iter().copied()).collect(),
+        ),
     ];
     let title = format!(
-        "{}: eye measured, Gaussian pulse σ = 0.1, {} bins of 1/20 from t = 2 (seed {NOISE_SEED})",
+        "{}: eye measured, Gaussian pulse σ = 0.1, {} bins of 1/20 from t = 2 (seed {NOISE_SEED}; horizon 24)",
         scene.name(),
         mbins.count()
     );

@@ -8,7 +8,7 @@ mod scene;
 mod streak;
 mod tree;
 
-use crate::plane::flight::{diffuse_wavefronts, wavefronts, Front};
+use crate::plane::flight::{wavefronts, DiffuseArrivals, Front};
 use crate::plane::render::PlaneRender;
 use crate::plane::scene::Scene;
 use crate::plane::streak::StreakImage;
@@ -135,8 +135,13 @@ fn top_density(all: &[Vec<Front>]) -> f64 {
     v[((v.len() - 1) as f64 * 0.99) as usize]
 }
 
-/// The sample points per Lambertian segment of the frames' diffuse fronts.
+/// The sample points per Lambertian segment of the frames' single-bounce diffuse fronts.
 const DIFFUSE_SAMPLES: usize = 400;
+/// The sample points per Lambertian segment side of the frames' diffuse fronts after two
+/// and three bounces.
+const MULTI_SAMPLES: usize = 160;
+/// The most diffuse bounces whose fronts the frames draw.
+const DIFFUSE_BOUNCES: u32 = 3;
 
 /// The shell of the frames' diffuse-front densities: 1% of the diagonal of the scene's box
 /// (see [`crate::plane::flight`]: the energy per unit length arriving in the first `shell`
@@ -149,8 +154,10 @@ fn diffuse_shell(scene: &Scene) -> f64 {
 /// Light in flight: one frame per time, the scene with every wavefront where it is at that
 /// time, coloured by its energy density (log scale, shared by all frames). Beam fronts are
 /// solid; the diffuse fronts of light scattered once by Lambertian segments
-/// ([`crate::plane::flight::diffuse_wavefronts`], 400 samples per segment) are dashed, their
-/// density the energy arriving in the first 1% of the scene box's diagonal behind the front. Writes
+/// ([`crate::plane::flight::DiffuseArrivals`], 400 samples per segment) are dashed, their
+/// density the energy arriving in the first 1% of the scene box's diagonal behind the front;
+/// the diffuse fronts after two bounces are dotted and after three dash-dotted, in a fixed
+/// colour (they carry no density; 160 samples per segment side). Writes
 /// `<stem>-000.png`, `<stem>-001.png`, … into `dir` and, when `gif` is set, the animated
 /// `<stem>.gif` (an encoded GIF, 10 frames per second). The render must have recorded its
 /// beam tree ([`crate::plane::RenderOptions::with_tree`]).
@@ -203,11 +210,12 @@ pub fn light_in_flight(
         return Err(crate::plot::invalid("times", &format!("{t} is not finite")));
     }
     let shell = diffuse_shell(scene);
+    let arrivals = DiffuseArrivals::new(scene, DIFFUSE_SAMPLES, MULTI_SAMPLES, DIFFUSE_BOUNCES);
     let fronts: Vec<Vec<Front>> = times
         .iter()
         .map(|&t| {
             let mut f = wavefronts(scene, tree, t, 48);
-            f.extend(diffuse_wavefronts(scene, t, DIFFUSE_SAMPLES, shell));
+            f.extend(arrivals.fronts(scene, t, shell));
             f
         })
         .collect();

@@ -109,9 +109,24 @@ fn segment_style(m: &Material) -> (RGBColor, u32) {
     }
 }
 
-/// The dash pattern of diffuse fronts, in pixels: drawn, then skipped.
-const DASH_ON: f64 = 7.0;
-const DASH_OFF: f64 = 5.0;
+/// The dash patterns of diffuse fronts, in pixels (drawn, skipped, drawn, skipped), by
+/// bounce count: dashed after one bounce, dotted after two, dash-dotted after three.
+fn dash_pattern(bounces: u32) -> [f64; 4] {
+    match bounces {
+        0 | 1 => [7.0, 5.0, 7.0, 5.0],
+        2 => [2.5, 4.0, 2.5, 4.0],
+        _ => [10.0, 3.5, 2.5, 3.5],
+    }
+}
+
+/// The fixed colour of diffuse fronts after two or more bounces (they carry no density).
+fn multi_colour(bounces: u32) -> RGBColor {
+    if bounces == 2 {
+        RGBColor(30, 100, 220)
+    } else {
+        RGBColor(150, 50, 190)
+    }
+}
 
 /// Decades of the logarithmic colour scales of chains and fronts.
 pub(crate) const DECADES: f64 = 4.0;
@@ -161,30 +176,44 @@ impl Figure for SceneFigure<'_> {
             for f in fronts {
                 // Where along a diffuse front's dash pattern (in pixels) the next piece starts.
                 let mut dash = 0.0;
+                let pattern = dash_pattern(f.bounces);
+                let period: f64 = pattern.iter().sum();
                 for (k, pair) in f.points.windows(2).enumerate() {
-                    let d = f.density[k].min(f.density[k + 1]);
-                    let level = ((d / top).log10() + DECADES) / DECADES;
                     let (p, q) = (view.px(pair[0]), view.px(pair[1]));
-                    if !level.is_finite() || level <= 0.0 {
-                        continue;
-                    }
-                    let colour = heat_color(0.2 + 0.75 * level.clamp(0.0, 1.0));
+                    let colour = if f.diffuse && f.bounces >= 2 {
+                        multi_colour(f.bounces)
+                    } else {
+                        let d = f.density[k].min(f.density[k + 1]);
+                        let level = ((d / top).log10() + DECADES) / DECADES;
+                        if !level.is_finite() || level <= 0.0 {
+                            continue;
+                        }
+                        heat_color(0.2 + 0.75 * level.clamp(0.0, 1.0))
+                    };
                     if !f.diffuse {
                         root.draw(&PathElement::new(vec![p, q], colour.stroke_width(3)))?;
                         continue;
                     }
-                    // Diffuse fronts are dashed: DASH_ON pixels drawn, DASH_OFF skipped.
+                    // Diffuse fronts are dashed by their bounce count ([`dash_pattern`]).
                     let (px, py) = (p.0 as f64, p.1 as f64);
                     let (dx, dy) = (q.0 as f64 - px, q.1 as f64 - py);
                     let len = dx.hypot(dy);
                     let mut done = 0.0;
                     while done < len {
-                        let phase = dash % (DASH_ON + DASH_OFF);
-                        let (on, left) = if phase < DASH_ON {
-                            (true, DASH_ON - phase)
-                        } else {
-                            (false, DASH_ON + DASH_OFF - phase)
-                        };
+                        let mut phase = dash % period;
+                        let mut on = true;
+                        let mut left = 0.0;
+                        for &piece in &pattern {
+                            if phase < piece {
+                                left = piece - phase;
+                                break;
+                            }
+                            phase -= piece;
+                            on = !on;
+                        }
+                        if left <= 0.0 {
+                            left = period;
+                        }
                         let step = left.min(len - done);
                         if on {
                             let at = |u: f64| ((px + dx * u) as i32, (py + dy * u) as i32);
@@ -317,8 +346,13 @@ impl Figure for SceneFigure<'_> {
         root.draw(&Text::new(self.title.clone(), (20, 12), font(20.0)))?;
         if let Some((fronts, _)) = self.fronts {
             if fronts.iter().any(|f| f.diffuse) {
+                let text = if fronts.iter().any(|f| f.diffuse && f.bounces >= 2) {
+                    "solid: beam fronts; dashed: diffuse fronts after 1 bounce; dotted blue: 2; dash-dotted violet: 3 (no density)"
+                } else {
+                    "solid: beam fronts; dashed: diffuse (single-bounce) fronts"
+                };
                 root.draw(&Text::new(
-                    "solid: beam fronts; dashed: diffuse (single-bounce) fronts".to_string(),
+                    text.to_string(),
                     (20, 34),
                     font(13.0),
                 ))?;
