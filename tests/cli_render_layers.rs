@@ -114,14 +114,31 @@ fn bad_layer_options_are_named() {
             "--horizon",
         ),
         (
-            vec!["--horizon", "24", "--diffuse-layers", "3", "--diffuse-step", "7/10"],
+            vec![
+                "--horizon",
+                "24",
+                "--diffuse-layers",
+                "3",
+                "--diffuse-step",
+                "7/10",
+            ],
             "--diffuse-step 7/10",
         ),
         (
-            vec!["--horizon", "24", "--diffuse-layers", "3", "--diffuse-step", "-1"],
+            vec![
+                "--horizon",
+                "24",
+                "--diffuse-layers",
+                "3",
+                "--diffuse-step",
+                "-1",
+            ],
             "--diffuse-step -1",
         ),
-        (vec!["--horizon", "24", "--diffuse-step", "1/4"], "--diffuse-step"),
+        (
+            vec!["--horizon", "24", "--diffuse-step", "1/4"],
+            "--diffuse-step",
+        ),
     ] {
         let mut all = vec!["render", SCENE];
         all.extend(args.iter().copied());

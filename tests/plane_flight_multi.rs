@@ -124,7 +124,11 @@ fn two_parallel_walls_fronts() {
         }
         assert!(near_axis, "k = {k}, t = {t}: no front point near {axis:?}");
         // The end arcs exist from t = A_k(end) on (and not before: √136 > 11).
-        assert_eq!(arcs > 0, t > a_end, "k = {k}, t = {t}: {arcs} end-arc points");
+        assert_eq!(
+            arcs > 0,
+            t > a_end,
+            "k = {k}, t = {t}: {arcs} end-arc points"
+        );
     }
     // Before A_2's earliest value (6, at the wall's middle) there is no bounce-2 front.
     assert!(arr.fronts(&scene, 5.9, 0.1).iter().all(|f| f.bounces == 1));
@@ -170,7 +174,10 @@ fn lit_intervals_are_exact_shadow_cuts() {
             // the line to (0, −1) crosses y = 0.
             if ((px * px + (py + 1.0) * (py + 1.0)).sqrt() - 3.0).abs() < 1e-9 {
                 let foot = px / (py + 1.0);
-                assert!(foot.abs() >= 2.0 - 1e-9, "front from the shadow: ({px}, {py})");
+                assert!(
+                    foot.abs() >= 2.0 - 1e-9,
+                    "front from the shadow: ({px}, {py})"
+                );
             }
         }
     }

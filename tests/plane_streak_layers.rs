@@ -59,7 +59,11 @@ fn streak_rows_hold_the_layers_pixel_by_pixel() {
             .filter(|x| x.time.nearest_f64() < 24.0)
             .map(|x| x.weight)
             .sum();
-        let cont: f64 = t.continuous.iter().map(|c| c.term.mass().unwrap().value).sum();
+        let cont: f64 = t
+            .continuous
+            .iter()
+            .map(|c| c.term.mass().unwrap().value)
+            .sum();
         let mass = dirac + cont;
         assert!(
             (row - mass).abs() <= 1e-9 * mass.max(1e-300),

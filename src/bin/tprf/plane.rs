@@ -50,7 +50,7 @@ pub struct LayerArgs {
     pub diffuse_layers: Option<u32>,
     /// With --diffuse-layers: the width of the resolution bins from 0 to the horizon (the
     /// horizon must be a whole number of them; the finest grid subdivides them), e.g. 1/4.
-    #[arg(long, value_name = "W")]
+    #[arg(long, value_name = "W", allow_hyphen_values = true)]
     pub diffuse_step: Option<String>,
     /// With --diffuse-layers: the relative L1 change per layer at which refinement stops.
     #[arg(long, value_name = "TOL", default_value_t = 0.01)]
@@ -62,7 +62,10 @@ pub struct LayerArgs {
 
 impl LayerArgs {
     /// The layer options, or `None` without --diffuse-layers; errors name the option.
-    fn options(&self, budget: &Budget) -> Result<Option<tprf::plane::diffuse::LayerOptions>, String> {
+    fn options(
+        &self,
+        budget: &Budget,
+    ) -> Result<Option<tprf::plane::diffuse::LayerOptions>, String> {
         let Some(k) = self.diffuse_layers else {
             if let Some(w) = &self.diffuse_step {
                 return Err(format!("--diffuse-step {w}: only with --diffuse-layers K"));
@@ -149,8 +152,7 @@ pub fn render_cmd(
                 else {
                     continue;
                 };
-                if let (Some(term), Some(map)) =
-                    (layer.terms.get(ch), c.parameters.as_object_mut())
+                if let (Some(term), Some(map)) = (layer.terms.get(ch), c.parameters.as_object_mut())
                 {
                     map.insert("masses".into(), serde_json::json!(term.masses));
                     map.insert("errors".into(), serde_json::json!(term.errors));

@@ -28,8 +28,8 @@ use crate::demo::Stage;
 use crate::montecarlo::{npy_bytes, McReport};
 use crate::{json_text, ui};
 use std::fmt::Write as _;
-use tprf::plane::montecarlo::{trace, McOptions, McResult};
 use tprf::plane::diffuse::{DiffuseLayers, LayerOptions};
+use tprf::plane::montecarlo::{trace, McOptions, McResult};
 use tprf::plane::{PlaneRender, Scene};
 use tprf::plot::{plot_lines, Series};
 use tprf::response::WithContinuous;
@@ -79,7 +79,10 @@ fn multi_bounce_layers(d: &DiffuseLayers, channel: usize) -> (Layers, String) {
     let layers: Layers = (2..=MC_BOUNCES)
         .filter_map(|k| {
             let l = d.layer(k)?;
-            Some((l.binned.get(channel)?.clone(), l.bin_error.get(channel)?.clone()))
+            Some((
+                l.binned.get(channel)?.clone(),
+                l.bin_error.get(channel)?.clone(),
+            ))
         })
         .collect();
     let secs: f64 = d.levels.iter().map(|l| l.seconds).sum();

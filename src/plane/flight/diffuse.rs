@@ -143,7 +143,6 @@ fn clear(scene: &Scene, p: (f64, f64), q: (f64, f64), skip: usize) -> bool {
     true
 }
 
-
 /// A segment's line: start, direction (not normalised), length, unit tangent and the unit
 /// normal of the diffuse fronts (−τ̂.y, τ̂.x).
 #[derive(Clone, Copy)]
@@ -197,12 +196,7 @@ impl Line {
 
 /// The parts of segment `j` (parameter intervals in [0, 1]) seen from `from` through the
 /// window `window` (exact cuts: module docs); `from` may lie on another segment.
-fn visible_intervals(
-    scene: &Scene,
-    from: P,
-    j: usize,
-    window: Option<(P, P)>,
-) -> Vec<(f64, f64)> {
+fn visible_intervals(scene: &Scene, from: P, j: usize, window: Option<(P, P)>) -> Vec<(f64, f64)> {
     let Some(line) = Line::of(scene, j) else {
         return Vec::new();
     };
@@ -642,7 +636,9 @@ impl DiffuseArrivals {
             .filter(|f| f.bounces == 1 && f.emitter == ei && f.segment != j)
         {
             let i = f.segment;
-            let Some(li) = lines[i].as_ref() else { continue };
+            let Some(li) = lines[i].as_ref() else {
+                continue;
+            };
             if !scatters_to(scene, i, li, f.side, x) || li.side(x) == 0.0 {
                 continue;
             }
@@ -700,7 +696,9 @@ impl DiffuseArrivals {
             .filter(|f| f.bounces == 2 && f.emitter == ei && f.segment != j)
         {
             let i = f.segment;
-            let Some(li) = lines[i].as_ref() else { continue };
+            let Some(li) = lines[i].as_ref() else {
+                continue;
+            };
             if !scatters_to(scene, i, li, f.side, x) || li.side(x) == 0.0 {
                 continue;
             }
@@ -781,8 +779,7 @@ impl DiffuseArrivals {
     pub fn fronts(&self, scene: &Scene, t: f64, shell: f64) -> Vec<Front> {
         let world = WorldBox::of(scene);
         let inside = |p: P| {
-            let m =
-                1e-9 * (1.0 + (world.max.0 - world.min.0).abs() + (world.max.1 - world.min.1));
+            let m = 1e-9 * (1.0 + (world.max.0 - world.min.0).abs() + (world.max.1 - world.min.1));
             p.0 >= world.min.0 - m
                 && p.0 <= world.max.0 + m
                 && p.1 >= world.min.1 - m
@@ -880,17 +877,12 @@ impl DiffuseArrivals {
                         let u = specular(a.direction);
                         let y = (x.0 + rb * u.0, x.1 + rb * u.1);
                         let cos = dot(a.direction, normal).abs();
-                        let ok = rb > 0.0
-                            && inside(y)
-                            && clear(scene, x, y, j)
-                            && !earlier(y, out_side);
+                        let ok =
+                            rb > 0.0 && inside(y) && clear(scene, x, y, j) && !earlier(y, out_side);
                         push(&mut fr, ok.then_some((y, dens1(cos, a.length, rb))));
                     }
                     push(&mut fr, None);
-                    let ends = [
-                        (lits[0], (-tang.0, -tang.1)),
-                        (lits[lits.len() - 1], tang),
-                    ];
+                    let ends = [(lits[0], (-tang.0, -tang.1)), (lits[lits.len() - 1], tang)];
                     for ((x, a), out_tau) in ends {
                         let rb = reach - a.length;
                         if rb <= 0.0 {

@@ -351,11 +351,7 @@ impl Figure for SceneFigure<'_> {
                 } else {
                     "solid: beam fronts; dashed: diffuse (single-bounce) fronts"
                 };
-                root.draw(&Text::new(
-                    text.to_string(),
-                    (20, 34),
-                    font(13.0),
-                ))?;
+                root.draw(&Text::new(text.to_string(), (20, 34), font(13.0)))?;
             }
         }
         if let Some(t) = self.time {
