@@ -315,7 +315,7 @@ struct Field {
 ///     .build().unwrap();
 /// let arr = flight::DiffuseArrivals::new(&scene, 100, 50, 3);
 /// // The right wall's parameter 3/4 is (2, 3).
-/// let a2 = arr.earliest(&scene, 0, 2, 1, (2.0, 3.0)).unwrap();
+/// let a2 = arr.earliest(&scene, 0, 1, 2, (2.0, 3.0)).unwrap();
 /// assert!((a2.length - 45f64.sqrt()).abs() < 1e-12);
 /// assert!((a2.from.1 - 1.0).abs() < 1e-12); // through (−2, 1), a third of the way
 /// ```
