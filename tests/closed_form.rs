@@ -308,8 +308,82 @@ fn poly_rem(a: &[Exact], b: &[Exact]) -> Vec<Exact> {
     r
 }
 
-/// The degree of gcd(a, b) over ℚ, by Euclid's algorithm here (b non-zero).
+/// `x` modulo the prime `p` (None when p divides its denominator).
+fn mod_prime(x: &Exact, p: u64) -> Option<u64> {
+    let m = BigInt::from(p);
+    let r = |v: &BigInt| ((v % &m + &m) % &m).to_u64().expect("below p");
+    let (n, d) = (r(x.numer()), r(x.denom()));
+    if d == 0 {
+        return None;
+    }
+    // d⁻¹ = d^(p−2) mod p (Fermat).
+    let mul = |a: u64, b: u64| ((a as u128 * b as u128) % p as u128) as u64;
+    let (mut inv, mut base, mut e) = (1u64, d, p - 2);
+    while e > 0 {
+        if e & 1 == 1 {
+            inv = mul(inv, base);
+        }
+        base = mul(base, base);
+        e >>= 1;
+    }
+    Some(mul(n, inv))
+}
+
+/// The degree of gcd(a, b) over GF(p), or None when p is unlucky for them (it divides a
+/// denominator or a leading coefficient).
+fn gcd_degree_mod(a: &[Exact], b: &[Exact], p: u64) -> Option<usize> {
+    let reduce = |v: &[Exact]| -> Option<Vec<u64>> {
+        let mut out: Vec<u64> = v.iter().map(|x| mod_prime(x, p)).collect::<Option<_>>()?;
+        let lead_kept = out.last().is_some_and(|&c| c != 0);
+        while out.last() == Some(&0) {
+            out.pop();
+        }
+        lead_kept.then_some(out)
+    };
+    let mul = |x: u64, y: u64| ((x as u128 * y as u128) % p as u128) as u64;
+    let inv = |x: u64| {
+        let (mut r, mut base, mut e) = (1u64, x, p - 2);
+        while e > 0 {
+            if e & 1 == 1 {
+                r = mul(r, base);
+            }
+            base = mul(base, base);
+            e >>= 1;
+        }
+        r
+    };
+    let (mut a, mut b) = (reduce(a)?, reduce(b)?);
+    while !b.is_empty() {
+        // a mod b over GF(p).
+        let li = inv(*b.last().expect("non-empty"));
+        while a.len() >= b.len() {
+            let c = mul(*a.last().expect("non-empty"), li);
+            let off = a.len() - b.len();
+            for (i, &bi) in b.iter().enumerate() {
+                a[off + i] = (a[off + i] + p - mul(c, bi)) % p;
+            }
+            while a.last() == Some(&0) {
+                a.pop();
+            }
+        }
+        std::mem::swap(&mut a, &mut b);
+    }
+    Some(a.len().saturating_sub(1))
+}
+
+/// The degree of gcd(a, b) over ℚ (b non-zero). Euclid over ℚ swells the coefficients (a
+/// random world once took minutes), so the gcd is taken modulo large primes: for a prime that
+/// divides no denominator and neither leading coefficient, the reduction of the ℚ-gcd (made
+/// primitive) divides both reductions with its degree kept, so deg gcd_p ≥ deg gcd_ℚ. The
+/// least degree over a few such primes is therefore an upper bound, and 0 proves that a and
+/// b are coprime over ℚ; a larger value is a real common factor unless every prime was
+/// unlucky, which Euclid over ℚ then settles.
 fn gcd_degree(a: &[Exact], b: &[Exact]) -> usize {
+    const PRIMES: [u64; 3] = [2_305_843_009_213_693_951, 1_000_000_007, 998_244_353];
+    let best = PRIMES.iter().filter_map(|&p| gcd_degree_mod(a, b, p)).min();
+    if best == Some(0) {
+        return 0;
+    }
     let trim = |mut v: Vec<Exact>| {
         while v.last().is_some_and(|x| x.is_zero()) {
             v.pop();
@@ -323,6 +397,28 @@ fn gcd_degree(a: &[Exact], b: &[Exact]) -> usize {
         b = r;
     }
     a.len().saturating_sub(1)
+}
+
+/// The modular gcd against products worked by hand (coefficients lowest degree first):
+/// (x − 1)(x − 2) = 2 − 3x + x² and (x − 1)(x + 3) = −3 + 2x + x² share x − 1 (degree 1);
+/// x − 1/2 and x − 2 share nothing; (x − 1/2)²·(1/3) = 1/12 − x/3 + x²/3 and x − 1/2 share
+/// x − 1/2.
+#[test]
+fn the_modular_gcd_degree_is_right_on_hand_products() {
+    let p = |c: &[(i64, i64)]| c.iter().map(|&(a, b)| q(a, b)).collect::<Vec<_>>();
+    let a = p(&[(2, 1), (-3, 1), (1, 1)]);
+    let b = p(&[(-3, 1), (2, 1), (1, 1)]);
+    assert_eq!(gcd_degree(&a, &b), 1);
+    assert_eq!(
+        gcd_degree(&p(&[(-1, 2), (1, 1)]), &p(&[(-2, 1), (1, 1)])),
+        0
+    );
+    let sq = p(&[(1, 12), (-1, 3), (1, 3)]);
+    assert_eq!(gcd_degree(&sq, &p(&[(-1, 2), (1, 1)])), 1);
+    for prime in [1_000_000_007u64, 998_244_353] {
+        assert_eq!(gcd_degree_mod(&a, &b, prime), Some(1));
+        assert_eq!(gcd_degree_mod(&sq, &sq, prime), Some(2));
+    }
 }
 
 proptest! {
