@@ -20,7 +20,9 @@ pub struct StreakImage {
     pub pixels: usize,
     /// The expected reading of bin b of pixel p at `values[p * bins + b]`.
     pub values: Vec<f64>,
-    /// A bound on |true − value| per entry (zero where the binning was decided).
+    /// The stated error of each entry: the undecided Dirac weights and the continuous terms'
+    /// quadrature errors are bounds; the multi-bounce diffuse layers' part (when the render
+    /// has them) is their estimate, the difference of the last two refinement levels.
     pub error: Vec<f64>,
 }
 

@@ -234,7 +234,15 @@ pub(crate) fn demo(stage: &mut Stage, full: &Scene, r: &PlaneRender) -> Result<(
     let mut bytes = Vec::new();
     output::write_to(&m, OutputFormat::Csv, &mut bytes).map_err(|e| err(&e))?;
     stage.data(&format!("{STEM}.measure-eye.csv"), bytes)?;
-    let layer_error: f64 = d.layers.iter().skip(1).map(|l| l.error).sum();
+    // The eye's own share of the layers' stated error (each layer's error is summed over
+    // every channel, the camera's pixels too).
+    let layer_error: f64 = d
+        .layers
+        .iter()
+        .skip(1)
+        .filter_map(|l| l.bin_error.get(channel))
+        .map(|e| e.iter().sum::<f64>())
+        .sum();
     let centres: Vec<f64> = m
         .sampling
         .windows_f64()
@@ -252,7 +260,7 @@ pub(crate) fn demo(stage: &mut Stage, full: &Scene, r: &PlaneRender) -> Result<(
         ),
         Series::line(
             &format!(
-                "expected: direct + exact single bounce + layers k = 2..={MC_BOUNCES} (stated L1 error of the layers {layer_error:.1e}, tail ≤ {:.1e})",
+                "expected: direct + exact single bounce + layers k = 2..={MC_BOUNCES} (the eye's stated L1 error of the layers {layer_error:.1e}, tail ≤ {:.1e})",
                 d.tail.bound
             ),
             centres
