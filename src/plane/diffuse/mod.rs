@@ -90,6 +90,7 @@
 //! account ([`EnergyLedger::diffused`](crate::transport::EnergyLedger::diffused)).
 
 mod build;
+mod flat;
 mod images;
 mod layer;
 pub mod multi;

@@ -77,12 +77,11 @@
 //! specular transmission between diffuse bounces are not computed.
 
 use super::layer::LayerTerm;
-use super::single::Meter;
 use super::DiffuseError;
 use crate::plane::emitter::EmitterShape;
 use crate::plane::geometry::Point;
 use crate::plane::material::Material;
-use crate::plane::observer::{ccw_angle_cmp, Definition, Observer};
+use crate::plane::observer::{ccw_angle_cmp, Observer};
 use crate::plane::scene::Scene;
 use crate::scalar::exact_to_f64;
 use crate::sensor::Bins;

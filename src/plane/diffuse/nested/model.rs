@@ -5,12 +5,11 @@
 
 use super::NestedOptions;
 use crate::numerics::quadrature::{Quadrature, WG, WGK, XGK};
-use crate::plane::diffuse::single::Meter;
 use crate::plane::diffuse::DiffuseError;
 use crate::plane::emitter::EmitterShape;
 use crate::plane::geometry::Point;
 use crate::plane::material::Material;
-use crate::plane::observer::{ccw_angle_cmp, Definition, Observer};
+use crate::plane::observer::ccw_angle_cmp;
 use crate::plane::scene::Scene;
 use crate::scalar::exact_to_f64;
 use std::cmp::Ordering;
@@ -106,35 +105,7 @@ impl Source {
     }
 }
 
-struct Obs {
-    pos: V,
-    first_channel: usize,
-    meter: Meter,
-    /// Directions through the observer at which its weighting jumps or kinks.
-    cut_dirs: Vec<V>,
-    observer: Observer,
-}
-
-impl Obs {
-    /// The channel and the sensitivity factor for light coming from `omega`.
-    fn classify(&self, omega: V) -> Option<(usize, f64)> {
-        let w = Point::from_f64(omega[0], omega[1])?;
-        match &self.observer {
-            Observer::Point(po) => {
-                if po.definition == Definition::Cosine {
-                    if let Some(n) = &po.normal {
-                        if dot(f2(n), omega) <= 0.0 {
-                            return None;
-                        }
-                    }
-                }
-                let f = exact_to_f64(&po.sensitivity(&w));
-                (f != 0.0).then_some((self.first_channel, f))
-            }
-            Observer::Camera(c) => c.pixel_of(&w).map(|p| (self.first_channel + p, 1.0)),
-        }
-    }
-}
+pub(super) use crate::plane::diffuse::flat::FlatObserver as Obs;
 
 /// One light path family e → A → B → o.
 pub(super) struct Chain {
@@ -284,45 +255,7 @@ impl Model {
                 )),
             }
         }
-        let mut observers = Vec::new();
-        let mut channels = 0;
-        for o in scene.observers() {
-            let pos = f2(o.position());
-            let mut cut_dirs = Vec::new();
-            let meter = match o {
-                Observer::Point(po) => {
-                    for sec in &po.sectors {
-                        cut_dirs.push(f2(&sec.from));
-                        cut_dirs.push(f2(&sec.to));
-                    }
-                    if let Some(n) = &po.normal {
-                        cut_dirs.push(f2(&n.perp()));
-                    }
-                    match (po.definition, &po.normal) {
-                        (Definition::Cosine, Some(n)) => Meter::Cosine { normal: f2(n) },
-                        (Definition::TwoSided, Some(n)) => Meter::TwoSided { normal: f2(n) },
-                        _ => Meter::Fluence,
-                    }
-                }
-                Observer::Camera(c) => {
-                    for edge in 0..=c.pixels {
-                        cut_dirs.push(f2(&c.edge_direction(edge)));
-                    }
-                    cut_dirs.push(f2(&c.look.perp()));
-                    Meter::Cosine {
-                        normal: f2(&c.look),
-                    }
-                }
-            };
-            observers.push(Obs {
-                pos,
-                first_channel: channels,
-                meter,
-                cut_dirs,
-                observer: o.clone(),
-            });
-            channels += o.channels();
-        }
+        let (observers, channels) = crate::plane::diffuse::flat::flat_observers(scene);
         let grid = Grid {
             start: opts.bins.start_f64(),
             width: opts.bins.width_f64(),
